@@ -1,0 +1,246 @@
+# exohaptics: one entry point.
+#   make [BOARD=sim|isu_haptic] [image|run|test|bench|fuzz|flash|dyngen|clean|deps]
+# `make` alone is `make BOARD=sim image`. Objects go to build/<board>/ (build/<board>-san/ with
+# SANITIZE=1); host tools to build/host/. Everything is -j safe.
+
+BOARD    ?= sim
+SANITIZE ?= 0
+BUILD    ?= build
+V        ?= 0
+
+ifeq ($(filter $(BOARD),sim isu_haptic),)
+$(error unknown BOARD '$(BOARD)': use sim or isu_haptic)
+endif
+
+SANSUFFIX := $(if $(filter 1,$(SANITIZE)),-san,)
+B   := $(BUILD)/$(BOARD)$(SANSUFFIX)
+HB  := $(BUILD)/host$(SANSUFFIX)
+
+include boards/$(BOARD)/board.mk
+
+Q := $(if $(filter 1,$(V)),,@)
+CXX      ?= g++
+PYTHON   := /usr/bin/python3
+PKGS_CFLAGS :=
+CPPFLAGS := -I. -isystem /usr/include/eigen3 -MMD -MP
+OPT      ?= -O2 -g
+WARN     := -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor -Wcast-align -Wnull-dereference
+# Register and fixed-point code is where silent narrowing bites: -Wconversion there.
+WARN_STRICT := -Wconversion -Wsign-conversion
+SANFLAGS :=
+ifeq ($(SANITIZE),1)
+SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+endif
+# Firmware: no exceptions, no RTTI. Host tools and tests may use exceptions.
+FW_CXXFLAGS   := -std=c++20 $(OPT) $(WARN) -fno-exceptions -fno-rtti -fno-asynchronous-unwind-tables $(SANFLAGS)
+HOST_CXXFLAGS := -std=c++20 $(OPT) $(WARN) $(SANFLAGS)
+BOARD_INC := -Iboards/$(BOARD)
+# The malloc family is wrapped so that firmware/core/alloc_guard.cpp counts every allocation.
+WRAP_LDFLAGS := -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=free
+
+# ---------------------------------------------------------------------------- sources
+FW_LIB_DIRS := firmware/core firmware/ports $(wildcard firmware/drivers/*) firmware/control firmware/exec firmware/link
+FW_LIB_SRCS := $(sort $(foreach d,$(FW_LIB_DIRS),$(wildcard $(d)/*.cpp)))
+BOARD_SRCS  := $(sort $(wildcard boards/$(BOARD)/*.cpp boards/$(BOARD)/*/*.cpp))
+APP_SRCS    := $(sort $(filter-out firmware/app/main.cpp,$(wildcard firmware/app/*.cpp)))
+MAIN_SRC    := firmware/app/main.cpp
+
+FW_OBJS    := $(patsubst %.cpp,$(B)/obj/%.o,$(FW_LIB_SRCS) $(BOARD_SRCS) $(APP_SRCS))
+MAIN_OBJ   := $(B)/obj/firmware/app/main.o
+FW_LIB     := $(B)/libexohaptics.a
+IMAGE      := $(B)/exohaptics
+
+# Host tools: every host_tools/<tool>/*.cpp except main files goes into libhost; hapticctl's
+# main links it with the board-independent firmware code it shares (link codec, control laws).
+HOST_SRCS      := $(sort $(filter-out %/main.cpp,$(wildcard host_tools/*/*.cpp)))
+HOST_OBJS      := $(patsubst %.cpp,$(HB)/obj/%.o,$(HOST_SRCS))
+HOST_FW_SRCS   := $(sort $(foreach d,firmware/core firmware/control firmware/link,$(wildcard $(d)/*.cpp)))
+HOST_FW_OBJS   := $(patsubst %.cpp,$(HB)/obj/%.o,$(HOST_FW_SRCS))
+HOST_LIB       := $(HB)/libhost.a
+HOST_FW_LIB    := $(HB)/libfw_shared.a
+HAPTICCTL      := $(HB)/hapticctl
+HOST_LDLIBS    := -lpng -lm
+
+# Tests: one GoogleTest binary per tests/unit/*.cpp; support code (port mock) shared.
+TEST_SRCS    := $(sort $(wildcard tests/unit/*.cpp))
+TEST_SUP_SRCS:= $(sort $(wildcard tests/support/*.cpp))
+TEST_BINS    := $(patsubst tests/unit/%.cpp,$(B)/tests/%,$(TEST_SRCS))
+TEST_SUP_OBJS:= $(patsubst %.cpp,$(B)/obj/%.o,$(TEST_SUP_SRCS))
+TEST_LDLIBS  := -lgmock -lgtest -lgtest_main -lpthread -lorocos-kdl -lpng -lm
+INTEG_TESTS  := $(sort $(wildcard tests/integration/*.sh tests/integration/*.py))
+BENCH_SRCS   := $(sort $(wildcard tests/bench/*.cpp))
+BENCH_BINS   := $(patsubst tests/bench/%.cpp,$(B)/bench/%,$(BENCH_SRCS))
+FUZZ_SRCS    := $(sort $(wildcard tests/fuzz/*.cpp))
+FUZZ_SECONDS ?= 10
+
+# ---------------------------------------------------------------------------- packages
+DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev libbenchmark-dev \
+            libeigen3-dev liborocos-kdl-dev libtomlplusplus-dev libpng-dev \
+            python3 python3-sympy python3-can python3-serial cmake
+DEPS_STAMP := $(BUILD)/.deps-ok
+
+.PHONY: all image run test test-build bench fuzz flash dyngen clean deps host help sizes \
+        image-relink check-generated
+.DEFAULT_GOAL := image
+.SECONDARY:
+all: image host
+
+help:
+	@sed -n '1,5p' Makefile
+
+# `make deps` installs what is missing and does nothing when everything is there.
+deps:
+	@missing=""; for p in $(DEB_PKGS); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -z "$$missing" ]; then echo "deps: all $(words $(DEB_PKGS)) packages installed"; \
+	else echo "deps: installing$$missing"; \
+	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing >/dev/null \
+	  && echo "deps: done"; fi
+	@mkdir -p $(BUILD) && touch $(DEPS_STAMP)
+
+# Called by run and test: cheap when the stamp is newer than this Makefile.
+$(DEPS_STAMP): Makefile
+	@$(MAKE) --no-print-directory deps
+
+# ---------------------------------------------------------------------------- compile rules
+# Firmware and board code: no exceptions/RTTI, strict conversions in ports, drivers and core.
+$(B)/obj/firmware/%.o: firmware/%.cpp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
+	$(Q)$(CXX) $(CPPFLAGS) $(BOARD_INC) $(FW_CXXFLAGS) $(if $(filter firmware/core/% firmware/ports/% firmware/drivers/%,$<),$(WARN_STRICT)) -c $< -o $@
+
+$(B)/obj/boards/%.o: boards/%.cpp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
+	$(Q)$(CXX) $(CPPFLAGS) $(BOARD_INC) $(FW_CXXFLAGS) -c $< -o $@
+
+$(B)/obj/tests/%.o: tests/%.cpp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
+	$(Q)$(CXX) $(CPPFLAGS) $(BOARD_INC) $(HOST_CXXFLAGS) -c $< -o $@
+
+$(HB)/obj/firmware/%.o: firmware/%.cpp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	@$(if $(filter 1,$(V)),,echo "  CXX   $< (host)")
+	$(Q)$(CXX) $(CPPFLAGS) $(FW_CXXFLAGS) -c $< -o $@
+
+$(HB)/obj/host_tools/%.o: host_tools/%.cpp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
+	$(Q)$(CXX) $(CPPFLAGS) $(HOST_CXXFLAGS) -c $< -o $@
+
+# ---------------------------------------------------------------------------- the image
+$(FW_LIB): $(FW_OBJS)
+	@mkdir -p $(@D)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+# A static ELF through linker/exohaptics.ld, with a link map and a size report beside it.
+IMAGE_LDFLAGS = -static $(WRAP_LDFLAGS) -Wl,-T,linker/exohaptics.ld -Wl,--defsym=EXO_RAM_BUDGET=$(RAM_BUDGET) \
+                -Wl,-Map,$(basename $@).map -Wl,--gc-sections
+ifeq ($(SANITIZE),1)
+IMAGE_LDFLAGS = $(WRAP_LDFLAGS) -Wl,-Map,$(basename $@).map
+endif
+
+$(IMAGE): $(MAIN_OBJ) $(FW_LIB) linker/exohaptics.ld boards/$(BOARD)/board.mk
+	@$(if $(filter 1,$(V)),,echo "  LD    $@")
+	$(Q)$(CXX) $(FW_CXXFLAGS) $(MAIN_OBJ) $(FW_LIB) $(IMAGE_LDFLAGS) $(BOARD_LDLIBS) -o $@
+	$(Q)linker/size_report.sh $@ $$(($(RAM_BUDGET))) | tee $(B)/exohaptics.size
+
+image: $(IMAGE)
+
+# Relink the image to IMAGE_OUT with another RAM_BUDGET (used by the linker-budget test).
+IMAGE_OUT ?= $(B)/exohaptics-relink
+image-relink: $(MAIN_OBJ) $(FW_LIB)
+	$(Q)$(CXX) $(FW_CXXFLAGS) $(MAIN_OBJ) $(FW_LIB) -static $(WRAP_LDFLAGS) -Wl,-T,linker/exohaptics.ld \
+	  -Wl,--defsym=EXO_RAM_BUDGET=$(RAM_BUDGET) -Wl,--gc-sections $(BOARD_LDLIBS) -o $(IMAGE_OUT)
+
+sizes: $(IMAGE)
+	@cat $(B)/exohaptics.size
+
+# ---------------------------------------------------------------------------- host tools
+$(HOST_LIB): $(HOST_OBJS)
+	@mkdir -p $(@D)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(HOST_FW_LIB): $(HOST_FW_OBJS)
+	@mkdir -p $(@D)
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(HAPTICCTL): $(HB)/obj/host_tools/hapticctl/main.o $(HOST_LIB) $(HOST_FW_LIB)
+	@$(if $(filter 1,$(V)),,echo "  LD    $@")
+	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) $(HOST_LDLIBS) -o $@
+
+host: $(HAPTICCTL)
+
+# ---------------------------------------------------------------------------- tests
+$(B)/tests/%: $(B)/obj/tests/unit/%.o $(TEST_SUP_OBJS) $(FW_LIB) $(HOST_LIB)
+	@mkdir -p $(@D)
+	@$(if $(filter 1,$(V)),,echo "  LD    $@")
+	$(Q)$(CXX) $(HOST_CXXFLAGS) $< $(TEST_SUP_OBJS) $(FW_LIB) $(HOST_LIB) $(WRAP_LDFLAGS) $(TEST_LDLIBS) $(BOARD_LDLIBS) -o $@
+
+# ctest runs a CTestTestfile.cmake written here: one entry per unit binary and per
+# integration script, so the summary counts every suite.
+$(B)/tests/CTestTestfile.cmake: $(TEST_BINS) $(INTEG_TESTS) Makefile
+	@mkdir -p $(@D)
+	@{ for t in $(notdir $(TEST_BINS)); do \
+	     echo "add_test($$t \"$(CURDIR)/$(B)/tests/$$t\" --gtest_color=no)"; \
+	     echo "set_tests_properties($$t PROPERTIES TIMEOUT 300)"; done; \
+	   for s in $(INTEG_TESTS); do n=$$(basename $$s); n=$${n%.*}; \
+	     case $$s in *.py) r=$(PYTHON);; *) r=/bin/bash;; esac; \
+	     echo "add_test(integ_$$n $$r \"$(CURDIR)/$$s\")"; \
+	     echo "set_tests_properties(integ_$$n PROPERTIES TIMEOUT 600 ENVIRONMENT \"EXO_ROOT=$(CURDIR);EXO_BUILD=$(CURDIR)/$(B);EXO_HOST_BUILD=$(CURDIR)/$(HB);EXO_BOARD=$(BOARD);EXO_PYTHON=$(PYTHON)\")"; \
+	   done; } > $@
+
+test-build: $(TEST_BINS) $(IMAGE) $(HAPTICCTL) $(B)/tests/CTestTestfile.cmake
+
+CTEST_J ?= 2
+test: test-build
+	@cd $(B)/tests && ctest -j$(CTEST_J) --output-on-failure $(CTEST_ARGS)
+
+check-generated:
+	@$(PYTHON) host_tools/dyngen/check_fresh.py
+
+dyngen:
+	$(PYTHON) host_tools/dyngen/puma_dyngen.py --out firmware/control/puma_abbrev_dynamics.hpp
+
+# ---------------------------------------------------------------------------- benchmarks
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(FW_LIB) $(HOST_LIB)
+	@mkdir -p $(@D)
+	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) -lbenchmark -lpthread -lorocos-kdl -lpng -lm $(BOARD_LDLIBS) -o $@
+
+bench: $(BENCH_BINS) $(IMAGE)
+	@set -e; for b in $(BENCH_BINS); do echo "== $$b"; $$b --benchmark_min_time=0.2 $(BENCH_ARGS); done
+
+# ---------------------------------------------------------------------------- fuzzing (clang, libFuzzer)
+FB := $(BUILD)/fuzz
+FUZZ_BINS := $(patsubst tests/fuzz/%.cpp,$(FB)/%,$(FUZZ_SRCS))
+FUZZ_FW_SRCS := $(sort $(wildcard firmware/core/*.cpp firmware/link/*.cpp))
+FUZZ_FLAGS := -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -I. -isystem /usr/include/eigen3
+$(FB)/%: tests/fuzz/%.cpp $(FUZZ_FW_SRCS) | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(Q)clang++ $(FUZZ_FLAGS) $< $(filter-out firmware/core/alloc_guard.cpp,$(FUZZ_FW_SRCS)) -o $@
+
+fuzz: $(FUZZ_BINS)
+	@set -e; for f in $(FUZZ_BINS); do echo "== fuzz $$f ($(FUZZ_SECONDS) s)"; \
+	  mkdir -p $(FB)/corpus/$$(basename $$f); \
+	  $$f -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FB)/corpus/$$(basename $$f) 2>&1 | tail -n 3; done
+
+# ---------------------------------------------------------------------------- run and install
+RUN_ARGS ?=
+run: $(IMAGE) $(HAPTICCTL)
+	@host_tools/demo.sh $(IMAGE) $(HAPTICCTL) $(RUN_ARGS)
+
+DESTDIR ?= $(BUILD)/dest
+PREFIX  ?= /opt/exohaptics
+flash: $(IMAGE)
+	install -D -m 0755 $(IMAGE) $(DESTDIR)$(PREFIX)/bin/exohaptics
+	install -D -m 0644 boards/$(BOARD)/exohaptics.service $(DESTDIR)/etc/systemd/system/exohaptics.service
+	install -D -m 0644 boards/$(BOARD)/99-exohaptics.conf $(DESTDIR)/etc/security/limits.d/99-exohaptics.conf
+	@echo "installed $(BOARD) image and unit under $(DESTDIR)"
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -1,0 +1,29 @@
+// isu_haptic board: the platform of the real rig. Constants (base addresses, channel maps,
+// scale factors, limits) are in rig.hpp; this header is the board's runtime face to the app.
+#pragma once
+#include <cstdint>
+#include <cstdio>
+
+#include "firmware/core/status.hpp"
+#include "firmware/ports/port_io.hpp"
+
+namespace exo::board {
+
+inline constexpr const char* kName = "isu_haptic";
+
+class Platform {
+ public:
+  // Board options on the image's command line. Returns how many argv entries were consumed
+  // at argv[i] (0: not a board option, -1: malformed; a message has been printed).
+  int parse_option(int argc, char** argv, int i, std::FILE* err);
+  static void print_usage(std::FILE* out);
+
+  // Claims the cards' I/O regions. Fails with a plain message when port I/O is not allowed.
+  Status open(std::FILE* err);
+  ports::PortIo& io();
+  // Called at the start of every tick with the scheduling clock's time.
+  void on_tick(std::uint64_t now_ns) { (void)now_ns; }
+  void close();
+};
+
+}  // namespace exo::board

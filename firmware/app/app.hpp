@@ -1,0 +1,41 @@
+// The composition root's state: one statically allocated object that owns the board platform,
+// the drivers, the control laws and the supervisor, and the tick's data. Tasks receive it by
+// reference; nothing else reaches it.
+#pragma once
+#include <cstdint>
+
+#include "board.hpp"
+#include "firmware/app/signals.hpp"
+#include "firmware/app/supervisor.hpp"
+#include "firmware/app/telemetry.hpp"
+#include "firmware/exec/executive.hpp"
+
+namespace exo::app {
+
+struct App {
+  board::Platform platform;
+  Supervisor supervisor;
+  SensorFrame sensors;
+  ActuatorFrame actuators;
+  TelemetrySample telemetry;
+
+  exec::TickInfo tick{};
+  double time_s = 0.0;  // scheduling-clock time since start
+  std::uint64_t start_ns = 0;
+  bool started = false;
+};
+
+// Brings the drivers up and reaches READY. Returns false (with a message) if the rig is unusable.
+bool init(App& app, std::FILE* err);
+// Forces safe outputs now (used on exit and by the overrun-streak fault hook).
+void force_safe_outputs(App& app);
+
+// Executive hooks.
+void on_tick_start(App& app, const exec::TickInfo& info);
+void on_overrun_fault(App& app);
+
+// The task table: defined in tasks.cpp, placed in .exo_tasks by the linker script.
+inline constexpr std::size_t kTaskCount = 12;
+extern const exec::Task<App> kTaskTable[kTaskCount];
+
+}  // namespace exo::app

@@ -1,0 +1,117 @@
+#include "firmware/app/cli.hpp"
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+
+#include "board.hpp"
+
+namespace exo::app {
+namespace {
+
+bool parse_double(const char* s, double& out) {
+  if (!s || !*s) return false;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s, &end);
+  if (errno != 0 || *end != '\0') return false;
+  out = v;
+  return true;
+}
+
+bool parse_long(const char* s, long lo, long hi, long& out) {
+  if (!s || !*s) return false;
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(s, &end, 10);
+  if (errno != 0 || *end != '\0' || v < lo || v > hi) return false;
+  out = v;
+  return true;
+}
+
+}  // namespace
+
+void print_usage(std::FILE* out, const char* prog) {
+  std::fprintf(out,
+               "usage: %s [options]\n"
+               "  exohaptics firmware image (board: %s), a 1 kHz cyclic executive.\n"
+               "options:\n"
+               "  --duration S        run for S seconds (default 10; 0 = until SIGINT/SIGTERM)\n"
+               "  --lockstep          virtual clock: time advances only by ticks (as fast as the CPU can)\n"
+               "  --allow-non-rt      keep running when a real-time setup step fails\n"
+               "  --rt-priority N     SCHED_FIFO priority (default 80)\n"
+               "  --cpu N             pin to CPU N\n"
+               "  --no-mlock          do not lock memory\n"
+               "  --overrun-streak N  overruns in a row that latch the overrun fault (default 10)\n"
+               "  --link SPEC         host link: can:IFACE | serial:DEVICE[@BAUD] | pty\n"
+               "  --stats             print the timing table at exit\n"
+               "  --stats-json FILE   write the timing statistics as JSON\n"
+               "  --help              this text\n",
+               prog, board::kName);
+  board::Platform::print_usage(out);
+}
+
+ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser board, void* board_ctx,
+                       std::FILE* err) {
+  const char* prog = argc > 0 ? argv[0] : "exohaptics";
+  auto fail = [&](const char* what, const char* arg) {
+    std::fprintf(err, "%s: %s%s%s\n", prog, what, arg ? ": " : "", arg ? arg : "");
+    print_usage(err, prog);
+    return ParseResult::kError;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const char* a = argv[i];
+    const char* next = i + 1 < argc ? argv[i + 1] : nullptr;
+    auto is = [&](const char* name) { return std::strcmp(a, name) == 0; };
+    long l = 0;
+    if (is("--help") || is("-h")) {
+      opt.help = true;
+      print_usage(stdout, prog);
+      return ParseResult::kHelp;
+    } else if (is("--lockstep")) {
+      opt.lockstep = true;
+    } else if (is("--allow-non-rt")) {
+      opt.allow_non_rt = true;
+    } else if (is("--stats")) {
+      opt.stats = true;
+    } else if (is("--no-mlock")) {
+      opt.rt.lock_memory = false;
+    } else if (is("--duration")) {
+      double d = 0;
+      if (!parse_double(next, d) || d < 0 || d > 1e7) return fail("--duration needs a number of seconds >= 0", next);
+      opt.duration_s = d;
+      ++i;
+    } else if (is("--rt-priority")) {
+      if (!parse_long(next, -1000, 1000, l)) return fail("--rt-priority needs an integer", next);
+      opt.rt.priority = static_cast<int>(l);
+      ++i;
+    } else if (is("--cpu")) {
+      if (!parse_long(next, 0, 4096, l)) return fail("--cpu needs a CPU number", next);
+      opt.rt.cpu = static_cast<int>(l);
+      ++i;
+    } else if (is("--overrun-streak")) {
+      if (!parse_long(next, 1, 1000000, l)) return fail("--overrun-streak needs an integer >= 1", next);
+      opt.overrun_streak = static_cast<std::uint32_t>(l);
+      ++i;
+    } else if (is("--stats-json")) {
+      if (!next) return fail("--stats-json needs a file name", nullptr);
+      opt.stats_json = next;
+      ++i;
+    } else if (is("--link")) {
+      if (!next) return fail("--link needs can:IFACE, serial:DEVICE[@BAUD] or pty", nullptr);
+      opt.link = next;
+      ++i;
+    } else {
+      const int used = board ? board(board_ctx, argc, argv, i, err) : 0;
+      if (used < 0) {
+        print_usage(err, prog);
+        return ParseResult::kError;
+      }
+      if (used == 0) return fail("unknown option", a);
+      i += used - 1;
+    }
+  }
+  return ParseResult::kOk;
+}
+
+}  // namespace exo::app

@@ -1,0 +1,30 @@
+// The image's command line. Parsing is separate from main() so that tests can drive it.
+#pragma once
+#include <cstdint>
+#include <cstdio>
+
+#include "firmware/exec/rt_setup.hpp"
+
+namespace exo::app {
+
+struct Options {
+  double duration_s = 10.0;  // <= 0: until SIGINT/SIGTERM
+  bool lockstep = false;
+  bool allow_non_rt = false;
+  bool stats = false;
+  const char* stats_json = nullptr;
+  const char* link = nullptr;  // can:IFACE | serial:DEVICE[@BAUD] | pty
+  std::uint32_t overrun_streak = 10;
+  exec::RtOptions rt{};
+  bool help = false;
+};
+
+enum class ParseResult { kOk, kHelp, kError };
+
+// Board options are offered to the board's Platform first (parse_board: argv index -> consumed,
+// 0 = not a board option, -1 = malformed). Errors print a message and the usage to err.
+using BoardOptionParser = int (*)(void* ctx, int argc, char** argv, int i, std::FILE* err);
+ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser board, void* board_ctx, std::FILE* err);
+void print_usage(std::FILE* out, const char* prog);
+
+}  // namespace exo::app

@@ -1,0 +1,100 @@
+// exohaptics image entry point: parse, bring the board up, make the process real-time, run the
+// executive, leave the outputs safe, report.
+#include <csignal>
+#include <cstdio>
+
+#include "firmware/app/app.hpp"
+#include "firmware/app/cli.hpp"
+#include "firmware/app/stats_report.hpp"
+#include "firmware/core/alloc_guard.hpp"
+#include "firmware/exec/rt_clock.hpp"
+#include "firmware/exec/rt_setup.hpp"
+#include "firmware/exec/virtual_clock.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+int board_option(void* ctx, int argc, char** argv, int i, std::FILE* err) {
+  return static_cast<exo::board::Platform*>(ctx)->parse_option(argc, argv, i, err);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace exo;
+  // All static control state lives in .exo_state (linker/exohaptics.ld).
+  [[gnu::section(".exo_state")]] static app::App g_app;
+  app::App& a = g_app;
+
+  app::Options opt;
+  switch (app::parse_args(argc, argv, opt, &board_option, &a.platform, stderr)) {
+    case app::ParseResult::kHelp: return 0;
+    case app::ParseResult::kError: return 2;
+    case app::ParseResult::kOk: break;
+  }
+
+  if (a.platform.open(stderr) != Status::kOk) {
+    std::fprintf(stderr, "exohaptics: board %s could not be opened; outputs untouched\n", board::kName);
+    return 3;
+  }
+
+  if (!opt.lockstep) {
+    const int failed = exec::rt_setup(opt.rt, stderr);
+    if (failed > 0) {
+      if (!opt.allow_non_rt) {
+        std::fprintf(stderr, "exohaptics: %d real-time setup step(s) failed; refusing to run (use --allow-non-rt to run anyway)\n",
+                     failed);
+        a.platform.close();
+        return 4;
+      }
+      std::fprintf(stderr, "exohaptics: running without full real-time guarantees (--allow-non-rt)\n");
+    }
+  }
+
+  if (!app::init(a, stderr)) {
+    app::force_safe_outputs(a);
+    a.platform.close();
+    return 5;
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  static exec::RtClock rt_clock;
+  static exec::VirtualClock virtual_clock;
+  Clock& sched = opt.lockstep ? static_cast<Clock&>(virtual_clock) : static_cast<Clock&>(rt_clock);
+  exec::ExecConfig cfg;
+  cfg.overrun_streak_limit = opt.overrun_streak;
+  static exec::Executive<app::App, app::kTaskCount> ex(app::kTaskTable, sched, rt_clock, cfg,
+                                                        {&app::on_tick_start, &app::on_overrun_fault});
+
+  const std::uint64_t ticks = opt.duration_s > 0
+                                  ? static_cast<std::uint64_t>(opt.duration_s * 1e9 / static_cast<double>(cfg.period_ns) + 0.5)
+                                  : UINT64_MAX;
+  const std::uint64_t wall0 = rt_clock.now_ns();
+  alloc_guard::arm();
+  ex.start();
+  ex.run(a, ticks, &g_stop);
+  alloc_guard::disarm();
+  const double wall_s = static_cast<double>(rt_clock.now_ns() - wall0) * 1e-9;
+
+  app::force_safe_outputs(a);
+  a.platform.close();
+
+  std::printf("exohaptics: board %s, %s clock, state %s, faults 0x%08x, allocations after start %llu\n", board::kName,
+              opt.lockstep ? "virtual (lockstep)" : "real-time", app::to_string(a.supervisor.state()),
+              a.supervisor.faults().bits, static_cast<unsigned long long>(alloc_guard::after_arm_count()));
+  if (opt.stats) app::print_stats(ex, wall_s, stdout);
+  if (opt.stats_json) {
+    std::FILE* f = std::fopen(opt.stats_json, "w");
+    if (!f) {
+      std::fprintf(stderr, "exohaptics: cannot write %s\n", opt.stats_json);
+      return 6;
+    }
+    app::write_stats_json(ex, wall_s, board::kName, opt.lockstep, f);
+    std::fclose(f);
+  }
+  return 0;
+}

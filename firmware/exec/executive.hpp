@@ -1,0 +1,134 @@
+// The cyclic executive: one thread, one constexpr task table, a fixed base tick.
+//
+// Each tick: sleep to the absolute deadline, note the wake latency, call the tick-start hook,
+// run every due task in table order (the table puts reads first and writes last), and time
+// each task on the meter clock. Overrun policy: a tick that ends after the next deadline is an
+// overrun; the next tick then runs at once, slots whose time has wholly passed are counted as
+// missed and skipped (never replayed in a burst); a streak of overruns latches a fault and
+// calls the fault hook, which forces safe outputs. The executive keeps ticking after that so the
+// link can still report.
+#pragma once
+#include <array>
+#include <csignal>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/core/clock.hpp"
+#include "firmware/exec/task.hpp"
+#include "firmware/exec/timing_stats.hpp"
+
+namespace exo::exec {
+
+struct ExecConfig {
+  std::uint64_t period_ns = 1'000'000;  // 1 kHz base tick
+  std::uint32_t overrun_streak_limit = 10;
+};
+
+struct TickInfo {
+  std::uint64_t slot;         // logical tick index since start (skipped slots included)
+  std::uint64_t deadline_ns;  // when this tick was due on the scheduling clock
+  std::uint64_t wake_ns;      // when it actually started
+};
+
+template <class Ctx>
+struct Hooks {
+  void (*tick_start)(Ctx&, const TickInfo&) = nullptr;
+  void (*overrun_fault)(Ctx&) = nullptr;
+};
+
+struct ExecCounters {
+  std::uint64_t ticks_run = 0;
+  std::uint64_t missed_ticks = 0;
+  std::uint64_t overruns = 0;
+  std::uint32_t overrun_streak = 0;
+  std::uint32_t max_overrun_streak = 0;
+  bool fault_latched = false;
+};
+
+template <class Ctx, std::size_t N>
+class Executive {
+ public:
+  using Table = Task<Ctx>[N];
+
+  Executive(const Table& table, Clock& sched, Clock& meter, ExecConfig cfg, Hooks<Ctx> hooks = {})
+      : table_(table), sched_(sched), meter_(meter), cfg_(cfg), hooks_(hooks) {}
+
+  // Sets the time origin: the first tick is due now.
+  void start() {
+    next_deadline_ = sched_.now_ns();
+    slot_ = 0;
+  }
+
+  // Runs one tick (sleeping until it is due). Returns the tick's information.
+  TickInfo run_one(Ctx& ctx) {
+    sched_.sleep_until_ns(next_deadline_);
+    const std::uint64_t wake = sched_.now_ns();
+    const TickInfo info{slot_, next_deadline_, wake};
+    wake_latency_.add(wake > next_deadline_ ? wake - next_deadline_ : 0);
+    if (hooks_.tick_start) hooks_.tick_start(ctx, info);
+
+    for (std::size_t i = 0; i < N; ++i) {
+      const Task<Ctx>& t = table_[i];
+      if (!t.due(slot_)) continue;
+      const std::uint64_t a = meter_.now_ns();
+      t.fn(ctx);
+      const std::uint64_t dt = meter_.now_ns() - a;
+      task_stats_[i].add(dt);
+      if (dt > static_cast<std::uint64_t>(t.budget_us) * 1000u) ++over_budget_[i];
+    }
+    ++counters_.ticks_run;
+
+    const std::uint64_t end = sched_.now_ns();
+    const std::uint64_t following = next_deadline_ + cfg_.period_ns;
+    if (end > following) {
+      ++counters_.overruns;
+      ++counters_.overrun_streak;
+      if (counters_.overrun_streak > counters_.max_overrun_streak) counters_.max_overrun_streak = counters_.overrun_streak;
+      const std::uint64_t missed = (end - following) / cfg_.period_ns;
+      counters_.missed_ticks += missed;
+      slot_ += 1 + missed;
+      next_deadline_ = following + missed * cfg_.period_ns;  // already past: runs at once
+      if (counters_.overrun_streak >= cfg_.overrun_streak_limit && !counters_.fault_latched) {
+        counters_.fault_latched = true;
+        if (hooks_.overrun_fault) hooks_.overrun_fault(ctx);
+      }
+    } else {
+      counters_.overrun_streak = 0;
+      slot_ += 1;
+      next_deadline_ = following;
+    }
+    return info;
+  }
+
+  // Runs until max_ticks ticks have run or *stop becomes non-zero.
+  void run(Ctx& ctx, std::uint64_t max_ticks, const volatile std::sig_atomic_t* stop = nullptr) {
+    while (counters_.ticks_run < max_ticks && !(stop && *stop)) run_one(ctx);
+  }
+
+  const ExecCounters& counters() const { return counters_; }
+  const TimingStats& task_stats(std::size_t i) const { return task_stats_[i]; }
+  std::uint64_t over_budget(std::size_t i) const { return over_budget_[i]; }
+  const TimingStats& wake_latency() const { return wake_latency_; }
+  const Task<Ctx>& task(std::size_t i) const { return table_[i]; }
+  static constexpr std::size_t size() { return N; }
+  const ExecConfig& config() const { return cfg_; }
+  void clear_fault() {
+    counters_.fault_latched = false;
+    counters_.overrun_streak = 0;
+  }
+
+ private:
+  const Table& table_;
+  Clock& sched_;
+  Clock& meter_;
+  ExecConfig cfg_;
+  Hooks<Ctx> hooks_;
+  std::uint64_t next_deadline_ = 0;
+  std::uint64_t slot_ = 0;
+  ExecCounters counters_{};
+  std::array<TimingStats, N> task_stats_{};
+  std::array<std::uint64_t, N> over_budget_{};
+  TimingStats wake_latency_{};
+};
+
+}  // namespace exo::exec

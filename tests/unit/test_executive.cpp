@@ -1,0 +1,124 @@
+// The cyclic executive on the virtual clock: order, periods, phases, overruns, the latched fault.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "firmware/exec/executive.hpp"
+#include "firmware/exec/virtual_clock.hpp"
+
+namespace {
+
+using exo::exec::Executive;
+using exo::exec::ExecConfig;
+using exo::exec::Task;
+using exo::exec::VirtualClock;
+
+struct Ctx {
+  std::vector<std::string> log;  // tests may allocate; the firmware may not
+  VirtualClock* clock = nullptr;
+  std::uint64_t work_ns = 0;     // how long the "slow" task takes on the virtual clock
+  int faults = 0;
+  std::vector<std::uint64_t> slots;
+};
+
+void a(Ctx& c) { c.log.push_back("a"); }
+void b(Ctx& c) { c.log.push_back("b"); }
+void c3(Ctx& c) { c.log.push_back("c3"); }
+void d10(Ctx& c) { c.log.push_back("d10"); }
+void e100(Ctx& c) { c.log.push_back("e100"); }
+void slow(Ctx& c) { c.clock->advance_ns(c.work_ns); }
+void on_fault(Ctx& c) { ++c.faults; }
+void on_tick(Ctx& c, const exo::exec::TickInfo& t) { c.slots.push_back(t.slot); }
+
+constexpr Task<Ctx> kTable[] = {
+    {"a", &a, 1, 0, 10}, {"c3", &c3, 3, 1, 10}, {"d10", &d10, 10, 5, 10}, {"e100", &e100, 100, 7, 10}, {"b", &b, 1, 0, 10},
+};
+static_assert(exo::exec::table_is_valid(kTable));
+
+TEST(Executive, RunsTasksInTableOrderAtTheirPeriodsAndPhases) {
+  VirtualClock clk;
+  Ctx ctx;
+  ctx.clock = &clk;
+  Executive<Ctx, 5> ex(kTable, clk, clk, ExecConfig{});
+  ex.start();
+  ex.run(ctx, 300);
+  EXPECT_EQ(ex.counters().ticks_run, 300u);
+  EXPECT_EQ(ex.task_stats(0).count, 300u);
+  EXPECT_EQ(ex.task_stats(1).count, 100u);  // ticks 1, 4, ..., 298
+  EXPECT_EQ(ex.task_stats(2).count, 30u);   // 5, 15, ..., 295
+  EXPECT_EQ(ex.task_stats(3).count, 3u);    // 7, 107, 207
+  EXPECT_EQ(ex.task_stats(4).count, 300u);
+  // Tick 0: a b. Tick 1: a c3 b. Tick 5: a d10 b. Tick 7: a c3 e100 b.
+  std::vector<std::string> want = {"a", "b", "a", "c3", "b", "a", "b", "a", "b", "a", "c3", "b",
+                                   "a", "d10", "b", "a", "b", "a", "c3", "e100", "b"};
+  ASSERT_GE(ctx.log.size(), want.size());
+  EXPECT_EQ(std::vector<std::string>(ctx.log.begin(), ctx.log.begin() + static_cast<long>(want.size())), want);
+  EXPECT_EQ(clk.now_ns(), 299u * 1'000'000u);  // the last tick started at 299 ms
+}
+
+TEST(Executive, CountsOverrunsSkipsMissedSlotsWithoutBurstAndLatchesAfterStreak) {
+  constexpr Task<Ctx> table[] = {{"slow", &slow, 1, 0, 500}};
+  VirtualClock clk;
+  Ctx ctx;
+  ctx.clock = &clk;
+  ExecConfig cfg;
+  cfg.overrun_streak_limit = 3;
+  Executive<Ctx, 1> ex(table, clk, clk, cfg, {&on_tick, &on_fault});
+  ex.start();
+  ctx.work_ns = 2'500'000;  // 2.5 periods of work per tick
+  ex.run_one(ctx);  // slot 0: 0 -> 2.5 ms; slot 1 wholly passed (missed), slot 2 runs at once
+  EXPECT_EQ(ex.counters().overruns, 1u);
+  EXPECT_EQ(ex.counters().missed_ticks, 1u);
+  ex.run_one(ctx);  // slot 2: 2.5 -> 5.0 ms; slots 3, 4 missed
+  ex.run_one(ctx);  // slot 5: 5.0 -> 7.5 ms; slot 6 missed; third overrun in a row latches
+  EXPECT_EQ(ex.counters().overruns, 3u);
+  EXPECT_EQ(ex.counters().missed_ticks, 4u);
+  EXPECT_TRUE(ex.counters().fault_latched);
+  EXPECT_EQ(ctx.faults, 1);
+  EXPECT_EQ(ex.wake_latency().max_ns, 500'000u);  // slot 2 was due at 2.0 ms, started at 2.5 ms
+
+  ctx.work_ns = 0;
+  ex.run_one(ctx);  // slot 7 (due 7.0, starts late at 7.5) finishes in time: streak ends
+  EXPECT_EQ(ex.counters().overrun_streak, 0u);
+  const std::uint64_t t_before = clk.now_ns();
+  ex.run_one(ctx);  // slot 8 waits for its deadline: no burst of replayed ticks
+  EXPECT_EQ(clk.now_ns(), 8'000'000u);
+  EXPECT_GT(clk.now_ns(), t_before);
+  EXPECT_EQ((std::vector<std::uint64_t>{0, 2, 5, 7, 8}), ctx.slots);
+  EXPECT_EQ(ex.counters().ticks_run, 5u);
+
+  ctx.work_ns = 2'500'000;  // a second streak after the latch does not call the hook again
+  for (int i = 0; i < 5; ++i) ex.run_one(ctx);
+  EXPECT_EQ(ctx.faults, 1);
+}
+
+TEST(Executive, CountsTasksOverTheirBudget) {
+  constexpr Task<Ctx> table[] = {{"slow", &slow, 1, 0, 100}};
+  VirtualClock clk;
+  Ctx ctx;
+  ctx.clock = &clk;
+  Executive<Ctx, 1> ex(table, clk, clk, ExecConfig{});
+  ex.start();
+  ctx.work_ns = 100'000;  // exactly the budget: not over
+  ex.run_one(ctx);
+  ctx.work_ns = 100'001;
+  ex.run_one(ctx);
+  EXPECT_EQ(ex.over_budget(0), 1u);
+  EXPECT_EQ(ex.task_stats(0).max_ns, 100'001u);
+  EXPECT_EQ(ex.task_stats(0).min_ns, 100'000u);
+  EXPECT_EQ(ex.task_stats(0).hist_us[100], 2u);
+  EXPECT_EQ(ex.counters().overruns, 0u);
+}
+
+TEST(TimingStats, HistogramHasAnOverflowBin) {
+  exo::exec::TimingStats s;
+  s.add(999'999);    // 999 us bin
+  s.add(1'000'000);  // overflow
+  s.add(50'000'000);
+  EXPECT_EQ(s.hist_us[999], 1u);
+  EXPECT_EQ(s.hist_us[exo::exec::kHistBins], 2u);
+  EXPECT_EQ(s.quantile_us(0.3), 1000u);
+}
+
+}  // namespace
