@@ -34,6 +34,9 @@ template <class Ctx>
 struct Hooks {
   void (*tick_start)(Ctx&, const TickInfo&) = nullptr;
   void (*overrun_fault)(Ctx&) = nullptr;
+  // After the tick's tasks, with the time left before the next deadline (0 if late): for
+  // bounded background work such as draining the telemetry log ring. Not timed as a task.
+  void (*idle)(Ctx&, std::uint64_t ns_left) = nullptr;
 };
 
 struct ExecCounters {
@@ -78,8 +81,12 @@ class Executive {
     }
     ++counters_.ticks_run;
 
-    const std::uint64_t end = sched_.now_ns();
     const std::uint64_t following = next_deadline_ + cfg_.period_ns;
+    if (hooks_.idle) {
+      const std::uint64_t now = sched_.now_ns();
+      hooks_.idle(ctx, now < following ? following - now : 0);
+    }
+    const std::uint64_t end = sched_.now_ns();
     if (end > following) {
       ++counters_.overruns;
       ++counters_.overrun_streak;

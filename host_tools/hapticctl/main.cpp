@@ -1,12 +1,39 @@
-// hapticctl: the host tool (stub until the link issue lands).
+// hapticctl: the host tool. Sub-commands are listed in kCommands (one cmd_<name>.cpp each).
 #include <cstdio>
 #include <cstring>
 
+#include "host_tools/hapticctl/commands.hpp"
+
+namespace hapticctl {
+// Declarations of the sub-commands (definitions in cmd_*.cpp).
+}  // namespace hapticctl
+
+namespace {
+
+const hapticctl::Command kCommands[] = {
+    {"help", nullptr, "this text"},
+};
+
+void usage(std::FILE* out) {
+  std::fprintf(out, "usage: hapticctl [--link SPEC] [--json] COMMAND [args]\ncommands:\n");
+  for (const auto& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  if (argc < 2 || std::strcmp(argv[1], "--help") == 0) {
-    std::printf("usage: hapticctl COMMAND [options]\n");
-    return argc < 2 ? 2 : 0;
+  if (argc < 2) {
+    usage(stderr);
+    return 2;
+  }
+  if (!std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help")) {
+    usage(stdout);
+    return 0;
+  }
+  for (const auto& c : kCommands) {
+    if (c.fn && !std::strcmp(argv[1], c.name)) return c.fn(argc - 1, argv + 1);
   }
   std::fprintf(stderr, "hapticctl: unknown command '%s'\n", argv[1]);
+  usage(stderr);
   return 2;
 }
