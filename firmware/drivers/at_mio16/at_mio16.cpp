@@ -1,0 +1,40 @@
+#include "firmware/drivers/at_mio16/at_mio16.hpp"
+
+namespace exo::drivers::at_mio16 {
+
+Status AtMio16::init(ports::PortIo& io) {
+  io_ = &io;
+  const auto table = init_table();
+  return run_table(io, base_, table);
+}
+
+Result<Sample> AtMio16::read(unsigned channel, unsigned gain_index) {
+  if (io_ == nullptr) return {{}, counters_.note(Status::kNotReady)};
+  if (channel >= kChannels || gain_index >= kGainCount) return {{}, counters_.note(Status::kBadArgument)};
+  const auto mux = static_cast<std::uint16_t>((channel & u16(MuxGain::kChannelMask)) |
+                                              ((gain_index << kGainShift) & u16(MuxGain::kGainMask)));
+  io_->out16(port(Reg::kMuxGain), mux);
+  io_->out16(port(Reg::kStartConvert), 0);
+  for (unsigned poll = 0; poll < kConvertPolls; ++poll) {
+    const std::uint16_t st = io_->in16(port(Reg::kStatus));
+    // Error flags first: after an overflow/overrun the FIFO head is not this conversion.
+    if ((st & kStatusErrorMask) != 0) {
+      io_->out16(port(Reg::kAdClear), 0);
+      return {{}, counters_.note(Status::kOverflow)};
+    }
+    if ((st & u16(StatusBit::kConvAvail)) != 0) {
+      const std::uint16_t raw = io_->in16(port(Reg::kAdFifo));
+      Sample s;
+      s.counts = to_counts(raw, cfg_.coding);
+      s.volts = to_volts(s.counts, gain_index);
+      s.at_rail = s.counts <= -kAdcHalfScale || s.counts >= kAdcHalfScale - 1;
+      ++conversions_;
+      return {s, Status::kOk};
+    }
+  }
+  // A converter that never finishes: clear it so the next read starts clean.
+  io_->out16(port(Reg::kAdClear), 0);
+  return {{}, counters_.note(Status::kTimeout)};
+}
+
+}  // namespace exo::drivers::at_mio16

@@ -1,0 +1,37 @@
+#include "firmware/drivers/tech80_5312b/tech80_5312b.hpp"
+
+namespace exo::drivers::tech80_5312b {
+
+Status Tech80_5312b::init(ports::PortIo& io) {
+  io_ = &io;
+  (void)run_table(io, base_, init_table());
+  for (unsigned ch = 0; ch < kChannels; ++ch) {
+    const auto r = read_raw(ch);
+    if (!r.ok()) return r.status;
+    last_[ch] = static_cast<std::uint32_t>(r.value) & 0xFFFFFFu;
+    pos_[ch] = r.value;  // a reset counter reads 0; anything else is where we start
+  }
+  return Status::kOk;
+}
+
+Result<std::int32_t> Tech80_5312b::read_raw(unsigned ch) {
+  if (io_ == nullptr) return {0, counters_.note(Status::kNotReady)};
+  if (ch >= kChannels) return {0, counters_.note(Status::kBadArgument)};
+  // Reset the byte pointer and latch the counter, then three data reads, LSB first.
+  io_->out8(port(control_offset(ch)), kCmdLatch);
+  const std::uint32_t b0 = io_->in8(port(data_offset(ch)));
+  const std::uint32_t b1 = io_->in8(port(data_offset(ch)));
+  const std::uint32_t b2 = io_->in8(port(data_offset(ch)));
+  return {sign_extend24(b0 | (b1 << 8) | (b2 << 16)), Status::kOk};
+}
+
+Result<std::int64_t> Tech80_5312b::read(unsigned ch) {
+  const auto r = read_raw(ch);
+  if (!r.ok()) return {0, r.status};
+  const auto now = static_cast<std::uint32_t>(r.value) & 0xFFFFFFu;
+  pos_[ch] += delta24(now, last_[ch]);
+  last_[ch] = now;
+  return {pos_[ch], Status::kOk};
+}
+
+}  // namespace exo::drivers::tech80_5312b

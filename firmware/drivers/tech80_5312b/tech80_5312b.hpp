@@ -1,0 +1,67 @@
+// Technology 80 5312B driver (LS7166-class counters, assumed map: see the regs header):
+// per-channel init, latch and 3-byte read, sign extension from bit 23, unwrapping to 64 bits.
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include "firmware/core/status.hpp"
+#include "firmware/drivers/common/reg_table.hpp"
+#include "firmware/drivers/tech80_5312b/tech80_5312b_regs.hpp"
+#include "firmware/ports/port_io.hpp"
+
+namespace exo::drivers::tech80_5312b {
+
+// Per-channel init: master reset, A/B inputs enabled, binary counting, x4 quadrature, then
+// counter, borrow/carry and byte pointer reset.
+constexpr std::array<RegOp, 5> channel_init_table(unsigned ch) {
+  const std::uint16_t c = control_offset(ch);
+  return {RegOp::out8(c, kCmdMasterReset), RegOp::out8(c, kCmdInputAB), RegOp::out8(c, kCmdOutputBinary),
+          RegOp::out8(c, kCmdQuadX4), RegOp::out8(c, kCmdResetCounter)};
+}
+constexpr std::array<RegOp, 5 * kChannels> init_table() {
+  std::array<RegOp, 5 * kChannels> t{};
+  for (unsigned ch = 0; ch < kChannels; ++ch) {
+    const auto c = channel_init_table(ch);
+    for (unsigned i = 0; i < c.size(); ++i) t[ch * c.size() + i] = c[i];
+  }
+  return t;
+}
+static_assert(table_fits(init_table(), kExtent));
+
+// 24-bit two's complement -> int32.
+constexpr std::int32_t sign_extend24(std::uint32_t v) {
+  v &= 0xFFFFFFu;
+  return (v & 0x800000u) ? static_cast<std::int32_t>(v) - 0x1000000 : static_cast<std::int32_t>(v);
+}
+// Signed change between two 24-bit readings, assuming less than half a turn of the counter
+// (2^23 counts) between reads.
+constexpr std::int32_t delta24(std::uint32_t now, std::uint32_t before) {
+  return sign_extend24((now - before) & 0xFFFFFFu);
+}
+
+class Tech80_5312b {
+ public:
+  constexpr explicit Tech80_5312b(ports::Port base) : base_(base) {}
+
+  // Initialises every channel and takes the first reading as the unwrap origin (0 counts).
+  Status init(ports::PortIo& io);
+  // Latches and reads channel `ch`: the 24-bit counter, sign-extended.
+  Result<std::int32_t> read_raw(unsigned ch);
+  // Latches, reads and unwraps: the 64-bit count since init.
+  Result<std::int64_t> read(unsigned ch);
+
+  const DriverCounters& counters() const { return counters_; }
+  std::int64_t position(unsigned ch) const { return ch < kChannels ? pos_[ch] : 0; }
+  bool ready() const { return io_ != nullptr; }
+
+ private:
+  ports::Port port(std::uint16_t off) const { return static_cast<ports::Port>(base_ + off); }
+
+  ports::Port base_;
+  ports::PortIo* io_ = nullptr;
+  std::array<std::uint32_t, kChannels> last_{};
+  std::array<std::int64_t, kChannels> pos_{};
+  DriverCounters counters_{};
+};
+
+}  // namespace exo::drivers::tech80_5312b
