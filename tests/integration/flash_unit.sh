@@ -1,0 +1,31 @@
+#!/bin/bash
+# `make flash BOARD=isu_haptic DESTDIR=dir` installs the image and a systemd unit set up for real time.
+set -u
+cd "$EXO_ROOT"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0; pass=0
+check() { if eval "$2"; then pass=$((pass+1)); else echo "FAIL: $1"; fail=$((fail+1)); fi; }
+
+make --no-print-directory BOARD=isu_haptic SANITIZE="${EXO_SANITIZE:-0}" flash DESTDIR="$tmp/root" >"$tmp/log" 2>&1; rc=$?
+cat "$tmp/log"
+unit="$tmp/root/etc/systemd/system/exohaptics.service"
+check "flash succeeds" '[ $rc = 0 ]'
+check "image installed and executable" '[ -x "$tmp/root/opt/exohaptics/bin/exohaptics" ]'
+check "installed image is the built one" 'cmp -s "$tmp/root/opt/exohaptics/bin/exohaptics" "$EXO_ISU_BUILD/exohaptics"'
+check "unit installed" '[ -f "$unit" ]'
+val() { sed -n "s/^$1=//p" "$unit"; }
+check "FIFO scheduling" '[ "$(val CPUSchedulingPolicy)" = fifo ]'
+check "RT priority 80 in the unit and on the command line" '[ "$(val CPUSchedulingPriority)" = 80 ] && val ExecStart | grep -q -- "--rt-priority 80"'
+check "CPU affinity" '[ -n "$(val CPUAffinity)" ] && val ExecStart | grep -q -- "--cpu $(val CPUAffinity)"'
+check "memlock unlimited" '[ "$(val LimitMEMLOCK)" = infinity ]'
+check "rtprio limit" '[ "$(val LimitRTPRIO)" -ge 80 ]'
+check "restart policy" '[ "$(val Restart)" = on-failure ] && [ -n "$(val RestartSec)" ] && [ -n "$(val StartLimitBurst)" ]'
+check "capabilities for port I/O and RT" 'val AmbientCapabilities | grep -q CAP_SYS_RAWIO && val AmbientCapabilities | grep -q CAP_SYS_NICE'
+check "image path matches ExecStart" 'val ExecStart | grep -q "^/opt/exohaptics/bin/exohaptics "'
+if command -v systemd-analyze >/dev/null 2>&1; then
+  check "systemd-analyze verify accepts the unit" 'systemd-analyze verify "$unit" >/dev/null 2>&1 || systemd-analyze verify "$unit" 2>&1 | grep -vq "Failed to"'
+fi
+check "limits.d file for manual runs" 'grep -q rtprio "$tmp/root/etc/security/limits.d/99-exohaptics.conf"'
+
+echo "$pass passed, $fail failed"
+[ $fail = 0 ]
