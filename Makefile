@@ -66,6 +66,9 @@ TEST_SRCS    := $(sort $(wildcard tests/unit/*.cpp))
 TEST_SUP_SRCS:= $(sort $(wildcard tests/support/*.cpp))
 TEST_BINS    := $(patsubst tests/unit/%.cpp,$(B)/tests/%,$(TEST_SRCS))
 TEST_SUP_OBJS:= $(patsubst %.cpp,$(B)/obj/%.o,$(TEST_SUP_SRCS))
+# The allocation guard defines the __wrap_ symbols: linked as an object, never left in an archive.
+GUARD_OBJ    := $(B)/obj/firmware/core/alloc_guard.o
+HGUARD_OBJ   := $(HB)/obj/firmware/core/alloc_guard.o
 TEST_LDLIBS  := -lgmock -lgtest -lgtest_main -lpthread -lorocos-kdl -lpng -lm
 INTEG_TESTS  := $(sort $(wildcard tests/integration/*.sh tests/integration/*.py))
 BENCH_SRCS   := $(sort $(wildcard tests/bench/*.cpp))
@@ -137,16 +140,13 @@ $(FW_LIB): $(FW_OBJS)
 	$(Q)rm -f $@ && ar rcs $@ $^
 
 # A static ELF through linker/exohaptics.ld, with a link map and a size report beside it.
-IMAGE_LDFLAGS = -static $(WRAP_LDFLAGS) -Wl,-T,linker/exohaptics.ld -Wl,--defsym=EXO_RAM_BUDGET=$(RAM_BUDGET) \
-                -Wl,-Map,$(basename $@).map -Wl,--gc-sections
-ifeq ($(SANITIZE),1)
-# The sanitizer runtimes need a dynamic link; the linker script and its budget still apply.
-IMAGE_LDFLAGS = $(WRAP_LDFLAGS) -Wl,-T,linker/exohaptics.ld -Wl,--defsym=EXO_RAM_BUDGET=$(RAM_BUDGET) -Wl,-Map,$(basename $@).map
-endif
+# (With SANITIZE=1 the link is dynamic, as the sanitizer runtimes need; the script still applies.)
+LINK_STATIC := $(if $(filter 1,$(SANITIZE)),,-static -Wl,--gc-sections)
+IMAGE_LINK  = $(LINK_STATIC) $(WRAP_LDFLAGS) -Wl,-T,linker/exohaptics.ld -Wl,--defsym=EXO_RAM_BUDGET=$(RAM_BUDGET)
 
 $(IMAGE): $(MAIN_OBJ) $(FW_LIB) linker/exohaptics.ld boards/$(BOARD)/board.mk
 	@$(if $(filter 1,$(V)),,echo "  LD    $@")
-	$(Q)$(CXX) $(FW_CXXFLAGS) $(MAIN_OBJ) $(FW_LIB) $(IMAGE_LDFLAGS) $(BOARD_LDLIBS) -o $@
+	$(Q)$(CXX) $(FW_CXXFLAGS) $(MAIN_OBJ) $(FW_LIB) $(IMAGE_LINK) -Wl,-Map,$(basename $@).map $(BOARD_LDLIBS) -o $@
 	$(Q)linker/size_report.sh $@ $$(($(RAM_BUDGET))) | tee $(B)/exohaptics.size
 
 image: $(IMAGE)
@@ -154,8 +154,7 @@ image: $(IMAGE)
 # Relink the image to IMAGE_OUT with another RAM_BUDGET (used by the linker-budget test).
 IMAGE_OUT ?= $(B)/exohaptics-relink
 image-relink: $(MAIN_OBJ) $(FW_LIB)
-	$(Q)$(CXX) $(FW_CXXFLAGS) $(MAIN_OBJ) $(FW_LIB) -static $(WRAP_LDFLAGS) -Wl,-T,linker/exohaptics.ld \
-	  -Wl,--defsym=EXO_RAM_BUDGET=$(RAM_BUDGET) -Wl,--gc-sections $(BOARD_LDLIBS) -o $(IMAGE_OUT)
+	$(Q)$(CXX) $(FW_CXXFLAGS) $(MAIN_OBJ) $(FW_LIB) $(IMAGE_LINK) $(BOARD_LDLIBS) -o $(IMAGE_OUT)
 
 sizes: $(IMAGE)
 	@cat $(B)/exohaptics.size
@@ -169,17 +168,17 @@ $(HOST_FW_LIB): $(HOST_FW_OBJS)
 	@mkdir -p $(@D)
 	$(Q)rm -f $@ && ar rcs $@ $^
 
-$(HAPTICCTL): $(HB)/obj/host_tools/hapticctl/main.o $(HOST_LIB) $(HOST_FW_LIB)
+$(HAPTICCTL): $(HB)/obj/host_tools/hapticctl/main.o $(HGUARD_OBJ) $(HOST_LIB) $(HOST_FW_LIB)
 	@$(if $(filter 1,$(V)),,echo "  LD    $@")
 	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) $(HOST_LDLIBS) -o $@
 
 host: $(HAPTICCTL)
 
 # ---------------------------------------------------------------------------- tests
-$(B)/tests/%: $(B)/obj/tests/unit/%.o $(TEST_SUP_OBJS) $(FW_LIB) $(HOST_LIB)
+$(B)/tests/%: $(B)/obj/tests/unit/%.o $(TEST_SUP_OBJS) $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB)
 	@mkdir -p $(@D)
 	@$(if $(filter 1,$(V)),,echo "  LD    $@")
-	$(Q)$(CXX) $(HOST_CXXFLAGS) $< $(TEST_SUP_OBJS) $(FW_LIB) $(HOST_LIB) $(WRAP_LDFLAGS) $(TEST_LDLIBS) $(BOARD_LDLIBS) -o $@
+	$(Q)$(CXX) $(HOST_CXXFLAGS) $< $(TEST_SUP_OBJS) $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB) $(WRAP_LDFLAGS) $(TEST_LDLIBS) $(BOARD_LDLIBS) -o $@
 
 # ctest runs a CTestTestfile.cmake written here: one entry per unit binary and per
 # integration script, so the summary counts every suite.
@@ -213,7 +212,7 @@ dyngen:
 	$(PYTHON) host_tools/dyngen/puma_dyngen.py --out firmware/control/puma_abbrev_dynamics.hpp
 
 # ---------------------------------------------------------------------------- benchmarks
-$(B)/bench/%: $(B)/obj/tests/bench/%.o $(FW_LIB) $(HOST_LIB)
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB)
 	@mkdir -p $(@D)
 	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) -lbenchmark -lpthread -lorocos-kdl -lpng -lm $(BOARD_LDLIBS) -o $@
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,8 +25,11 @@ struct Argv {
   char** argv() { return p.data(); }
 };
 
+// Options keep pointers into argv, as with a real argv: the Argv must outlive them.
 ParseResult parse(std::vector<std::string> v, Options& o) {
-  Argv a(std::move(v));
+  static std::vector<std::unique_ptr<Argv>> keep;
+  keep.push_back(std::make_unique<Argv>(std::move(v)));
+  Argv& a = *keep.back();
   std::FILE* sink = std::fopen("/dev/null", "w");
   const auto r = parse_args(a.argc(), a.argv(), o, nullptr, nullptr, sink);
   std::fclose(sink);
