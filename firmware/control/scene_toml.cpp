@@ -1,0 +1,238 @@
+// The one translation unit that instantiates toml++ (header-only, no exceptions).
+#define TOML_HEADER_ONLY 1
+#define TOML_EXCEPTIONS 0
+#include <toml++/toml.h>
+
+#include "firmware/control/scene_toml.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+namespace exo::control {
+namespace {
+
+struct Ctx {
+  std::string_view source;
+  SceneParseError& err;
+};
+
+void fail(Ctx& c, const toml::source_region& where, const char* prim, const char* field, const char* what,
+          Status st = Status::kBadArgument, double value = 0.0, double limit = 0.0) {
+  c.err.line = where.begin.line;
+  c.err.column = where.begin.column;
+  if (c.err.scene.ok()) set_error(c.err.scene, st, c.err.scene.index, prim, field, value, limit, what);
+  const std::string src(c.source);
+  if (prim && prim[0]) {
+    std::snprintf(c.err.message.data(), c.err.message.size(), "%s:%u:%u: %s.%s: %s", src.c_str(),
+                  static_cast<unsigned>(c.err.line), static_cast<unsigned>(c.err.column), prim, field, what);
+  } else {
+    std::snprintf(c.err.message.data(), c.err.message.size(), "%s:%u:%u: %s: %s", src.c_str(),
+                  static_cast<unsigned>(c.err.line), static_cast<unsigned>(c.err.column), field, what);
+  }
+}
+
+// One settable field of a primitive.
+struct FieldRef {
+  const char* key;
+  double* num = nullptr;
+  Side* side = nullptr;
+  bool required = false;
+};
+
+constexpr std::size_t kMaxFields = 12;
+struct FieldList {
+  std::array<FieldRef, kMaxFields> f{};
+  std::size_t n = 0;
+  void num(const char* k, double& d, bool req = false) { f[n++] = FieldRef{k, &d, nullptr, req}; }
+  void side(const char* k, Side& s) { f[n++] = FieldRef{k, nullptr, &s, false}; }
+};
+
+FieldList fields_of(Primitive& p) {
+  FieldList l;
+  switch (p.kind) {
+    case PrimitiveKind::kWall:
+      l.num("pos_m", p.wall.pos_m, true);
+      l.side("side", p.wall.side);
+      l.num("k_npm", p.wall.k_npm, true);
+      l.num("b_nspm", p.wall.b_nspm);
+      break;
+    case PrimitiveKind::kButton:
+      l.num("pos_m", p.button.pos_m, true);
+      l.side("side", p.button.side);
+      l.num("f_init_n", p.button.f_init_n);
+      l.num("f_detent_n", p.button.f_detent_n);
+      l.num("f_drop_n", p.button.f_drop_n);
+      l.num("x2_m", p.button.x2_m);
+      l.num("x3_m", p.button.x3_m);
+      l.num("x4_m", p.button.x4_m);
+      l.num("k_stiff_npm", p.button.k_stiff_npm);
+      l.num("b_nspm", p.button.b_nspm);
+      break;
+    case PrimitiveKind::kYoyo:
+      l.num("mass_kg", p.yoyo.mass_kg, true);
+      l.num("k_npm", p.yoyo.k_npm, true);
+      l.num("b_nspm", p.yoyo.b_nspm);
+      l.num("rest_offset_m", p.yoyo.rest_offset_m);
+      l.num("gravity_mps2", p.yoyo.gravity_mps2);
+      break;
+    case PrimitiveKind::kMass:
+      l.num("mass_kg", p.mass.mass_kg, true);
+      l.num("b_nspm", p.mass.b_nspm);
+      l.num("gravity_mps2", p.mass.gravity_mps2);
+      l.num("max_speed_mps", p.mass.max_speed_mps);
+      break;
+    case PrimitiveKind::kClay:
+      l.num("pos_m", p.clay.pos_m, true);
+      l.side("side", p.clay.side);
+      l.num("k_npm", p.clay.k_npm, true);
+      l.num("b_nspm", p.clay.b_nspm);
+      l.num("yield_force_n", p.clay.yield_force_n);
+      l.num("stale_hold_s", p.clay.stale_hold_s);
+      l.num("stale_fade_s", p.clay.stale_fade_s);
+      break;
+    case PrimitiveKind::kCount: break;
+  }
+  return l;
+}
+
+bool kind_from(std::string_view s, PrimitiveKind& k) {
+  for (std::uint8_t i = 0; i < static_cast<std::uint8_t>(PrimitiveKind::kCount); ++i) {
+    if (s == to_string(static_cast<PrimitiveKind>(i))) {
+      k = static_cast<PrimitiveKind>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
+bool parse_primitive(Ctx& c, const toml::table& t, std::uint8_t index, Primitive& p) {
+  c.err.scene.index = index;
+  const toml::node* name = t.get("name");
+  if (!name || !name->is_string()) {
+    fail(c, name ? name->source() : t.source(), "", "name", "each [[primitive]] needs a string 'name'");
+    return false;
+  }
+  const std::string& nm = name->as_string()->get();
+  if (nm.empty() || nm.size() >= kNameLen) {
+    fail(c, name->source(), "", "name", "name must have 1..23 characters");
+    return false;
+  }
+  set_name(p.name, nm.c_str());
+  const toml::node* kind = t.get("kind");
+  if (!kind || !kind->is_string() || !kind_from(kind->as_string()->get(), p.kind)) {
+    fail(c, kind ? kind->source() : t.source(), p.name.data(), "kind",
+         "needs kind = \"wall\" | \"button\" | \"yoyo\" | \"mass\" | \"clay\"");
+    return false;
+  }
+  FieldList l = fields_of(p);
+  for (auto&& [key, node] : t) {
+    const std::string_view k = key.str();
+    if (k == "name" || k == "kind") continue;
+    const FieldRef* f = nullptr;
+    for (std::size_t i = 0; i < l.n; ++i)
+      if (k == l.f[i].key) f = &l.f[i];
+    if (!f) {
+      const std::string ks(k);
+      char what[96];
+      std::snprintf(what, sizeof what, "unknown field for a %s", to_string(p.kind));
+      fail(c, key.source(), p.name.data(), ks.c_str(), what);
+      return false;
+    }
+    if (f->num) {
+      const auto v = node.value<double>();
+      if (!node.is_number() || !v) {
+        fail(c, node.source(), p.name.data(), f->key, "must be a number");
+        return false;
+      }
+      *f->num = *v;
+    } else {
+      const auto* s = node.as_string();
+      if (!s || (s->get() != "below" && s->get() != "above")) {
+        fail(c, node.source(), p.name.data(), f->key, "must be \"below\" or \"above\"");
+        return false;
+      }
+      *f->side = s->get() == "below" ? Side::kBelow : Side::kAbove;
+    }
+  }
+  for (std::size_t i = 0; i < l.n; ++i) {
+    if (l.f[i].required && !t.contains(l.f[i].key)) {
+      fail(c, t.source(), p.name.data(), l.f[i].key, "required field missing");
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool parse_scene_toml(std::string_view text, std::string_view source_name, Scene& out, SceneParseError& err) {
+  err = SceneParseError{};
+  out = Scene{};
+  Ctx c{source_name, err};
+  toml::parse_result r = toml::parse(text, source_name);
+  if (!r) {
+    const toml::parse_error& pe = r.error();
+    fail(c, pe.source(), "", "syntax", std::string(pe.description()).c_str(), Status::kBadArgument);
+    return false;
+  }
+  const toml::table& root = r.table();
+  for (auto&& [key, node] : root) {
+    const std::string_view k = key.str();
+    if (k == "name") {
+      if (!node.is_string() || node.as_string()->get().size() >= kNameLen) {
+        fail(c, node.source(), "", "name", "scene name must be a string of at most 23 characters");
+        return false;
+      }
+      set_name(out.name, node.as_string()->get().c_str());
+    } else if (k == "admission_override") {
+      if (!node.is_boolean()) {
+        fail(c, node.source(), "", "admission_override", "must be true or false");
+        return false;
+      }
+      out.admission_override = node.as_boolean()->get();
+    } else if (k == "primitive") {
+      const toml::array* arr = node.as_array();
+      if (!arr || !arr->is_array_of_tables()) {
+        fail(c, node.source(), "", "primitive", "must be an array of tables ([[primitive]])");
+        return false;
+      }
+      if (arr->size() > kMaxPrimitives) {
+        fail(c, (*arr)[kMaxPrimitives].source(), "", "primitive", "too many primitives (at most 8)",
+             Status::kOutOfRange, static_cast<double>(arr->size()), static_cast<double>(kMaxPrimitives));
+        return false;
+      }
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        if (!parse_primitive(c, *(*arr)[i].as_table(), static_cast<std::uint8_t>(i), out.prims[i])) return false;
+        out.count = static_cast<std::uint8_t>(i + 1);
+      }
+    } else {
+      const std::string ks(k);
+      fail(c, key.source(), "", ks.c_str(), "unknown top-level key (name, admission_override, [[primitive]])");
+      return false;
+    }
+  }
+  if (out.name[0] == '\0') {
+    fail(c, root.source(), "", "name", "the scene needs a name");
+    return false;
+  }
+  const SceneError ve = validate(out);
+  if (!ve.ok()) {
+    // Point at the offending key's line.
+    toml::source_region where = root.source();
+    const toml::array* arr = root.get_as<toml::array>("primitive");
+    if (arr && ve.index < arr->size()) {
+      const toml::table* t = (*arr)[ve.index].as_table();
+      where = t->source();
+      if (const toml::node* n = t->get(ve.field.data())) where = n->source();
+    }
+    err.scene = ve;
+    char what[160];
+    std::snprintf(what, sizeof what, "%s (value %g, limit %g)", ve.reason.data(), ve.value, ve.limit);
+    fail(c, where, ve.primitive.data(), ve.field.data(), what, ve.status, ve.value, ve.limit);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace exo::control

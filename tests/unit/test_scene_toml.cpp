@@ -1,0 +1,107 @@
+// Scene files: every example parses; each kind of error names the file, line and field.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "firmware/control/scene_toml.hpp"
+
+using namespace exo::control;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST(SceneToml, ExamplesParse) {
+  const char* files[] = {"wall", "button", "yoyo", "mass", "clay"};
+  const PrimitiveKind kinds[] = {PrimitiveKind::kWall, PrimitiveKind::kButton, PrimitiveKind::kYoyo,
+                                 PrimitiveKind::kMass, PrimitiveKind::kClay};
+  for (int i = 0; i < 5; ++i) {
+    const std::string path = std::string("scenes/") + files[i] + ".toml";
+    const std::string text = slurp(path);
+    ASSERT_FALSE(text.empty()) << path << " (run from the repository root)";
+    Scene s;
+    SceneParseError e;
+    ASSERT_TRUE(parse_scene_toml(text, path, s, e)) << e.message.data();
+    EXPECT_EQ(s.count, 1);
+    EXPECT_EQ(s.prims[0].kind, kinds[i]) << path;
+  }
+}
+
+TEST(SceneToml, WallValues) {
+  Scene s;
+  SceneParseError e;
+  ASSERT_TRUE(parse_scene_toml(slurp("scenes/wall.toml"), "wall.toml", s, e)) << e.message.data();
+  EXPECT_STREQ(s.name.data(), "wall");
+  EXPECT_STREQ(s.prims[0].name.data(), "floor");
+  EXPECT_DOUBLE_EQ(s.prims[0].wall.pos_m, -0.10);
+  EXPECT_DOUBLE_EQ(s.prims[0].wall.k_npm, 2333.0);
+  EXPECT_EQ(s.prims[0].wall.side, Side::kBelow);
+  EXPECT_FALSE(s.admission_override);
+}
+
+TEST(SceneToml, IntegersAreNumbers) {
+  Scene s;
+  SceneParseError e;
+  ASSERT_TRUE(parse_scene_toml("name='a'\n[[primitive]]\nname='w'\nkind='wall'\npos_m=0\nk_npm=1000\n", "x", s, e))
+      << e.message.data();
+  EXPECT_DOUBLE_EQ(s.prims[0].wall.k_npm, 1000.0);
+}
+
+struct BadCase {
+  const char* text;
+  unsigned line;
+  const char* field;
+};
+
+TEST(SceneToml, ErrorsNameFileLineField) {
+  const BadCase cases[] = {
+      {"name='a'\n[[primitive]]\nname='w'\nkind='wall'\npos_m=0\nk_npm=1e9\n", 6, "k_npm"},
+      {"name='a'\n[[primitive]]\nname='w'\nkind='wall'\npos_m=0\nk_npn=100\n", 6, "k_npn"},
+      {"name='a'\n[[primitive]]\nname='w'\nkind='wal'\npos_m=0\n", 4, "kind"},
+      {"name='a'\n[[primitive]]\nname='w'\nkind='wall'\npos_m='x'\nk_npm=1\n", 5, "pos_m"},
+      {"name='a'\n[[primitive]]\nname='w'\nkind='wall'\npos_m=0\nside='left'\nk_npm=1\n", 6, "side"},
+      {"name='a'\n[[primitive]]\nname='w'\nkind='wall'\nk_npm=1\n", 2, "pos_m"},
+      {"name='a'\n[[primitive]]\nname='b'\nkind='button'\npos_m=0\nx2_m=0.02\nx3_m=0.01\n", 7, "x3_m"},
+      {"name='a'\n[[primitive]]\nname='w'\nkind='wall'\npos_m=0\nk_npm=nan\n", 6, "k_npm"},
+      {"name='a'\nfoo=1\n", 2, "foo"},
+      {"name='a'\n[[primitive]]\nname='w'\nkind='wall'\npos_m=0\nk_npm=1\n[[primitive]]\nname='w'\nkind='wall'\n"
+       "pos_m=0\nk_npm=1\n",
+       8, "name"},
+      {"name='a'\n[[primitive]\n", 2, "syntax"},
+  };
+  for (const BadCase& bc : cases) {
+    Scene s;
+    SceneParseError e;
+    EXPECT_FALSE(parse_scene_toml(bc.text, "bad.toml", s, e)) << bc.text;
+    EXPECT_EQ(e.line, bc.line) << bc.text << "\n" << e.message.data();
+    EXPECT_STREQ(e.scene.field.data(), bc.field) << e.message.data();
+    EXPECT_NE(std::string(e.message.data()).find("bad.toml:"), std::string::npos) << e.message.data();
+  }
+}
+
+TEST(SceneToml, RangeErrorCarriesValueAndLimit) {
+  Scene s;
+  SceneParseError e;
+  ASSERT_FALSE(parse_scene_toml("name='a'\n[[primitive]]\nname='w'\nkind='wall'\npos_m=0\nk_npm=30000\n", "f", s, e));
+  EXPECT_STREQ(e.scene.primitive.data(), "w");
+  EXPECT_DOUBLE_EQ(e.scene.value, 30000.0);
+  EXPECT_DOUBLE_EQ(e.scene.limit, SceneLimits::kMaxStiffnessNpm);
+}
+
+TEST(SceneToml, TooManyPrimitives) {
+  std::string t = "name='a'\n";
+  for (int i = 0; i < 9; ++i) t += "[[primitive]]\nname='w" + std::to_string(i) + "'\nkind='wall'\npos_m=0\nk_npm=1\n";
+  Scene s;
+  SceneParseError e;
+  EXPECT_FALSE(parse_scene_toml(t, "f", s, e));
+  EXPECT_STREQ(e.scene.field.data(), "primitive");
+}
