@@ -1,0 +1,76 @@
+// PUMA 560 parameters: the dissertation's Maple appendix (Armstrong, Khatib & Burdick 1986, with
+// the dissertation's heavier link 6), Craig's modified Denavit-Hartenberg convention. These are the
+// one source for the full recursive Newton-Euler, the kinematics and (mirrored, checked by a test)
+// the symbolic generator in host_tools/dyngen.
+#pragma once
+#include <array>
+
+namespace exo::control::puma {
+
+inline constexpr int kDof = 6;
+inline constexpr double kPi = 3.14159265358979323846;
+
+// Modified DH row i: frame i-1 -> i is Rx(alpha) Tx(a) Rz(theta) Tz(d).
+struct DhRow {
+  double alpha_rad;
+  double a_m;
+  double d_m;
+};
+inline constexpr std::array<DhRow, kDof> kDh{{
+    {0.0, 0.0, 0.0},
+    {-kPi / 2, 0.0, 0.2435},
+    {0.0, 0.4318, -0.0934},
+    {kPi / 2, -0.0203, 0.4331},
+    {-kPi / 2, 0.0, 0.0},
+    {kPi / 2, 0.0, 0.0},
+}};
+
+inline constexpr std::array<double, kDof> kMass_kg{0.0, 17.4, 4.8, 0.82, 0.35, 0.63};
+// Principal inertias about each link's centre of mass, link frame (the appendix prints I1zz "035").
+inline constexpr std::array<std::array<double, 3>, kDof> kInertia_kgm2{{
+    {0.0, 0.0, 0.35},
+    {0.13, 0.524, 0.539},
+    {0.066, 0.0125, 0.086},
+    {0.0018, 0.0018, 0.0013},
+    {0.0003, 0.0003, 0.0004},
+    {0.00015, 0.00015, 0.00004},
+}};
+inline constexpr std::array<std::array<double, 3>, kDof> kCom_m{{
+    {0.0, 0.0, 0.0},
+    {0.068, 0.006, -0.016},
+    {0.0, -0.07, 0.014},
+    {0.0, 0.0, -0.019},
+    {0.0, 0.0, 0.0},
+    {0.0, 0.0, 0.06},
+}};
+// Craig's trick: gravity as an upward base acceleration (base z up).
+inline constexpr double kGravity_mps2 = 9.81;
+
+// Rotor inertia (motor side) and gear ratio, as in Armstrong's model / mdl_puma560akb. The
+// dissertation replaced motor 2's inertia by an unpublished value; we keep Armstrong's.
+inline constexpr std::array<double, kDof> kMotorInertia_kgm2{291e-6, 409e-6, 299e-6, 35e-6, 35e-6, 35e-6};
+inline constexpr std::array<double, kDof> kGearRatio{-62.6111, 107.815, -53.7063, 76.0364, 71.923, 76.686};
+
+// Reflected rotor inertia at the joint, Jm G^2 [kg m^2] (about 1.14, 4.75, 0.86, 0.20, 0.18, 0.21).
+constexpr double reflected_inertia(int i) {
+  return kMotorInertia_kgm2[static_cast<unsigned>(i)] * kGearRatio[static_cast<unsigned>(i)] *
+         kGearRatio[static_cast<unsigned>(i)];
+}
+
+// Friction, motor side (standard-DH toolbox model): viscous [N m s/rad], Coulomb (+, -) [N m].
+// Reflected to the joint: B G^2 and Tc |G|. Used by the sim plant, not by the model.
+inline constexpr std::array<double, kDof> kMotorViscous{1.48e-3, 0.817e-3, 1.38e-3, 71.2e-6, 82.6e-6, 36.7e-6};
+inline constexpr std::array<double, kDof> kMotorCoulombPos{0.395, 0.126, 0.132, 11.2e-3, 9.26e-3, 3.96e-3};
+inline constexpr std::array<double, kDof> kMotorCoulombNeg{-0.435, -0.071, -0.105, -16.9e-3, -14.5e-3, -10.5e-3};
+
+// Joint limits [rad] (commonly quoted +-160, +-110, +-135, +-266, +-100, +-266 deg).
+inline constexpr std::array<double, kDof> kJointMin_rad{-160 * kPi / 180, -110 * kPi / 180, -135 * kPi / 180,
+                                                        -266 * kPi / 180, -100 * kPi / 180, -266 * kPi / 180};
+inline constexpr std::array<double, kDof> kJointMax_rad{160 * kPi / 180, 110 * kPi / 180, 135 * kPi / 180,
+                                                        266 * kPi / 180, 100 * kPi / 180, 266 * kPi / 180};
+// Assumption (not in the dissertation): peak joint torques [N m] of the PUMA 560 amplifiers as
+// commonly quoted, and joint speed limits [rad/s] (82, 74, 122, 228, 241, 228 deg/s, rounded up).
+inline constexpr std::array<double, kDof> kTorqueMax_nm{97.6, 186.4, 89.4, 24.2, 20.1, 21.3};
+inline constexpr std::array<double, kDof> kVelocityMax_radps{1.5, 1.5, 2.2, 4.0, 4.2, 4.0};
+
+}  // namespace exo::control::puma
