@@ -186,7 +186,7 @@ $(B)/tests/CTestTestfile.cmake: $(TEST_BINS) $(INTEG_TESTS) Makefile
 	@mkdir -p $(@D)
 	@{ for t in $(notdir $(TEST_BINS)); do \
 	     echo "add_test($$t \"$(CURDIR)/$(B)/tests/$$t\" --gtest_color=no)"; \
-	     echo "set_tests_properties($$t PROPERTIES TIMEOUT 300)"; done; \
+	     echo "set_tests_properties($$t PROPERTIES TIMEOUT 300 WORKING_DIRECTORY \"$(CURDIR)\" ENVIRONMENT \"EXO_ROOT=$(CURDIR)\")"; done; \
 	   for s in $(INTEG_TESTS); do n=$$(basename $$s); n=$${n%.*}; \
 	     case $$s in *.py) r=$(PYTHON);; *) r=/bin/bash;; esac; \
 	     echo "add_test(integ_$$n $$r \"$(CURDIR)/$$s\")"; \
