@@ -44,6 +44,16 @@ void write_stats_json(const Exec& ex, double wall_s, const char* board, bool loc
     std::fprintf(out, "\"count\": %llu, \"min_us\": %.3f, \"mean_us\": %.3f, \"max_us\": %.3f, \"p99_us\": %u",
                  static_cast<unsigned long long>(s.count), static_cast<double>(s.min_or_zero()) * 1e-3,
                  s.mean_ns() * 1e-3, static_cast<double>(s.max_ns) * 1e-3, s.quantile_us(0.99));
+    // The 1 us histogram, sparse: {"bin_us": count}; bin "overflow" holds >= kHistBins us.
+    std::fprintf(out, ", \"hist_us\": {");
+    bool first = true;
+    for (std::uint32_t b = 0; b <= exec::kHistBins; ++b) {
+      if (!s.hist_us[b]) continue;
+      if (b == exec::kHistBins) std::fprintf(out, "%s\"overflow\": %u", first ? "" : ", ", s.hist_us[b]);
+      else std::fprintf(out, "%s\"%u\": %u", first ? "" : ", ", b, s.hist_us[b]);
+      first = false;
+    }
+    std::fprintf(out, "}");
   };
   for (std::size_t i = 0; i < Exec::size(); ++i) {
     const auto& t = ex.task(i);
