@@ -1,0 +1,72 @@
+// The exoskeleton's 2-DOF linkage (dissertation section 2.2.3): theta1 proximal, theta2 distal,
+// theta3 = 1.5 theta2 through gears, each joint driven by a geared DC motor through the LM12
+// power stage, with the gravity terms of eq. 2.4-2.5 computed from the variable-length virtual
+// links d1, d2 (eq. 2.2-2.3). Joint inertia is taken as diagonal (the links are light and the
+// reflected rotor inertia dominates) [A].
+#pragma once
+#include <array>
+
+#include "boards/isu_haptic/rig.hpp"
+
+namespace exo::sim {
+
+// Link lengths a..m and the fixed angles phi1, phi2 of Figure 2-6. The dissertation does not
+// give them: plausible values for a finger-sized linkage [A].
+struct ExoGeometry {
+  double a = 0.030, b = 0.055, c = 0.010, d = 0.012, e = 0.020, f = 0.045, g = 0.008;
+  double h = 0.010, j = 0.015, k = 0.030, l = 0.010, m = 0.006;
+  double phi1_rad = 0.5235987755982988;  // 30 deg
+  double phi2_rad = 0.3490658503988659;  // 20 deg
+};
+
+struct Vec2 {
+  double x = 0.0, y = 0.0;
+};
+
+// Eq. 2.2 and 2.3: the two virtual-link end points and lengths.
+Vec2 exo_p1(const ExoGeometry& g, double th1);
+Vec2 exo_p2(const ExoGeometry& g, double th1, double th2);
+// Eq. 2.4, 2.5: gravity torques [N m] on the proximal and distal joints.
+std::array<double, 2> exo_gravity_nm(const ExoGeometry& g, double m1_kg, double m2_kg, double th1, double th2,
+                                     double g_mps2 = 9.81);
+
+// Motor and stage values follow the rig's assumed drive (boards/isu_haptic/rig.hpp) so the
+// firmware's torque-per-volt scale is what the plant does at stall.
+struct ExoParams {
+  ExoGeometry geom{};
+  std::array<double, 2> link_mass_kg{0.30, 0.20};        // [A] moving masses of links 1, 2 (rig total 1.3 kg)
+  std::array<double, 2> link_inertia_kgm2{4e-4, 1.5e-4}; // [A] about each joint
+  std::array<double, 2> gear_ratio = rig::kExoGearRatio;
+  std::array<double, 2> rotor_inertia_kgm2{1.2e-6, 1.2e-6};  // [A] small coreless DC motor
+  std::array<double, 2> torque_const_nm_per_a{0.023, 0.023};  // rig.hpp; back-EMF constant equal in SI
+  std::array<double, 2> winding_ohm{2.0, 2.0};                // rig.hpp
+  std::array<double, 2> amp_gain_v_per_v{2.0, 2.0};           // rig.hpp: 324 + LM12 stage
+  std::array<double, 2> current_limit_a{5.0, 5.0};            // [A] LM12 current limit
+  std::array<double, 2> viscous_nms{2e-3, 1e-3};              // [A] joint-side
+  std::array<double, 2> theta_min_rad = rig::kExoJointMinRad;  // hard stops at the rig's range
+  std::array<double, 2> theta_max_rad = rig::kExoJointMaxRad;
+  double gravity_mps2 = 9.81;
+};
+
+struct ExoState {
+  std::array<double, 2> theta_rad = rig::kExoHomeRad;  // 60 deg, 0
+  std::array<double, 2> omega_radps{};
+  std::array<double, 2> motor_current_a{};
+};
+
+class Exo {
+ public:
+  ExoParams p{};
+  ExoState s{};
+
+  double joint_inertia(unsigned i) const {
+    return p.link_inertia_kgm2[i] + p.gear_ratio[i] * p.gear_ratio[i] * p.rotor_inertia_kgm2[i];
+  }
+  // Motor shaft angle [rad] of joint i (what the encoder sees).
+  double motor_angle_rad(unsigned i) const { return s.theta_rad[i] * p.gear_ratio[i]; }
+
+  // One semi-implicit Euler step with the amplifier input volts and external joint torques held.
+  void step(double dt, const std::array<double, 2>& dac_v, const std::array<double, 2>& ext_torque_nm);
+};
+
+}  // namespace exo::sim

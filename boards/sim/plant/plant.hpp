@@ -1,0 +1,142 @@
+// The whole plant behind the emulated cards: finger and hand, coil and amplifier, exoskeleton,
+// the two PSDs, the PUMA 560 with the hand on its grip, the wrist F/T sensor, and the faults a
+// scenario injects. SI units inside; the wiring to card channels and the scale factors are the
+// rig's (boards/isu_haptic/rig.hpp), so the firmware's conversions invert exactly what the
+// plant produces.
+//
+// Coordinates: the finger moves on the arc about the proximal knuckle (the exoskeleton's
+// virtual pivot, section 2.2.2); finger_pos_m is arc length at the coil radius from the home
+// pose. The yoke sits on the same arc at radius coil_radius_m, so the proximal PSD sees
+// finger_pos_m - coil_radius_m * (theta1 - 60 deg). The distal joint is the same with the distal
+// finger segment and theta2. The coil force acts along the arc; its reaction acts on the yoke.
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include "boards/sim/plant/coil.hpp"
+#include "boards/sim/plant/exo.hpp"
+#include "boards/sim/plant/finger.hpp"
+#include "boards/sim/plant/intent.hpp"
+#include "boards/sim/plant/psd.hpp"
+#include "boards/sim/plant/puma.hpp"
+#include "boards/sim/plant/rng.hpp"
+
+namespace exo::sim {
+
+// Faults a scenario can inject. Bit numbers are the plant log's fault_injected column.
+enum class InjectedFault : std::uint8_t {
+  kEncoderGlitch = 0,  // an encoder count jumps (the counter gains `counts` edges)
+  kAdcNoConvert = 1,   // the AT-MIO-16 never raises conversion-available
+  kPsdSaturation = 2,  // a PSD output sits at the rail
+  kDacIgnored = 3,     // writes to a DAC channel are dropped (it holds its last value)
+  kFtStuck = 4,        // the F/T controller keeps answering with one frozen sample
+  kLinkSilence = 5,    // the host link carries nothing
+  kCount = 6,
+};
+const char* to_string(InjectedFault f);
+
+enum class Card : std::uint8_t { kNone, kMio, kAo, kEnc, kTrc, kFt };
+
+struct FaultSpec {
+  InjectedFault kind = InjectedFault::kCount;
+  double t_s = 0.0;
+  double duration_s = 0.0;  // 0: until the end
+  Card card = Card::kNone;
+  unsigned channel = 0;
+  std::int32_t counts = 0;  // encoder glitch size
+};
+
+// What the emulators consult, refreshed at every plant step from the fault schedule.
+struct ActiveFaults {
+  std::uint32_t bits = 0;                  // InjectedFault bits active now
+  std::uint32_t psd_saturated_mask = 0;
+  std::uint32_t ao_ignored_mask = 0;       // AT-AO-10 channels
+  std::uint32_t trc_ignored_mask = 0;      // TRC004 DAC joints
+  std::array<std::int64_t, 2> exo_glitch_edges{};
+  std::array<std::int64_t, 6> puma_glitch_counts{};
+  bool has(InjectedFault f) const { return (bits >> static_cast<unsigned>(f)) & 1u; }
+};
+
+struct HandParams {
+  double stiffness_npm = 300.0;  // [A] arm stiffness at the grip (Tsuji et al.: a few hundred N/m)
+  double damping_nspm = 15.0;    // [A]
+};
+
+struct PlantParams {
+  double step_s = 1e-4;             // 10 kHz
+  double coil_radius_m = 0.05;      // [A] knuckle to coil centre (the arc of finger_pos_m)
+  double distal_radius_m = 0.03;    // [A] distal pivot to the distal PSD's light source
+  double ft_noise_counts = 0.3;     // [A] F/T noise, counts rms
+  double monitor_noise_v = 1e-3;    // [A] coil current monitor noise
+};
+
+class Plant {
+ public:
+  static constexpr std::size_t kMaxFaults = 16;
+
+  PlantParams p{};
+  Finger finger{};      // proximal: carries the coil
+  Finger distal{};      // distal segment (its own PSD), no actuator
+  Coil coil{};
+  std::array<Psd, 2> psd{};
+  Exo exo{};
+  Puma puma{};
+  HandParams hand{};
+  Rng rng{1};
+
+  IntentScript<1> finger_intent{};
+  IntentScript<1> distal_intent{};
+  IntentScript<3> hand_intent{};  // grip offset from the start position, base frame [m]
+
+  std::array<FaultSpec, kMaxFaults> faults{};
+  std::size_t fault_count = 0;
+  ActiveFaults active{};
+  std::uint32_t injected_ever = 0;  // every fault bit that has been active so far
+
+  // Sets the start state (call after parameters are final): exoskeleton at home, finger aligned.
+  void reset(std::uint64_t seed);
+  void step();  // one step of p.step_s with the inputs held
+  double time_s() const { return t_s_; }
+
+  // ---- inputs (written by the DAC emulators; held between writes)
+  void set_ao_volts(unsigned channel, double v);
+  void set_puma_dac(unsigned joint, std::uint16_t code);
+  void set_arm_power(bool on) { arm_power_ = on; }
+  bool arm_power() const { return arm_power_; }
+
+  // ---- sensors (read by the ADC / counter emulators)
+  double mio_volts(unsigned channel);                  // AT-MIO-16 input channel (PSDs, coil monitor)
+  std::int64_t exo_encoder_edges(unsigned ch) const;   // x4 edges since home, glitches included
+  std::int64_t puma_encoder_counts(unsigned j) const;  // raw TRC004 count (before 16-bit wrap)
+  std::array<double, 6> ft_reading();                  // what the F/T sensor measures (N, N m, sensor frame)
+
+  // ---- truth, for the plant log and the tests
+  double coil_current_cmd_a() const { return coil_cmd_a_; }
+  double coil_force_n() const { return coil_force_n_; }
+  std::array<double, 2> psd_error_m() const;
+  std::array<double, 2> exo_dac_v() const { return exo_v_; }
+  Vec6 puma_torque_cmd_nm() const { return puma_tau_cmd_; }
+  V3 grip_force_n() const { return grip_force_; }
+  std::array<double, 6> ft_truth() const { return ft_truth_; }
+  Vec6 puma_torque_applied_nm() const { return applied_tau_; }
+
+  double ao_volts(unsigned channel) const { return channel < ao_v_.size() ? ao_v_[channel] : 0.0; }
+
+ private:
+  void update_faults();
+  double t_s_ = 0.0;
+  std::array<double, 10> ao_v_{};
+  std::array<double, 2> exo_v_{};
+  double coil_cmd_a_ = 0.0;
+  double coil_force_n_ = 0.0;
+  Vec6 puma_tau_cmd_{};
+  bool arm_power_ = false;
+  V3 grip_start_{};
+  V3 grip_force_{};
+  std::array<double, 6> ft_truth_{};
+  std::array<double, 6> ft_frozen_{};
+  Vec6 applied_tau_{};
+  std::array<double, 6> ft_reading_live();
+};
+
+}  // namespace exo::sim

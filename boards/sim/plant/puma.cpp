@@ -1,0 +1,273 @@
+#include "boards/sim/plant/puma.hpp"
+
+#include <cmath>
+
+#include "firmware/control/puma_rne.hpp"
+
+namespace exo::sim {
+namespace {
+
+struct M3 {
+  double m[9];  // row-major
+};
+V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 mul(const M3& R, V3 v) {
+  return {R.m[0] * v.x + R.m[1] * v.y + R.m[2] * v.z, R.m[3] * v.x + R.m[4] * v.y + R.m[5] * v.z,
+          R.m[6] * v.x + R.m[7] * v.y + R.m[8] * v.z};
+}
+M3 mul(const M3& A, const M3& B) {
+  M3 C{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      C.m[r * 3 + c] = A.m[r * 3] * B.m[c] + A.m[r * 3 + 1] * B.m[3 + c] + A.m[r * 3 + 2] * B.m[6 + c];
+  return C;
+}
+V3 v3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+// The joint transforms of one configuration: R_{i-1,i} and the origin of frame i in frame i-1.
+struct Chain {
+  M3 R[6];
+  V3 P[6];
+};
+
+Chain make_chain(const PumaParams& p, const Vec6& q) {
+  Chain c{};
+  for (int i = 0; i < 6; ++i) {
+    const unsigned u = static_cast<unsigned>(i);
+    const double ca = std::cos(p.alpha_rad[u]), sa = std::sin(p.alpha_rad[u]);
+    const double ct = std::cos(q[static_cast<unsigned>(i)]), st = std::sin(q[static_cast<unsigned>(i)]);
+    c.R[i] = M3{{ct, -st, 0, st * ca, ct * ca, -sa, st * sa, ct * sa, ca}};
+    c.P[i] = V3{p.a_m[u], -sa * p.d_m[u], ca * p.d_m[u]};
+  }
+  return c;
+}
+
+bool cholesky_solve(double A[36], const Vec6& b, Vec6& x) {
+  // In-place lower Cholesky factor of the symmetric positive-definite A.
+  for (int j = 0; j < 6; ++j) {
+    double s = A[j * 6 + j];
+    for (int k = 0; k < j; ++k) s -= A[j * 6 + k] * A[j * 6 + k];
+    if (!(s > 0)) return false;
+    const double djj = std::sqrt(s);
+    A[j * 6 + j] = djj;
+    for (int i = j + 1; i < 6; ++i) {
+      double t = A[i * 6 + j];
+      for (int k = 0; k < j; ++k) t -= A[i * 6 + k] * A[j * 6 + k];
+      A[i * 6 + j] = t / djj;
+    }
+  }
+  double y[6];
+  for (int i = 0; i < 6; ++i) {
+    double t = b[static_cast<unsigned>(i)];
+    for (int k = 0; k < i; ++k) t -= A[i * 6 + k] * y[k];
+    y[i] = t / A[i * 6 + i];
+  }
+  for (int i = 5; i >= 0; --i) {
+    double t = y[i];
+    for (int k = i + 1; k < 6; ++k) t -= A[k * 6 + i] * x[static_cast<unsigned>(k)];
+    x[static_cast<unsigned>(i)] = t / A[i * 6 + i];
+  }
+  return true;
+}
+
+// Composite-rigid-body algorithm: column j of M is the joint torque needed to give links j..6,
+// rigid together, unit angular acceleration about z_j from rest (no gravity). Same numbers as
+// six unit-acceleration RNE passes (a test checks it) at a fraction of the cost.
+void mass_matrix_of(const PumaParams& p, const Chain& c, double M[36]) {
+  double mc = 0;  // composite of links j..6 in frame j: mass, centre of mass, inertia about it
+  V3 cc{};
+  M3 Ic{};
+  for (int j = 5; j >= 0; --j) {
+    if (j < 5) {  // bring the composite of j+1.. into frame j
+      const M3& R = c.R[j + 1];
+      cc = mul(R, cc) + c.P[j + 1];
+      M3 Rt{{R.m[0], R.m[3], R.m[6], R.m[1], R.m[4], R.m[7], R.m[2], R.m[5], R.m[8]}};
+      Ic = mul(mul(R, Ic), Rt);
+    }
+    const unsigned u = static_cast<unsigned>(j);
+    const double ml = p.mass_kg[u];
+    const V3 cl = v3(p.com_m[u]);
+    const double m = mc + ml;
+    const V3 cn = m > 0 ? (1.0 / m) * (mc * cc + ml * cl) : V3{};
+    auto shift = [](M3& I, double mass, V3 d) {  // parallel axis: add mass (|d|^2 E - d d^T)
+      const double dd = dot(d, d);
+      const double dv[3] = {d.x, d.y, d.z};
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) I.m[r * 3 + k] += mass * ((r == k ? dd : 0.0) - dv[r] * dv[k]);
+    };
+    M3 In = Ic;
+    shift(In, mc, cc - cn);
+    In.m[0] += p.inertia_kgm2[u][0];
+    In.m[4] += p.inertia_kgm2[u][1];
+    In.m[8] += p.inertia_kgm2[u][2];
+    shift(In, ml, cl - cn);
+    mc = m;
+    cc = cn;
+    Ic = In;
+    // Column j: force and moment at origin j for unit angular acceleration about z_j.
+    M3 Io = Ic;
+    shift(Io, mc, cc);
+    V3 f{-mc * cc.y, mc * cc.x, 0};
+    V3 n{Io.m[2], Io.m[5], Io.m[8]};
+    M[j * 6 + j] = n.z;
+    for (int i = j - 1; i >= 0; --i) {
+      const V3 fr = mul(c.R[i + 1], f);
+      n = mul(c.R[i + 1], n) + cross(c.P[i + 1], fr);
+      f = fr;
+      M[i * 6 + j] = n.z;
+      M[j * 6 + i] = n.z;
+    }
+  }
+  if (p.motor_inertia)
+    for (unsigned i = 0; i < 6; ++i) M[i * 6 + i] += p.rotor_inertia_kgm2[i] * p.gear_ratio[i] * p.gear_ratio[i];
+}
+
+}  // namespace
+
+Vec6 Puma::bias_nm(const Vec6& q, const Vec6& qd) const {
+  control::puma::Vec6 Q, QD;
+  for (int i = 0; i < 6; ++i) {
+    Q[i] = q[static_cast<unsigned>(i)];
+    QD[i] = qd[static_cast<unsigned>(i)];
+  }
+  control::puma::RneOptions opt;
+  opt.base_accel_mps2 = control::puma::Vec3(0.0, 0.0, p.gravity_mps2);
+  opt.motor_inertia = false;
+  const control::puma::Vec6 h = control::puma::bias(Q, QD, opt);
+  Vec6 out{};
+  for (int i = 0; i < 6; ++i) out[static_cast<unsigned>(i)] = h[i];
+  return out;
+}
+
+void Puma::mass_matrix(const Vec6& q, double M[36]) const { mass_matrix_of(p, make_chain(p, q), M); }
+
+Vec6 Puma::friction_nm(const Vec6& qd) const {
+  Vec6 f{};
+  if (!p.friction) return f;
+  for (unsigned i = 0; i < 6; ++i) {
+    const double G = p.gear_ratio[i];
+    const double motor_w = G * qd[i];
+    const double coul = motor_w >= 0 ? p.coulomb_pos_motor_nm[i] : -p.coulomb_neg_motor_nm[i];
+    // Motor-side friction torque, reflected to the joint through the gear (tau_j = G tau_m).
+    const double tm = p.viscous_motor_nms[i] * motor_w + coul * std::tanh(motor_w / (p.coulomb_smoothing_radps * std::fabs(G)));
+    f[i] = G * tm;
+  }
+  return f;
+}
+
+Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau) const {
+  const Chain c = make_chain(p, q);
+  double M[36];
+  mass_matrix_of(p, c, M);
+  const Vec6 h = bias_nm(q, qd);
+  const Vec6 fr = friction_nm(qd);
+  Vec6 rhs{};
+  for (unsigned i = 0; i < 6; ++i) rhs[i] = tau[i] - h[i] - fr[i];
+  Vec6 qdd{};
+  if (!cholesky_solve(M, rhs, qdd)) return Vec6{};
+  return qdd;
+}
+
+void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18]) const {
+  const Chain c = make_chain(p, q);
+  M3 Rc{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
+  V3 o{};
+  V3 origins[6], axes[6];
+  for (int i = 0; i < 6; ++i) {
+    o = o + mul(Rc, c.P[i]);
+    Rc = mul(Rc, c.R[i]);
+    origins[i] = o;
+    axes[i] = V3{Rc.m[2], Rc.m[5], Rc.m[8]};
+  }
+  pos = o;
+  for (int k = 0; k < 9; ++k) R[k] = Rc.m[k];
+  for (int i = 0; i < 6; ++i) {
+    const V3 col = cross(axes[i], o - origins[i]);
+    Jv[0 * 6 + i] = col.x;
+    Jv[1 * 6 + i] = col.y;
+    Jv[2 * 6 + i] = col.z;
+  }
+}
+
+double Puma::energy_j(const Vec6& q, const Vec6& qd) const {
+  const Chain c = make_chain(p, q);
+  double M[36];
+  mass_matrix_of(p, c, M);
+  double ke = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) ke += 0.5 * qd[static_cast<unsigned>(i)] * M[i * 6 + j] * qd[static_cast<unsigned>(j)];
+  M3 Rc{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
+  V3 o{};
+  double pe = 0;
+  for (int i = 0; i < 6; ++i) {
+    o = o + mul(Rc, c.P[i]);
+    Rc = mul(Rc, c.R[i]);
+    const V3 pc = o + mul(Rc, v3(p.com_m[static_cast<unsigned>(i)]));
+    pe += p.mass_kg[static_cast<unsigned>(i)] * p.gravity_mps2 * pc.z;
+  }
+  return ke + pe;
+}
+
+Vec6 Puma::applied_torque_nm(const Vec6& tau_cmd_nm) const {
+  Vec6 t{};
+  for (unsigned i = 0; i < 6; ++i) {
+    const double lim = p.torque_limit_nm[i];
+    t[i] = tau_cmd_nm[i] > lim ? lim : (tau_cmd_nm[i] < -lim ? -lim : tau_cmd_nm[i]);
+  }
+  return t;
+}
+
+void Puma::step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool brakes) {
+  if (brakes) {
+    s.qd_radps = Vec6{};
+    return;
+  }
+  Vec6 tau = applied_torque_nm(tau_cmd_nm);
+  if (wrist_force_n.x != 0 || wrist_force_n.y != 0 || wrist_force_n.z != 0) {
+    V3 pos;
+    double R[9], Jv[18];
+    wrist(s.q_rad, pos, R, Jv);
+    for (unsigned i = 0; i < 6; ++i)
+      tau[i] += Jv[i] * wrist_force_n.x + Jv[6 + i] * wrist_force_n.y + Jv[12 + i] * wrist_force_n.z;
+  }
+  if (integrator == PumaIntegrator::kRk4) {
+    const Vec6 q0 = s.q_rad, v0 = s.qd_radps;
+    auto axpy = [](const Vec6& x, double a, const Vec6& y) {
+      Vec6 r{};
+      for (unsigned i = 0; i < 6; ++i) r[i] = x[i] + a * y[i];
+      return r;
+    };
+    const Vec6 a1 = forward_dynamics(q0, v0, tau);
+    const Vec6 q2 = axpy(q0, 0.5 * dt, v0), v2 = axpy(v0, 0.5 * dt, a1);
+    const Vec6 a2 = forward_dynamics(q2, v2, tau);
+    const Vec6 q3 = axpy(q0, 0.5 * dt, v2), v3 = axpy(v0, 0.5 * dt, a2);
+    const Vec6 a3 = forward_dynamics(q3, v3, tau);
+    const Vec6 q4 = axpy(q0, dt, v3), v4 = axpy(v0, dt, a3);
+    const Vec6 a4 = forward_dynamics(q4, v4, tau);
+    for (unsigned i = 0; i < 6; ++i) {
+      s.q_rad[i] = q0[i] + dt / 6.0 * (v0[i] + 2 * v2[i] + 2 * v3[i] + v4[i]);
+      s.qd_radps[i] = v0[i] + dt / 6.0 * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
+    }
+  } else {
+    const Vec6 acc = forward_dynamics(s.q_rad, s.qd_radps, tau);
+    for (unsigned i = 0; i < 6; ++i) {
+      s.qd_radps[i] += dt * acc[i];
+      s.q_rad[i] += dt * s.qd_radps[i];
+    }
+  }
+  for (unsigned i = 0; i < 6; ++i) {
+    if (s.q_rad[i] > p.q_max_rad[i]) {
+      s.q_rad[i] = p.q_max_rad[i];
+      if (s.qd_radps[i] > 0) s.qd_radps[i] = 0;
+    } else if (s.q_rad[i] < p.q_min_rad[i]) {
+      s.q_rad[i] = p.q_min_rad[i];
+      if (s.qd_radps[i] < 0) s.qd_radps[i] = 0;
+    }
+  }
+}
+
+}  // namespace exo::sim

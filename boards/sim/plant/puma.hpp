@@ -1,0 +1,88 @@
+// PUMA 560 rigid-body dynamics for the plant: Craig's recursive Newton-Euler on the
+// dissertation's modified-DH parameters and Armstrong-Khatib-Burdick masses and inertias
+// (see docs/sim.md), plus reflected rotor inertia, viscous and Coulomb friction (motor side,
+// reflected through the gears), amplifier torque limits, brakes when arm power is off, and an
+// external wrist force entering as J^T F.
+// Forward dynamics: M(q) by the composite-rigid-body algorithm (4x cheaper than six RNE passes;
+// a test checks it against control::puma::mass_matrix), the bias from one pass of the shared
+// RNE, solved by Cholesky. The integrator is selectable: semi-implicit Euler for the board (cheap, good
+// long-term energy behaviour) or classical RK4 (the energy test).
+#pragma once
+#include <array>
+
+#include "boards/isu_haptic/rig.hpp"
+#include "firmware/control/puma_params.hpp"
+
+namespace exo::sim {
+
+using Vec6 = std::array<double, 6>;
+struct V3 {
+  double x = 0, y = 0, z = 0;
+};
+
+// Rigid-body and motor parameters come from firmware/control/puma_params.hpp (one source for
+// the plant and the controller's model); a scenario may override them per run.
+struct PumaParams {
+  std::array<double, 6> alpha_rad{}, a_m{}, d_m{};
+  std::array<double, 6> mass_kg = control::puma::kMass_kg;
+  std::array<std::array<double, 3>, 6> com_m = control::puma::kCom_m;
+  std::array<std::array<double, 3>, 6> inertia_kgm2 = control::puma::kInertia_kgm2;
+  std::array<double, 6> rotor_inertia_kgm2 = control::puma::kMotorInertia_kgm2;
+  std::array<double, 6> gear_ratio = control::puma::kGearRatio;
+  std::array<double, 6> viscous_motor_nms = control::puma::kMotorViscous;
+  std::array<double, 6> coulomb_pos_motor_nm = control::puma::kMotorCoulombPos;
+  std::array<double, 6> coulomb_neg_motor_nm = control::puma::kMotorCoulombNeg;
+  double coulomb_smoothing_radps = 0.01;  // [A] tanh width that replaces sign(qd) near rest
+  // Amplifier torque limits [N m] (the peak torques of the PUMA amplifiers).
+  std::array<double, 6> torque_limit_nm = control::puma::kTorqueMax_nm;
+  // Mechanical stops: the rig's joint ranges (boards/isu_haptic/rig.hpp).
+  std::array<double, 6> q_min_rad = rig::kPumaJointMinRad;
+  std::array<double, 6> q_max_rad = rig::kPumaJointMaxRad;
+  double gravity_mps2 = control::puma::kGravity_mps2;
+  bool friction = true;
+  bool motor_inertia = true;
+
+  PumaParams() {
+    for (unsigned i = 0; i < 6; ++i) {
+      alpha_rad[i] = control::puma::kDh[i].alpha_rad;
+      a_m[i] = control::puma::kDh[i].a_m;
+      d_m[i] = control::puma::kDh[i].d_m;
+    }
+  }
+};
+
+struct PumaState {
+  Vec6 q_rad{0, -1.5707963267948966, 1.5707963267948966, 0, 0, 0};  // [A] a ready pose
+  Vec6 qd_radps{};
+};
+
+enum class PumaIntegrator { kSemiImplicitEuler, kRk4 };
+
+class Puma {
+ public:
+  PumaParams p{};
+  PumaState s{};
+  PumaIntegrator integrator = PumaIntegrator::kSemiImplicitEuler;
+
+  // Craig's RNE (firmware/control/puma_rne): C(q, qd) qd + G(q), without the rotors.
+  Vec6 bias_nm(const Vec6& q, const Vec6& qd) const;
+  // Mass matrix (row-major 6x6), including reflected rotor inertia when p.motor_inertia.
+  void mass_matrix(const Vec6& q, double M[36]) const;
+  // Joint accelerations for the applied joint torques tau (friction is added inside).
+  Vec6 forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau) const;
+  Vec6 friction_nm(const Vec6& qd) const;
+
+  // Frame-6 origin (the wrist centre, where the grip and F/T sensor are) in the base frame,
+  // frame 6's rotation (row-major 3x3), and the linear Jacobian (3x6, row-major).
+  void wrist(const Vec6& q, V3& pos, double R[9], double Jv[18]) const;
+  // Potential + kinetic energy [J] (the kinetic part includes the rotors).
+  double energy_j(const Vec6& q, const Vec6& qd) const;
+
+  // One step with the commanded joint torques (clamped to the limits) and an external force on
+  // the wrist centre (base frame) held. brakes: joints locked (arm power off).
+  void step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool brakes);
+  // The torque actually applied after the amplifier limits.
+  Vec6 applied_torque_nm(const Vec6& tau_cmd_nm) const;
+};
+
+}  // namespace exo::sim

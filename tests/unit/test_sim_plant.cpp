@@ -1,0 +1,302 @@
+// The sim board's plant against analytic solutions and independent implementations.
+#include <gtest/gtest.h>
+
+// The plant is part of the sim board only; with another board this file tests nothing.
+#if __has_include("plant/plant.hpp")
+#include <cmath>
+
+#include "boards/isu_haptic/rig.hpp"
+#include "boards/sim/plant/plant.hpp"
+#include "firmware/control/puma_rne.hpp"
+
+namespace {
+using namespace exo::sim;
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(SimFinger, ForceStepOfTheMassDamperMatchesTheAnalyticResponse) {
+  // m x'' = F - B x' from rest: v = F/B (1 - e^{-t/T}), x = F/B (t - T (1 - e^{-t/T})), T = m/B.
+  Finger f;
+  f.p.stiffness_npm = 0.0;
+  f.p.range_m = 10.0;
+  const double F = 0.5, m = f.p.mass_kg, B = f.p.damping_nspm, T = m / B;
+  const double dt = 1e-4;
+  for (int k = 1; k <= 1000; ++k) {
+    f.step(dt, 0.0, F, /*force_mode=*/true);
+    if (k % 100 == 0) {
+      const double t = k * dt;
+      const double v = F / B * (1 - std::exp(-t / T));
+      const double x = F / B * (t - T * (1 - std::exp(-t / T)));
+      EXPECT_NEAR(f.s.vel_mps, v, 1e-9 * F / B) << "t=" << t;
+      EXPECT_NEAR(f.s.pos_m, x, 1e-9 * F / B) << "t=" << t;
+    }
+  }
+  EXPECT_NEAR(f.s.vel_mps, F / B * (1 - std::exp(-0.1 / T)), 1e-9);
+}
+
+TEST(SimFinger, PositionIntentStepSettlesLikeTheSecondOrderSystem) {
+  // Underdamped mass-spring-damper toward a 10 mm step: x = X (1 - e^{-zw t}(cos wd t + zw/wd sin wd t)).
+  Finger f;
+  const double X = 0.01, m = f.p.mass_kg, K = f.p.stiffness_npm, B = f.p.damping_nspm;
+  const double wn = std::sqrt(K / m), z = B / (2 * std::sqrt(K * m)), wd = wn * std::sqrt(1 - z * z);
+  ASSERT_LT(z, 1.0);
+  for (int k = 1; k <= 2000; ++k) {
+    f.step(1e-4, 0.0, X, false);
+    const double t = k * 1e-4;
+    const double x = X * (1 - std::exp(-z * wn * t) * (std::cos(wd * t) + z * wn / wd * std::sin(wd * t)));
+    if (k % 250 == 0) {
+      EXPECT_NEAR(f.s.pos_m, x, 1e-9) << "t=" << t;
+    }
+  }
+}
+
+TEST(SimCoil, ForceAtTheCurrentLimitIsTheDissertations9_41N) {
+  Coil c;
+  for (int k = 0; k < 200; ++k) c.step(1e-4, 7.0);  // above the limit: clamped to 5 A
+  EXPECT_NEAR(c.s.current_a, 5.0, 1e-9);
+  const double f = c.force_n(0.0);
+  EXPECT_NEAR(f, 9.41, 0.005 * 9.41);  // eq. 2.1, within 0.5 %
+  EXPECT_NEAR(f, exo::rig::kCoilNPerA * 5.0, 1e-9);
+}
+
+TEST(SimCoil, CurrentFollowsTheLROverRTimeConstant) {
+  Coil c;
+  const double tau = c.p.inductance_h / c.p.resistance_ohm;
+  const double dt = tau / 20;
+  for (int k = 0; k < 20; ++k) c.step(dt, 2.0);
+  EXPECT_NEAR(c.s.current_a, 2.0 * (1 - std::exp(-1.0)), 1e-9);
+}
+
+TEST(SimCoil, ForceFadesWhenTheCoilLeavesTheField) {
+  Coil c;
+  for (int k = 0; k < 100; ++k) c.step(1e-4, 1.0);
+  EXPECT_DOUBLE_EQ(c.force_n(c.p.field_halfwidth_m), c.force_n(0));
+  EXPECT_NEAR(c.force_n(c.p.field_halfwidth_m + 0.5 * c.p.field_falloff_m), 0.5 * c.force_n(0), 1e-12);
+  EXPECT_EQ(c.force_n(-(c.p.field_halfwidth_m + c.p.field_falloff_m + 1e-3)), 0.0);
+}
+
+TEST(SimCoil, HeatingIntegratesI2tAndWarmsTheCoil) {
+  Coil c;
+  for (int k = 0; k < 10000; ++k) c.step(1e-4, 5.0);  // 1 s
+  EXPECT_NEAR(c.s.i2t_a2s, 25.0, 0.01);               // the lag costs ~tau * 25 A^2
+  // Heat 25 * R J over 1 s into C: dT ~ 25 R / C (cooling is negligible over 1 s).
+  EXPECT_NEAR(c.s.temp_c - c.p.ambient_c, 25.0 * c.p.resistance_ohm / c.p.thermal_capacity_j_per_k, 0.05);
+}
+
+TEST(SimPsd, LinearInsideTheSensorAndAtTheRailOutside) {
+  Psd psd;
+  psd.p.noise_v_rms = 0.0;
+  Rng rng(1);
+  EXPECT_NEAR(psd.volts(1e-3, rng) * exo::rig::kPsdMetresPerVolt[0], 1e-3, 1e-12);
+  EXPECT_NEAR(psd.volts(-2e-3, rng) * exo::rig::kPsdMetresPerVolt[0], -2e-3, 1e-12);
+  EXPECT_EQ(psd.volts(8e-3, rng), psd.p.rail_v);
+  EXPECT_EQ(psd.volts(-8e-3, rng), -psd.p.rail_v);
+  psd.forced_saturation = true;
+  EXPECT_EQ(psd.volts(0.0, rng), psd.p.rail_v);
+}
+
+TEST(SimRng, SameSeedSameSequenceAndUnitVariance) {
+  Rng a(7), b(7), c(8);
+  double s = 0, s2 = 0;
+  bool differs = false;
+  for (int i = 0; i < 20000; ++i) {
+    const double x = a.normal();
+    EXPECT_EQ(x, b.normal());
+    if (x != c.normal()) differs = true;
+    s += x;
+    s2 += x * x;
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_NEAR(s / 20000, 0.0, 0.03);
+  EXPECT_NEAR(s2 / 20000, 1.0, 0.04);
+}
+
+// ---- exoskeleton
+TEST(SimExo, HomePoseAndExtensionsFollowTheKinematicModelOfSection223) {
+  ExoGeometry g;
+  // Eq. 2.2 / 2.3 written out independently here (P1, P2 of Figure 2-9).
+  auto p1 = [&](double t1) {
+    return Vec2{(g.b - g.c) * std::cos(t1) + g.e * std::cos(t1 - g.phi1_rad),
+                g.a - g.d + (g.b - g.c) * std::sin(t1) + g.e * std::sin(t1 - g.phi1_rad)};
+  };
+  auto p2x = [&](double t1, double t2) {
+    const double t3 = 1.5 * t2;
+    return g.b * std::cos(t1) + (g.f - g.g) * std::cos(t1 + t2) + g.h * std::sin(t1 - g.phi1_rad) +
+           g.j * std::cos(t1 + t2 + g.phi2_rad) + (g.k - g.l) * std::cos(t1 + t3) + g.m * std::sin(t1 + t2 - g.phi1_rad) +
+           g.l * std::cos(g.phi1_rad) * std::cos(t1 + t3 - g.phi1_rad);
+  };
+  const double poses[3][2] = {{60, 0}, {-30, 0}, {60, -90}};  // home, proximal and distal extension
+  for (const auto& ps : poses) {
+    const double t1 = ps[0] * kPi / 180, t2 = ps[1] * kPi / 180;
+    EXPECT_NEAR(exo_p1(g, t1).x, p1(t1).x, 1e-15);
+    EXPECT_NEAR(exo_p1(g, t1).y, p1(t1).y, 1e-15);
+    EXPECT_NEAR(exo_p2(g, t1, t2).x, p2x(t1, t2), 1e-15);
+  }
+  // The plant starts at the home pose, where the encoders read zero.
+  Plant plant;
+  plant.reset(1);
+  EXPECT_DOUBLE_EQ(plant.exo.s.theta_rad[0], 60 * kPi / 180);
+  EXPECT_DOUBLE_EQ(plant.exo.s.theta_rad[1], 0.0);
+  EXPECT_EQ(plant.exo_encoder_edges(0), 0);
+  EXPECT_EQ(plant.exo_encoder_edges(1), 0);
+  // Proximal extension (theta1 = -30 deg): 90 deg of joint = 1/4 rev * gear 20 * 2000 counts.
+  plant.exo.s.theta_rad[0] = -30 * kPi / 180;
+  EXPECT_EQ(plant.exo_encoder_edges(0), -10000);
+  // Distal extension (theta2 = -90 deg).
+  plant.exo.s.theta_rad[1] = -90 * kPi / 180;
+  EXPECT_EQ(plant.exo_encoder_edges(1), -10000);
+  EXPECT_NEAR(-10000 * exo::rig::kExoRadPerCount[1], -90 * kPi / 180, 1e-12);
+}
+
+TEST(SimExo, GravityTermsAreEquations2_4And2_5) {
+  ExoGeometry g;
+  const double m1 = 0.3, m2 = 0.2, t1 = 0.7, t2 = -0.4;
+  const Vec2 P1 = exo_p1(g, t1), P2 = exo_p2(g, t1, t2);
+  const double d1 = std::hypot(P1.x, P1.y), d2 = std::hypot(P2.x - P1.x, P2.y - P1.y);
+  const auto G = exo_gravity_nm(g, m1, m2, t1, t2);
+  EXPECT_NEAR(G[1], d2 * m2 * std::cos(t1 + t2) * 9.81, 1e-15);
+  EXPECT_NEAR(G[0], (d1 * (m1 + m2) * std::cos(t1) + d2 * m2 * std::cos(t1 + t2)) * 9.81, 1e-15);
+}
+
+TEST(SimExo, MotorStallTorquePerVoltIsTheRigsScale) {
+  // Held at the home pose with gravity off: the joint torque per DAC volt at stall is the
+  // rig's kExoNmPerVolt (gain / R * kt * gear).
+  Exo e;
+  e.p.gravity_mps2 = 0.0;
+  const double J = e.joint_inertia(0);
+  e.step(1e-6, {1.0, 0.0}, {0.0, 0.0});
+  EXPECT_NEAR(e.s.omega_radps[0] / 1e-6 * J, exo::rig::kExoNmPerVolt[0], 1e-9);
+}
+
+// ---- PUMA
+TEST(SimPuma, CompositeRigidBodyMassMatrixEqualsTheSharedRne) {
+  Puma p;
+  const Vec6 poses[3] = {{0.3, -1.0, 1.2, 0.4, 0.5, 0.6}, {0, 0, 0, 0, 0, 0}, {-2.0, 0.4, -0.3, 2.5, -1.2, 3.0}};
+  for (const auto& q : poses) {
+    double M[36];
+    p.mass_matrix(q, M);
+    exo::control::puma::Vec6 Q;
+    for (int i = 0; i < 6; ++i) Q[i] = q[static_cast<unsigned>(i)];
+    const auto ref = exo::control::puma::mass_matrix(Q, true);
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) EXPECT_NEAR(M[i * 6 + j], ref(i, j), 1e-12) << i << "," << j;
+  }
+}
+
+double max_kinetic(const Puma& p, const Vec6& q, const Vec6& qd) {
+  double M[36];
+  p.mass_matrix(q, M);
+  double ke = 0;
+  for (unsigned i = 0; i < 6; ++i)
+    for (unsigned j = 0; j < 6; ++j) ke += 0.5 * qd[i] * M[i * 6 + j] * qd[j];
+  return ke;
+}
+
+void free_swing_drift(PumaIntegrator integ, double& drift_j, double& ke_peak_j) {
+  Puma p;
+  p.integrator = integ;
+  p.p.friction = false;
+  for (unsigned i = 0; i < 6; ++i) {  // no stops: a free swing
+    p.p.q_min_rad[i] = -100;
+    p.p.q_max_rad[i] = 100;
+  }
+  p.s.q_rad = {0.3, -0.2, 0.4, 0.4, 0.5, 0.6};
+  p.s.qd_radps = {0.5, 0.2, -0.3, 1, 1, 1};
+  const double e0 = p.energy_j(p.s.q_rad, p.s.qd_radps);
+  drift_j = 0;
+  ke_peak_j = 0;
+  for (int k = 0; k < 10000; ++k) {  // 1 s at 10 kHz
+    p.step(1e-4, Vec6{}, V3{}, false);
+    drift_j = std::fmax(drift_j, std::fabs(p.energy_j(p.s.q_rad, p.s.qd_radps) - e0));
+    ke_peak_j = std::fmax(ke_peak_j, max_kinetic(p, p.s.q_rad, p.s.qd_radps));
+  }
+}
+
+TEST(SimPuma, FreeSwingWithoutFrictionConservesEnergy) {
+  // Drift measured against the peak kinetic energy of the swing (stricter than against the
+  // total, whose size depends on where the potential is zeroed).
+  double drift = 0, ke = 0;
+  free_swing_drift(PumaIntegrator::kSemiImplicitEuler, drift, ke);  // what the board runs
+  EXPECT_GT(ke, 1.0);
+  EXPECT_LT(drift, 1e-3 * ke) << "drift " << drift << " J of " << ke << " J";
+  free_swing_drift(PumaIntegrator::kRk4, drift, ke);
+  EXPECT_LT(drift, 1e-6 * ke);
+}
+
+TEST(SimPuma, GravityTorqueHoldsTheArmStill) {
+  Puma p;
+  p.p.friction = false;
+  exo::control::puma::Vec6 Q;
+  for (int i = 0; i < 6; ++i) Q[i] = p.s.q_rad[static_cast<unsigned>(i)];
+  const auto g = exo::control::puma::gravity(Q);
+  Vec6 tau{};
+  for (unsigned i = 0; i < 6; ++i) tau[i] = g[static_cast<int>(i)];
+  const Vec6 q0 = p.s.q_rad;
+  for (int k = 0; k < 1000; ++k) p.step(1e-4, tau, V3{}, false);
+  for (unsigned i = 0; i < 6; ++i) EXPECT_NEAR(p.s.q_rad[i], q0[i], 1e-9);
+  // Without it the arm falls (joint 2 carries the upper arm).
+  Puma f = p;
+  for (int k = 0; k < 1000; ++k) f.step(1e-4, Vec6{}, V3{}, false);
+  EXPECT_GT(std::fabs(f.s.q_rad[1] - q0[1]) + std::fabs(f.s.q_rad[2] - q0[2]), 1e-3);
+}
+
+TEST(SimPuma, WristForceEntersAsJacobianTransposeAndTheBrakesHold) {
+  Puma p;
+  V3 pos;
+  double R[9], Jv[18];
+  p.wrist(p.s.q_rad, pos, R, Jv);
+  // Finite-difference check of the Jacobian.
+  for (unsigned j = 0; j < 6; ++j) {
+    Vec6 q = p.s.q_rad;
+    q[j] += 1e-7;
+    V3 pj;
+    double Rj[9], Jj[18];
+    p.wrist(q, pj, Rj, Jj);
+    EXPECT_NEAR((pj.x - pos.x) / 1e-7, Jv[j], 1e-5);
+    EXPECT_NEAR((pj.z - pos.z) / 1e-7, Jv[12 + j], 1e-5);
+  }
+  const Vec6 q0 = p.s.q_rad;
+  p.step(1e-4, Vec6{100, 100, 100, 10, 10, 10}, V3{50, 0, 0}, /*brakes=*/true);
+  EXPECT_EQ(p.s.q_rad, q0);
+}
+
+TEST(SimPuma, AmplifiersLimitTheTorque) {
+  Puma p;
+  const Vec6 t = p.applied_torque_nm(Vec6{1e3, -1e3, 0, 0, 0, 0});
+  EXPECT_EQ(t[0], p.p.torque_limit_nm[0]);
+  EXPECT_EQ(t[1], -p.p.torque_limit_nm[1]);
+}
+
+// ---- the assembled plant
+TEST(SimPlant, TheCoilPushesTheFingerAndTheYokeFeelsTheReaction) {
+  Plant pl;
+  pl.exo.p.gravity_mps2 = 0;  // unpowered motors would let the yoke sag out of the field
+  pl.reset(3);
+  pl.set_ao_volts(exo::rig::kAoCoil, 4.0);  // 2 A
+  for (int k = 0; k < 20; ++k) pl.step();    // 2 ms: the finger is still in the field
+  EXPECT_NEAR(pl.coil.s.current_a, 2.0, 1e-5);
+  EXPECT_NEAR(pl.coil_force_n(), 2.0 * exo::rig::kCoilNPerA, 1e-4);
+  EXPECT_GT(pl.finger.s.pos_m, 0.0);
+  EXPECT_LT(pl.exo.s.theta_rad[0], exo::rig::kExoHomeRad[0] + 1e-3);  // pushed back (or gravity)
+  EXPECT_NEAR(pl.time_s(), 0.002, 1e-12);
+}
+
+TEST(SimPlant, InjectedFaultsFollowTheirSchedule) {
+  Plant pl;
+  pl.faults[0] = FaultSpec{InjectedFault::kEncoderGlitch, 0.005, 0.002, Card::kEnc, 1, 400};
+  pl.faults[1] = FaultSpec{InjectedFault::kPsdSaturation, 0.003, 0.0, Card::kMio, 0, 0};
+  pl.fault_count = 2;
+  pl.exo.p.gravity_mps2 = 0;  // keep the exoskeleton still: the counts are the glitch alone
+  pl.reset(1);
+  EXPECT_EQ(pl.active.bits, 0u);
+  for (int k = 0; k < 40; ++k) pl.step();  // t = 4 ms
+  EXPECT_TRUE(pl.active.has(InjectedFault::kPsdSaturation));
+  EXPECT_EQ(pl.mio_volts(exo::rig::kMioPsd[0]), pl.psd[0].p.rail_v);
+  for (int k = 0; k < 20; ++k) pl.step();  // 6 ms
+  EXPECT_EQ(pl.exo_encoder_edges(1), 400);
+  for (int k = 0; k < 20; ++k) pl.step();  // 8 ms: the glitch is over
+  EXPECT_EQ(pl.exo_encoder_edges(1), 0);
+  EXPECT_EQ(pl.injected_ever, (1u << 0) | (1u << 2));
+}
+
+}  // namespace
+#endif
