@@ -1,0 +1,391 @@
+#include "boards/sim/emu/cards.hpp"
+
+#include <cmath>
+
+#include "boards/isu_haptic/rig.hpp"
+
+namespace exo::sim {
+namespace {
+
+namespace mio = drivers::at_mio16;
+namespace ao = drivers::at_ao10;
+namespace enc = drivers::tech80_5312b;
+namespace trc = drivers::trc004;
+namespace ft = drivers::adac5532_ft;
+
+template <class E>
+constexpr std::uint16_t b(E e) {
+  return static_cast<std::uint16_t>(e);
+}
+bool in_region(ports::Port p, const ports::Region& r) { return p >= r.base && p < r.base + r.extent; }
+std::int64_t clamp64(std::int64_t v, std::int64_t lo, std::int64_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
+std::int64_t floor_div(std::int64_t a, std::int64_t d) {
+  std::int64_t q = a / d;
+  if ((a % d != 0) && ((a < 0) != (d < 0))) --q;
+  return q;
+}
+constexpr std::int64_t k24 = std::int64_t{1} << 24;
+
+}  // namespace
+
+// ================================================================ AT-MIO-16
+void MioEmu::settle(const BusClock& clk) {
+  if (!pending_ || clk.now_ns < done_at_) return;
+  pending_ = false;
+  if (count_ == kFifoDepth) {
+    overflow_ = true;  // the FIFO had no room: the result is lost
+    return;
+  }
+  fifo_[(head_ + count_) % kFifoDepth] = pending_code_;
+  ++count_;
+  ++conversions_;
+}
+
+std::uint16_t MioEmu::read(std::uint16_t off, const BusClock& clk) {
+  settle(clk);
+  if (off == b(mio::Reg::kStatus)) {
+    std::uint16_t st = 0;
+    if (count_ > 0) st |= b(mio::StatusBit::kConvAvail);
+    if (overflow_ || force_overflow) st |= b(mio::StatusBit::kAdOverflow);
+    if (overrun_) st |= b(mio::StatusBit::kAdOverrun);
+    return st;
+  }
+  if (off == b(mio::Reg::kAdFifo)) {
+    if (count_ == 0) return 0;  // an empty FIFO reads stale data; 0 here
+    const std::uint16_t v = fifo_[head_];
+    head_ = (head_ + 1) % kFifoDepth;
+    --count_;
+    return v;
+  }
+  return 0;
+}
+
+void MioEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
+  settle(clk);
+  switch (off) {
+    case b(mio::Reg::kCommand1): cmd1_ = v; break;
+    case b(mio::Reg::kMuxGain): mux_ = v; break;
+    case b(mio::Reg::kAdClear):
+      head_ = count_ = 0;
+      overflow_ = overrun_ = pending_ = false;
+      break;
+    case b(mio::Reg::kStartConvert): {
+      if (pending_) overrun_ = true;  // started before the previous conversion finished
+      const unsigned ch = mux_ & b(mio::MuxGain::kChannelMask);
+      const unsigned gi = (mux_ & b(mio::MuxGain::kGainMask)) >> mio::kGainShift;
+      // Track and hold: the input is sampled when the conversion starts.
+      const double volts = sig.mio_volts(ch) * mio::kGain[gi];
+      const double lsb = 2.0 * mio::kBipolarFullScaleV / 4096.0;
+      const std::int64_t c = clamp64(static_cast<std::int64_t>(std::floor(volts / lsb + 0.5)), -2048, 2047);
+      const bool bit = (cmd1_ & b(mio::Command1::k2sCompAdc)) != 0;
+      const bool straight = bit == rig::kMioCodingBitSetForStraight;
+      pending_code_ = static_cast<std::uint16_t>(straight ? c + 2048 : (c & 0x0FFF));
+      pending_ = true;
+      done_at_ = stuck ? UINT64_MAX : clk.now_ns + kConvertNs;
+      break;
+    }
+    default: break;  // command 2, mux counter, DACs, timer: accepted, not modelled
+  }
+}
+
+// ================================================================ AT-AO-10
+double AoEmu::volts(unsigned ch) const {
+  if (ch >= word_.size()) return 0.0;
+  const std::uint16_t w = word_[ch];
+  if (coding == ao::Coding::kBipolarTwosComplement) {
+    const auto code = static_cast<std::int16_t>(static_cast<std::uint16_t>(w << 4)) >> 4;  // 12-bit two's complement
+    return code * (2.0 * ao::kFullScaleV / 4096.0);
+  }
+  return (w & 0x0FFF) * (ao::kFullScaleV / 4096.0);
+}
+
+std::uint16_t AoEmu::read(std::uint16_t off) {
+  if (off == b(ao::Reg::kFifo)) {
+    fifo_count_ = 0;  // reading 0x0C clears the FIFO
+    return 0;
+  }
+  if (off == b(ao::Reg::kStatus)) {
+    std::uint16_t st = 0;
+    if (fifo_count_ == 0) st |= b(ao::StatusBit::kFifoEmpty);
+    if (fifo_count_ >= 8) st |= b(ao::StatusBit::kFifoHalf);
+    if (fifo_count_ >= 16) st |= b(ao::StatusBit::kFifoFull);
+    return st;
+  }
+  return 0;
+}
+
+void AoEmu::write(std::uint16_t off, std::uint16_t v, CardSignals& sig) {
+  if (off == b(ao::Reg::kCfg1)) {
+    cfg1_ = v;
+    return;
+  }
+  if (off >= ao::dac_offset(0) && off < ao::dac_offset(ao::kChannels) && (off & 1u) == 0) {
+    const unsigned ch = (off - ao::dac_offset(0)) / 2u;
+    if (ch == 0 && (cfg1_ & b(ao::Cfg1::kGrp2Wr)) == 0) {
+      if (fifo_count_ < 16) ++fifo_count_;  // group 1: 0x0C is the FIFO, not DAC0
+      return;
+    }
+    if ((ignored_mask >> ch) & 1u) {
+      ++dropped_;
+      return;
+    }
+    word_[ch] = v;
+    sig.on_ao(ch, volts(ch));
+  }
+  // 0x00..0x04 (digital out / CFG2 / CFG3 or group-2 clears): accepted, not modelled.
+}
+
+void AoEmu::write8(std::uint16_t off, std::uint8_t v) {
+  if (off >= b(ao::Reg::kTimerCounter1) && off <= b(ao::Reg::kTimerCommand)) timer_[off - b(ao::Reg::kTimerCounter1)] = v;
+}
+
+// ================================================================ Tech-80 5312B
+std::int64_t EncEmu::value(const Chan& c) const {
+  unsigned mult = 4;
+  switch (c.qr & 0x03) {
+    case b(enc::Qr::kX1): mult = 1; break;
+    case b(enc::Qr::kX2): mult = 2; break;
+    default: mult = 4; break;  // x4, and non-quadrature mode taken as x4 [A]
+  }
+  return c.base + floor_div((c.acc - c.acc_at_base) * static_cast<std::int64_t>(mult), 4);
+}
+
+void EncEmu::sync(unsigned ch, CardSignals& sig) {
+  Chan& c = ch_[ch];
+  const std::int64_t now = sig.enc_edges(ch);
+  if (!c.synced) {
+    c.last_edges = now;
+    c.synced = true;
+  }
+  const std::int64_t delta = now - c.last_edges;
+  c.last_edges = now;
+  if ((c.icr & b(enc::Icr::kEnableAB)) == 0 || delta == 0) return;
+  c.acc += (c.icr & b(enc::Icr::kSwapAB)) ? -delta : delta;
+  const std::int64_t v = value(c);
+  const std::int64_t wraps = floor_div(v, k24) - floor_div(c.last_value, k24);
+  if (wraps > 0) c.carry = true;
+  if (wraps < 0) c.borrow = true;
+  c.up = v >= c.last_value;
+  c.last_value = v;
+}
+
+std::uint8_t EncEmu::read8(std::uint16_t off, CardSignals& sig) {
+  const unsigned ch = off / enc::kChannelStride;
+  if (ch >= kChannels) return 0xFF;
+  sync(ch, sig);
+  Chan& c = ch_[ch];
+  if (off == enc::data_offset(ch)) {
+    const auto byte = static_cast<std::uint8_t>(c.latch >> (8 * c.ptr));
+    c.ptr = (c.ptr + 1) % 3;
+    return byte;
+  }
+  const std::int64_t v = value(c);
+  const auto cnt = static_cast<std::uint32_t>(v & (k24 - 1));
+  std::uint8_t osr = 0;
+  if (c.borrow) osr |= static_cast<std::uint8_t>(enc::Osr::kBorrow);
+  if (c.carry) osr |= static_cast<std::uint8_t>(enc::Osr::kCarry);
+  if (cnt & 0x800000u) osr |= static_cast<std::uint8_t>(enc::Osr::kSign);
+  if (c.up) osr |= static_cast<std::uint8_t>(enc::Osr::kUp);
+  return osr;
+}
+
+void EncEmu::write8(std::uint16_t off, std::uint8_t v, CardSignals& sig) {
+  const unsigned ch = off / enc::kChannelStride;
+  if (ch >= kChannels) return;
+  sync(ch, sig);
+  Chan& c = ch_[ch];
+  if (off == enc::data_offset(ch)) {  // preset register, byte by byte
+    const std::uint32_t shift = 8u * c.ptr;
+    c.preset = (c.preset & ~(0xFFu << shift)) | (static_cast<std::uint32_t>(v) << shift);
+    c.ptr = (c.ptr + 1) % 3;
+    return;
+  }
+  const auto sel = static_cast<std::uint8_t>(v & 0xC0);
+  auto load = [&](std::int64_t val) {
+    c.base = val;
+    c.acc_at_base = c.acc;
+    c.last_value = val;
+  };
+  if (sel == b(enc::Select::kMcr)) {
+    if (v & b(enc::Mcr::kMasterReset)) {
+      load(0);
+      c.latch = c.preset = 0;
+      c.ptr = 0;
+      c.icr = c.occr = c.qr = 0;
+      c.carry = c.borrow = false;
+      return;
+    }
+    if (v & b(enc::Mcr::kResetAddress)) c.ptr = 0;
+    if (v & b(enc::Mcr::kResetCounter)) load(0);
+    if (v & b(enc::Mcr::kPresetToCounter)) load(c.preset);
+    if (v & b(enc::Mcr::kResetBorrowCarry)) c.carry = c.borrow = false;
+    if (v & b(enc::Mcr::kLatchCounter)) c.latch = static_cast<std::uint32_t>(value(c) & (k24 - 1));
+  } else if (sel == b(enc::Select::kIcr)) {
+    c.icr = static_cast<std::uint8_t>(v & 0x3F);
+  } else if (sel == b(enc::Select::kOccr)) {
+    c.occr = static_cast<std::uint8_t>(v & 0x3F);
+  } else {
+    c.qr = static_cast<std::uint8_t>(v & 0x03);
+  }
+}
+
+// ================================================================ TRC004
+void TrcEmu::power_up() {
+  pos_ = {};
+  ref_ = {};
+  preset_ = {};
+  index_latch_ = {};
+  dac_.fill(trc::kDacZero);
+  discrete_ = index_seen_ = adc_word_ = 0;
+  calibrated_ = calibrated_at_power_up;
+  adc_busy_ = synced_ = false;
+  powered_ = true;
+}
+
+void TrcEmu::sync(CardSignals& sig) {
+  if (!powered_) power_up();
+  for (unsigned j = 0; j < 6; ++j) {
+    const std::int64_t now = sig.puma_counts(j);
+    if (synced_ && (discrete_ & (b(trc::Discrete::kIndexArm0) << j)) && !((index_seen_ >> j) & 1u)) {
+      // An index pulse once per motor revolution: latch the counter where it passed.
+      const std::int64_t before = pos_[j];
+      const std::int64_t k0 = floor_div(before, kCountsPerMotorRev), k1 = floor_div(now, kCountsPerMotorRev);
+      if (k0 != k1) {
+        const std::int64_t at = (k1 > k0 ? k1 : k0) * kCountsPerMotorRev;
+        index_latch_[j] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(preset_[j]) +
+                                                     static_cast<std::uint16_t>(at - ref_[j]));
+        index_seen_ = static_cast<std::uint16_t>(index_seen_ | (1u << j));
+      }
+    }
+    pos_[j] = now;
+  }
+  synced_ = true;
+}
+
+std::uint16_t TrcEmu::counter(unsigned j) const {
+  return static_cast<std::uint16_t>(static_cast<std::uint16_t>(preset_[j]) + static_cast<std::uint16_t>(pos_[j] - ref_[j]));
+}
+
+double TrcEmu::dac_volts(unsigned j) const {
+  return (static_cast<double>(dac_[j]) - static_cast<double>(trc::kDacZero)) / trc::kDacCountsPerVolt;
+}
+
+std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
+  sync(sig);
+  if (adc_busy_ && clk.now_ns >= adc_done_at_) adc_busy_ = false;
+  if (off == b(trc::Reg::kStatus)) {
+    std::uint16_t st = static_cast<std::uint16_t>(index_seen_ << 8);
+    if (calibrated_) st |= b(trc::StatusBit::kCalibrated);
+    if (adc_busy_) st |= b(trc::StatusBit::kAdcBusy);
+    if ((discrete_ & b(trc::Discrete::kArmPowerEnable)) && sig.arm_power_switch()) st |= b(trc::StatusBit::kArmPowerOn);
+    return st;
+  }
+  if (off < 0x0C && (off & 1u) == 0) return index_latch_[off / 2u];
+  if (off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0) return counter((off - trc::count_offset(0)) / 2u);
+  if (off == b(trc::Reg::kAdcValue)) return adc_word_;
+  return 0;
+}
+
+void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
+  sync(sig);
+  if (off >= trc::load_offset(0) && off < trc::load_offset(6) && (off & 1u) == 0) {
+    const unsigned j = (off - trc::load_offset(0)) / 2u;
+    preset_[j] = v;
+    ref_[j] = pos_[j];
+  } else if (off >= trc::dac_offset(0) && off < trc::dac_offset(6) && (off & 1u) == 0) {
+    const unsigned j = (off - trc::dac_offset(0)) / 2u;
+    if ((ignored_mask >> j) & 1u) return;
+    dac_[j] = static_cast<std::uint16_t>(v & 0x0FFF);
+    sig.on_puma_dac(j, dac_[j]);
+  } else if (off == b(trc::Reg::kDiscrete)) {
+    const std::uint16_t disarmed = static_cast<std::uint16_t>(~v & discrete_ & b(trc::Discrete::kAllIndexArms));
+    index_seen_ = static_cast<std::uint16_t>(index_seen_ & ~(disarmed >> 8));
+    discrete_ = v;
+    if (v & b(trc::Discrete::kCalibrated)) calibrated_ = true;  // the marker survives until power-off
+    sig.on_arm_power_enable((v & b(trc::Discrete::kArmPowerEnable)) != 0);
+  } else if (off == b(trc::Reg::kAdcMux)) {
+    const unsigned ch = (v >> trc::kAdcMuxShift) & 0x07u;
+    adc_busy_ = true;
+    adc_done_at_ = adc_stuck ? UINT64_MAX : clk.now_ns + kAdcNs;
+    const double raw = std::floor(sig.trc_adc_volts(ch) / trc::kAdcVoltsPerLsb16 + 0.5);
+    adc_word_ = static_cast<std::uint16_t>(clamp64(static_cast<std::int64_t>(raw), 0, 0xFFFF) & trc::kAdcValueMask);
+  }
+}
+
+// ================================================================ ADAC 5532 + F/T
+std::uint16_t FtEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
+  if (off == b(ft::Reg::kStatus)) {
+    std::uint16_t st = 0;
+    if (requested_ && !latched_ok_ && !never_ready && clk.now_ns >= ready_at_ && !sig.ft_fault()) {
+      sig.ft_sample(latched_, sat_);  // the controller latches one sample per request
+      latched_ok_ = true;
+    }
+    if (latched_ok_) st |= b(ft::StatusBit::kReady);
+    if (sig.ft_fault()) st |= b(ft::StatusBit::kFault);
+    return st;
+  }
+  if (off >= ft::axis_offset(0) && off < ft::axis_offset(ft::kAxes) && (off & 1u) == 0)
+    return static_cast<std::uint16_t>(latched_[(off - ft::axis_offset(0)) / 2u]);
+  if (off == b(ft::Reg::kSampleStatus)) return sat_;
+  return 0;
+}
+
+void FtEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
+  (void)sig;
+  if (off != b(ft::Reg::kControl)) return;
+  if (v & b(ft::Control::kRequest)) {
+    if (!requested_) {
+      requested_ = true;
+      latched_ok_ = false;
+      ready_at_ = clk.now_ns + kLatchNs;
+    }
+  } else {
+    requested_ = false;  // release: the controller drops ready
+    latched_ok_ = false;
+  }
+}
+
+// ================================================================ the bus
+std::uint8_t CardBus::in8(ports::Port p) {
+  clock.now_ns += BusClock::kAccessNs;
+  ++accesses_;
+  if (in_region(p, rig::kEncRegion)) return enc.read8(static_cast<std::uint16_t>(p - rig::kEncRegion.base), *sig_);
+  if (in_region(p, rig::kAoRegion)) return 0;
+  if (in_region(p, rig::kMioRegion)) return static_cast<std::uint8_t>(mio.read(static_cast<std::uint16_t>(p - rig::kMioRegion.base), clock));
+  ++unmapped_;
+  return 0xFF;  // nothing decodes the address: the ISA bus floats high
+}
+
+std::uint16_t CardBus::in16(ports::Port p) {
+  clock.now_ns += BusClock::kAccessNs;
+  ++accesses_;
+  if (in_region(p, rig::kMioRegion)) return mio.read(static_cast<std::uint16_t>(p - rig::kMioRegion.base), clock);
+  if (in_region(p, rig::kAoRegion)) return ao.read(static_cast<std::uint16_t>(p - rig::kAoRegion.base));
+  if (in_region(p, rig::kTrcRegion)) return trc.read(static_cast<std::uint16_t>(p - rig::kTrcRegion.base), clock, *sig_);
+  if (in_region(p, rig::kFtRegion)) return ft.read(static_cast<std::uint16_t>(p - rig::kFtRegion.base), clock, *sig_);
+  if (in_region(p, rig::kEncRegion)) {  // an 8-bit card: the low byte only
+    return static_cast<std::uint16_t>(0xFF00u | enc.read8(static_cast<std::uint16_t>(p - rig::kEncRegion.base), *sig_));
+  }
+  ++unmapped_;
+  return 0xFFFF;
+}
+
+void CardBus::out8(ports::Port p, std::uint8_t v) {
+  clock.now_ns += BusClock::kAccessNs;
+  ++accesses_;
+  if (in_region(p, rig::kEncRegion)) return enc.write8(static_cast<std::uint16_t>(p - rig::kEncRegion.base), v, *sig_);
+  if (in_region(p, rig::kAoRegion)) return ao.write8(static_cast<std::uint16_t>(p - rig::kAoRegion.base), v);
+  ++unmapped_;
+}
+
+void CardBus::out16(ports::Port p, std::uint16_t v) {
+  clock.now_ns += BusClock::kAccessNs;
+  ++accesses_;
+  if (in_region(p, rig::kMioRegion)) return mio.write(static_cast<std::uint16_t>(p - rig::kMioRegion.base), v, clock, *sig_);
+  if (in_region(p, rig::kAoRegion)) return ao.write(static_cast<std::uint16_t>(p - rig::kAoRegion.base), v, *sig_);
+  if (in_region(p, rig::kTrcRegion)) return trc.write(static_cast<std::uint16_t>(p - rig::kTrcRegion.base), v, clock, *sig_);
+  if (in_region(p, rig::kFtRegion)) return ft.write(static_cast<std::uint16_t>(p - rig::kFtRegion.base), v, clock, *sig_);
+  ++unmapped_;
+}
+
+}  // namespace exo::sim

@@ -1,0 +1,179 @@
+// Register-level emulators of the rig's five ISA cards, served through one PortIo at the
+// rig.hpp base addresses. Register maps: firmware/drivers/<card>/<card>_regs.hpp (the same
+// headers the drivers use). Time inside a tick is ISA bus time: every port access costs
+// kAccessNs of emulated time, so a conversion that takes 10 us completes after about ten
+// status polls, exactly as on the rig; nothing depends on the host's speed.
+//
+// What the cards are wired to (the plant on the sim board, settable values in the tests) is
+// behind CardSignals. Faults the scenario injects are flags on the emulators.
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include "firmware/drivers/at_ao10/at_ao10_regs.hpp"
+#include "firmware/ports/port_io.hpp"
+
+namespace exo::sim {
+
+class CardSignals {
+ public:
+  virtual ~CardSignals() = default;
+  // Inputs the cards sample.
+  virtual double mio_volts(unsigned ch) = 0;             // AT-MIO-16 input (before the gain)
+  virtual std::int64_t enc_edges(unsigned ch) = 0;       // 5312B input: x4 edges since power-up
+  virtual std::int64_t puma_counts(unsigned joint) = 0;  // TRC004: counts since power-up
+  virtual double trc_adc_volts(unsigned ch) = 0;
+  virtual bool arm_power_switch() = 0;                   // the arm's own power switch
+  virtual void ft_sample(std::array<std::int16_t, 6>& counts, std::uint16_t& saturation) = 0;
+  virtual bool ft_fault() = 0;
+  // Outputs the cards drive.
+  virtual void on_ao(unsigned ch, double volts) = 0;
+  virtual void on_puma_dac(unsigned joint, std::uint16_t code) = 0;
+  virtual void on_arm_power_enable(bool on) = 0;
+};
+
+// Emulated bus time [ns]: advanced by every access and set forward at each tick.
+struct BusClock {
+  static constexpr std::uint64_t kAccessNs = 1000;  // one ISA cycle ~1 us (hardware-facts.md)
+  std::uint64_t now_ns = 0;
+};
+
+// ---------------------------------------------------------------- NI AT-MIO-16
+class MioEmu {
+ public:
+  static constexpr std::uint64_t kConvertNs = 10'000;  // [A] 10 us per conversion
+  static constexpr unsigned kFifoDepth = 16;           // [A]
+  bool stuck = false;           // fault: conversions never complete
+  bool force_overflow = false;  // test hook: status shows A/D overflow
+
+  std::uint16_t read(std::uint16_t off, const BusClock& clk);
+  void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);
+  std::uint32_t conversions() const { return conversions_; }
+
+ private:
+  void settle(const BusClock& clk);
+  std::uint16_t cmd1_ = 0, mux_ = 0;
+  std::array<std::uint16_t, kFifoDepth> fifo_{};
+  unsigned head_ = 0, count_ = 0;
+  bool overflow_ = false, overrun_ = false;
+  bool pending_ = false;
+  std::uint64_t done_at_ = 0;
+  std::uint16_t pending_code_ = 0;
+  std::uint32_t conversions_ = 0;
+};
+
+// ---------------------------------------------------------------- NI AT-AO-10
+class AoEmu {
+ public:
+  drivers::at_ao10::Coding coding = drivers::at_ao10::Coding::kBipolarTwosComplement;  // jumpers
+  std::uint32_t ignored_mask = 0;  // fault: writes to these channels are dropped
+
+  std::uint16_t read(std::uint16_t off);
+  void write(std::uint16_t off, std::uint16_t v, CardSignals& sig);
+  void write8(std::uint16_t off, std::uint8_t v);
+  double volts(unsigned ch) const;
+  std::uint32_t fifo_writes() const { return fifo_count_; }
+  std::uint32_t dropped_writes() const { return dropped_; }
+
+ private:
+  std::uint16_t cfg1_ = 0;
+  std::array<std::uint16_t, 10> word_{};
+  std::uint32_t fifo_count_ = 0, dropped_ = 0;
+  std::array<std::uint8_t, 4> timer_{};
+};
+
+// ---------------------------------------------------------------- Tech-80 5312B (LS7166 per channel)
+class EncEmu {
+ public:
+  static constexpr unsigned kChannels = 2;
+  std::uint8_t read8(std::uint16_t off, CardSignals& sig);
+  void write8(std::uint16_t off, std::uint8_t v, CardSignals& sig);
+
+ private:
+  struct Chan {
+    std::int64_t last_edges = 0;  // input position at the last sync
+    std::int64_t acc = 0;         // edges accumulated while counting was enabled (x4)
+    std::int64_t base = 0;        // counter value at acc_at_base
+    std::int64_t acc_at_base = 0;
+    std::int64_t last_value = 0;  // unwrapped counter at the last sync (carry/borrow)
+    std::uint32_t latch = 0, preset = 0;
+    unsigned ptr = 0;
+    std::uint8_t icr = 0, occr = 0, qr = 0;
+    bool carry = false, borrow = false, up = true;
+    bool synced = false;
+  };
+  void sync(unsigned ch, CardSignals& sig);
+  std::int64_t value(const Chan& c) const;
+  std::array<Chan, kChannels> ch_{};
+};
+
+// ---------------------------------------------------------------- Trident TRC004 via TRC006
+class TrcEmu {
+ public:
+  static constexpr std::uint64_t kAdcNs = 2'000;        // AD7891 ~1.6 us
+  static constexpr std::int64_t kCountsPerMotorRev = 1000;  // 250-line encoders x4: the index period
+  bool calibrated_at_power_up = true;  // the arm was calibrated before this process [A]
+  bool adc_stuck = false;
+  std::uint32_t ignored_mask = 0;  // fault: DAC writes to these joints are dropped
+
+  std::uint16_t read(std::uint16_t off, const BusClock& clk, CardSignals& sig);
+  void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);
+  double dac_volts(unsigned j) const;
+  std::uint16_t dac_code(unsigned j) const { return dac_[j]; }
+  std::uint16_t discrete() const { return discrete_; }
+  void power_up();
+
+ private:
+  void sync(CardSignals& sig);
+  std::uint16_t counter(unsigned j) const;
+  std::array<std::int64_t, 6> pos_{}, ref_{};
+  std::array<std::uint16_t, 6> preset_{}, index_latch_{};
+  std::array<std::uint16_t, 6> dac_{0x800, 0x800, 0x800, 0x800, 0x800, 0x800};
+  std::uint16_t discrete_ = 0, index_seen_ = 0, adc_word_ = 0;
+  bool calibrated_ = false, adc_busy_ = false, synced_ = false, powered_ = false;
+  std::uint64_t adc_done_at_ = 0;
+};
+
+// ---------------------------------------------------------------- ADAC 5532 + ATI F/T controller
+class FtEmu {
+ public:
+  static constexpr std::uint64_t kLatchNs = 3'000;  // [A] the controller answers within a few us
+  bool never_ready = false;  // fault / test hook: the controller never raises ready
+
+  std::uint16_t read(std::uint16_t off, const BusClock& clk, CardSignals& sig);
+  void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);
+
+ private:
+  std::array<std::int16_t, 6> latched_{};
+  std::uint16_t sat_ = 0;
+  bool requested_ = false, latched_ok_ = false;
+  std::uint64_t ready_at_ = 0;
+};
+
+// ---------------------------------------------------------------- the bus
+class CardBus final : public ports::PortIo {
+ public:
+  explicit CardBus(CardSignals& sig) : sig_(&sig) {}
+  void rebind(CardSignals& sig) { sig_ = &sig; }
+
+  std::uint8_t in8(ports::Port port) override;
+  std::uint16_t in16(ports::Port port) override;
+  void out8(ports::Port port, std::uint8_t value) override;
+  void out16(ports::Port port, std::uint16_t value) override;
+
+  BusClock clock{};
+  MioEmu mio{};
+  AoEmu ao{};
+  EncEmu enc{};
+  TrcEmu trc{};
+  FtEmu ft{};
+  std::uint64_t accesses() const { return accesses_; }
+  std::uint32_t unmapped() const { return unmapped_; }
+
+ private:
+  CardSignals* sig_;
+  std::uint64_t accesses_ = 0;
+  std::uint32_t unmapped_ = 0;
+};
+
+}  // namespace exo::sim
