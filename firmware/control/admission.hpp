@@ -1,0 +1,87 @@
+// Scene admission: before a scene becomes active, every primitive's stiffness and damping are
+// checked against the exact stability limit (stability.hpp) for a documented worst user, times a
+// documented margin. A primitive over its limit is refused with its name, field, value and limit.
+//
+// What counts as a stiffness (K) and damping (B) per kind:
+//   wall, clay: k_npm, b_nspm;
+//   button: the steepest slope of its profile, max(k_stiff, (f_detent - f_init) / x2), and b_nspm
+//     (the drop at x3 lowers the force: it stores no energy and is not a stiffness);
+//   yoyo: the coupling k_npm, b_nspm, checked as a wall (the finger never feels more than the
+//     coupling spring: the yo-yo mass only softens it);
+//   mass: rendered by the PUMA in admittance mode, not by the coil: its mass must be at least
+//     kMinAdmittanceMassKg (dissertation section 3.2.1: a 2 kg mass already drove the joints into
+//     saturation and limit cycles; 5 kg was stable).
+//
+// K_max(B) is tabulated once at init (no heap; the bisection costs ~0.3 ms per point, far over a
+// task budget) on a grid of B; admission reads the smaller of the two neighbouring grid limits.
+#pragma once
+#include <array>
+#include <cstddef>
+
+#include "firmware/control/scene.hpp"
+#include "firmware/control/stability.hpp"
+
+namespace exo::control {
+
+// The documented worst user (docs/control.md): a light, relaxed fingertip. With these values the
+// analysis reproduces the dissertation's Fig. 4-15 ordering (20 N/cm stable, 40 N/cm unstable at
+// 0.1 N s/cm) and admits the Fig. 5-6 wall (2333 N/m).
+inline constexpr FingerModel kWorstUser{0.02, 2.5, 0.0};
+// The loop as implemented: 1 kHz, finger velocity by backward difference + 5 Hz Tustin low-pass
+// (filters.hpp), and 0.25 ms from the PSD read to the coil DAC write (the task budgets of
+// read_exo .. control_haptics in tasks.cpp).
+inline constexpr LoopModel kLoopAsImplemented{1e-3, 5.0, 0.25e-3};
+inline constexpr double kAdmissionMargin = 0.8;
+inline constexpr double kMinAdmittanceMassKg = 2.0;
+
+struct AdmissionConfig {
+  FingerModel user = kWorstUser;
+  LoopModel loop = kLoopAsImplemented;
+  double margin = kAdmissionMargin;
+  double min_mass_kg = kMinAdmittanceMassKg;
+};
+
+// The stiffness and damping a primitive presents to the finger (see the table above).
+struct PrimitiveLoad {
+  bool coil = true;  // false: not rendered by the coil (mass)
+  double k_npm = 0.0;
+  double b_nspm = 0.0;
+  const char* k_field = "k_npm";
+};
+PrimitiveLoad primitive_load(const Primitive& p);
+
+class AdmissionTable {
+ public:
+  static constexpr std::size_t kPoints = 48;
+  // Tabulates K_max on B in [0, SceneLimits::kMaxDampingNspm] (quadratic spacing: fine near 0).
+  void build(const AdmissionConfig& cfg);
+  bool built() const { return built_; }
+  // Limit on K for the damping b (before the margin); conservative between grid points.
+  double k_max(double b_nspm) const;
+  const AdmissionConfig& config() const { return cfg_; }
+  double grid_b(std::size_t i) const { return b_[i]; }
+  double grid_k(std::size_t i) const { return k_[i]; }
+
+ private:
+  AdmissionConfig cfg_{};
+  std::array<double, kPoints> b_{};
+  std::array<double, kPoints> k_{};
+  bool built_ = false;
+};
+
+// Per-primitive report (hapticctl stability prints it).
+struct PrimitiveVerdict {
+  bool checked = false;  // false for primitives the coil does not render
+  double k_npm = 0.0, b_nspm = 0.0;
+  double k_max_npm = 0.0;       // exact (or tabulated) limit at b
+  double k_allowed_npm = 0.0;   // margin * k_max
+  double eq434_npm = 0.0, colgate_brown_npm = 0.0;
+  bool ok = true;
+};
+
+// Exact admission (bisection per primitive): for host tools and tests.
+SceneError admit_exact(const Scene& s, const AdmissionConfig& cfg, std::array<PrimitiveVerdict, kMaxPrimitives>* out);
+// Admission against the table (firmware, in a task): O(1) per primitive, no heap.
+SceneError admit(const Scene& s, const AdmissionTable& t, std::array<PrimitiveVerdict, kMaxPrimitives>* out = nullptr);
+
+}  // namespace exo::control

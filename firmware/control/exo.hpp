@@ -1,0 +1,168 @@
+// The ISU exoskeleton (dissertation sections 2.2.3 and 2.2.4): forward kinematics of the simplified
+// planar model, gravity compensation (eq. 2.2-2.5) and the PSD tracking PD loop.
+//
+// Joint angles: theta1 proximal, theta2 distal (motor encoders); theta3 = 1.5 theta2 (gears).
+// The link lengths a..m, the fixed angles phi1, phi2 and the link masses are not given in the
+// dissertation: the board instantiates them (boards/isu_haptic/exo_geometry.hpp, assumptions).
+#pragma once
+#include <algorithm>
+#include <array>
+
+#include "firmware/control/filters.hpp"
+#include "firmware/core/fixed_point.hpp"
+
+namespace exo::control {
+
+struct ExoGeometry {
+  // Figure 2-6 / 2-9 link lengths [m].
+  double a_m, b_m, c_m, d_m, e_m, f_m, g_m, h_m, j_m, k_m, l_m, m_m;
+  double phi1_rad, phi2_rad;
+  double link1_mass_kg, link2_mass_kg;
+  // Eq. 2.4: "30 % of the mass of link 1 is located at P1, and 60 % of link 2 at P2".
+  double p1_mass_fraction = 0.3;
+  double p2_mass_fraction = 0.6;
+  double gravity_mps2 = 9.81;
+};
+
+template <class T>
+struct Vec2 {
+  T x{};
+  T y{};
+};
+
+template <class T>
+struct ExoPoints {
+  Vec2<T> p1;   // mass point of virtual link 1 (eq. 2.2)
+  Vec2<T> p2;   // mass point of virtual link 2 (eq. 2.3)
+  Vec2<T> tip;  // centre of the distal yoke (where the finger coil sits)
+};
+
+// Forward kinematics. P1 and P2 follow eq. 2.2-2.3 as printed. The yoke centre is taken at the end
+// of the three driven links b, f, k (angles theta1, theta1 + theta2, theta1 + 1.5 theta2) above the
+// base offset a - d [assumption: Figure 2-6(a) is not reproduced in the text].
+template <class T>
+ExoPoints<T> exo_forward(const ExoGeometry& g, T th1, T th2) {
+  using scalar::cos;
+  using scalar::sin;
+  const T th3 = T(1.5) * th2;
+  const T phi1 = T(g.phi1_rad);
+  const T phi2 = T(g.phi2_rad);
+  const T c1 = cos(th1), s1 = sin(th1);
+  const T c12 = cos(th1 + th2), s12 = sin(th1 + th2);
+  const T c13 = cos(th1 + th3), s13 = sin(th1 + th3);
+  const T c1p = cos(th1 - phi1), s1p = sin(th1 - phi1);
+  const T c12p2 = cos(th1 + th2 + phi2), s12p2 = sin(th1 + th2 + phi2);
+  const T c12p = cos(th1 + th2 - phi1), s12p = sin(th1 + th2 - phi1);
+  const T c13p = cos(th1 + th3 - phi1), s13p = sin(th1 + th3 - phi1);
+  const T base_y = T(g.a_m - g.d_m);
+  const T lcp = T(g.l_m * std::cos(g.phi1_rad));
+  ExoPoints<T> p;
+  p.p1.x = T(g.b_m - g.c_m) * c1 + T(g.e_m) * c1p;
+  p.p1.y = base_y + T(g.b_m - g.c_m) * s1 + T(g.e_m) * s1p;
+  p.p2.x = T(g.b_m) * c1 + T(g.f_m - g.g_m) * c12 + T(g.h_m) * s1p + T(g.j_m) * c12p2 + T(g.k_m - g.l_m) * c13 +
+           T(g.m_m) * s12p + lcp * c13p;
+  p.p2.y = base_y + T(g.b_m) * s1 + T(g.f_m - g.g_m) * s12 - T(g.h_m) * c1p + T(g.j_m) * s12p2 +
+           T(g.k_m - g.l_m) * s13 - T(g.m_m) * c12p + lcp * s13p;
+  p.tip.x = T(g.b_m) * c1 + T(g.f_m) * c12 + T(g.k_m) * c13;
+  p.tip.y = base_y + T(g.b_m) * s1 + T(g.f_m) * s12 + T(g.k_m) * s13;
+  return p;
+}
+
+// Gravity compensation torques [N m], eq. 2.4-2.5, with the virtual link lengths d1 = |P1| (eq. 2.2)
+// and d2 = |P2 - P1| (eq. 2.3; the printed second term repeats the x difference, the y difference
+// is meant). m1, m2: the link masses at P1, P2.
+template <class T>
+std::array<T, 2> exo_gravity(const ExoGeometry& g, T th1, T th2) {
+  using scalar::cos;
+  using scalar::sqrt;
+  const ExoPoints<T> p = exo_forward(g, th1, th2);
+  const T d1 = sqrt(p.p1.x * p.p1.x + p.p1.y * p.p1.y);
+  const T dx = p.p2.x - p.p1.x;
+  const T dy = p.p2.y - p.p1.y;
+  const T d2 = sqrt(dx * dx + dy * dy);
+  const T m1 = T(g.p1_mass_fraction * g.link1_mass_kg);
+  const T m2 = T(g.p2_mass_fraction * g.link2_mass_kg);
+  const T gr = T(g.gravity_mps2);
+  const T g2 = d2 * m2 * cos(th1 + th2) * gr;
+  const T g1 = d1 * (m1 + m2) * cos(th1) * gr + g2;
+  return {g1, g2};
+}
+
+// PSD tracking (section 2.2.4, Fig. 2-11): a PD loop on the coil-to-yoke misalignment. The PSD
+// error is low-passed (5 Hz Tustin) and differentiated through the same filter; the motor's own
+// velocity (finite difference of the joint encoder) adds damping; gravity compensation is fed
+// forward. Torques are clamped as a vector (direction preserved).
+struct ExoTrackingParams {
+  std::array<double, 2> kp_nm_per_m{60.0, 40.0};     // torque per metre of PSD error [assumption]
+  std::array<double, 2> kd_nms_per_m{1.5, 1.0};      // torque per m/s of filtered error rate
+  std::array<double, 2> kv_nms_per_rad{0.02, 0.02};  // motor damping on the joint rate
+  double filter_hz = 5.0;                            // [D 2.2.4]
+  double dt_s = 1e-3;
+  std::array<double, 2> torque_limit_nm{2.0, 2.0};   // the board's limit (rig.hpp)
+  bool gravity_compensation = true;
+};
+
+template <class T>
+class ExoTracker {
+ public:
+  void configure(const ExoTrackingParams& p) {
+    p_ = p;
+    for (int i = 0; i < 2; ++i) {
+      err_lp_[i].configure(p.filter_hz, p.dt_s);
+      err_rate_[i].configure(p.filter_hz, p.dt_s);
+      joint_rate_[i].configure(0.0, p.dt_s);  // plain finite difference [D 2.2.4]
+      kp_[i] = T(p.kp_nm_per_m[i]);
+      kd_[i] = T(p.kd_nms_per_m[i]);
+      kv_[i] = T(p.kv_nms_per_rad[i]);
+    }
+  }
+  void reset(const std::array<T, 2>& psd_err_m, const std::array<T, 2>& theta_rad) {
+    for (int i = 0; i < 2; ++i) {
+      err_lp_[i].reset(psd_err_m[i]);
+      err_rate_[i].reset(psd_err_m[i]);
+      joint_rate_[i].reset(theta_rad[i]);
+    }
+  }
+  // One tick: PSD errors [m] and joint angles [rad] in, joint torques [N m] out.
+  std::array<T, 2> update(const ExoGeometry& g, const std::array<T, 2>& psd_err_m, const std::array<T, 2>& theta_rad) {
+    std::array<T, 2> tau{};
+    const std::array<T, 2> grav = p_.gravity_compensation ? exo_gravity(g, theta_rad[0], theta_rad[1])
+                                                           : std::array<T, 2>{};
+    for (int i = 0; i < 2; ++i) {
+      const T e = err_lp_[i].update(psd_err_m[i]);
+      const T de = err_rate_[i].update(psd_err_m[i]);
+      const T w = joint_rate_[i].update(theta_rad[i]);
+      tau[i] = kp_[i] * e + kd_[i] * de - kv_[i] * w + grav[i];
+    }
+    return clamp_vector(tau);
+  }
+  // Scales the torque vector so that no component exceeds its limit (direction preserved).
+  std::array<T, 2> clamp_vector(std::array<T, 2> tau) const {
+    double scale = 1.0;
+    for (int i = 0; i < 2; ++i) {
+      const double m = scalar::to_double(scalar::abs(tau[i]));
+      const double lim = p_.torque_limit_nm[i];
+      if (m > lim && m > 0.0) scale = std::min(scale, lim / m);
+    }
+    if (scale < 1.0) {
+      for (auto& t : tau) t = t * T(scale);
+    }
+    return tau;
+  }
+
+ private:
+  ExoTrackingParams p_{};
+  std::array<TustinLowpass<T>, 2> err_lp_{};
+  std::array<FilteredDifferentiator<T>, 2> err_rate_{};
+  std::array<FilteredDifferentiator<T>, 2> joint_rate_{};
+  std::array<T, 2> kp_{}, kd_{}, kv_{};
+};
+
+// Finger position along the rendered (vertical) axis, eq. 5.1:
+// y_finger = y_puma + y_exoskeleton + e_PSD.
+template <class T>
+T finger_position(T y_puma_m, T y_exo_m, T e_psd_m) {
+  return y_puma_m + y_exo_m + e_psd_m;
+}
+
+}  // namespace exo::control
