@@ -1,0 +1,227 @@
+#include "firmware/control/puma_kinematics.hpp"
+
+#include <cmath>
+
+namespace exo::control::puma {
+
+namespace {
+constexpr double kTwoPi = 2.0 * kPi;
+
+double wrap_pi(double a) {
+  a = std::fmod(a, kTwoPi);
+  if (a > kPi) a -= kTwoPi;
+  if (a <= -kPi) a += kTwoPi;
+  return a;
+}
+
+// The arm's geometry (see docs/dynamics.md): wrist centre
+//   x = c1 r - s1 dd, y = s1 r + c1 dd, z = -(s2 X + c2 Y), r = c2 X - s2 Y,
+//   X = a2 + a3 c3 + d4 s3, Y = a3 s3 - d4 c3, dd = d2 + d3.
+constexpr double kD2 = 0.2435, kA2 = 0.4318, kD3 = -0.0934, kA3 = -0.0203, kD4 = 0.4331;
+constexpr double kDd = kD2 + kD3;
+
+Mat3 arm_rotation(const Vec6& q) {
+  Mat3 R = Mat3::Identity(), Ri;
+  Vec3 p;
+  for (int i = 1; i <= 3; ++i) {
+    link_transform(i, q[i - 1], Ri, p);
+    R = R * Ri;
+  }
+  return R;
+}
+}  // namespace
+
+const char* to_string(KinFault f) {
+  switch (f) {
+    case KinFault::kNone: return "ok";
+    case KinFault::kUnreachable: return "unreachable";
+    case KinFault::kJointLimit: return "joint limit";
+    case KinFault::kSingular: return "near singularity";
+    case KinFault::kBadInput: return "bad input";
+  }
+  return "?";
+}
+
+Frames forward_frames(const Vec6& q) {
+  Frames f;
+  Mat3 R = Mat3::Identity(), Ri;
+  Vec3 p = Vec3::Zero(), pi;
+  for (int i = 0; i < kDof; ++i) {
+    link_transform(i + 1, q[i], Ri, pi);
+    p = p + R * pi;
+    R = R * Ri;
+    f.R[static_cast<unsigned>(i)] = R;
+    f.p[static_cast<unsigned>(i)] = p;
+  }
+  return f;
+}
+
+Pose forward(const Vec6& q) {
+  const Frames f = forward_frames(q);
+  return Pose{f.R[5], f.p[5]};
+}
+
+Mat6 jacobian(const Vec6& q) {
+  const Frames f = forward_frames(q);
+  Mat6 J;
+  const Vec3 pe = f.p[5];
+  for (int i = 0; i < kDof; ++i) {
+    const Vec3 z = f.R[static_cast<unsigned>(i)].col(2);
+    J.block<3, 1>(0, i) = z.cross(pe - f.p[static_cast<unsigned>(i)]);
+    J.block<3, 1>(3, i) = z;
+  }
+  return J;
+}
+
+Vec6 jacobian_dot_qd(const Vec6& q, const Vec6& qd) {
+  // Craig's outward recursion with qdd = 0 and no gravity gives the tool's classical
+  // acceleration in frame 6; rotate it to the base.
+  const Vec3 z(0.0, 0.0, 1.0);
+  Vec3 w = Vec3::Zero(), wd = Vec3::Zero(), vd = Vec3::Zero();
+  Mat3 R0 = Mat3::Identity(), R;
+  Vec3 P;
+  for (int i = 0; i < kDof; ++i) {
+    link_transform(i + 1, q[i], R, P);
+    const Mat3 Rt = R.transpose();
+    const Vec3 w_rot = Rt * w;
+    const Vec3 vd_new = Rt * (wd.cross(P) + w.cross(w.cross(P)) + vd);
+    wd = Rt * wd + w_rot.cross(qd[i] * z);
+    w = w_rot + qd[i] * z;
+    vd = vd_new;
+    R0 = R0 * R;
+  }
+  Vec6 out;
+  out.head<3>() = R0 * vd;
+  out.tail<3>() = R0 * wd;
+  return out;
+}
+
+SingularityMargins singularity_margins(const Vec6& q) {
+  const Mat6 J = jacobian(q);
+  const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A);
+  return SingularityMargins{svd.singularValues()[2], std::fabs(std::sin(q[4]))};
+}
+
+bool within_limits(const Vec6& q) {
+  for (int i = 0; i < kDof; ++i) {
+    if (!(q[i] >= kJointMin_rad[static_cast<unsigned>(i)] && q[i] <= kJointMax_rad[static_cast<unsigned>(i)]))
+      return false;
+  }
+  return true;
+}
+
+IkSolutions inverse_all(const Pose& target) {
+  IkSolutions out;
+  const Vec3& p = target.p;
+  if (!p.allFinite() || !target.R.allFinite()) return out;
+  const double rho2 = p.x() * p.x() + p.y() * p.y() - kDd * kDd;
+  if (rho2 < 0.0) return out;
+  const double rho = std::sqrt(rho2);
+  const double ra = std::sqrt(kA3 * kA3 + kD4 * kD4), phi = std::atan2(kD4, kA3);
+  int n = 0;
+  for (int shoulder = 0; shoulder < 2; ++shoulder) {
+    const double r = shoulder == 0 ? rho : -rho;
+    const double q1 = std::atan2(p.y(), p.x()) - std::atan2(kDd, r);
+    const double k = (r * r + p.z() * p.z() - kA2 * kA2 - kA3 * kA3 - kD4 * kD4) / (2.0 * kA2);
+    const double ck = k / ra;
+    if (ck > 1.0 || ck < -1.0) continue;
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      const double q3 = phi + (elbow == 0 ? 1.0 : -1.0) * std::acos(ck);
+      const double X = kA2 + kA3 * std::cos(q3) + kD4 * std::sin(q3);
+      const double Y = kA3 * std::sin(q3) - kD4 * std::cos(q3);
+      const double q2 = std::atan2(-p.z(), r) - std::atan2(Y, X);
+      Vec6 qa;
+      qa << q1, q2, q3, 0.0, 0.0, 0.0;
+      // R36 = R03^T R06 = [[., ., s5 c4], [s5 c6, -s5 s6, -c5], [., ., s5 s4]].
+      const Mat3 M = arm_rotation(qa).transpose() * target.R;
+      for (int flip = 0; flip < 2; ++flip) {
+        const double sg = flip == 0 ? 1.0 : -1.0;
+        const double s5 = sg * std::hypot(M(0, 2), M(2, 2));
+        Vec6 qs = qa;
+        qs[4] = std::atan2(s5, -M(1, 2));
+        if (std::fabs(s5) < 1e-9) {
+          // Wrist singularity: only q4 + q6 is defined; q4 = 0 here, inverse_nearest fixes it.
+          // c5 = 1: M00 = cos(q4 + q6), M01 = -sin(q4 + q6); c5 = -1: M00 = -cos(q4 - q6),
+          // M01 = -sin(q4 - q6).
+          const double c5 = -M(1, 2) > 0 ? 1.0 : -1.0;
+          qs[3] = 0.0;
+          qs[5] = c5 > 0 ? std::atan2(-M(0, 1), M(0, 0)) : -std::atan2(-M(0, 1), -M(0, 0));
+          if (flip == 1) continue;
+        } else {
+          qs[3] = std::atan2(sg * M(2, 2), sg * M(0, 2));
+          qs[5] = std::atan2(-sg * M(1, 1), sg * M(1, 0));
+        }
+        for (int i = 0; i < kDof; ++i) qs[i] = wrap_pi(qs[i]);
+        out.q[static_cast<unsigned>(n)] = qs;
+        out.valid[static_cast<unsigned>(n)] = true;
+        ++n;
+      }
+    }
+  }
+  out.count = n;
+  return out;
+}
+
+KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out) {
+  if (!q_ref.allFinite() || !target.p.allFinite() || !target.R.allFinite()) return KinFault::kBadInput;
+  const IkSolutions sols = inverse_all(target);
+  if (sols.count == 0) return KinFault::kUnreachable;
+  double best = 0.0;
+  bool found = false;
+  Vec6 best_q;
+  for (int s = 0; s < sols.count; ++s) {
+    Vec6 qs = sols.q[static_cast<unsigned>(s)];
+    if (std::fabs(std::sin(qs[4])) < 1e-9) {
+      // Keep the reference q4 and move the remainder of q4 + q6 (or q6 - q4) to q6.
+      const double c5 = std::cos(qs[4]) > 0 ? 1.0 : -1.0;
+      qs[5] = qs[5] - c5 * q_ref[3];
+      qs[3] = q_ref[3];
+    }
+    // Each angle: the 2 pi representative closest to the reference, if within the limits.
+    bool ok = true;
+    for (int i = 0; i < kDof && ok; ++i) {
+      const double lo = kJointMin_rad[static_cast<unsigned>(i)], hi = kJointMax_rad[static_cast<unsigned>(i)];
+      double a = q_ref[i] + wrap_pi(qs[i] - q_ref[i]);
+      if (a > hi) a -= kTwoPi;
+      if (a < lo) a += kTwoPi;
+      ok = a >= lo && a <= hi;
+      qs[i] = a;
+    }
+    if (!ok) continue;
+    const double d = (qs - q_ref).cwiseAbs().maxCoeff();
+    if (!found || d < best) {
+      best = d;
+      best_q = qs;
+      found = true;
+    }
+  }
+  if (!found) return KinFault::kJointLimit;
+  q_out = best_q;
+  return KinFault::kNone;
+}
+
+KinFault cartesian_to_joint_velocity(const Vec6& q, const Vec6& twist, Vec6& qd) {
+  if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
+  const Mat6 J = jacobian(q);
+  // Block lower triangular (joints 4-6 do not move the wrist centre): solve arm, then wrist.
+  const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A);
+  if (!(svd.singularValues()[2] >= kArmSigmaMin_m)) return KinFault::kSingular;
+  if (!(std::fabs(std::sin(q[4])) >= kWristSinMin)) return KinFault::kSingular;
+  const Eigen::Vector3d qa = A.partialPivLu().solve(twist.head<3>());
+  const Eigen::Matrix3d D = J.block<3, 3>(3, 3);
+  const Eigen::Vector3d qw = D.partialPivLu().solve(twist.tail<3>() - J.block<3, 3>(3, 0) * qa);
+  Vec6 out;
+  out << qa, qw;
+  if (!out.allFinite()) return KinFault::kSingular;
+  qd = out;
+  return KinFault::kNone;
+}
+
+KinFault cartesian_to_joint_acceleration(const Vec6& q, const Vec6& qd, const Vec6& accel, Vec6& qdd) {
+  if (!qd.allFinite() || !accel.allFinite()) return KinFault::kBadInput;
+  return cartesian_to_joint_velocity(q, accel - jacobian_dot_qd(q, qd), qdd);
+}
+
+}  // namespace exo::control::puma

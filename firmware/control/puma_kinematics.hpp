@@ -1,0 +1,71 @@
+// PUMA 560 kinematics (Craig's modified DH, tool = frame 6 = the wrist centre): forward
+// kinematics, the geometric Jacobian, the analytic inverse kinematics of the spherical wrist (all
+// eight solutions, pick the nearest), and Cartesian velocity/acceleration to joint space. Near a
+// singularity the mappings return a fault and leave their outputs untouched: never a NaN.
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include "firmware/control/puma_rne.hpp"
+
+namespace exo::control::puma {
+
+enum class KinFault : std::uint8_t {
+  kNone = 0,
+  kUnreachable,  // target outside the workspace
+  kJointLimit,   // no solution inside the joint limits
+  kSingular,     // too close to a shoulder, elbow or wrist singularity
+  kBadInput,     // a non-finite input
+};
+const char* to_string(KinFault f);
+
+struct Pose {
+  Mat3 R = Mat3::Identity();
+  Vec3 p = Vec3::Zero();
+};
+
+// Frames 1..6 in the base: R0[i], p0[i] for i = 0..5 (frame i+1).
+struct Frames {
+  std::array<Mat3, kDof> R;
+  std::array<Vec3, kDof> p;
+};
+Frames forward_frames(const Vec6& q);
+Pose forward(const Vec6& q);
+
+// Geometric Jacobian of frame 6 in the base: [v; w] = J qd.
+Mat6 jacobian(const Vec6& q);
+// Jdot qd: the tool's [linear; angular] acceleration at qdd = 0, in the base.
+Vec6 jacobian_dot_qd(const Vec6& q, const Vec6& qd);
+
+// Singularity margins used by the Cartesian-to-joint mappings: the arm's 3x3 block (m/rad) and
+// the wrist's (|sin q5|). Below them a mapping faults.
+inline constexpr double kArmSigmaMin_m = 0.02;
+inline constexpr double kWristSinMin = 0.05;
+
+struct IkSolutions {
+  std::array<Vec6, 8> q{};
+  std::array<bool, 8> valid{};
+  int count = 0;
+};
+// All analytic solutions (shoulder left/right x elbow up/down x wrist flip), not yet checked
+// against joint limits. Angles in (-pi, pi].
+IkSolutions inverse_all(const Pose& target);
+
+// The solution closest (max-norm of the angle change, wrapping q1..q6 by 2 pi where the limits
+// allow) to q_ref that lies inside the joint limits. At the wrist singularity q4 keeps q_ref's.
+KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out);
+
+// qd = J^-1 [v; w]; qdd = J^-1 ([a; alpha] - Jdot qd).
+KinFault cartesian_to_joint_velocity(const Vec6& q, const Vec6& twist, Vec6& qd);
+KinFault cartesian_to_joint_acceleration(const Vec6& q, const Vec6& qd, const Vec6& accel, Vec6& qdd);
+
+// Margins of the configuration: arm block's smallest singular value [m] and |sin q5|.
+struct SingularityMargins {
+  double arm_sigma_min_m;
+  double wrist_sin;
+};
+SingularityMargins singularity_margins(const Vec6& q);
+
+bool within_limits(const Vec6& q);
+
+}  // namespace exo::control::puma

@@ -1,0 +1,175 @@
+// PUMA kinematics: the Jacobian against finite differences of forward kinematics, Jdot qd
+// against a finite difference of J qd, and the inverse kinematics round trip on 10,000 random
+// reachable poses.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "firmware/control/puma_kinematics.hpp"
+
+namespace puma = exo::control::puma;
+using puma::Mat3;
+using puma::Mat6;
+using puma::Vec3;
+using puma::Vec6;
+
+namespace {
+
+Vec6 random_q(std::mt19937& rng) {
+  Vec6 q;
+  for (int i = 0; i < 6; ++i) {
+    std::uniform_real_distribution<double> u(puma::kJointMin_rad[static_cast<unsigned>(i)],
+                                             puma::kJointMax_rad[static_cast<unsigned>(i)]);
+    q[i] = u(rng);
+  }
+  return q;
+}
+
+// Rotation error angle between two rotation matrices.
+double rot_err(const Mat3& a, const Mat3& b) {
+  const double c = std::clamp(((a.transpose() * b).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c);
+}
+
+Vec3 rot_vec(const Mat3& R) {  // small-angle log map
+  return 0.5 * Vec3(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
+}
+
+}  // namespace
+
+TEST(PumaKinematics, ZeroPoseMatchesTheDhTable) {
+  // q = 0: wrist centre at x = a2 + a3 = 0.4115, y = d2 + d3 = 0.1501, z = d4 = 0.4331
+  // (link 3 points up from the elbow).
+  const puma::Pose p = puma::forward(Vec6::Zero());
+  EXPECT_NEAR(p.p.x(), 0.4318 - 0.0203, 1e-12);
+  EXPECT_NEAR(p.p.y(), 0.2435 - 0.0934, 1e-12);
+  EXPECT_NEAR(p.p.z(), 0.4331, 1e-12);
+}
+
+TEST(PumaKinematics, JacobianMatchesFiniteDifferences) {
+  std::mt19937 rng(7);
+  for (int n = 0; n < 50; ++n) {
+    const Vec6 q = random_q(rng);
+    const Mat6 J = puma::jacobian(q);
+    const puma::Pose p0 = puma::forward(q);
+    for (int j = 0; j < 6; ++j) {
+      const double h = 1e-6;
+      Vec6 qp = q;
+      qp[j] += h;
+      const puma::Pose p1 = puma::forward(qp);
+      const Vec3 v = (p1.p - p0.p) / h;
+      const Vec3 w = rot_vec(p1.R * p0.R.transpose()) / h;
+      EXPECT_LT((v - J.block<3, 1>(0, j)).norm(), 1e-5);
+      EXPECT_LT((w - J.block<3, 1>(3, j)).norm(), 1e-5);
+    }
+  }
+}
+
+TEST(PumaKinematics, JdotQdMatchesFiniteDifference) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int n = 0; n < 50; ++n) {
+    const Vec6 q = random_q(rng);
+    Vec6 qd;
+    for (int i = 0; i < 6; ++i) qd[i] = 2.0 * u(rng);
+    const double h = 1e-6;
+    const Vec6 fd = (puma::jacobian(q + h * qd) * qd - puma::jacobian(q - h * qd) * qd) / (2 * h);
+    EXPECT_LT((fd - puma::jacobian_dot_qd(q, qd)).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
+TEST(PumaKinematics, InverseRoundTripOn10000RandomReachablePoses) {
+  std::mt19937 rng(9);
+  int tested = 0, worst_sols = 8, nearest_checked = 0;
+  double worst_p = 0.0, worst_r = 0.0, worst_q = 0.0;
+  while (tested < 10000) {
+    const Vec6 q = random_q(rng);
+    const puma::Pose target = puma::forward(q);
+    // Every returned solution reaches the pose.
+    const puma::IkSolutions all = puma::inverse_all(target);
+    ASSERT_GE(all.count, 1);
+    worst_sols = std::min(worst_sols, all.count);
+    for (int s = 0; s < all.count; ++s) {
+      const puma::Pose got = puma::forward(all.q[static_cast<unsigned>(s)]);
+      worst_p = std::max(worst_p, (got.p - target.p).norm());
+      worst_r = std::max(worst_r, rot_err(got.R, target.R));
+    }
+    // Pick-nearest from a nearby reference gives the generating configuration back wherever the
+    // mappings operate (outside the singularity margins, where the solutions are well apart).
+    const puma::SingularityMargins m = puma::singularity_margins(q);
+    if (m.arm_sigma_min_m > puma::kArmSigmaMin_m && m.wrist_sin > puma::kWristSinMin) {
+      ++nearest_checked;
+      Vec6 ref = q;
+      ref[0] += 0.01;
+      ref[3] -= 0.01;
+      Vec6 back;
+      ASSERT_EQ(puma::inverse_nearest(target, ref, back), puma::KinFault::kNone);
+      worst_q = std::max(worst_q, (back - q).cwiseAbs().maxCoeff());
+    }
+    ++tested;
+  }
+  EXPECT_LT(worst_p, 1e-9);
+  EXPECT_LT(worst_r, 1e-6);
+  EXPECT_LT(worst_q, 1e-6);
+  EXPECT_GE(worst_sols, 4);
+  EXPECT_GT(nearest_checked, 8000);
+}
+
+TEST(PumaKinematics, WristSingularityKeepsQ4AndReachesThePose) {
+  Vec6 q;
+  q << 0.3, -0.6, 0.9, 0.7, 0.0, -0.4;
+  const puma::Pose target = puma::forward(q);
+  Vec6 ref = q;
+  ref[3] = 0.2;
+  Vec6 back;
+  ASSERT_EQ(puma::inverse_nearest(target, ref, back), puma::KinFault::kNone);
+  EXPECT_NEAR(back[3], 0.2, 1e-12);
+  const puma::Pose got = puma::forward(back);
+  EXPECT_LT((got.p - target.p).norm(), 1e-9);
+  EXPECT_LT(rot_err(got.R, target.R), 1e-6);
+}
+
+TEST(PumaKinematics, UnreachableAndBadInputAreFaultsNotNaN) {
+  puma::Pose far;
+  far.p = Vec3(2.0, 0.0, 0.0);
+  Vec6 out = Vec6::Constant(7.0);
+  EXPECT_EQ(puma::inverse_nearest(far, Vec6::Zero(), out), puma::KinFault::kUnreachable);
+  puma::Pose inner;  // inside the shoulder offset cylinder (x^2 + y^2 < dd^2)
+  inner.p = Vec3(0.05, 0.0, 0.3);
+  EXPECT_EQ(puma::inverse_nearest(inner, Vec6::Zero(), out), puma::KinFault::kUnreachable);
+  puma::Pose nan;
+  nan.p = Vec3(std::nan(""), 0.0, 0.0);
+  EXPECT_EQ(puma::inverse_nearest(nan, Vec6::Zero(), out), puma::KinFault::kBadInput);
+  EXPECT_EQ(out, Vec6::Constant(7.0));
+}
+
+TEST(PumaKinematics, VelocityAndAccelerationMapsInvertTheJacobian) {
+  Vec6 q;
+  q << 0.2, -0.5, 0.8, 0.3, 0.9, -0.2;
+  Vec6 qd;
+  qd << 0.3, -0.2, 0.5, 1.0, -0.7, 0.4;
+  const Vec6 twist = puma::jacobian(q) * qd;
+  Vec6 back;
+  ASSERT_EQ(puma::cartesian_to_joint_velocity(q, twist, back), puma::KinFault::kNone);
+  EXPECT_LT((back - qd).cwiseAbs().maxCoeff(), 1e-10);
+  Vec6 qdd;
+  qdd << 1.0, -2.0, 0.5, 3.0, 1.5, -1.0;
+  const Vec6 acc = puma::jacobian(q) * qdd + puma::jacobian_dot_qd(q, qd);
+  ASSERT_EQ(puma::cartesian_to_joint_acceleration(q, qd, acc, back), puma::KinFault::kNone);
+  EXPECT_LT((back - qdd).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(PumaKinematics, NearSingularityIsAFaultNotNaN) {
+  Vec6 q;
+  q << 0.2, -0.5, 0.8, 0.3, 0.01, -0.2;  // wrist nearly straight
+  Vec6 out = Vec6::Constant(5.0);
+  EXPECT_EQ(puma::cartesian_to_joint_velocity(q, Vec6::Ones(), out), puma::KinFault::kSingular);
+  q[4] = 0.9;
+  // Elbow stretched: q3 where a3 c3 + d4 s3 = ... maximal reach (q3 = atan2(d4, a3)).
+  q[2] = std::atan2(0.4331, -0.0203);
+  EXPECT_EQ(puma::cartesian_to_joint_velocity(q, Vec6::Ones(), out), puma::KinFault::kSingular);
+  EXPECT_EQ(out, Vec6::Constant(5.0));
+  const puma::SingularityMargins m = puma::singularity_margins(q);
+  EXPECT_LT(m.arm_sigma_min_m, puma::kArmSigmaMin_m);
+}
