@@ -1,0 +1,193 @@
+// The generated abbreviated model against the full RNE: the generator's parameters, and the
+// torque error over the dissertation's circle (Fig. 2-14) and random joint trajectories.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "firmware/control/puma_abbrev_dynamics.hpp"
+#include "firmware/control/puma_kinematics.hpp"
+#include "firmware/control/puma_rne.hpp"
+
+namespace puma = exo::control::puma;
+using puma::Vec3;
+using puma::Vec6;
+
+namespace {
+
+struct Point {
+  Vec6 q, qd, qdd;
+};
+
+Vec6 abbrev_torque(const Point& p) {
+  double s[6], c[6], qd[6], qdd[6], tau[6];
+  for (int i = 0; i < 6; ++i) {
+    s[i] = std::sin(p.q[i]);
+    c[i] = std::cos(p.q[i]);
+    qd[i] = p.qd[i];
+    qdd[i] = p.qdd[i];
+  }
+  puma::abbrev::torque(s, c, qd, qdd, tau);
+  return Eigen::Map<Vec6>(tau);
+}
+
+struct ErrorStats {
+  Vec6 max_err = Vec6::Zero(), max_tau = Vec6::Zero();
+  double pct(int i) const { return 100.0 * max_err[i] / max_tau[i]; }
+  double pct_of_overall(int i) const { return 100.0 * max_err[i] / max_tau.maxCoeff(); }
+  void add(const Vec6& full, const Vec6& abbr) {
+    max_err = max_err.cwiseMax((full - abbr).cwiseAbs());
+    max_tau = max_tau.cwiseMax(full.cwiseAbs());
+  }
+  void print(const char* name) const {
+    std::printf("%s\n  joint  max|tau| [N m]  max err [N m]  %% of joint max  %% of overall max\n", name);
+    for (int i = 0; i < 6; ++i)
+      std::printf("  %d      %10.4f     %10.5f     %8.3f        %8.3f\n", i + 1, max_tau[i], max_err[i], pct(i),
+                  pct_of_overall(i));
+  }
+};
+
+}  // namespace
+
+// The circle of Fig. 2-14: radius 0.1 m in a constant-x plane, 2 pi rad/s, tool orientation held.
+std::vector<Point> circle_trajectory() {
+  Vec6 qc;
+  qc << 0.0, -0.35, 0.5, 0.0, 0.75, 0.0;
+  const puma::Pose centre = puma::forward(qc);
+  const double w = 2.0 * puma::kPi, r = 0.1;
+  std::vector<Point> pts;
+  Vec6 q = qc;
+  for (int k = 0; k < 1000; ++k) {
+    const double t = k * 1e-3;
+    puma::Pose target = centre;
+    target.p += Vec3(0.0, r * std::cos(w * t) - r, r * std::sin(w * t));
+    Point p;
+    EXPECT_EQ(puma::inverse_nearest(target, q, p.q), puma::KinFault::kNone);
+    Vec6 twist = Vec6::Zero(), acc = Vec6::Zero();
+    twist.head<3>() = Vec3(0.0, -r * w * std::sin(w * t), r * w * std::cos(w * t));
+    acc.head<3>() = Vec3(0.0, -r * w * w * std::cos(w * t), -r * w * w * std::sin(w * t));
+    EXPECT_EQ(puma::cartesian_to_joint_velocity(p.q, twist, p.qd), puma::KinFault::kNone);
+    EXPECT_EQ(puma::cartesian_to_joint_acceleration(p.q, p.qd, acc, p.qdd), puma::KinFault::kNone);
+    q = p.q;
+    pts.push_back(p);
+  }
+  return pts;
+}
+
+// Random smooth joint trajectories inside the joint limits, |qd| <= 1 rad/s, |qdd| <= 5 rad/s^2.
+std::vector<Point> random_trajectories(int n_traj, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Point> pts;
+  for (int tr = 0; tr < n_traj; ++tr) {
+    double A[6][3], W[6][3], P[6][3], M[6];
+    for (int i = 0; i < 6; ++i) {
+      double sa = 0, saw = 0, saw2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        A[i][k] = u(rng);
+        W[i][k] = 0.3 + 4.7 * u(rng);
+        P[i][k] = 2 * puma::kPi * u(rng);
+        sa += A[i][k];
+        saw += A[i][k] * W[i][k];
+        saw2 += A[i][k] * W[i][k] * W[i][k];
+      }
+      const double lo = puma::kJointMin_rad[static_cast<unsigned>(i)], hi = puma::kJointMax_rad[static_cast<unsigned>(i)];
+      const double scale = std::min({1.0 / saw, 5.0 / saw2, 0.5 * (hi - lo) / sa});
+      for (int k = 0; k < 3; ++k) A[i][k] *= scale;
+      const double amp = sa * scale;
+      M[i] = lo + amp + (hi - lo - 2 * amp) * u(rng);
+    }
+    for (int s = 0; s < 1000; ++s) {
+      const double t = s * 0.01;
+      Point p;
+      for (int i = 0; i < 6; ++i) {
+        p.q[i] = M[i];
+        p.qd[i] = p.qdd[i] = 0.0;
+        for (int k = 0; k < 3; ++k) {
+          p.q[i] += A[i][k] * std::sin(W[i][k] * t + P[i][k]);
+          p.qd[i] += A[i][k] * W[i][k] * std::cos(W[i][k] * t + P[i][k]);
+          p.qdd[i] -= A[i][k] * W[i][k] * W[i][k] * std::sin(W[i][k] * t + P[i][k]);
+        }
+      }
+      pts.push_back(p);
+    }
+  }
+  return pts;
+}
+
+TEST(PumaAbbrev, GeneratedFromTheSameParameters) {
+  for (int i = 0; i < 6; ++i) {
+    const unsigned u = static_cast<unsigned>(i);
+    EXPECT_EQ(puma::abbrev::kGenMass_kg[i], puma::kMass_kg[u]);
+    EXPECT_NEAR(puma::abbrev::kGenDh[i][0] * puma::kPi / 2, puma::kDh[u].alpha_rad, 1e-15);
+    EXPECT_EQ(puma::abbrev::kGenDh[i][1], puma::kDh[u].a_m);
+    EXPECT_EQ(puma::abbrev::kGenDh[i][2], puma::kDh[u].d_m);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(puma::abbrev::kGenInertia_kgm2[i][k], puma::kInertia_kgm2[u][static_cast<unsigned>(k)]);
+      EXPECT_EQ(puma::abbrev::kGenCom_m[i][k], puma::kCom_m[u][static_cast<unsigned>(k)]);
+    }
+  }
+  EXPECT_TRUE(puma::abbrev::kGenMotorInertia);
+  EXPECT_EQ(puma::abbrev::kGenTolerance, 0.01);
+}
+
+TEST(PumaAbbrev, StaticPoseGravityIsExact) {
+  // The rule keeps every gravity coefficient (all >= 0.01 with g = 9.81 folded in).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int n = 0; n < 100; ++n) {
+    Point p;
+    for (int i = 0; i < 6; ++i) p.q[i] = u(rng);
+    p.qd.setZero();
+    p.qdd.setZero();
+    EXPECT_LT((abbrev_torque(p) - puma::gravity(p.q)).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(PumaAbbrev, MassMatrixStaysPositiveDefinite) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int n = 0; n < 200; ++n) {
+    double s[6], c[6], H[6][6];
+    for (int i = 0; i < 6; ++i) {
+      const double q = u(rng);
+      s[i] = std::sin(q);
+      c[i] = std::cos(q);
+    }
+    puma::abbrev::mass_matrix(puma::abbrev::harmonics(s, c), H);
+    puma::Mat6 Hm;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) Hm(i, j) = H[i][j];
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<puma::Mat6>(Hm).eigenvalues().minCoeff(), 0.1);
+  }
+}
+
+TEST(PumaAbbrev, CircleTrajectoryError) {
+  ErrorStats st;
+  Vec6 max_qd = Vec6::Zero(), max_qdd = Vec6::Zero();
+  for (const Point& p : circle_trajectory()) {
+    st.add(puma::rne(p.q, p.qd, p.qdd), abbrev_torque(p));
+    max_qd = max_qd.cwiseMax(p.qd.cwiseAbs());
+    max_qdd = max_qdd.cwiseMax(p.qdd.cwiseAbs());
+  }
+  st.print("circle r = 0.1 m, 2 pi rad/s (Fig. 2-14)");
+  for (int i = 0; i < 6; ++i) std::printf("  j%d max |qd| %.3f rad/s, max |qdd| %.3f rad/s^2\n", i + 1, max_qd[i], max_qdd[i]);
+  // Armstrong's criterion: every joint's error under 1 % of the largest torque.
+  for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct_of_overall(i), 1.0) << "joint " << i + 1;
+  // Relative to each joint's own largest torque the wrist misses 1 %: its torques are about
+  // 1 N m and the absolute 0.01 rule deletes coupling terms of up to 0.01 kg m^2 (see
+  // docs/dynamics.md). The measured figures, asserted so a change shows.
+  const double bound[6] = {0.2, 0.2, 1.7, 6.6, 11.5, 0.05};
+  for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct(i), bound[i]) << "joint " << i + 1;
+}
+
+TEST(PumaAbbrev, RandomTrajectoryError) {
+  ErrorStats st;
+  for (const Point& p : random_trajectories(20, 13)) st.add(puma::rne(p.q, p.qd, p.qdd), abbrev_torque(p));
+  st.print("random joint trajectories (|qd| <= 1 rad/s, |qdd| <= 5 rad/s^2)");
+  for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct_of_overall(i), 1.0) << "joint " << i + 1;
+  const double bound[6] = {1.1, 0.3, 0.65, 9.5, 15.0, 0.05};
+  for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct(i), bound[i]) << "joint " << i + 1;
+}
