@@ -1,0 +1,238 @@
+#include "firmware/link/protocol.hpp"
+
+namespace exo::link {
+
+CanFrame encode(const Heartbeat& h, std::uint8_t node) {
+  CanFrame f = make_frame(cob_id(Function::kHeartbeat, node), 8);
+  f.data[0] = static_cast<std::uint8_t>(h.nmt);
+  f.data[1] = h.supervisor_state;
+  put_u16(&f.data[2], h.fault_bits);
+  f.data[4] = h.first_cause;
+  f.data[5] = h.scene_generation;
+  put_u16(&f.data[6], h.link_errors);
+  return f;
+}
+
+bool decode(const CanFrame& f, Heartbeat& h) {
+  if (f.len < 1 || f.remote) return false;
+  h = Heartbeat{};
+  h.nmt = static_cast<NmtState>(f.data[0]);
+  if (f.len >= 8) {
+    h.supervisor_state = f.data[1];
+    h.fault_bits = get_u16(&f.data[2]);
+    h.first_cause = f.data[4];
+    h.scene_generation = f.data[5];
+    h.link_errors = get_u16(&f.data[6]);
+  }
+  return true;
+}
+
+CanFrame encode(const Emcy& e, std::uint8_t node) {
+  CanFrame f = make_frame(cob_id(Function::kEmcy, node), 8);
+  put_u16(&f.data[0], e.code);
+  f.data[2] = e.error_register;
+  f.data[3] = e.kind;
+  f.data[4] = e.supervisor_state;
+  for (int i = 0; i < 3; ++i) f.data[5 + i] = e.detail[i];
+  return f;
+}
+
+bool decode(const CanFrame& f, Emcy& e) {
+  if (f.len != 8 || f.remote) return false;
+  e.code = get_u16(&f.data[0]);
+  e.error_register = f.data[2];
+  e.kind = f.data[3];
+  e.supervisor_state = f.data[4];
+  for (int i = 0; i < 3; ++i) e.detail[i] = f.data[5 + i];
+  return true;
+}
+
+EmcyClass emcy_class_for_fault(std::uint8_t fault_number) {
+  using namespace error_register;
+  // Numbering: firmware/core/fault.hpp (append-only).
+  switch (fault_number) {
+    case 0: return {emcy_code::kSoftware, kGeneric};                         // overrun streak
+    case 1: return {emcy_code::kHardware, kGeneric};                         // driver error
+    case 2: return {emcy_code::kDeviceSpecific, kGeneric | kManufacturer};   // PSD out of range
+    case 3: return {emcy_code::kOutputOverCurrent, kGeneric | kCurrent};     // coil over-current
+    case 4: return {emcy_code::kDeviceTemperature, kGeneric | kTemperature}; // coil I2t
+    case 5: return {emcy_code::kHeartbeatLost, kGeneric | kCommunication};   // host heartbeat lost
+    case 6: return {emcy_code::kDataSet, kGeneric};                          // scene refused
+    case 7: return {emcy_code::kSoftware, kGeneric};                         // allocation after start
+    case 8: return {emcy_code::kDeviceSpecific, kGeneric | kManufacturer};   // passivity guard
+    case 9: return {emcy_code::kDeviceSpecific, kGeneric | kManufacturer};   // PUMA limit
+    case 10: return {emcy_code::kHardware, kGeneric};                        // F/T sensor
+    default: return {emcy_code::kGeneric, kGeneric};
+  }
+}
+
+EmcyClass emcy_class_for_link_event(LinkEvent e) {
+  using namespace error_register;
+  switch (e) {
+    case LinkEvent::kBadLength: return {emcy_code::kPdoLength, kGeneric | kCommunication};
+    case LinkEvent::kStaleStream: return {emcy_code::kRpdoTimeout, kGeneric | kCommunication};
+    case LinkEvent::kBusOff: return {emcy_code::kBusOffRecovered, kGeneric | kCommunication};
+    case LinkEvent::kErrorPassive: return {emcy_code::kErrorPassive, kGeneric | kCommunication};
+    case LinkEvent::kRxOverrun: return {emcy_code::kCanOverrun, kGeneric | kCommunication};
+    case LinkEvent::kTxDropped: return {emcy_code::kCanOverrun, kGeneric | kCommunication};
+    case LinkEvent::kMalformedLine:
+    case LinkEvent::kUnknownId:
+    case LinkEvent::kSequenceGap:
+    case LinkEvent::kNmtRefused:
+    case LinkEvent::kCount: break;
+  }
+  return {emcy_code::kDeviceSpecific, kGeneric | kCommunication};
+}
+
+CanFrame encode(const SurfaceSample& s, std::uint8_t node) {
+  CanFrame f = make_frame(cob_id(Function::kRpdo1, node), 8);
+  put_i32(&f.data[0], to_scaled<std::int32_t>(s.pos_m, kPosLsbM));
+  put_i16(&f.data[4], to_scaled<std::int16_t>(s.vel_mps, kVelLsbMps));
+  put_u16(&f.data[6], s.seq);
+  return f;
+}
+
+bool decode(const CanFrame& f, SurfaceSample& s) {
+  if (f.len != 8 || f.remote) return false;
+  s.pos_m = from_scaled(get_i32(&f.data[0]), kPosLsbM);
+  s.vel_mps = from_scaled(get_i16(&f.data[4]), kVelLsbMps);
+  s.seq = get_u16(&f.data[6]);
+  return true;
+}
+
+void encode(const TelemetryFrames& t, std::uint8_t node, CanFrame (&out)[kTelemetryFrameCount]) {
+  CanFrame& p1 = out[0];
+  p1 = make_frame(cob_id(Function::kTpdo1, node), 8);
+  put_i32(&p1.data[0], to_scaled<std::int32_t>(t.finger_pos_m, kPosLsbM));
+  put_i32(&p1.data[4], to_scaled<std::int32_t>(t.surface_pos_m, kPosLsbM));
+  CanFrame& p2 = out[1];
+  p2 = make_frame(cob_id(Function::kTpdo2, node), 8);
+  put_i16(&p2.data[0], to_scaled<std::int16_t>(t.finger_vel_mps, kVelLsbMps));
+  put_i16(&p2.data[2], to_scaled<std::int16_t>(t.force_cmd_n, kForceLsbN));
+  put_i16(&p2.data[4], to_scaled<std::int16_t>(t.force_act_n, kForceLsbN));
+  put_i16(&p2.data[6], to_scaled<std::int16_t>(t.coil_current_act_a, kCurrentLsbA));
+  CanFrame& p4 = out[2];
+  p4 = make_frame(cob_id(Function::kTpdo4, node), 8);
+  put_i16(&p4.data[0], to_scaled<std::int16_t>(t.passivity_energy_j, kEnergyLsbJ));
+  put_i16(&p4.data[2], to_scaled<std::int16_t>(t.passivity_damping_nspm, kDampingLsbNspm));
+  put_i16(&p4.data[4], to_scaled<std::int16_t>(t.coil_current_cmd_a, kCurrentLsbA));
+  put_u16(&p4.data[6], t.surface_seq);
+  CanFrame& p3 = out[3];
+  p3 = make_frame(cob_id(Function::kTpdo3, node), 8);
+  put_u32(&p3.data[0], t.tick);
+  p3.data[4] = t.supervisor_state;
+  p3.data[5] = t.nmt_state;
+  put_u16(&p3.data[6], t.fault_bits);
+}
+
+int decode_telemetry(const CanFrame& f, std::uint8_t node, TelemetryFrames& t) {
+  if (f.extended || node_of(f.id) != node) return 0;
+  const std::uint32_t fn = function_of(f.id);
+  int which = 0;
+  if (fn == static_cast<std::uint32_t>(Function::kTpdo1)) which = 1;
+  else if (fn == static_cast<std::uint32_t>(Function::kTpdo2)) which = 2;
+  else if (fn == static_cast<std::uint32_t>(Function::kTpdo3)) which = 3;
+  else if (fn == static_cast<std::uint32_t>(Function::kTpdo4)) which = 4;
+  else return 0;
+  if (f.len != 8 || f.remote) return -1;
+  const std::uint8_t* d = f.data.data();
+  switch (which) {
+    case 1:
+      t.finger_pos_m = from_scaled(get_i32(d), kPosLsbM);
+      t.surface_pos_m = from_scaled(get_i32(d + 4), kPosLsbM);
+      break;
+    case 2:
+      t.finger_vel_mps = from_scaled(get_i16(d), kVelLsbMps);
+      t.force_cmd_n = from_scaled(get_i16(d + 2), kForceLsbN);
+      t.force_act_n = from_scaled(get_i16(d + 4), kForceLsbN);
+      t.coil_current_act_a = from_scaled(get_i16(d + 6), kCurrentLsbA);
+      break;
+    case 3:
+      t.tick = get_u32(d);
+      t.supervisor_state = d[4];
+      t.nmt_state = d[5];
+      t.fault_bits = get_u16(d + 6);
+      break;
+    default:
+      t.passivity_energy_j = from_scaled(get_i16(d), kEnergyLsbJ);
+      t.passivity_damping_nspm = from_scaled(get_i16(d + 2), kDampingLsbNspm);
+      t.coil_current_cmd_a = from_scaled(get_i16(d + 4), kCurrentLsbA);
+      t.surface_seq = get_u16(d + 6);
+      break;
+  }
+  return which;
+}
+
+namespace sdo {
+
+const char* abort_text(std::uint32_t code) {
+  switch (code & 0xFFFF0000u) {
+    case abort_code::kSceneField: return "scene refused: a field is out of range or inconsistent";
+    case abort_code::kSceneAdmission: return "scene refused by admission (stability/safety check)";
+    case abort_code::kSceneFormat: return "scene refused: unknown format or version";
+    default: break;
+  }
+  switch (code) {
+    case abort_code::kToggle: return "toggle bit not alternated (segment lost or repeated)";
+    case abort_code::kTimeout: return "SDO protocol timed out";
+    case abort_code::kUnknownCommand: return "command specifier not valid or unknown";
+    case abort_code::kCrc: return "CRC error";
+    case abort_code::kOutOfMemory: return "out of memory (transfer larger than the buffer)";
+    case abort_code::kWriteOnly: return "attempt to read a write-only object";
+    case abort_code::kReadOnly: return "attempt to write a read-only object";
+    case abort_code::kNoObject: return "object does not exist";
+    case abort_code::kLength: return "data type does not match, length mismatch";
+    case abort_code::kNoSubIndex: return "sub-index does not exist";
+    case abort_code::kRange: return "value range of parameter exceeded";
+    case abort_code::kGeneral: return "general error";
+    case abort_code::kDeviceState: return "not possible in the present device state";
+    default: return "unknown abort code";
+  }
+}
+
+CanFrame encode_sdo(std::uint32_t id, std::uint8_t cmd, std::uint16_t index, std::uint8_t sub, std::uint32_t data) {
+  CanFrame f = make_frame(id, 8);
+  f.data[0] = cmd;
+  put_u16(&f.data[1], index);
+  f.data[3] = sub;
+  put_u32(&f.data[4], data);
+  return f;
+}
+
+CanFrame encode_abort(std::uint32_t id, std::uint16_t index, std::uint8_t sub, std::uint32_t code) {
+  return encode_sdo(id, kCsAbort, index, sub, code);
+}
+
+CanFrame encode_segment(std::uint32_t id, std::uint8_t cmd, const std::uint8_t* bytes, std::size_t n) {
+  CanFrame f = make_frame(id, 8);
+  f.data[0] = cmd;
+  for (std::size_t i = 0; i < n && i < 7; ++i) f.data[1 + i] = bytes[i];
+  return f;
+}
+
+}  // namespace sdo
+
+const char* to_string(LinkCounter c) {
+  switch (c) {
+    case LinkCounter::kRxFrames: return "rx_frames";
+    case LinkCounter::kTxFrames: return "tx_frames";
+    case LinkCounter::kMalformedLines: return "malformed_lines";
+    case LinkCounter::kUnknownIds: return "unknown_ids";
+    case LinkCounter::kBadLengths: return "bad_lengths";
+    case LinkCounter::kSequenceGaps: return "sequence_gaps";
+    case LinkCounter::kStaleStreams: return "stale_streams";
+    case LinkCounter::kSdoAborts: return "sdo_aborts";
+    case LinkCounter::kCrcErrors: return "crc_errors";
+    case LinkCounter::kHeartbeatLost: return "heartbeat_lost";
+    case LinkCounter::kTxDropped: return "tx_dropped";
+    case LinkCounter::kRxOverruns: return "rx_overruns";
+    case LinkCounter::kBusOff: return "bus_off";
+    case LinkCounter::kErrorPassive: return "error_passive";
+    case LinkCounter::kNmtRefused: return "nmt_refused";
+    case LinkCounter::kBudgetExhausted: return "budget_exhausted";
+    case LinkCounter::kCount: break;
+  }
+  return "?";
+}
+
+}  // namespace exo::link
