@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "board.hpp"
+#include "firmware/app/link_task.hpp"
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
 #include "firmware/app/telemetry.hpp"
@@ -18,6 +19,7 @@ struct App {
   SensorFrame sensors;
   ActuatorFrame actuators;
   TelemetrySample telemetry;
+  LinkTask link;  // the host link (idle unless --link was given)
 
   exec::TickInfo tick{};
   double time_s = 0.0;  // scheduling-clock time since start

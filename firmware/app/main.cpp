@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     case app::ParseResult::kError: return 2;
     case app::ParseResult::kOk: break;
   }
+  if (!a.link.configure(opt.link, stderr)) return 2;
 
   if (a.platform.open(stderr) != Status::kOk) {
     std::fprintf(stderr, "exohaptics: board %s could not be opened; outputs untouched\n", board::kName);
@@ -81,6 +82,7 @@ int main(int argc, char** argv) {
   const double wall_s = static_cast<double>(rt_clock.now_ns() - wall0) * 1e-9;
 
   app::force_safe_outputs(a);
+  a.link.close();
   a.platform.close();
 
   std::printf("exohaptics: board %s, %s clock, state %s, faults 0x%08x, allocations after start %llu\n", board::kName,

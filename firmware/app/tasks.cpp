@@ -22,7 +22,7 @@ void supervise(App& app) {
 
 void write_exo(App& app) { (void)app; }
 void write_puma(App& app) { (void)app; }
-void link(App& app) { (void)app; }
+void link(App& app) { app.link.run(app.supervisor, app.telemetry, app.tick, LinkTask::wall_now_ns()); }
 void telemetry(App& app) {
   TelemetrySample& t = app.telemetry;
   t.tick = app.tick.slot;
@@ -52,7 +52,7 @@ void housekeeping(App& app) { (void)app; }
 static_assert(exec::table_is_valid(kTaskTable), "task table: a period is zero or a phase is outside its period");
 
 bool init(App& app, std::FILE* err) {
-  (void)err;
+  if (!app.link.open(stdout, err)) return false;
   app.supervisor.init_done();
   return true;
 }

@@ -230,6 +230,9 @@ const char* to_string(LinkCounter c) {
     case LinkCounter::kErrorPassive: return "error_passive";
     case LinkCounter::kNmtRefused: return "nmt_refused";
     case LinkCounter::kBudgetExhausted: return "budget_exhausted";
+    case LinkCounter::kIoErrors: return "io_errors";
+    case LinkCounter::kPdoNotOperational: return "pdo_not_operational";
+    case LinkCounter::kSdoTimeouts: return "sdo_timeouts";
     case LinkCounter::kCount: break;
   }
   return "?";

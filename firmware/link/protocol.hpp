@@ -327,7 +327,10 @@ enum class LinkCounter : std::uint8_t {
   kBusOff,
   kErrorPassive,
   kNmtRefused,
-  kBudgetExhausted,  // ticks that hit the frames-per-tick budget (more input waiting)
+  kBudgetExhausted,    // ticks that hit the frames-per-tick budget (more input waiting)
+  kIoErrors,           // read/write system calls that failed
+  kPdoNotOperational,  // a surface sample outside NMT operational (CiA 301: ignored)
+  kSdoTimeouts,
   kCount,
 };
 const char* to_string(LinkCounter c);
