@@ -172,7 +172,13 @@ $(HAPTICCTL): $(HB)/obj/host_tools/hapticctl/main.o $(HOST_LIB) $(HOST_FW_LIB)
 	@$(if $(filter 1,$(V)),,echo "  LD    $@")
 	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) $(HOST_LDLIBS) -o $@
 
-host: $(HAPTICCTL)
+# claysim: the clay in a host-only closed loop (host_tools/clay/main.cpp, docs/clay.md).
+CLAYSIM := $(HB)/claysim
+$(CLAYSIM): $(HB)/obj/host_tools/clay/main.o $(HOST_LIB) $(HOST_FW_LIB)
+	@$(if $(filter 1,$(V)),,echo "  LD    $@")
+	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) $(HOST_LDLIBS) -o $@
+
+host: $(HAPTICCTL) $(CLAYSIM)
 
 # ---------------------------------------------------------------------------- tests
 $(B)/tests/%: $(B)/obj/tests/unit/%.o $(TEST_SUP_OBJS) $(FW_LIB) $(HOST_LIB)

@@ -18,3 +18,41 @@ std::unique_ptr<hapticctl::SurfaceSource> make_clay_source(const std::string& sp
 bool is_clay_spec(const std::string& spec);
 
 }  // namespace clay
+
+// ------------------------------------------------------------------------------------------------
+// The source itself (exposed for tests, benchmarks and the offline driver).
+#include "host_tools/clay/clay_model.hpp"
+
+namespace clay {
+
+class ClaySource : public hapticctl::SurfaceSource {
+ public:
+  explicit ClaySource(const ClayParams& p);
+  ~ClaySource() override;  // writes the configured PNGs (errors reported on stderr)
+
+  // Updates the model when a model period has passed since the last update (so the model runs at
+  // its own rate whatever the streamer's), else repeats the held surface. Positions in the
+  // firmware's axis convention (axis_sign).
+  bool next(double t_s, const hapticctl::FingerFeedback& fb, double& pos_m, double& vel_mps) override;
+
+  // Renders the final PNG and the sequence now (idempotent); throws on a file error.
+  void finish();
+
+  const ClayModel& model() const { return model_; }
+
+ private:
+  struct Snapshot {
+    std::vector<Eigen::Vector3d> points;
+    size_t trace_len;
+    Eigen::Vector3d contact_point, contact_normal;
+  };
+  void snapshot();
+
+  ClayModel model_;
+  std::optional<double> t_first_, t_next_;
+  double pos_m_ = 0.0, vel_mps_ = 0.0;
+  std::vector<Snapshot> frames_;
+  bool finished_ = false;
+};
+
+}  // namespace clay

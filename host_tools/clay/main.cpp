@@ -1,0 +1,109 @@
+// claysim: the clay in a host-only closed loop, without hapticctl or the firmware: a 1 kHz
+// spring-damper wall around the streamed surface (what the firmware renders, section 5.3.3), a
+// finger-and-hand model driven toward a scripted press, and the clay source updating at its rate.
+// Writes the trace as CSV and the PNGs the clay file asks for.
+//
+//   claysim [--clay FILE] [--press DEPTH_M[,DEPTH_M...]] [--rate HZ] [--csv FILE] [--png FILE] [--frames DIR]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "host_tools/clay/clay_config.hpp"
+#include "host_tools/clay/clay_source.hpp"
+
+namespace {
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: claysim [--clay FILE] [--press DEPTH_M[,DEPTH_M...]] [--rate HZ] [--csv FILE] [--png FILE] [--frames DIR]\n"
+               "  each press takes the hand's intent DEPTH_M below the clay surface and back (1.5 s)\n");
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string clay_file, csv, png, frames;
+  double rate_hz = 0.0;
+  std::vector<double> presses{0.003, 0.012};
+  for (int i = 1; i < argc; ++i) {
+    const auto arg = [&](const char* name) { return !std::strcmp(argv[i], name) && i + 1 < argc; };
+    if (arg("--clay")) {
+      clay_file = argv[++i];
+    } else if (arg("--press")) {
+      presses.clear();
+      for (char* s = argv[++i]; *s;) {
+        char* end = nullptr;
+        presses.push_back(std::strtod(s, &end));
+        if (end == s) return usage();
+        s = *end == ',' ? end + 1 : end;
+      }
+    } else if (arg("--rate")) {
+      rate_hz = std::atof(argv[++i]);
+    } else if (arg("--csv")) {
+      csv = argv[++i];
+    } else if (arg("--png")) {
+      png = argv[++i];
+    } else if (arg("--frames")) {
+      frames = argv[++i];
+    } else {
+      return usage();
+    }
+  }
+  try {
+    clay::ClayParams p = clay_file.empty() ? clay::ClayParams{} : clay::load_clay_params(clay_file);
+    if (!png.empty()) p.png_path = png;
+    if (rate_hz > 0.0) p.rate_hz = rate_hz;
+    if (!frames.empty()) p.png_sequence_dir = frames;
+    clay::ClaySource src(p);
+    const double surface0 = src.model().rest_surface_m();
+    // The plant: finger + hand as one mass pulled toward the intent through the hand's impedance;
+    // the wall pushes it out of the clay (unilateral spring-damper, stiffness from the clay file).
+    const double m_kg = 0.05, kh = 600.0, bh = 6.0, tick_s = 1e-3, stream_hz = 100.0;
+    const double kw = p.stiffness_n_per_m, bw = 5.0;
+    double x = surface0 + 0.01, v = 0.0, wall = surface0, wall_v = 0.0, force = 0.0;
+    const double t_press = 1.5, t_end = 0.5 + t_press * static_cast<double>(presses.size());
+    long ticks = 0;
+    for (double t = 0.0; t < t_end; t = static_cast<double>(++ticks) * tick_s) {
+      // Intent: a raised-cosine dip per press, from 1 cm above the surface to its depth and back.
+      double intent = surface0 + 0.01;
+      const double tp = t - 0.25;
+      const int k = static_cast<int>(tp / t_press);
+      if (tp >= 0 && k < static_cast<int>(presses.size())) {
+        const double ph = (tp - k * t_press) / t_press;
+        intent -= (0.01 + presses[static_cast<size_t>(k)]) * 0.5 * (1.0 - std::cos(2.0 * 3.14159265358979 * ph));
+      }
+      if (ticks % static_cast<long>(1.0 / (stream_hz * tick_s)) == 0) {
+        hapticctl::FingerFeedback fb{t, x, v, force, true};
+        if (!src.next(t, fb, wall, wall_v)) break;
+      }
+      const double pen = wall - x;
+      force = pen > 0.0 ? std::max(0.0, kw * pen + bw * (wall_v - v)) : 0.0;
+      const double a = (kh * (intent - x) - bh * v + force) / m_kg;
+      v += a * tick_s;  // semi-implicit Euler: stable for this stiff contact at 1 kHz
+      x += v * tick_s;
+    }
+    if (!csv.empty()) {
+      std::FILE* f = std::fopen(csv.c_str(), "w");
+      if (!f) throw std::runtime_error("cannot write '" + csv + "'");
+      std::fprintf(f, "t_s,finger_m,surface_m,force_n,contact,plastic\n");
+      for (const auto& tp : src.model().trace())
+        std::fprintf(f, "%.4f,%.6f,%.6f,%.4f,%d,%d\n", tp.t_s, tp.finger_m, tp.surface_m, tp.force_n, tp.contact,
+                     tp.plastic);
+      std::fclose(f);
+    }
+    src.finish();
+    std::printf("claysim: rest surface %.4f m, final %.4f m, dent %.2f mm, %ld updates, %ld plastic\n", surface0,
+                src.model().surface_m(), 1e3 * (surface0 - src.model().surface_m()), src.model().n_updates(),
+                src.model().n_plastic());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "claysim: %s\n", e.what());
+    return 1;
+  }
+}
