@@ -24,6 +24,12 @@ class Platform {
   // Called at the start of every tick with the scheduling clock's time.
   void on_tick(std::uint64_t now_ns) { (void)now_ns; }
   void close();
+
+  // Generic accessors the sim board fills from its scenario; the rig has none of these.
+  const char* default_scene() const { return nullptr; }
+  double default_duration_s() const { return 0.0; }
+  bool link_up() const { return true; }
+  void idle(std::uint64_t ns_left) { (void)ns_left; }
 };
 
 }  // namespace exo::board

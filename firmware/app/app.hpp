@@ -9,6 +9,7 @@
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
 #include "firmware/app/telemetry.hpp"
+#include "firmware/app/telemetry_log.hpp"
 #include "firmware/exec/executive.hpp"
 
 namespace exo::app {
@@ -19,6 +20,7 @@ struct App {
   SensorFrame sensors;
   ActuatorFrame actuators;
   TelemetrySample telemetry;
+  TelemetryLog log;  // --log: the CSV ring, drained by on_idle
   LinkTask link;  // the host link (idle unless --link was given)
 
   exec::TickInfo tick{};
@@ -35,6 +37,8 @@ void force_safe_outputs(App& app);
 // Executive hooks.
 void on_tick_start(App& app, const exec::TickInfo& info);
 void on_overrun_fault(App& app);
+// After each tick's tasks: background writing (telemetry log, the board's own logs).
+void on_idle(App& app, std::uint64_t ns_left);
 
 // The task table: defined in tasks.cpp, placed in .exo_tasks by the linker script.
 inline constexpr std::size_t kTaskCount = 12;

@@ -46,6 +46,7 @@ void print_usage(std::FILE* out, const char* prog) {
                "  --link SPEC         host link: can:IFACE | serial:DEVICE[@BAUD] | pty\n"
                "  --stats             print the timing table at exit\n"
                "  --stats-json FILE   write the timing statistics as JSON\n"
+               "  --log FILE          write the telemetry as CSV (written outside the tick)\n"
                "  --help              this text\n",
                prog, board::kName);
   board::Platform::print_usage(out);
@@ -80,6 +81,7 @@ ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser bo
       double d = 0;
       if (!parse_double(next, d) || d < 0 || d > 1e7) return fail("--duration needs a number of seconds >= 0", next);
       opt.duration_s = d;
+      opt.duration_given = true;
       ++i;
     } else if (is("--rt-priority")) {
       if (!parse_long(next, -1000, 1000, l)) return fail("--rt-priority needs an integer", next);
@@ -96,6 +98,10 @@ ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser bo
     } else if (is("--stats-json")) {
       if (!next) return fail("--stats-json needs a file name", nullptr);
       opt.stats_json = next;
+      ++i;
+    } else if (is("--log")) {
+      if (!next) return fail("--log needs a file name", nullptr);
+      opt.log = next;
       ++i;
     } else if (is("--link")) {
       if (!next) return fail("--link needs can:IFACE, serial:DEVICE[@BAUD] or pty", nullptr);

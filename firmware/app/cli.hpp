@@ -9,6 +9,8 @@ namespace exo::app {
 
 struct Options {
   double duration_s = 10.0;  // <= 0: until SIGINT/SIGTERM
+  bool duration_given = false;  // --duration was on the command line (else a board may suggest one)
+  const char* log = nullptr;    // --log FILE: telemetry CSV
   bool lockstep = false;
   bool allow_non_rt = false;
   bool stats = false;

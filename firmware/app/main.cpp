@@ -40,6 +40,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "exohaptics: board %s could not be opened; outputs untouched\n", board::kName);
     return 3;
   }
+  if (!opt.duration_given && a.platform.default_duration_s() > 0) opt.duration_s = a.platform.default_duration_s();
+  if (opt.log && !a.log.open(opt.log, stderr)) {
+    a.platform.close();
+    return 6;
+  }
 
   if (!opt.lockstep) {
     const int failed = exec::rt_setup(opt.rt, stderr);
@@ -69,7 +74,7 @@ int main(int argc, char** argv) {
   exec::ExecConfig cfg;
   cfg.overrun_streak_limit = opt.overrun_streak;
   static exec::Executive<app::App, app::kTaskCount> ex(app::kTaskTable, sched, rt_clock, cfg,
-                                                        {&app::on_tick_start, &app::on_overrun_fault});
+                                                        {&app::on_tick_start, &app::on_overrun_fault, &app::on_idle});
 
   const std::uint64_t ticks = opt.duration_s > 0
                                   ? static_cast<std::uint64_t>(opt.duration_s * 1e9 / static_cast<double>(cfg.period_ns) + 0.5)
@@ -83,6 +88,7 @@ int main(int argc, char** argv) {
 
   app::force_safe_outputs(a);
   a.link.close();
+  a.log.close();
   a.platform.close();
 
   std::printf("exohaptics: board %s, %s clock, state %s, faults 0x%08x, allocations after start %llu\n", board::kName,

@@ -29,6 +29,7 @@ void telemetry(App& app) {
   t.time_s = app.time_s;
   t.supervisor_state = static_cast<std::uint8_t>(app.supervisor.state());
   t.fault_bits = app.supervisor.faults().bits;
+  app.log.push(t);
 }
 void housekeeping(App& app) { (void)app; }
 
@@ -71,6 +72,11 @@ void on_tick_start(App& app, const exec::TickInfo& info) {
   app.tick = info;
   app.time_s = static_cast<double>(info.deadline_ns - app.start_ns) * 1e-9;
   app.platform.on_tick(info.wake_ns);
+}
+
+void on_idle(App& app, std::uint64_t ns_left) {
+  app.log.drain(ns_left);
+  app.platform.idle(ns_left);
 }
 
 void on_overrun_fault(App& app) {

@@ -3,7 +3,7 @@
 // FIFO overflow, counter wrap flags, index latching, the F/T handshake timing).
 #include <gtest/gtest.h>
 
-#if __has_include("emu/cards.hpp")
+#if __has_include("emu/cards.hpp") && __has_include("tests/support/driver_behaviour.hpp")
 #include <array>
 #include <cstdint>
 

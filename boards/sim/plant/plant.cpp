@@ -63,6 +63,7 @@ void Plant::update_faults() {
         if (f.card == Card::kTrc && f.channel < 6) a.puma_glitch_counts[f.channel] += f.counts;
         break;
       case InjectedFault::kPsdSaturation: a.psd_saturated_mask |= 1u << f.channel; break;
+      case InjectedFault::kFtStuck: a.ft_no_ready = a.ft_no_ready || f.ft_no_ready; break;
       case InjectedFault::kDacIgnored:
         if (f.card == Card::kTrc) a.trc_ignored_mask |= 1u << f.channel;
         else a.ao_ignored_mask |= 1u << f.channel;

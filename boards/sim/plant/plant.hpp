@@ -44,6 +44,7 @@ struct FaultSpec {
   Card card = Card::kNone;
   unsigned channel = 0;
   std::int32_t counts = 0;  // encoder glitch size
+  bool ft_no_ready = false; // F/T stuck: true = never raises ready, false = one frozen sample
 };
 
 // What the emulators consult, refreshed at every plant step from the fault schedule.
@@ -54,6 +55,7 @@ struct ActiveFaults {
   std::uint32_t trc_ignored_mask = 0;      // TRC004 DAC joints
   std::array<std::int64_t, 2> exo_glitch_edges{};
   std::array<std::int64_t, 6> puma_glitch_counts{};
+  bool ft_no_ready = false;
   bool has(InjectedFault f) const { return (bits >> static_cast<unsigned>(f)) & 1u; }
 };
 

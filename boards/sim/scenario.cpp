@@ -1,0 +1,420 @@
+// The one translation unit of the sim board that includes toml++ (header-only, no exceptions).
+#define TOML_HEADER_ONLY 1
+#define TOML_EXCEPTIONS 0
+#include <toml++/toml.h>
+
+#include "boards/sim/scenario.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <string_view>
+
+namespace exo::sim {
+namespace {
+
+// Named plant parameters a scenario may override: a double array of n values, or a bool.
+struct Param {
+  const char* name;
+  double* d;
+  unsigned n;
+  bool* b;
+};
+
+template <std::size_t N>
+Param arr(const char* name, std::array<double, N>& a) {
+  return {name, a.data(), static_cast<unsigned>(N), nullptr};
+}
+Param num(const char* name, double& v) { return {name, &v, 1, nullptr}; }
+Param flag(const char* name, bool& v) { return {name, nullptr, 0, &v}; }
+
+class Parser {
+ public:
+  Parser(const char* src, Plant& p, Scenario& s, ScenarioError& e) : src_(src), plant_(p), sc_(s), err_(e) {}
+
+  bool fail(const toml::source_region& where, const std::string& field, const char* what) {
+    std::snprintf(err_.message.data(), err_.message.size(), "%s:%u:%u: %s: %s", src_, where.begin.line,
+                  where.begin.column, field.c_str(), what);
+    return false;
+  }
+
+  bool number(const toml::node& n, const std::string& field, double& out) {
+    if (auto v = n.value<double>()) {
+      out = *v;
+      return true;
+    }
+    return fail(n.source(), field, "expected a number");
+  }
+
+  bool numbers(const toml::node& n, const std::string& field, double* out, unsigned count) {
+    if (count == 1) return number(n, field, out[0]);
+    const toml::array* a = n.as_array();
+    if (!a || a->size() != count) {
+      char what[64];
+      std::snprintf(what, sizeof what, "expected an array of %u numbers", count);
+      return fail(n.source(), field, what);
+    }
+    for (unsigned i = 0; i < count; ++i)
+      if (!number(*a->get(i), field + "[" + std::to_string(i) + "]", out[i])) return false;
+    return true;
+  }
+
+  bool string(const toml::node& n, const std::string& field, std::string& out) {
+    if (auto v = n.value<std::string>()) {
+      out = *v;
+      return true;
+    }
+    return fail(n.source(), field, "expected a string");
+  }
+
+  bool positive(const toml::node& n, const std::string& field, double v) {
+    return v > 0 ? true : fail(n.source(), field, "must be > 0");
+  }
+
+  bool run(const toml::table& root) {
+    for (auto&& [k, v] : root) {
+      const std::string key(k.str());
+      bool ok = true;
+      if (key == "scenario") ok = section_scenario(v);
+      else if (key == "plant") ok = section_plant(v);
+      else if (key == "intent") ok = section_intent(v);
+      else if (key == "fault") ok = section_faults(v);
+      else if (key == "telemetry") ok = section_telemetry(v);
+      else ok = fail(v.source(), key, "unknown section (scenario, plant, intent, fault, telemetry)");
+      if (!ok) return false;
+    }
+    return true;
+  }
+
+ private:
+  const toml::table* table(const toml::node& n, const std::string& field) {
+    const toml::table* t = n.as_table();
+    if (!t) fail(n.source(), field, "expected a table");
+    return t;
+  }
+
+  bool section_scenario(const toml::node& n) {
+    const toml::table* t = table(n, "scenario");
+    if (!t) return false;
+    for (auto&& [k, v] : *t) {
+      const std::string f = "scenario." + std::string(k.str());
+      std::string s;
+      double d = 0;
+      if (k.str() == "name") {
+        if (!string(v, f, s)) return false;
+        std::snprintf(sc_.name.data(), sc_.name.size(), "%s", s.c_str());
+      } else if (k.str() == "scene") {
+        if (!string(v, f, s)) return false;
+        if (s.size() >= sc_.scene.size()) return fail(v.source(), f, "path too long");
+        std::snprintf(sc_.scene.data(), sc_.scene.size(), "%s", s.c_str());
+      } else if (k.str() == "duration_s") {
+        if (!number(v, f, d) || !positive(v, f, d)) return false;
+        if (d > 1e6) return fail(v.source(), f, "must be <= 1e6 s");
+        sc_.duration_s = d;
+      } else if (k.str() == "seed") {
+        const auto i = v.value<std::int64_t>();
+        if (!i || *i < 0) return fail(v.source(), f, "expected an integer >= 0");
+        sc_.seed = static_cast<std::uint64_t>(*i);
+      } else {
+        return fail(v.source(), f, "unknown field (name, scene, duration_s, seed)");
+      }
+    }
+    return true;
+  }
+
+  bool section_plant(const toml::node& n) {
+    const toml::table* t = table(n, "plant");
+    if (!t) return false;
+    Plant& p = plant_;
+    ExoGeometry& g = p.exo.p.geom;
+    const Param params[] = {
+        num("plant.step_s", p.p.step_s), num("plant.coil_radius_m", p.p.coil_radius_m),
+        num("plant.distal_radius_m", p.p.distal_radius_m), num("plant.ft_noise_counts", p.p.ft_noise_counts),
+        num("plant.monitor_noise_v", p.p.monitor_noise_v),
+        num("finger.mass_kg", p.finger.p.mass_kg), num("finger.damping_nspm", p.finger.p.damping_nspm),
+        num("finger.stiffness_npm", p.finger.p.stiffness_npm), num("finger.range_m", p.finger.p.range_m),
+        num("distal.mass_kg", p.distal.p.mass_kg), num("distal.damping_nspm", p.distal.p.damping_nspm),
+        num("distal.stiffness_npm", p.distal.p.stiffness_npm), num("distal.range_m", p.distal.p.range_m),
+        num("coil.turns", p.coil.p.turns), num("coil.length_in_field_m", p.coil.p.length_in_field_m),
+        num("coil.field_t", p.coil.p.field_t), num("coil.fields", p.coil.p.fields),
+        num("coil.current_limit_a", p.coil.p.current_limit_a), num("coil.resistance_ohm", p.coil.p.resistance_ohm),
+        num("coil.inductance_h", p.coil.p.inductance_h), num("coil.field_halfwidth_m", p.coil.p.field_halfwidth_m),
+        num("coil.field_falloff_m", p.coil.p.field_falloff_m),
+        num("coil.thermal_capacity_j_per_k", p.coil.p.thermal_capacity_j_per_k),
+        num("coil.thermal_resistance_k_per_w", p.coil.p.thermal_resistance_k_per_w), num("coil.ambient_c", p.coil.p.ambient_c),
+        num("psd.volts_per_m", p.psd[0].p.volts_per_m), num("psd.range_m", p.psd[0].p.range_m),
+        num("psd.rail_v", p.psd[0].p.rail_v), num("psd.noise_v_rms", p.psd[0].p.noise_v_rms),
+        arr("exo.link_mass_kg", p.exo.p.link_mass_kg), arr("exo.link_inertia_kgm2", p.exo.p.link_inertia_kgm2),
+        arr("exo.gear_ratio", p.exo.p.gear_ratio), arr("exo.rotor_inertia_kgm2", p.exo.p.rotor_inertia_kgm2),
+        arr("exo.torque_const_nm_per_a", p.exo.p.torque_const_nm_per_a), arr("exo.winding_ohm", p.exo.p.winding_ohm),
+        arr("exo.amp_gain_v_per_v", p.exo.p.amp_gain_v_per_v), arr("exo.current_limit_a", p.exo.p.current_limit_a),
+        arr("exo.viscous_nms", p.exo.p.viscous_nms), num("exo.gravity_mps2", p.exo.p.gravity_mps2),
+        num("exo.a", g.a), num("exo.b", g.b), num("exo.c", g.c), num("exo.d", g.d), num("exo.e", g.e),
+        num("exo.f", g.f), num("exo.g", g.g), num("exo.h", g.h), num("exo.j", g.j), num("exo.k", g.k),
+        num("exo.l", g.l), num("exo.m", g.m), num("exo.phi1_rad", g.phi1_rad), num("exo.phi2_rad", g.phi2_rad),
+        arr("puma.q0_rad", p.puma.s.q_rad), arr("puma.torque_limit_nm", p.puma.p.torque_limit_nm),
+        arr("puma.viscous_motor_nms", p.puma.p.viscous_motor_nms), num("puma.gravity_mps2", p.puma.p.gravity_mps2),
+        num("puma.coulomb_smoothing_radps", p.puma.p.coulomb_smoothing_radps), flag("puma.friction", p.puma.p.friction),
+        flag("puma.motor_inertia", p.puma.p.motor_inertia), flag("puma.calibrated", sc_.puma_calibrated),
+        flag("puma.arm_switch", sc_.puma_arm_switch),
+        num("hand.stiffness_npm", p.hand.stiffness_npm), num("hand.damping_nspm", p.hand.damping_nspm),
+    };
+    for (auto&& [k, v] : *t) {
+      const std::string key(k.str());
+      if (const toml::table* sub = v.as_table()) {
+        for (auto&& [k2, v2] : *sub)
+          if (!assign(params, std::size(params), key + "." + std::string(k2.str()), v2)) return false;
+      } else if (!assign(params, std::size(params), "plant." + key, v)) {
+        return false;
+      }
+    }
+    p.psd[1].p = p.psd[0].p;
+    // Values whose sign or size the physics needs.
+    const toml::node& where = n;
+    if (!(p.p.step_s >= 1e-6 && p.p.step_s <= 1e-4)) return fail(where.source(), "plant.step_s", "must be 1e-6 .. 1e-4 s (10 kHz or more)");
+    if (!(p.finger.p.mass_kg > 0) || !(p.distal.p.mass_kg > 0)) return fail(where.source(), "finger.mass_kg", "must be > 0");
+    if (!(p.coil.p.resistance_ohm > 0) || !(p.coil.p.thermal_capacity_j_per_k > 0)) return fail(where.source(), "coil", "resistance and thermal capacity must be > 0");
+    for (unsigned i = 0; i < 2; ++i)
+      if (!(p.exo.p.winding_ohm[i] > 0) || !(p.exo.joint_inertia(i) > 0)) return fail(where.source(), "exo", "winding resistance and inertia must be > 0");
+    return true;
+  }
+
+  bool assign(const Param* params, std::size_t count, const std::string& name, const toml::node& v) {
+    for (std::size_t i = 0; i < count; ++i) {
+      if (name != params[i].name) continue;
+      if (params[i].b) {
+        const auto b = v.value<bool>();
+        if (!b) return fail(v.source(), name, "expected true or false");
+        *params[i].b = *b;
+        return true;
+      }
+      double tmp[6];
+      if (!numbers(v, name, tmp, params[i].n)) return false;
+      for (unsigned j = 0; j < params[i].n; ++j) params[i].d[j] = tmp[j];
+      return true;
+    }
+    return fail(v.source(), name, "unknown plant parameter");
+  }
+
+  template <std::size_t Dim>
+  bool keys(const toml::node& n, const std::string& f, IntentScript<Dim>& script, bool allow_force) {
+    const toml::array* a = n.as_array();
+    if (!a) return fail(n.source(), f, "expected [[...]] entries (an array of tables)");
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::node& e = *a->get(i);
+      const std::string fi = f + "[" + std::to_string(i) + "]";
+      const toml::table* t = table(e, fi);
+      if (!t) return false;
+      IntentKey<Dim> key{};
+      bool have_t = false, have_v = false;
+      for (auto&& [k, v] : *t) {
+        const std::string fk = fi + "." + std::string(k.str());
+        if (k.str() == "t_s") {
+          if (!number(v, fk, key.t_s)) return false;
+          if (key.t_s < 0) return fail(v.source(), fk, "must be >= 0");
+          have_t = true;
+        } else if (k.str() == "pos_m" || (allow_force && k.str() == "force_n")) {
+          if (have_v) return fail(v.source(), fk, "give either pos_m or force_n");
+          if (!numbers(v, fk, key.value.data(), Dim)) return false;
+          key.force_mode = k.str() == "force_n";
+          have_v = true;
+        } else {
+          return fail(v.source(), fk, allow_force ? "unknown field (t_s, pos_m, force_n)" : "unknown field (t_s, pos_m)");
+        }
+      }
+      if (!have_t) return fail(e.source(), fi + ".t_s", "missing");
+      if (!have_v) return fail(e.source(), fi + ".pos_m", "missing");
+      if (script.size() == script.kCapacity) return fail(e.source(), fi, "too many keyframes");
+      if (!script.add(key)) return fail(e.source(), fi + ".t_s", "keyframe times must not decrease");
+    }
+    return true;
+  }
+
+  template <std::size_t Dim>
+  bool sine(const toml::node& n, const std::string& f, IntentScript<Dim>& script) {
+    const toml::table* t = table(n, f);
+    if (!t) return false;
+    std::array<double, Dim> amp{};
+    double hz = 0, t0 = 0;
+    for (auto&& [k, v] : *t) {
+      const std::string fk = f + "." + std::string(k.str());
+      if (k.str() == "amp_m") {
+        if (!numbers(v, fk, amp.data(), Dim)) return false;
+      } else if (k.str() == "freq_hz") {
+        if (!number(v, fk, hz) || !positive(v, fk, hz)) return false;
+      } else if (k.str() == "t0_s") {
+        if (!number(v, fk, t0)) return false;
+      } else {
+        return fail(v.source(), fk, "unknown field (amp_m, freq_hz, t0_s)");
+      }
+    }
+    script.set_sine(amp, hz, t0);
+    return true;
+  }
+
+  bool section_intent(const toml::node& n) {
+    const toml::table* t = table(n, "intent");
+    if (!t) return false;
+    for (auto&& [k, v] : *t) {
+      const std::string f = "intent." + std::string(k.str());
+      bool ok;
+      if (k.str() == "finger") ok = keys(v, f, plant_.finger_intent, true);
+      else if (k.str() == "distal") ok = keys(v, f, plant_.distal_intent, true);
+      else if (k.str() == "hand") ok = keys(v, f, plant_.hand_intent, false);
+      else if (k.str() == "finger_sine") ok = sine(v, f, plant_.finger_intent);
+      else if (k.str() == "distal_sine") ok = sine(v, f, plant_.distal_intent);
+      else if (k.str() == "hand_sine") ok = sine(v, f, plant_.hand_intent);
+      else ok = fail(v.source(), f, "unknown intent (finger, distal, hand, finger_sine, distal_sine, hand_sine)");
+      if (!ok) return false;
+    }
+    return true;
+  }
+
+  bool section_faults(const toml::node& n) {
+    const toml::array* a = n.as_array();
+    if (!a) return fail(n.source(), "fault", "expected [[fault]] entries");
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::node& e = *a->get(i);
+      const std::string fi = "fault[" + std::to_string(i) + "]";
+      const toml::table* t = table(e, fi);
+      if (!t) return false;
+      if (plant_.fault_count == Plant::kMaxFaults) return fail(e.source(), fi, "too many faults");
+      FaultSpec f{};
+      bool have_kind = false, have_t = false, have_card = false;
+      for (auto&& [k, v] : *t) {
+        const std::string fk = fi + "." + std::string(k.str());
+        std::string s;
+        double d = 0;
+        if (k.str() == "kind") {
+          if (!string(v, fk, s)) return false;
+          for (unsigned j = 0; j < static_cast<unsigned>(InjectedFault::kCount); ++j)
+            if (s == to_string(static_cast<InjectedFault>(j))) f.kind = static_cast<InjectedFault>(j);
+          if (f.kind == InjectedFault::kCount)
+            return fail(v.source(), fk, "unknown kind (encoder_glitch, adc_no_convert, psd_saturation, dac_ignored, ft_stuck, link_silence)");
+          have_kind = true;
+        } else if (k.str() == "t_s") {
+          if (!number(v, fk, f.t_s)) return false;
+          if (f.t_s < 0) return fail(v.source(), fk, "must be >= 0");
+          have_t = true;
+        } else if (k.str() == "duration_s") {
+          if (!number(v, fk, f.duration_s)) return false;
+          if (f.duration_s < 0) return fail(v.source(), fk, "must be >= 0 (0: until the end)");
+        } else if (k.str() == "card") {
+          if (!string(v, fk, s)) return false;
+          if (s == "exo") f.card = Card::kEnc;
+          else if (s == "puma") f.card = Card::kTrc;
+          else if (s == "ao") f.card = Card::kAo;
+          else return fail(v.source(), fk, "unknown card (exo, puma, ao)");
+          have_card = true;
+        } else if (k.str() == "channel") {
+          const auto c = v.value<std::int64_t>();
+          if (!c || *c < 0 || *c > 9) return fail(v.source(), fk, "expected an integer 0..9");
+          f.channel = static_cast<unsigned>(*c);
+        } else if (k.str() == "counts") {
+          const auto c = v.value<std::int64_t>();
+          if (!c || *c < -1000000 || *c > 1000000) return fail(v.source(), fk, "expected an integer within +-1e6");
+          f.counts = static_cast<std::int32_t>(*c);
+        } else if (k.str() == "mode") {
+          if (!string(v, fk, s)) return false;
+          if (s == "frozen") f.ft_no_ready = false;
+          else if (s == "no_ready") f.ft_no_ready = true;
+          else return fail(v.source(), fk, "unknown mode (frozen, no_ready)");
+        } else {
+          (void)d;
+          return fail(v.source(), fk, "unknown field (kind, t_s, duration_s, card, channel, counts, mode)");
+        }
+      }
+      if (!have_kind) return fail(e.source(), fi + ".kind", "missing");
+      if (!have_t) return fail(e.source(), fi + ".t_s", "missing");
+      // Per-kind checks: which card and channel make sense.
+      switch (f.kind) {
+        case InjectedFault::kEncoderGlitch:
+          if (!have_card || (f.card != Card::kEnc && f.card != Card::kTrc)) return fail(e.source(), fi + ".card", "encoder_glitch needs card = \"exo\" or \"puma\"");
+          if (f.channel >= (f.card == Card::kEnc ? 2u : 6u)) return fail(e.source(), fi + ".channel", "no such encoder");
+          if (f.counts == 0) return fail(e.source(), fi + ".counts", "encoder_glitch needs a non-zero counts");
+          break;
+        case InjectedFault::kPsdSaturation:
+          if (f.channel >= 2) return fail(e.source(), fi + ".channel", "PSD 0 (proximal) or 1 (distal)");
+          break;
+        case InjectedFault::kDacIgnored:
+          if (!have_card || (f.card != Card::kAo && f.card != Card::kTrc)) return fail(e.source(), fi + ".card", "dac_ignored needs card = \"ao\" or \"puma\"");
+          if (f.channel >= (f.card == Card::kAo ? 10u : 6u)) return fail(e.source(), fi + ".channel", "no such DAC channel");
+          break;
+        default: break;
+      }
+      plant_.faults[plant_.fault_count++] = f;
+    }
+    return true;
+  }
+
+  bool section_telemetry(const toml::node& n) {
+    const toml::table* t = table(n, "telemetry");
+    if (!t) return false;
+    for (auto&& [k, v] : *t) {
+      const std::string f = "telemetry." + std::string(k.str());
+      if (k.str() == "rate_hz") {
+        double d = 0;
+        if (!number(v, f, d)) return false;
+        if (!(d > 0 && d <= 10000)) return fail(v.source(), f, "must be > 0 and <= 10000 (the plant rate)");
+        sc_.log_rate_hz = d;
+      } else if (k.str() == "groups") {
+        const toml::array* a = v.as_array();
+        if (!a) return fail(v.source(), f, "expected an array of group names");
+        sc_.log_groups = 0;
+        static constexpr const char* kNames[] = {"finger", "coil", "psd", "exo", "puma", "ft", "faults"};
+        for (std::size_t i = 0; i < a->size(); ++i) {
+          std::string s;
+          const std::string fi = f + "[" + std::to_string(i) + "]";
+          if (!string(*a->get(i), fi, s)) return false;
+          bool found = false;
+          for (unsigned g = 0; g < std::size(kNames); ++g)
+            if (s == kNames[g]) {
+              sc_.log_groups |= 1u << g;
+              found = true;
+            }
+          if (!found) return fail(a->get(i)->source(), fi, "unknown group (finger, coil, psd, exo, puma, ft, faults)");
+        }
+      } else {
+        return fail(v.source(), f, "unknown field (rate_hz, groups)");
+      }
+    }
+    return true;
+  }
+
+  const char* src_;
+  Plant& plant_;
+  Scenario& sc_;
+  ScenarioError& err_;
+};
+
+}  // namespace
+
+bool parse_scenario(const char* text, std::size_t len, const char* source_name, Plant& plant, Scenario& sc,
+                    ScenarioError& err) {
+  err.message[0] = '\0';
+  toml::parse_result res = toml::parse(std::string_view(text, len), std::string_view(source_name));
+  if (!res) {
+    const toml::parse_error& e = res.error();
+    std::snprintf(err.message.data(), err.message.size(), "%s:%u:%u: syntax: %.*s", source_name, e.source().begin.line,
+                  e.source().begin.column, static_cast<int>(e.description().size()), e.description().data());
+    return false;
+  }
+  Parser p(source_name, plant, sc, err);
+  return p.run(res.table());
+}
+
+bool load_scenario(const char* path, Plant& plant, Scenario& sc, ScenarioError& err) {
+  std::FILE* f = std::fopen(path, "rb");
+  if (!f) {
+    std::snprintf(err.message.data(), err.message.size(), "%s: cannot open", path);
+    return false;
+  }
+  std::string text;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  std::fclose(f);
+  return parse_scenario(text.data(), text.size(), path, plant, sc, err);
+}
+
+}  // namespace exo::sim
