@@ -271,7 +271,7 @@ TEST(SimPlant, TheCoilPushesTheFingerAndTheYokeFeelsTheReaction) {
   Plant pl;
   pl.exo.p.gravity_mps2 = 0;  // unpowered motors would let the yoke sag out of the field
   pl.reset(3);
-  pl.set_ao_volts(exo::rig::kAoCoil, 4.0);  // 2 A
+  pl.set_ao_volts(exo::rig::kAoCoil, 2.0 / exo::rig::kCoilAmpAPerVolt);  // 2 A
   for (int k = 0; k < 20; ++k) pl.step();    // 2 ms: the finger is still in the field
   EXPECT_NEAR(pl.coil.s.current_a, 2.0, 1e-5);
   EXPECT_NEAR(pl.coil_force_n(), 2.0 * exo::rig::kCoilNPerA, 1e-4);

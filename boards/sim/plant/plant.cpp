@@ -27,6 +27,7 @@ std::int64_t round_i64(double x) { return static_cast<std::int64_t>(std::llround
 void Plant::reset(std::uint64_t seed) {
   rng.reseed(seed);
   t_s_ = 0.0;
+  steps_ = 0;
   exo.s = ExoState{};
   finger.s = FingerState{};
   distal.s = FingerState{};
@@ -54,7 +55,9 @@ void Plant::update_faults() {
   ActiveFaults a{};
   for (std::size_t i = 0; i < fault_count; ++i) {
     const FaultSpec& f = faults[i];
-    const bool on = t_s_ >= f.t_s && (f.duration_s <= 0.0 || t_s_ < f.t_s + f.duration_s);
+    // Half a step of slack: the schedule is in seconds, the clock in whole steps.
+    const double t = t_s_ + 0.5 * p.step_s;
+    const bool on = t >= f.t_s && (f.duration_s <= 0.0 || t < f.t_s + f.duration_s);
     if (!on) continue;
     a.bits |= 1u << static_cast<unsigned>(f.kind);
     switch (f.kind) {
@@ -87,7 +90,6 @@ std::array<double, 2> Plant::psd_error_m() const {
 
 void Plant::step() {
   const double dt = p.step_s;
-  update_faults();
 
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
   coil.step(dt, coil_cmd_a_);
@@ -128,7 +130,9 @@ void Plant::step() {
   puma.step(dt, tau, V3{}, !arm_power_);
   applied_tau_ = tau_amp;
 
-  t_s_ += dt;
+  ++steps_;
+  t_s_ = static_cast<double>(steps_) * dt;  // no drift from summing dt
+  update_faults();                          // the faults in force from now to the next step
 }
 
 void Plant::set_ao_volts(unsigned channel, double v) {

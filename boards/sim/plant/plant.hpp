@@ -127,6 +127,7 @@ class Plant {
  private:
   void update_faults();
   double t_s_ = 0.0;
+  std::uint64_t steps_ = 0;
   std::array<double, 10> ao_v_{};
   std::array<double, 2> exo_v_{};
   double coil_cmd_a_ = 0.0;
