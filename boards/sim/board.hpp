@@ -19,7 +19,7 @@ inline constexpr const char* kName = "sim";
 // The cards' connectors wired to the plant, through the rig's scale factors.
 class PlantSignals final : public sim::CardSignals {
  public:
-  explicit PlantSignals(sim::Plant& p) : plant_(p) {}
+  explicit PlantSignals(sim::Plant* p) : plant_(*p) {}
   bool arm_switch = true;
 
   double mio_volts(unsigned ch) override { return plant_.mio_volts(ch); }
@@ -40,7 +40,7 @@ class PlantSignals final : public sim::CardSignals {
 
 class Platform {
  public:
-  Platform() : signals_(plant_), bus_(signals_) {}
+  Platform() : signals_(&plant_), bus_(signals_) {}
   Platform(const Platform&) = delete;
   Platform& operator=(const Platform&) = delete;
 

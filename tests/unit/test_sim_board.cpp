@@ -222,8 +222,10 @@ TEST(SimFaults, PsdSaturationShowsTheRail) {
   const auto s = r.fw->mio_.read(exo::rig::kMioPsdProximal);
   ASSERT_TRUE(s.ok());
   EXPECT_NEAR(s.value.volts, exo::rig::kPsdSaturationV, 0.01);
-  r.ticks(600);  // over at 1.5 s
-  EXPECT_LT(std::fabs(r.fw->mio_.read(exo::rig::kMioPsdProximal).value.volts), 5.0);
+  r.ticks(600);  // over at 1.5 s: the reading is the true misalignment again
+  const double truth_v = r.plat->plant().psd_error_m()[0] / exo::rig::kPsdMetresPerVolt[0];
+  ASSERT_LT(std::fabs(truth_v), exo::rig::kPsdSaturationV);
+  EXPECT_NEAR(r.fw->mio_.read(exo::rig::kMioPsdProximal).value.volts, truth_v, 0.02);
   EXPECT_DOUBLE_EQ(first_fault_time(r.close()), 1.0);
 }
 

@@ -12,6 +12,9 @@
 namespace {
 using namespace exo::sim;
 constexpr double kPi = 3.14159265358979323846;
+struct Vec2p {
+  double x, y;
+};
 
 TEST(SimFinger, ForceStepOfTheMassDamperMatchesTheAnalyticResponse) {
   // m x'' = F - B x' from rest: v = F/B (1 - e^{-t/T}), x = F/B (t - T (1 - e^{-t/T})), T = m/B.
@@ -111,57 +114,71 @@ TEST(SimRng, SameSeedSameSequenceAndUnitVariance) {
 }
 
 // ---- exoskeleton
+// Eq. 2.2 / 2.3 written out independently here (P1, P2 of Figure 2-9) with the one geometry
+// the plant and the firmware share (boards/isu_haptic/exo_geometry.hpp).
+Vec2p eq22_p1(const exo::control::ExoGeometry& g, double t1) {
+  return {(g.b_m - g.c_m) * std::cos(t1) + g.e_m * std::cos(t1 - g.phi1_rad),
+          g.a_m - g.d_m + (g.b_m - g.c_m) * std::sin(t1) + g.e_m * std::sin(t1 - g.phi1_rad)};
+}
+Vec2p eq23_p2(const exo::control::ExoGeometry& g, double t1, double t2) {
+  const double t3 = 1.5 * t2, p1 = g.phi1_rad;
+  return {g.b_m * std::cos(t1) + (g.f_m - g.g_m) * std::cos(t1 + t2) + g.h_m * std::sin(t1 - p1) +
+              g.j_m * std::cos(t1 + t2 + g.phi2_rad) + (g.k_m - g.l_m) * std::cos(t1 + t3) + g.m_m * std::sin(t1 + t2 - p1) +
+              g.l_m * std::cos(p1) * std::cos(t1 + t3 - p1),
+          g.a_m - g.d_m + g.b_m * std::sin(t1) + (g.f_m - g.g_m) * std::sin(t1 + t2) - g.h_m * std::cos(t1 - p1) +
+              g.j_m * std::sin(t1 + t2 + g.phi2_rad) + (g.k_m - g.l_m) * std::sin(t1 + t3) - g.m_m * std::cos(t1 + t2 - p1) +
+              g.l_m * std::cos(p1) * std::sin(t1 + t3 - p1)};
+}
+
 TEST(SimExo, HomePoseAndExtensionsFollowTheKinematicModelOfSection223) {
-  ExoGeometry g;
-  // Eq. 2.2 / 2.3 written out independently here (P1, P2 of Figure 2-9).
-  auto p1 = [&](double t1) {
-    return Vec2{(g.b - g.c) * std::cos(t1) + g.e * std::cos(t1 - g.phi1_rad),
-                g.a - g.d + (g.b - g.c) * std::sin(t1) + g.e * std::sin(t1 - g.phi1_rad)};
-  };
-  auto p2x = [&](double t1, double t2) {
-    const double t3 = 1.5 * t2;
-    return g.b * std::cos(t1) + (g.f - g.g) * std::cos(t1 + t2) + g.h * std::sin(t1 - g.phi1_rad) +
-           g.j * std::cos(t1 + t2 + g.phi2_rad) + (g.k - g.l) * std::cos(t1 + t3) + g.m * std::sin(t1 + t2 - g.phi1_rad) +
-           g.l * std::cos(g.phi1_rad) * std::cos(t1 + t3 - g.phi1_rad);
-  };
-  const double poses[3][2] = {{60, 0}, {-30, 0}, {60, -90}};  // home, proximal and distal extension
-  for (const auto& ps : poses) {
-    const double t1 = ps[0] * kPi / 180, t2 = ps[1] * kPi / 180;
-    EXPECT_NEAR(exo_p1(g, t1).x, p1(t1).x, 1e-15);
-    EXPECT_NEAR(exo_p1(g, t1).y, p1(t1).y, 1e-15);
-    EXPECT_NEAR(exo_p2(g, t1, t2).x, p2x(t1, t2), 1e-15);
-  }
-  // The plant starts at the home pose, where the encoders read zero.
   Plant plant;
+  const auto& g = plant.exo.p.geom;
+  EXPECT_EQ(g.b_m, exo::rig::kExoGeometry.b_m);  // the plant uses the shared geometry
+  plant.exo.p.geom.gravity_mps2 = 0;
   plant.reset(1);
-  EXPECT_DOUBLE_EQ(plant.exo.s.theta_rad[0], 60 * kPi / 180);
-  EXPECT_DOUBLE_EQ(plant.exo.s.theta_rad[1], 0.0);
-  EXPECT_EQ(plant.exo_encoder_edges(0), 0);
-  EXPECT_EQ(plant.exo_encoder_edges(1), 0);
-  // Proximal extension (theta1 = -30 deg): 90 deg of joint = 1/4 rev * gear 20 * 2000 counts.
-  plant.exo.s.theta_rad[0] = -30 * kPi / 180;
-  EXPECT_EQ(plant.exo_encoder_edges(0), -10000);
-  // Distal extension (theta2 = -90 deg).
-  plant.exo.s.theta_rad[1] = -90 * kPi / 180;
-  EXPECT_EQ(plant.exo_encoder_edges(1), -10000);
-  EXPECT_NEAR(-10000 * exo::rig::kExoRadPerCount[1], -90 * kPi / 180, 1e-12);
+  // Home (Fig. 2-6: theta1 = 60 deg, theta2 = 0), proximal extension (Fig. 2-7a: -30 deg, 0) and
+  // distal extension (Fig. 2-7b: 60 deg, -90 deg), set on the plant and read back through the
+  // encoders and the rig's scale, then through the control side's forward kinematics.
+  const double poses[3][2] = {{60, 0}, {-30, 0}, {60, -90}};
+  const std::int64_t edges[3][2] = {{0, 0}, {-10000, 0}, {0, -10000}};  // 90 deg = 1/4 rev x gear 20 x 2000
+  for (int k = 0; k < 3; ++k) {
+    plant.exo.s.theta_rad = {poses[k][0] * kPi / 180, poses[k][1] * kPi / 180};
+    double th[2];
+    for (unsigned i = 0; i < 2; ++i) {
+      EXPECT_EQ(plant.exo_encoder_edges(i), edges[k][i]) << "pose " << k;
+      th[i] = exo::rig::kExoHomeRad[i] + static_cast<double>(plant.exo_encoder_edges(i)) * exo::rig::kExoRadPerCount[i];
+      EXPECT_NEAR(th[i], poses[k][i] * kPi / 180, 1e-12);
+    }
+    const auto pts = exo::control::exo_forward<double>(g, th[0], th[1]);
+    const Vec2p p1 = eq22_p1(g, th[0]), p2 = eq23_p2(g, th[0], th[1]);
+    EXPECT_NEAR(pts.p1.x, p1.x, 1e-12);
+    EXPECT_NEAR(pts.p1.y, p1.y, 1e-12);
+    EXPECT_NEAR(pts.p2.x, p2.x, 1e-12);
+    EXPECT_NEAR(pts.p2.y, p2.y, 1e-12);
+  }
 }
 
 TEST(SimExo, GravityTermsAreEquations2_4And2_5) {
-  ExoGeometry g;
-  const double m1 = 0.3, m2 = 0.2, t1 = 0.7, t2 = -0.4;
-  const Vec2 P1 = exo_p1(g, t1), P2 = exo_p2(g, t1, t2);
+  // From rest with the motors unpowered, the first step's acceleration is -G / J per joint.
+  Exo e;
+  const auto& g = e.p.geom;
+  const double t1 = 0.7, t2 = -0.4;
+  e.s.theta_rad = {t1, t2};
+  const Vec2p P1 = eq22_p1(g, t1), P2 = eq23_p2(g, t1, t2);
   const double d1 = std::hypot(P1.x, P1.y), d2 = std::hypot(P2.x - P1.x, P2.y - P1.y);
-  const auto G = exo_gravity_nm(g, m1, m2, t1, t2);
-  EXPECT_NEAR(G[1], d2 * m2 * std::cos(t1 + t2) * 9.81, 1e-15);
-  EXPECT_NEAR(G[0], (d1 * (m1 + m2) * std::cos(t1) + d2 * m2 * std::cos(t1 + t2)) * 9.81, 1e-15);
+  const double m1 = 0.3 * g.link1_mass_kg, m2 = 0.6 * g.link2_mass_kg;  // "30 % ... at P1, 60 % ... at P2"
+  const double G2 = d2 * m2 * std::cos(t1 + t2) * 9.81;
+  const double G1 = (d1 * (m1 + m2) * std::cos(t1) + d2 * m2 * std::cos(t1 + t2)) * 9.81;
+  e.step(1e-6, {0.0, 0.0}, {0.0, 0.0});
+  EXPECT_NEAR(e.s.omega_radps[0] / 1e-6 * e.joint_inertia(0), -G1, 1e-9);
+  EXPECT_NEAR(e.s.omega_radps[1] / 1e-6 * e.joint_inertia(1), -G2, 1e-9);
 }
 
 TEST(SimExo, MotorStallTorquePerVoltIsTheRigsScale) {
   // Held at the home pose with gravity off: the joint torque per DAC volt at stall is the
   // rig's kExoNmPerVolt (gain / R * kt * gear).
   Exo e;
-  e.p.gravity_mps2 = 0.0;
+  e.p.geom.gravity_mps2 = 0.0;
   const double J = e.joint_inertia(0);
   e.step(1e-6, {1.0, 0.0}, {0.0, 0.0});
   EXPECT_NEAR(e.s.omega_radps[0] / 1e-6 * J, exo::rig::kExoNmPerVolt[0], 1e-9);
@@ -180,6 +197,21 @@ TEST(SimPuma, CompositeRigidBodyMassMatrixEqualsTheSharedRne) {
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) EXPECT_NEAR(M[i * 6 + j], ref(i, j), 1e-12) << i << "," << j;
   }
+}
+
+TEST(SimPuma, SpecialisedRneBiasEqualsTheSharedRne) {
+  Puma p;
+  const Vec6 q{0.3, -1.0, 1.2, 0.4, 0.5, 0.6}, qd{0.5, 0.2, -0.3, 1, 1, 1};
+  exo::control::puma::Vec6 Q, QD;
+  for (int i = 0; i < 6; ++i) {
+    Q[i] = q[static_cast<unsigned>(i)];
+    QD[i] = qd[static_cast<unsigned>(i)];
+  }
+  exo::control::puma::RneOptions opt;
+  opt.motor_inertia = false;
+  const auto ref = exo::control::puma::bias(Q, QD, opt);
+  const Vec6 h = p.bias_nm(q, qd);
+  for (unsigned i = 0; i < 6; ++i) EXPECT_NEAR(h[i], ref[static_cast<int>(i)], 1e-12) << i;
 }
 
 double max_kinetic(const Puma& p, const Vec6& q, const Vec6& qd) {
@@ -269,7 +301,7 @@ TEST(SimPuma, AmplifiersLimitTheTorque) {
 // ---- the assembled plant
 TEST(SimPlant, TheCoilPushesTheFingerAndTheYokeFeelsTheReaction) {
   Plant pl;
-  pl.exo.p.gravity_mps2 = 0;  // unpowered motors would let the yoke sag out of the field
+  pl.exo.p.geom.gravity_mps2 = 0;  // unpowered motors would let the yoke sag out of the field
   pl.reset(3);
   pl.set_ao_volts(exo::rig::kAoCoil, 2.0 / exo::rig::kCoilAmpAPerVolt);  // 2 A
   for (int k = 0; k < 20; ++k) pl.step();    // 2 ms: the finger is still in the field
@@ -285,7 +317,7 @@ TEST(SimPlant, InjectedFaultsFollowTheirSchedule) {
   pl.faults[0] = FaultSpec{InjectedFault::kEncoderGlitch, 0.005, 0.002, Card::kEnc, 1, 400};
   pl.faults[1] = FaultSpec{InjectedFault::kPsdSaturation, 0.003, 0.0, Card::kMio, 0, 0};
   pl.fault_count = 2;
-  pl.exo.p.gravity_mps2 = 0;  // keep the exoskeleton still: the counts are the glitch alone
+  pl.exo.p.geom.gravity_mps2 = 0;  // keep the exoskeleton still: the counts are the glitch alone
   pl.reset(1);
   EXPECT_EQ(pl.active.bits, 0u);
   for (int k = 0; k < 40; ++k) pl.step();  // t = 4 ms

@@ -6,35 +6,21 @@
 #pragma once
 #include <array>
 
+#include "boards/isu_haptic/exo_geometry.hpp"
 #include "boards/isu_haptic/rig.hpp"
+#include "firmware/control/exo.hpp"
 
 namespace exo::sim {
 
-// Link lengths a..m and the fixed angles phi1, phi2 of Figure 2-6. The dissertation does not
-// give them: plausible values for a finger-sized linkage [A].
-struct ExoGeometry {
-  double a = 0.030, b = 0.055, c = 0.010, d = 0.012, e = 0.020, f = 0.045, g = 0.008;
-  double h = 0.010, j = 0.015, k = 0.030, l = 0.010, m = 0.006;
-  double phi1_rad = 0.5235987755982988;  // 30 deg
-  double phi2_rad = 0.3490658503988659;  // 20 deg
-};
-
-struct Vec2 {
-  double x = 0.0, y = 0.0;
-};
-
-// Eq. 2.2 and 2.3: the two virtual-link end points and lengths.
-Vec2 exo_p1(const ExoGeometry& g, double th1);
-Vec2 exo_p2(const ExoGeometry& g, double th1, double th2);
-// Eq. 2.4, 2.5: gravity torques [N m] on the proximal and distal joints.
-std::array<double, 2> exo_gravity_nm(const ExoGeometry& g, double m1_kg, double m2_kg, double th1, double th2,
-                                     double g_mps2 = 9.81);
+// The linkage geometry, link masses and the gravity model are the control side's
+// (firmware/control/exo.hpp with boards/isu_haptic/exo_geometry.hpp): one geometry for the plant
+// and the firmware. Eq. 2.4-2.5 are a lumped model; the plant takes them as the true gravity.
+using control::ExoGeometry;
 
 // Motor and stage values follow the rig's assumed drive (boards/isu_haptic/rig.hpp) so the
 // firmware's torque-per-volt scale is what the plant does at stall.
 struct ExoParams {
-  ExoGeometry geom{};
-  std::array<double, 2> link_mass_kg{0.30, 0.20};        // [A] moving masses of links 1, 2 (rig total 1.3 kg)
+  ExoGeometry geom = rig::kExoGeometry;
   std::array<double, 2> link_inertia_kgm2{4e-4, 1.5e-4}; // [A] about each joint
   std::array<double, 2> gear_ratio = rig::kExoGearRatio;
   std::array<double, 2> rotor_inertia_kgm2{1.2e-6, 1.2e-6};  // [A] small coreless DC motor
@@ -45,7 +31,6 @@ struct ExoParams {
   std::array<double, 2> viscous_nms{2e-3, 1e-3};              // [A] joint-side
   std::array<double, 2> theta_min_rad = rig::kExoJointMinRad;  // hard stops at the rig's range
   std::array<double, 2> theta_max_rad = rig::kExoJointMaxRad;
-  double gravity_mps2 = 9.81;
 };
 
 struct ExoState {

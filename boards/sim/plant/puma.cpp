@@ -2,14 +2,11 @@
 
 #include <cmath>
 
-#include "firmware/control/puma_rne.hpp"
 
 namespace exo::sim {
 namespace {
 
-struct M3 {
-  double m[9];  // row-major
-};
+using M3 = PumaMat3;
 V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
@@ -26,24 +23,70 @@ M3 mul(const M3& A, const M3& B) {
       C.m[r * 3 + c] = A.m[r * 3] * B.m[c] + A.m[r * 3 + 1] * B.m[3 + c] + A.m[r * 3 + 2] * B.m[6 + c];
   return C;
 }
-V3 v3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
-// The joint transforms of one configuration: R_{i-1,i} and the origin of frame i in frame i-1.
-struct Chain {
-  M3 R[6];
-  V3 P[6];
-};
+using Chain = PumaChain;
 
-Chain make_chain(const PumaParams& p, const Vec6& q) {
-  Chain c{};
+void build_chain(const PumaParams& p, const Vec6& q, Chain& c) {
   for (int i = 0; i < 6; ++i) {
     const unsigned u = static_cast<unsigned>(i);
-    const double ca = std::cos(p.alpha_rad[u]), sa = std::sin(p.alpha_rad[u]);
-    const double ct = std::cos(q[static_cast<unsigned>(i)]), st = std::sin(q[static_cast<unsigned>(i)]);
+    const double ca = p.cos_alpha[u], sa = p.sin_alpha[u];
+    const double ct = std::cos(q[u]), st = std::sin(q[u]);
     c.R[i] = M3{{ct, -st, 0, st * ca, ct * ca, -sa, st * sa, ct * sa, ca}};
     c.P[i] = V3{p.a_m[u], -sa * p.d_m[u], ca * p.d_m[u]};
   }
+}
+
+Chain make_chain(const PumaParams& p, const Vec6& q) {
+  Chain c{};
+  build_chain(p, q, c);
   return c;
+}
+
+V3 v3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+V3 diag_mul(V3 I, V3 w) { return {I.x * w.x, I.y * w.y, I.z * w.z}; }
+V3 mul_t(const M3& R, V3 v) {
+  return {R.m[0] * v.x + R.m[3] * v.y + R.m[6] * v.z, R.m[1] * v.x + R.m[4] * v.y + R.m[7] * v.z,
+          R.m[2] * v.x + R.m[5] * v.y + R.m[8] * v.z};
+}
+
+
+
+// Craig's recursive Newton-Euler over precomputed joint transforms (rotors excluded).
+Vec6 rne(const PumaParams& p, const Chain& c, const Vec6& qd, const Vec6& qdd, double g) {
+  V3 w{}, wd{}, vd{0, 0, g};
+  V3 F[6], N[6];
+  const V3 z{0, 0, 1};
+  for (int i = 0; i < 6; ++i) {
+    const unsigned u = static_cast<unsigned>(i);
+    const V3 w_prev = mul_t(c.R[i], w);
+    const V3 wi = w_prev + qd[u] * z;
+    const V3 wdi = mul_t(c.R[i], wd) + cross(w_prev, qd[u] * z) + qdd[u] * z;
+    const V3 vdi = mul_t(c.R[i], cross(wd, c.P[i]) + cross(w, cross(w, c.P[i])) + vd);
+    const V3 pc = v3(p.com_m[u]);
+    const V3 I = v3(p.inertia_kgm2[u]);
+    const V3 vc = cross(wdi, pc) + cross(wi, cross(wi, pc)) + vdi;
+    F[i] = p.mass_kg[u] * vc;
+    N[i] = diag_mul(I, wdi) + cross(wi, diag_mul(I, wi));
+    w = wi;
+    wd = wdi;
+    vd = vdi;
+  }
+  Vec6 tau{};
+  V3 f{}, n{};
+  for (int i = 5; i >= 0; --i) {
+    V3 Rf{}, Rn{}, Pn{};
+    if (i < 5) {
+      Rf = mul(c.R[i + 1], f);
+      Rn = mul(c.R[i + 1], n);
+      Pn = c.P[i + 1];
+    }
+    const V3 fi = Rf + F[i];
+    const V3 ni = N[i] + Rn + cross(v3(p.com_m[static_cast<unsigned>(i)]), F[i]) + cross(Pn, Rf);
+    f = fi;
+    n = ni;
+    tau[static_cast<unsigned>(i)] = ni.z;
+  }
+  return tau;
 }
 
 bool cholesky_solve(double A[36], const Vec6& b, Vec6& x) {
@@ -128,22 +171,18 @@ void mass_matrix_of(const PumaParams& p, const Chain& c, double M[36]) {
 
 }  // namespace
 
-Vec6 Puma::bias_nm(const Vec6& q, const Vec6& qd) const {
-  control::puma::Vec6 Q, QD;
-  for (int i = 0; i < 6; ++i) {
-    Q[i] = q[static_cast<unsigned>(i)];
-    QD[i] = qd[static_cast<unsigned>(i)];
+const PumaChain& Puma::chain_for(const Vec6& q) const {
+  if (!chain_valid_ || q != chain_q_) {
+    build_chain(p, q, chain_);
+    chain_q_ = q;
+    chain_valid_ = true;
   }
-  control::puma::RneOptions opt;
-  opt.base_accel_mps2 = control::puma::Vec3(0.0, 0.0, p.gravity_mps2);
-  opt.motor_inertia = false;
-  const control::puma::Vec6 h = control::puma::bias(Q, QD, opt);
-  Vec6 out{};
-  for (int i = 0; i < 6; ++i) out[static_cast<unsigned>(i)] = h[i];
-  return out;
+  return chain_;
 }
 
-void Puma::mass_matrix(const Vec6& q, double M[36]) const { mass_matrix_of(p, make_chain(p, q), M); }
+Vec6 Puma::bias_nm(const Vec6& q, const Vec6& qd) const { return rne(p, chain_for(q), qd, Vec6{}, p.gravity_mps2); }
+
+void Puma::mass_matrix(const Vec6& q, double M[36]) const { mass_matrix_of(p, chain_for(q), M); }
 
 Vec6 Puma::friction_nm(const Vec6& qd) const {
   Vec6 f{};
@@ -153,17 +192,21 @@ Vec6 Puma::friction_nm(const Vec6& qd) const {
     const double motor_w = G * qd[i];
     const double coul = motor_w >= 0 ? p.coulomb_pos_motor_nm[i] : -p.coulomb_neg_motor_nm[i];
     // Motor-side friction torque, reflected to the joint through the gear (tau_j = G tau_m).
-    const double tm = p.viscous_motor_nms[i] * motor_w + coul * std::tanh(motor_w / (p.coulomb_smoothing_radps * std::fabs(G)));
+    // sign(qd) replaced by a linear ramp within +-coulomb_smoothing_radps of rest (cheap, and
+    // no chattering at the 10 kHz step).
+    double ramp = motor_w / (p.coulomb_smoothing_radps * std::fabs(G));
+    ramp = ramp > 1.0 ? 1.0 : (ramp < -1.0 ? -1.0 : ramp);
+    const double tm = p.viscous_motor_nms[i] * motor_w + coul * ramp;
     f[i] = G * tm;
   }
   return f;
 }
 
 Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau) const {
-  const Chain c = make_chain(p, q);
+  const Chain& c = chain_for(q);
   double M[36];
   mass_matrix_of(p, c, M);
-  const Vec6 h = bias_nm(q, qd);
+  const Vec6 h = rne(p, c, qd, Vec6{}, p.gravity_mps2);
   const Vec6 fr = friction_nm(qd);
   Vec6 rhs{};
   for (unsigned i = 0; i < 6; ++i) rhs[i] = tau[i] - h[i] - fr[i];
@@ -173,7 +216,7 @@ Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau) cons
 }
 
 void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18]) const {
-  const Chain c = make_chain(p, q);
+  const Chain& c = chain_for(q);
   M3 Rc{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
   V3 o{};
   V3 origins[6], axes[6];

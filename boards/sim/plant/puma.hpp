@@ -3,12 +3,13 @@
 // (see docs/sim.md), plus reflected rotor inertia, viscous and Coulomb friction (motor side,
 // reflected through the gears), amplifier torque limits, brakes when arm power is off, and an
 // external wrist force entering as J^T F.
-// Forward dynamics: M(q) by the composite-rigid-body algorithm (4x cheaper than six RNE passes;
-// a test checks it against control::puma::mass_matrix), the bias from one pass of the shared
-// RNE, solved by Cholesky. The integrator is selectable: semi-implicit Euler for the board (cheap, good
+// Forward dynamics: M(q) by the composite-rigid-body algorithm (4x cheaper than six RNE passes)
+// and the bias from one RNE pass, both over one set of joint transforms per step, solved by
+// Cholesky. Tests hold both equal to firmware/control/puma_rne (the controller's model). The integrator is selectable: semi-implicit Euler for the board (cheap, good
 // long-term energy behaviour) or classical RK4 (the energy test).
 #pragma once
 #include <array>
+#include <cmath>
 
 #include "boards/isu_haptic/rig.hpp"
 #include "firmware/control/puma_params.hpp"
@@ -18,6 +19,14 @@ namespace exo::sim {
 using Vec6 = std::array<double, 6>;
 struct V3 {
   double x = 0, y = 0, z = 0;
+};
+struct PumaMat3 {
+  double m[9];  // row-major
+};
+// The joint transforms of one configuration: R_{i-1,i} and the origin of frame i in frame i-1.
+struct PumaChain {
+  PumaMat3 R[6];
+  V3 P[6];
 };
 
 // Rigid-body and motor parameters come from firmware/control/puma_params.hpp (one source for
@@ -32,7 +41,7 @@ struct PumaParams {
   std::array<double, 6> viscous_motor_nms = control::puma::kMotorViscous;
   std::array<double, 6> coulomb_pos_motor_nm = control::puma::kMotorCoulombPos;
   std::array<double, 6> coulomb_neg_motor_nm = control::puma::kMotorCoulombNeg;
-  double coulomb_smoothing_radps = 0.01;  // [A] tanh width that replaces sign(qd) near rest
+  double coulomb_smoothing_radps = 0.01;  // [A] joint speed below which Coulomb friction ramps linearly to 0
   // Amplifier torque limits [N m] (the peak torques of the PUMA amplifiers).
   std::array<double, 6> torque_limit_nm = control::puma::kTorqueMax_nm;
   // Mechanical stops: the rig's joint ranges (boards/isu_haptic/rig.hpp).
@@ -42,11 +51,15 @@ struct PumaParams {
   bool friction = true;
   bool motor_inertia = true;
 
+  std::array<double, 6> cos_alpha{}, sin_alpha{};  // of alpha_rad (fixed: the geometry is not overridable)
+
   PumaParams() {
     for (unsigned i = 0; i < 6; ++i) {
       alpha_rad[i] = control::puma::kDh[i].alpha_rad;
       a_m[i] = control::puma::kDh[i].a_m;
       d_m[i] = control::puma::kDh[i].d_m;
+      cos_alpha[i] = std::cos(alpha_rad[i]);
+      sin_alpha[i] = std::sin(alpha_rad[i]);
     }
   }
 };
@@ -64,7 +77,9 @@ class Puma {
   PumaState s{};
   PumaIntegrator integrator = PumaIntegrator::kSemiImplicitEuler;
 
-  // Craig's RNE (firmware/control/puma_rne): C(q, qd) qd + G(q), without the rotors.
+  // Craig's RNE over the cached joint transforms: C(q, qd) qd + G(q), without the rotors.
+  // (The same recursion as firmware/control/puma_rne, specialised to share the transforms with
+  // the mass matrix and the Jacobian; a test holds the two equal.)
   Vec6 bias_nm(const Vec6& q, const Vec6& qd) const;
   // Mass matrix (row-major 6x6), including reflected rotor inertia when p.motor_inertia.
   void mass_matrix(const Vec6& q, double M[36]) const;
@@ -83,6 +98,13 @@ class Puma {
   void step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool brakes);
   // The torque actually applied after the amplifier limits.
   Vec6 applied_torque_nm(const Vec6& tau_cmd_nm) const;
+
+ private:
+  // One-entry cache: the step evaluates the wrist and the dynamics at the same q.
+  const PumaChain& chain_for(const Vec6& q) const;
+  mutable PumaChain chain_{};
+  mutable Vec6 chain_q_{};
+  mutable bool chain_valid_ = false;
 };
 
 }  // namespace exo::sim
