@@ -130,7 +130,8 @@ class Parser {
     const Param params[] = {
         num("plant.step_s", p.p.step_s), num("plant.coil_radius_m", p.p.coil_radius_m),
         num("plant.distal_radius_m", p.p.distal_radius_m), num("plant.ft_noise_counts", p.p.ft_noise_counts),
-        num("plant.monitor_noise_v", p.p.monitor_noise_v),
+        num("plant.monitor_noise_v", p.p.monitor_noise_v), num("plant.tremor_force_n", p.p.tremor_force_n),
+        num("plant.tremor_hz", p.p.tremor_hz),
         num("finger.mass_kg", p.finger.p.mass_kg), num("finger.damping_nspm", p.finger.p.damping_nspm),
         num("finger.stiffness_npm", p.finger.p.stiffness_npm), num("finger.range_m", p.finger.p.range_m),
         num("distal.mass_kg", p.distal.p.mass_kg), num("distal.damping_nspm", p.distal.p.damping_nspm),

@@ -26,6 +26,8 @@ std::int64_t round_i64(double x) { return static_cast<std::int64_t>(std::llround
 
 void Plant::reset(std::uint64_t seed) {
   rng.reseed(seed);
+  tremor_rng.reseed(seed ^ 0x5DEECE66Dull);
+  tremor_n_ = 0.0;
   t_s_ = 0.0;
   steps_ = 0;
   exo.s = ExoState{};
@@ -97,8 +99,15 @@ void Plant::step() {
   const double mis = std::fabs(e[0]) > std::fabs(e[1]) ? e[0] : e[1];
   coil_force_n_ = coil.force_n(mis);
 
-  // Finger and distal segment, driven by the hand's intent.
-  finger.step(dt, coil_force_n_, finger_intent.value(t_s_)[0], finger_intent.force_mode(t_s_));
+  // Finger and distal segment, driven by the hand's intent (plus tremor: first-order low-pass of
+  // white noise, scaled so that its rms is tremor_force_n).
+  if (p.tremor_force_n > 0) {
+    const double a = std::exp(-6.283185307179586 * p.tremor_hz * dt);
+    tremor_n_ = a * tremor_n_ + p.tremor_force_n * std::sqrt(1.0 - a * a) * tremor_rng.normal();
+  }
+  const double f_int = finger_intent.value(t_s_)[0];
+  const bool f_mode = finger_intent.force_mode(t_s_);
+  finger.step(dt, coil_force_n_ + tremor_n_, f_int, f_mode);
   distal.step(dt, 0.0, distal_intent.value(t_s_)[0], distal_intent.force_mode(t_s_));
 
   // Exoskeleton: its motors, gravity, and the coil force's reaction on the yoke.

@@ -70,6 +70,10 @@ struct PlantParams {
   double distal_radius_m = 0.03;    // [A] distal pivot to the distal PSD's light source
   double ft_noise_counts = 0.3;     // [A] F/T noise, counts rms
   double monitor_noise_v = 1e-3;    // [A] coil current monitor noise
+  // Physiological tremor: band-limited noise force on the finger, low-passed white noise
+  // (8-12 Hz tremor of a few tens of um at the fingertip) [A].
+  double tremor_force_n = 0.003;    // rms
+  double tremor_hz = 10.0;          // low-pass corner
 };
 
 class Plant {
@@ -84,7 +88,8 @@ class Plant {
   Exo exo{};
   Puma puma{};
   HandParams hand{};
-  Rng rng{1};
+  Rng rng{1};         // sensor noise (PSDs, monitor, F/T)
+  Rng tremor_rng{2};  // the hand's tremor: its own stream, so sensor reads do not change it
 
   IntentScript<1> finger_intent{};
   IntentScript<1> distal_intent{};
@@ -128,6 +133,7 @@ class Plant {
   void update_faults();
   double t_s_ = 0.0;
   std::uint64_t steps_ = 0;
+  double tremor_n_ = 0.0;
   std::array<double, 10> ao_v_{};
   std::array<double, 2> exo_v_{};
   double coil_cmd_a_ = 0.0;
