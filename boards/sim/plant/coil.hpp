@@ -53,14 +53,23 @@ class Coil {
     double cmd = current_cmd_a;
     if (cmd > p.current_limit_a) cmd = p.current_limit_a;
     if (cmd < -p.current_limit_a) cmd = -p.current_limit_a;
+    // exp() only when the step or the time constant changed (it is the same every step).
     const double tau = p.inductance_h / p.resistance_ohm;
-    const double a = tau > 0 ? std::exp(-dt / tau) : 0.0;
+    if (dt != decay_dt_ || tau != decay_tau_) {
+      decay_dt_ = dt;
+      decay_tau_ = tau;
+      decay_ = tau > 0 ? std::exp(-dt / tau) : 0.0;
+    }
+    const double a = decay_;
     s.current_a = cmd + (s.current_a - cmd) * a;
     const double i2 = s.current_a * s.current_a;
     s.i2t_a2s += i2 * dt;
     const double heat_w = i2 * p.resistance_ohm - (s.temp_c - p.ambient_c) / p.thermal_resistance_k_per_w;
     s.temp_c += dt * heat_w / p.thermal_capacity_j_per_k;
   }
+
+ private:
+  double decay_dt_ = -1.0, decay_tau_ = -1.0, decay_ = 0.0;
 };
 
 }  // namespace exo::sim

@@ -102,8 +102,13 @@ void Plant::step() {
   // Finger and distal segment, driven by the hand's intent (plus tremor: first-order low-pass of
   // white noise, scaled so that its rms is tremor_force_n).
   if (p.tremor_force_n > 0) {
-    const double a = std::exp(-6.283185307179586 * p.tremor_hz * dt);
-    tremor_n_ = a * tremor_n_ + p.tremor_force_n * std::sqrt(1.0 - a * a) * tremor_rng.normal();
+    if (tremor_for_hz_ != p.tremor_hz || tremor_for_dt_ != dt) {
+      tremor_for_hz_ = p.tremor_hz;
+      tremor_for_dt_ = dt;
+      tremor_a_ = std::exp(-6.283185307179586 * p.tremor_hz * dt);
+      tremor_b_ = std::sqrt(1.0 - tremor_a_ * tremor_a_);
+    }
+    tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
   }
   const double f_int = finger_intent.value(t_s_)[0];
   const bool f_mode = finger_intent.force_mode(t_s_);

@@ -134,6 +134,7 @@ class Plant {
   double t_s_ = 0.0;
   std::uint64_t steps_ = 0;
   double tremor_n_ = 0.0;
+  double tremor_for_hz_ = -1.0, tremor_for_dt_ = -1.0, tremor_a_ = 0.0, tremor_b_ = 0.0;
   std::array<double, 10> ao_v_{};
   std::array<double, 2> exo_v_{};
   double coil_cmd_a_ = 0.0;

@@ -128,8 +128,16 @@ void mass_matrix_of(const PumaParams& p, const Chain& c, double M[36]) {
     if (j < 5) {  // bring the composite of j+1.. into frame j
       const M3& R = c.R[j + 1];
       cc = mul(R, cc) + c.P[j + 1];
-      M3 Rt{{R.m[0], R.m[3], R.m[6], R.m[1], R.m[4], R.m[7], R.m[2], R.m[5], R.m[8]}};
-      Ic = mul(mul(R, Ic), Rt);
+      // R Ic R^T, using the symmetry of the result (half the multiplications).
+      const M3 T = mul(R, Ic);
+      M3 S{};
+      for (int r = 0; r < 3; ++r)
+        for (int k = r; k < 3; ++k) {
+          const double v = T.m[r * 3] * R.m[k * 3] + T.m[r * 3 + 1] * R.m[k * 3 + 1] + T.m[r * 3 + 2] * R.m[k * 3 + 2];
+          S.m[r * 3 + k] = v;
+          S.m[k * 3 + r] = v;
+        }
+      Ic = S;
     }
     const unsigned u = static_cast<unsigned>(j);
     const double ml = p.mass_kg[u];
