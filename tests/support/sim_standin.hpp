@@ -60,8 +60,8 @@ class SimStandIn {
       if (trc_.read_encoders(c) == Status::kOk) {
         double a[6];
         for (unsigned j = 0; j < 6; ++j) a[j] = static_cast<double>(c[j] - rig::kPumaEncoderOffset[j]) * rig::kPumaRadPerCount[j];
+        a[5] -= rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];  // ROBOT.C order
         a[4] -= rig::kPumaWristCoupling[0] * a[3];
-        a[5] -= rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];
         control::puma::Vec6 q;
         for (int j = 0; j < 6; ++j) q[j] = a[j] + rig::kPumaJointOffsetRad[static_cast<unsigned>(j)];
         puma_q = q;

@@ -221,7 +221,8 @@ TEST(SimFaults, PsdSaturationShowsTheRail) {
   r.ticks(1001);
   const auto s = r.fw->mio_.read(exo::rig::kMioPsdProximal);
   ASSERT_TRUE(s.ok());
-  EXPECT_NEAR(s.value.volts, exo::rig::kPsdSaturationV, 0.01);
+  EXPECT_TRUE(s.value.at_rail);  // the firmware's saturation test (rig_io) sees it
+  EXPECT_GT(s.value.volts, exo::rig::kPsdSaturationV);
   r.ticks(600);  // over at 1.5 s: the reading is the true misalignment again
   const double truth_v = r.plat->plant().psd_error_m()[0] / exo::rig::kPsdMetresPerVolt[0];
   ASSERT_LT(std::fabs(truth_v), exo::rig::kPsdSaturationV);

@@ -298,6 +298,21 @@ TEST(SimPuma, AmplifiersLimitTheTorque) {
   EXPECT_EQ(t[1], -p.p.torque_limit_nm[1]);
 }
 
+TEST(SimPlant, PumaEncoderCountsInvertTheRigsConversion) {
+  // The firmware's conversion (rig.hpp, ROBOT.C order) applied to the plant's counts gives the
+  // joint angles back to within one count.
+  Plant pl;
+  pl.puma.s.q_rad = {0.4, -1.2, 2.0, 1.1, -0.7, 2.5};
+  double a[6];
+  for (unsigned j = 0; j < 6; ++j)
+    a[j] = exo::rig::kPumaRadPerCount[j] * static_cast<double>(pl.puma_encoder_counts(j) - exo::rig::kPumaEncoderOffset[j]);
+  a[5] -= a[3] * exo::rig::kPumaWristCoupling[1] + a[4] * exo::rig::kPumaWristCoupling[2];
+  a[4] -= a[3] * exo::rig::kPumaWristCoupling[0];
+  for (unsigned j = 0; j < 6; ++j)
+    EXPECT_NEAR(a[j] + exo::rig::kPumaJointOffsetRad[j], pl.puma.s.q_rad[j], 2.0 * std::fabs(exo::rig::kPumaRadPerCount[j]))
+        << "joint " << j + 1;
+}
+
 // ---- the assembled plant
 TEST(SimPlant, TheCoilPushesTheFingerAndTheYokeFeelsTheReaction) {
   Plant pl;

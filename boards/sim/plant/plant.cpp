@@ -178,13 +178,14 @@ std::int64_t Plant::exo_encoder_edges(unsigned ch) const {
 
 std::int64_t Plant::puma_encoder_counts(unsigned j) const {
   if (j >= 6) return 0;
-  // Inverse of the firmware's conversion (rig.hpp): a_j = (count - offset) * rad_per_count;
-  // q5 = a5 - c0 a4; q6 = a6 - c1 a4 - c2 q5; q_j += joint offset.
+  // Inverse of the firmware's conversion (rig.hpp, ROBOT.C order): a_j = (count - offset) *
+  // rad_per_count; q6 = a6 - c1 a4 - c2 a5 (joint 5 before its own correction);
+  // q5 = a5 - c0 a4; q_j = that + joint offset.
   const Vec6& q = puma.s.q_rad;
   double a[6];
   for (unsigned i = 0; i < 6; ++i) a[i] = q[i] - rig::kPumaJointOffsetRad[i];
   a[4] = a[4] + rig::kPumaWristCoupling[0] * a[3];
-  a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * (q[4] - rig::kPumaJointOffsetRad[4]);
+  a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];
   return round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j] + active.puma_glitch_counts[j];
 }
 

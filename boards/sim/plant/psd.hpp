@@ -11,7 +11,7 @@ namespace exo::sim {
 struct PsdParams {
   double volts_per_m = 1.0 / rig::kPsdMetresPerVolt[0];  // the rig's scale (both PSDs alike)
   double range_m = rig::kPsdSaturationV * rig::kPsdMetresPerVolt[0];  // spot leaves the sensor: ~5.7 mm
-  double rail_v = rig::kPsdSaturationV;  // the 324 saturates below its supply
+  double rail_v = 10.5;  // [A] a 324 on +-12 V swings to ~10.5 V: beyond the ADC's full scale
   double noise_v_rms = 2e-3;    // [A] about 0.4 LSB of the 12-bit +-10 V ADC
 };
 
