@@ -1,4 +1,4 @@
-// isu_haptic board: the platform of the real rig. Constants (base addresses, channel maps,
+// isu_haptic board: the platform of the real rig (x86 port I/O). Constants (base addresses, channel maps,
 // scale factors, limits) are in rig.hpp; this header is the board's runtime face to the app.
 #pragma once
 #include <cstdint>

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "board.hpp"
+#include "firmware/app/rig_io.hpp"
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
 #include "firmware/app/telemetry.hpp"
@@ -14,6 +15,7 @@ namespace exo::app {
 
 struct App {
   board::Platform platform;
+  RigIo rig;  // the cards of the rig, bound to platform.io() by init()
   Supervisor supervisor;
   SensorFrame sensors;
   ActuatorFrame actuators;

@@ -6,8 +6,14 @@
 namespace exo::app {
 namespace tasks {
 
-void read_exo(App& app) { (void)app; }
-void read_puma(App& app) { (void)app; }
+void read_exo(App& app) {
+  app.sensors.read_errors = 0;  // first read of the tick
+  app.rig.read_exo(app.sensors);
+}
+void read_puma(App& app) {
+  app.rig.read_puma(app.sensors);
+  app.rig.read_ft(app.sensors);
+}
 void estimate(App& app) { (void)app; }
 void render(App& app) { (void)app; }
 void control_haptics(App& app) { (void)app; }
@@ -20,8 +26,8 @@ void supervise(App& app) {
   if (app.supervisor.safe_stop()) app.actuators = ActuatorFrame::safe();
 }
 
-void write_exo(App& app) { (void)app; }
-void write_puma(App& app) { (void)app; }
+void write_exo(App& app) { app.rig.write_exo(app.actuators); }
+void write_puma(App& app) { app.rig.write_puma(app.actuators); }
 void link(App& app) { (void)app; }
 void telemetry(App& app) {
   TelemetrySample& t = app.telemetry;
@@ -52,7 +58,7 @@ void housekeeping(App& app) { (void)app; }
 static_assert(exec::table_is_valid(kTaskTable), "task table: a period is zero or a phase is outside its period");
 
 bool init(App& app, std::FILE* err) {
-  (void)err;
+  if (app.rig.init(app.platform.io(), err) != Status::kOk) return false;
   app.supervisor.init_done();
   return true;
 }
@@ -61,6 +67,7 @@ void force_safe_outputs(App& app) {
   app.actuators = ActuatorFrame::safe();
   tasks::write_exo(app);
   tasks::write_puma(app);
+  app.rig.write_safe();  // every DAC, including the unused ones, and arm power off
 }
 
 void on_tick_start(App& app, const exec::TickInfo& info) {

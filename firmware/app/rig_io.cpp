@@ -1,0 +1,165 @@
+#include "firmware/app/rig_io.hpp"
+
+#include <cmath>
+
+namespace exo::app {
+namespace {
+void inc(std::uint32_t& c) {
+  if (c != UINT32_MAX) ++c;
+}
+}  // namespace
+
+Status RigIo::init(ports::PortIo& io, std::FILE* err) {
+  ready_ = false;
+  // Outputs first: the DAC cards come up at 0 V before anything is read.
+  struct Step {
+    const char* card;
+    Status status;
+  };
+  const Step steps[] = {
+      {rig::kAoRegion.card, ao.init(io)},   {rig::kTrcRegion.card, trc.init(io)}, {rig::kMioRegion.card, mio.init(io)},
+      {rig::kEncRegion.card, enc.init(io)}, {rig::kFtRegion.card, ft.init(io)},
+  };
+  for (const Step& s : steps) {
+    if (s.status != Status::kOk) {
+      std::fprintf(err, "rig: %s failed to initialise: %s\n", s.card, to_string(s.status));
+      return s.status;
+    }
+  }
+  arm_power_written_ = true;  // trc.init() wrote arm power off
+  arm_power_state_ = false;
+  ready_ = true;
+  return Status::kOk;
+}
+
+void RigIo::note_read(Status st, SensorFrame& s) {
+  if (st == Status::kOk) return;
+  inc(counters_.read_errors);
+  ++s.read_errors;
+}
+void RigIo::note_write(Status st) {
+  if (st != Status::kOk && st != Status::kOutOfRange) inc(counters_.write_errors);
+  if (st == Status::kOutOfRange) inc(counters_.limit_clamps);
+}
+double RigIo::limit(double v, double lim) {
+  if (!std::isfinite(v)) {
+    inc(counters_.bad_commands);
+    return 0.0;
+  }
+  if (v > lim || v < -lim) {
+    inc(counters_.limit_clamps);
+    return v > 0 ? lim : -lim;
+  }
+  return v;
+}
+
+double RigIo::exo_joint_rad(unsigned i, std::int64_t counts) {
+  return rig::kExoHomeRad[i] + rig::kExoEncoderSign[i] * rig::kExoRadPerCount[i] * static_cast<double>(counts);
+}
+
+void RigIo::puma_joints_rad(const std::array<std::int64_t, 6>& counts, std::array<double, 6>& q) {
+  for (unsigned j = 0; j < 6; ++j)
+    q[j] = rig::kPumaRadPerCount[j] * static_cast<double>(counts[j] - rig::kPumaEncoderOffset[j]);
+  // Wrist coupling (ROBOT.C order: joint 6 uses joint 5 before joint 5's own correction).
+  q[5] -= q[3] * rig::kPumaWristCoupling[1] + q[4] * rig::kPumaWristCoupling[2];
+  q[4] -= q[3] * rig::kPumaWristCoupling[0];
+  for (unsigned j = 0; j < 6; ++j) q[j] += rig::kPumaJointOffsetRad[j];
+}
+
+std::int32_t RigIo::puma_dac_counts(unsigned j, double torque_nm) {
+  return static_cast<std::int32_t>(std::lround(torque_nm * rig::kPumaDacCountsPerNm[j]));
+}
+
+void RigIo::read_exo(SensorFrame& s) {
+  if (!ready_) return;
+  for (unsigned i = 0; i < 2; ++i) {
+    const auto e = enc.read(rig::kEncExo[i]);
+    note_read(e.status, s);
+    if (e.ok()) s.exo_theta_rad[i] = exo_joint_rad(i, e.value);
+  }
+  for (unsigned i = 0; i < 2; ++i) {
+    const auto p = mio.read(rig::kMioPsd[i], rig::kMioGainIndex);
+    note_read(p.status, s);
+    if (p.ok()) {
+      s.psd_err_m[i] = p.value.volts * rig::kPsdMetresPerVolt[i];
+      s.psd_saturated[i] = p.value.at_rail || std::fabs(p.value.volts) > rig::kPsdSaturationV;
+    } else {
+      s.psd_saturated[i] = true;  // no reading is not a centred coil
+    }
+    if (s.psd_saturated[i]) inc(counters_.psd_saturated);
+  }
+  if (rig::kHasCoilMonitor) {
+    const auto c = mio.read(rig::kMioCoilMonitor, rig::kMioGainIndex);
+    note_read(c.status, s);
+    if (c.ok()) s.coil_current_a = c.value.volts * rig::kCoilMonitorAPerVolt;
+  }
+}
+
+void RigIo::read_puma(SensorFrame& s) {
+  if (!ready_) return;
+  std::array<std::int64_t, 6> counts{};
+  const Status st = trc.read_encoders(counts);
+  note_read(st, s);
+  if (st == Status::kOk) puma_joints_rad(counts, s.puma_q_rad);
+  const auto status = trc.read_status();
+  note_read(status.status, s);
+  s.arm_power_on = status.ok() && (status.value & drivers::u16(drivers::trc004::StatusBit::kArmPowerOn)) != 0;
+}
+
+void RigIo::read_ft(SensorFrame& s) {
+  if (!ready_) return;
+  const auto r = ft.read();
+  note_read(r.status, s);
+  bool valid = r.ok();
+  if (r.ok()) {
+    for (unsigned i = 0; i < 6; ++i) {
+      double v = 0.0;
+      for (unsigned k = 0; k < 6; ++k) v += rig::kFtCalibration[i][k] * static_cast<double>(r.value.counts[k]);
+      s.ft[i] = v;
+      if (std::fabs(v) > rig::kFtRange[i]) valid = false;
+    }
+  }
+  s.ft_valid = valid;
+  if (!valid) inc(counters_.ft_invalid);
+}
+
+void RigIo::write_exo(const ActuatorFrame& a) {
+  if (!ready_) return;
+  const double coil_a = limit(a.coil_current_a, kCoilCurrentLimitA);
+  note_write(ao.write_volts(rig::kAoCoil, coil_a / rig::kCoilAmpAPerVolt));
+  for (unsigned i = 0; i < 2; ++i) {
+    const double tau = limit(a.exo_torque_nm[i], rig::kExoTorqueLimitNm[i]);
+    note_write(ao.write_volts(rig::kAoExoMotor[i], tau / rig::kExoNmPerVolt[i]));
+  }
+}
+
+void RigIo::write_puma(const ActuatorFrame& a) {
+  if (!ready_) return;
+  for (unsigned j = 0; j < 6; ++j) {
+    const double tau = limit(a.puma_torque_nm[j], rig::kPumaTorqueLimitNm[j]);
+    note_write(trc.write_dac(j, puma_dac_counts(j, tau)));
+  }
+  if (!arm_power_written_ || arm_power_state_ != a.arm_power_enable) {
+    note_write(trc.set_arm_power(a.arm_power_enable));
+    arm_power_written_ = true;
+    arm_power_state_ = a.arm_power_enable;
+  }
+}
+
+void RigIo::write_safe() {
+  if (!ready_) return;
+  note_write(ao.write_all_zero());
+  note_write(trc.write_all_zero());
+  note_write(trc.set_arm_power(false));
+  arm_power_written_ = true;
+  arm_power_state_ = false;
+}
+
+Status RigIo::bias_ft() { return ft.bias(); }
+
+std::uint32_t RigIo::driver_errors() const {
+  return mio.counters().total() + ao.counters().total() + enc.counters().total() + trc.counters().total() +
+         ft.counters().total();
+}
+
+}  // namespace exo::app
