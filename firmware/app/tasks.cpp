@@ -28,7 +28,7 @@ void supervise(App& app) {
 
 void write_exo(App& app) { app.rig.write_exo(app.actuators); }
 void write_puma(App& app) { app.rig.write_puma(app.actuators); }
-void link(App& app) { (void)app; }
+void link(App& app) { app.link.run(app.supervisor, app.telemetry, app.tick, LinkTask::wall_now_ns()); }
 void telemetry(App& app) {
   TelemetrySample& t = app.telemetry;
   t.tick = app.tick.slot;
@@ -59,6 +59,7 @@ static_assert(exec::table_is_valid(kTaskTable), "task table: a period is zero or
 
 bool init(App& app, std::FILE* err) {
   if (app.rig.init(app.platform.io(), err) != Status::kOk) return false;
+  if (!app.link.open(stdout, err)) return false;
   app.supervisor.init_done();
   return true;
 }
