@@ -112,10 +112,10 @@ inline constexpr double kCoilFields = 2.0;
 inline constexpr double kCoilNPerA = kCoilTurns * kCoilLengthPerTurnM * kCoilFieldT * kCoilFields;  // 1.8825 N/A
 inline constexpr double kCoilMaxCurrentA = 5.0;  // [D 2.2.1]
 inline constexpr double kCoilMaxForceN = 9.4;    // [D eq. 2.1] (5 A * 1.8825 N/A = 9.41 N)
-// Current amplifier: 1 A per command volt, so 5 A needs 5 V, well inside the DAC range [A];
-// the monitor output reads 1 A per volt [A].
-inline constexpr double kCoilAmpAPerVolt = 1.0;       // [A]
-inline constexpr double kCoilMonitorAPerVolt = 1.0;   // [A]
+// Current amplifier: 0.5 A per command volt [A]; the 9.4 N limit (4.993 A) then needs 9.987 V,
+// just inside the bipolar DAC's +9.995 V. The monitor output reads 0.5 A per volt [A].
+inline constexpr double kCoilAmpAPerVolt = 0.5;       // [A]
+inline constexpr double kCoilMonitorAPerVolt = 0.5;   // [A]
 
 // ------------------------------------------------------------------ PUMA 560 via TRC004
 // Encoder scale (counts -> rad), offsets, wrist coupling and joint offsets for the PUMA 560

@@ -79,9 +79,9 @@ TEST(RigIo, OneTickReadsEveryChannelAndWritesEveryOutput) {
   m.expect_out16(ft(0x00), 1).expect_in16(ft(0x00), 1);
   for (unsigned k = 0; k < 6; ++k) m.expect_in16(ft(0x02 + 2 * k), static_cast<std::uint16_t>(ftc[k]));
   m.expect_in16(ft(0x0E), 0).expect_out16(ft(0x00), 0);
-  // write_exo: coil 2 A -> 2 V -> code 410 on DAC0 (group 2); 0.46 N m -> 1 V -> 205 on DAC1;
+  // write_exo: coil 2 A -> 4 V -> code 819 on DAC0 (group 2); 0.46 N m -> 1 V -> 205 on DAC1;
   // -5 N m clamps to -2 N m -> -4.348 V -> -890 (0xFC86) on DAC2.
-  ao_dac(m, rig::kAoCoil, 410);
+  ao_dac(m, rig::kAoCoil, 819);
   ao_dac(m, rig::kAoExoProximal, 205);
   ao_dac(m, rig::kAoExoDistal, 0xFC86);
   // write_puma: 1 N m * 19.99 -> 20 -> 0x814; 100 N m clamps to 90 -> 90 * -10.97 = -987 -> 0x425.
@@ -107,7 +107,7 @@ TEST(RigIo, OneTickReadsEveryChannelAndWritesEveryOutput) {
   EXPECT_FALSE(s.psd_saturated[0]);
   EXPECT_NEAR(s.psd_err_m[1], -10.0 * 0.6e-3, 1e-12);
   EXPECT_TRUE(s.psd_saturated[1]);
-  EXPECT_NEAR(s.coil_current_a, 409 * 10.0 / 2048, 1e-12);
+  EXPECT_NEAR(s.coil_current_a, 409 * 10.0 / 2048 * 0.5, 1e-12);
   // PUMA (ROBOT.C scale, offsets, wrist coupling).
   const double q3 = -0.000082663 * 1000;
   EXPECT_NEAR(s.puma_q_rad[0], 0.00010035 * 1000, 1e-12);
@@ -145,12 +145,12 @@ TEST(RigIo, CoilCurrentIsLimitedTo5AAnd94N) {
   ActuatorFrame a;
   a.coil_current_a = 50.0;
   rio.write_exo(a);
-  // 9.4 N / 1.8825 N/A = 4.993 A < 5 A: the force limit binds; 1 A/V -> 4.993 V.
-  EXPECT_NEAR(f.dac_volts(rig::kAoCoil), 9.4 / rig::kCoilNPerA, 20.0 / 4096);
+  // 9.4 N / 1.8825 N/A = 4.993 A < 5 A: the force limit binds; 0.5 A/V -> 9.987 V.
+  EXPECT_NEAR(f.dac_volts(rig::kAoCoil), 9.4 / rig::kCoilNPerA / 0.5, 20.0 / 4096);
   EXPECT_LE(f.dac_volts(rig::kAoCoil) * rig::kCoilAmpAPerVolt * rig::kCoilNPerA, 9.4 + 0.01);
   a.coil_current_a = -50.0;
   rio.write_exo(a);
-  EXPECT_NEAR(f.dac_volts(rig::kAoCoil), -9.4 / rig::kCoilNPerA, 20.0 / 4096);
+  EXPECT_NEAR(f.dac_volts(rig::kAoCoil), -9.4 / rig::kCoilNPerA / 0.5, 20.0 / 4096);
   a.coil_current_a = std::nan("");
   rio.write_exo(a);
   EXPECT_EQ(f.dac_volts(rig::kAoCoil), 0.0);
