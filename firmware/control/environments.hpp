@@ -90,8 +90,15 @@ template <class T>
 class Yoyo {
  public:
   Yoyo() = default;
-  explicit Yoyo(const YoyoParams& p)
-      : inv_m_(T(1.0 / p.mass_kg)), k_(T(p.k_npm)), b_(T(p.b_nspm)), r_(T(p.rest_offset_m)), g_(T(p.gravity_mps2)) {}
+  Yoyo(const YoyoParams& p, double dt_s)
+      : inv_m_(T(1.0 / p.mass_kg)),
+        k_(T(p.k_npm)),
+        b_(T(p.b_nspm)),
+        r_(T(p.rest_offset_m)),
+        g_(T(p.gravity_mps2)),
+        dt_(dt_s),
+        half_dt_(dt_s / 2),
+        sixth_dt_(dt_s / 6) {}
 
   // Places the yo-yo at rest under the finger (including the static sag under gravity).
   void reset(T xf) {
@@ -102,18 +109,18 @@ class Yoyo {
     xv_ = xv;
     vv_ = vv;
   }
-  T step(T xf, T vf, T dt) {
-    const T half = dt * T(0.5);
+  // One tick; returns the force on the finger after it.
+  T step(T xf, T vf) {
+    using scalar::mul;
     const T a1 = accel(xf, vf, xv_, vv_);
-    const T x2 = xv_ + half * vv_, v2 = vv_ + half * a1;
+    const T x2 = xv_ + mul(vv_, half_dt_), v2 = vv_ + mul(a1, half_dt_);
     const T a2 = accel(xf, vf, x2, v2);
-    const T x3 = xv_ + half * v2, v3 = vv_ + half * a2;
+    const T x3 = xv_ + mul(v2, half_dt_), v3 = vv_ + mul(a2, half_dt_);
     const T a3 = accel(xf, vf, x3, v3);
-    const T x4 = xv_ + dt * v3, v4 = vv_ + dt * a3;
+    const T x4 = xv_ + mul(v3, dt_), v4 = vv_ + mul(a3, dt_);
     const T a4 = accel(xf, vf, x4, v4);
-    const T sixth = dt / T(6.0);
-    xv_ = xv_ + sixth * (vv_ + T(2.0) * v2 + T(2.0) * v3 + v4);
-    vv_ = vv_ + sixth * (a1 + T(2.0) * a2 + T(2.0) * a3 + a4);
+    xv_ = xv_ + mul(vv_ + T(2.0) * v2 + T(2.0) * v3 + v4, sixth_dt_);
+    vv_ = vv_ + mul(a1 + T(2.0) * a2 + T(2.0) * a3 + a4, sixth_dt_);
     return finger_force(xf, vf);
   }
   T finger_force(T xf, T vf) const { return -(k_ * (xf - r_ - xv_) + b_ * (vf - vv_)); }
@@ -123,6 +130,7 @@ class Yoyo {
  private:
   T accel(T xf, T vf, T x, T v) const { return (k_ * (xf - r_ - x) + b_ * (vf - v)) * inv_m_ + g_; }
   T inv_m_{T(1.0)}, k_{}, b_{}, r_{}, g_{};
+  FineGain dt_{}, half_dt_{}, sixth_dt_{};
   T xv_{}, vv_{};
 };
 
@@ -133,17 +141,17 @@ template <class T>
 class VirtualMass {
  public:
   VirtualMass() = default;
-  explicit VirtualMass(const MassParams& p)
-      : inv_m_(T(1.0 / p.mass_kg)), b_(T(p.b_nspm)), g_(T(p.gravity_mps2)), vmax_(p.max_speed_mps) {}
+  VirtualMass(const MassParams& p, double dt_s)
+      : inv_m_(T(1.0 / p.mass_kg)), b_(T(p.b_nspm)), g_(T(p.gravity_mps2)), vmax_(p.max_speed_mps), dt_(dt_s) {}
   void reset(const std::array<T, 3>& x) {
     x_ = x;
     v_ = {};
     a_ = {};
   }
-  void step(const std::array<T, 3>& f_hand_n, T dt) {
+  void step(const std::array<T, 3>& f_hand_n) {
     for (int i = 0; i < 3; ++i) {
       a_[i] = (f_hand_n[i] - b_ * v_[i]) * inv_m_ + (i == 2 ? g_ : T(0.0));
-      v_[i] = v_[i] + a_[i] * dt;
+      v_[i] = v_[i] + scalar::mul(a_[i], dt_);
     }
     double n2 = 0.0;
     for (const T& vi : v_) n2 += scalar::to_double(vi) * scalar::to_double(vi);
@@ -151,7 +159,7 @@ class VirtualMass {
       const T s = T(vmax_ / std::sqrt(n2));
       for (T& vi : v_) vi = vi * s;
     }
-    for (int i = 0; i < 3; ++i) x_[i] = x_[i] + v_[i] * dt;
+    for (int i = 0; i < 3; ++i) x_[i] = x_[i] + scalar::mul(v_[i], dt_);
   }
   const std::array<T, 3>& position() const { return x_; }
   const std::array<T, 3>& velocity() const { return v_; }
@@ -160,6 +168,7 @@ class VirtualMass {
  private:
   T inv_m_{T(1.0)}, b_{}, g_{};
   double vmax_ = 0.5;
+  FineGain dt_{};
   std::array<T, 3> x_{}, v_{}, a_{};
 };
 
@@ -189,14 +198,15 @@ class Clay {
   }
   T force(T x, T v, double dt_s) {
     if (streaming_) age_s_ += dt_s;
-    T pen = s_ * (surf_ - x);
+    const T pen = s_ * (surf_ - x);
     if (!(T(0.0) < pen)) return T(0.0);
-    if (yield_pen_ < pen) {  // plastic flow: move the surface with the finger
+    T spring = k_ * pen;
+    if (yield_ < spring) {  // plastic flow: the surface moves with the finger
       surf_ = x + s_ * yield_pen_;
-      pen = yield_pen_;
+      spring = yield_;
       ++plastic_ticks_;
     }
-    T f = k_ * pen - b_ * s_ * v;
+    T f = spring - b_ * s_ * v;
     if (f < T(0.0)) f = T(0.0);
     if (yield_ < f) f = yield_;
     return s_ * f * T(fade());

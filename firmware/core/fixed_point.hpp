@@ -186,6 +186,16 @@ constexpr std::uint64_t isqrt64(std::uint64_t v) {
 
 }  // namespace fixed_detail
 
+// A small constant factor (|k| <= 1, e.g. a time step): q16_16 cannot hold 1e-3 to better than
+// 0.7 %, so the factor is kept in Q32 and applied with a 64-bit product (relative error 2^-32).
+struct FineGain {
+  double value = 0.0;
+  std::int64_t q32 = 0;
+  constexpr FineGain() = default;
+  constexpr explicit FineGain(double v)
+      : value(v), q32(static_cast<std::int64_t>((v > 1.0 ? 1.0 : (v < -1.0 ? -1.0 : v)) * 4294967296.0)) {}
+};
+
 // The scalar functions the templated laws use, for double and for q16_16.
 namespace scalar {
 
@@ -206,6 +216,13 @@ constexpr q16_16 sqrt(q16_16 x) {
 }
 constexpr q16_16 abs(q16_16 x) { return x.raw() < 0 ? -x : x; }
 constexpr double to_double(q16_16 x) { return x.to_double(); }
+
+inline constexpr double mul(double x, FineGain g) { return x * g.value; }
+constexpr q16_16 mul(q16_16 x, FineGain g) {
+  const std::int64_t p = static_cast<std::int64_t>(x.raw()) * g.q32;  // < 2^63
+  const std::int64_t r = p >= 0 ? (p + (std::int64_t{1} << 31)) >> 32 : -((-p + (std::int64_t{1} << 31)) >> 32);
+  return q16_16::from_raw(q16_16::sat(r));
+}
 
 template <class T>
 constexpr T min(T a, T b) {

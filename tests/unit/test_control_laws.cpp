@@ -165,13 +165,13 @@ TEST(Button, ProfilePointsAndHysteresis) {
 // envelope exp(-B t / 2M). Measured from zero crossings and peaks of the RK4 solution.
 TEST(Yoyo, FreeOscillationFrequencyAndDecay) {
   const YoyoParams yp{0.2, 10.0, 0.1, 0.0, 0.0};
-  Yoyo<double> y(yp);
+  Yoyo<double> y(yp, 1e-3);
   y.set_state(0.01, 0.0);
   const double dt = 1e-3;
   std::vector<double> crossings, peaks, peak_t;
   double prev = y.position(), prev2 = prev;
   for (int i = 1; i < 20000; ++i) {
-    y.step(0.0, 0.0, dt);
+    y.step(0.0, 0.0);
     const double x = y.position();
     if ((prev < 0) != (x < 0)) crossings.push_back((i - 1 + prev / (prev - x)) * dt);
     if (prev > prev2 && prev > x && prev > 0) {
@@ -189,32 +189,32 @@ TEST(Yoyo, FreeOscillationFrequencyAndDecay) {
   const double sigma = std::log(peaks.front() / peaks.back()) / (peak_t.back() - peak_t.front());
   EXPECT_NEAR(sigma, 0.1 / 0.4, 0.01 * 0.1 / 0.4);
   // The finger feels the coupling's reaction: at rest displaced below the finger, pulled down.
-  Yoyo<double> z(yp);
+  Yoyo<double> z(yp, 1e-3);
   z.set_state(-0.01, 0.0);
   EXPECT_NEAR(z.finger_force(0.0, 0.0), -0.1, 1e-12);
 }
 
 TEST(Yoyo, RestsUnderGravityWithStaticSag) {
-  Yoyo<double> y(YoyoParams{0.1, 20.0, 0.5, 0.0, -9.81});
+  Yoyo<double> y(YoyoParams{0.1, 20.0, 0.5, 0.0, -9.81}, 1e-3);
   y.reset(0.0);
   EXPECT_NEAR(y.position(), -0.1 * 9.81 / 20.0, 1e-12);
-  for (int i = 0; i < 1000; ++i) y.step(0.0, 0.0, 1e-3);
+  for (int i = 0; i < 1000; ++i) y.step(0.0, 0.0);
   EXPECT_NEAR(y.position(), -0.1 * 9.81 / 20.0, 1e-9);
   EXPECT_NEAR(y.finger_force(0.0, 0.0), -0.981, 1e-6);  // the finger carries the weight
 }
 
 TEST(VirtualMass, AcceleratesAndLimitsSpeedPreservingDirection) {
-  VirtualMass<double> m(MassParams{5.0, 0.0, 0.0, 0.5});
+  VirtualMass<double> m(MassParams{5.0, 0.0, 0.0, 0.5}, 1e-3);
   m.reset({0, 0, 0});
-  m.step({10.0, 0, 0}, 1e-3);
+  m.step({10.0, 0, 0});
   EXPECT_NEAR(m.acceleration()[0], 2.0, 1e-12);  // eq. 3.6
-  for (int i = 0; i < 5000; ++i) m.step({30.0, 40.0, 0.0}, 1e-3);
+  for (int i = 0; i < 5000; ++i) m.step({30.0, 40.0, 0.0});
   const auto v = m.velocity();
   EXPECT_NEAR(std::hypot(v[0], v[1]), 0.5, 1e-9);
   EXPECT_NEAR(v[1] / v[0], 4.0 / 3.0, 1e-6);
-  VirtualMass<double> g(MassParams{5.0, 0.0, -9.81, 0.5});
+  VirtualMass<double> g(MassParams{5.0, 0.0, -9.81, 0.5}, 1e-3);
   g.reset({0, 0, 0});
-  g.step({0, 0, 49.05}, 1e-3);  // the hand carries the weight (Fig. 3-12: about 49 N)
+  g.step({0, 0, 49.05});  // the hand carries the weight (Fig. 3-12: about 49 N)
   EXPECT_NEAR(g.acceleration()[2], 0.0, 1e-12);
 }
 
