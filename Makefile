@@ -172,7 +172,13 @@ $(HAPTICCTL): $(HB)/obj/host_tools/hapticctl/main.o $(HGUARD_OBJ) $(HOST_LIB) $(
 	@$(if $(filter 1,$(V)),,echo "  LD    $@")
 	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) $(HOST_LDLIBS) -o $@
 
-host: $(HAPTICCTL)
+# claysim: the clay in a host-only closed loop (host_tools/clay/main.cpp, docs/clay.md).
+CLAYSIM := $(HB)/claysim
+$(CLAYSIM): $(HB)/obj/host_tools/clay/main.o $(HOST_LIB) $(HOST_FW_LIB)
+	@$(if $(filter 1,$(V)),,echo "  LD    $@")
+	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) $(HOST_LDLIBS) -o $@
+
+host: $(HAPTICCTL) $(CLAYSIM)
 
 # ---------------------------------------------------------------------------- tests
 $(B)/tests/%: $(B)/obj/tests/unit/%.o $(TEST_SUP_OBJS) $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB)
@@ -186,7 +192,7 @@ $(B)/tests/CTestTestfile.cmake: $(TEST_BINS) $(INTEG_TESTS) Makefile
 	@mkdir -p $(@D)
 	@{ for t in $(notdir $(TEST_BINS)); do \
 	     echo "add_test($$t \"$(CURDIR)/$(B)/tests/$$t\" --gtest_color=no)"; \
-	     echo "set_tests_properties($$t PROPERTIES TIMEOUT 300)"; done; \
+	     echo "set_tests_properties($$t PROPERTIES TIMEOUT 300 WORKING_DIRECTORY \"$(CURDIR)\" ENVIRONMENT \"EXO_ROOT=$(CURDIR)\")"; done; \
 	   for s in $(INTEG_TESTS); do n=$$(basename $$s); n=$${n%.*}; \
 	     case $$s in *.py) r=$(PYTHON);; *) r=/bin/bash;; esac; \
 	     echo "add_test(integ_$$n $$r \"$(CURDIR)/$$s\")"; \
