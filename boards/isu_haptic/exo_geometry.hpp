@@ -30,4 +30,7 @@ inline constexpr control::ExoGeometry kExoGeometry{
     .link2_mass_kg = 0.10,       // [A] distal linkage with its yoke and magnets
 };
 
+// Knuckle (virtual pivot) to the coil centre: the radius of the rendered axis' arc (haptics.hpp).
+inline constexpr double kExoCoilRadiusM = 0.05;  // [A] (the sim plant's coil_radius_m)
+
 }  // namespace exo::rig

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "board.hpp"
+#include "firmware/app/haptics.hpp"
 #include "firmware/app/link_task.hpp"
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
@@ -20,6 +21,9 @@ struct App {
   ActuatorFrame actuators;
   TelemetrySample telemetry;
   LinkTask link;  // the host link (idle unless --link was given)
+  Haptics haptics;        // finger estimate, scene rendering, coil and exoskeleton control
+  SafetyMonitor safety;   // the supervisor's per-tick monitors
+  double puma_axis_m = 0.0;  // the PUMA's motion along the rendered axis (eq. 5.1; PUMA glue)
 
   exec::TickInfo tick{};
   double time_s = 0.0;  // scheduling-clock time since start

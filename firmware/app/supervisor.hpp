@@ -4,6 +4,8 @@
 #pragma once
 #include <cstdint>
 
+#include "firmware/app/signals.hpp"
+#include "firmware/control/coil.hpp"
 #include "firmware/core/fault.hpp"
 
 namespace exo::app {
@@ -61,6 +63,48 @@ class Supervisor {
   FaultSet faults_{};
   Fault first_cause_ = Fault::kCount;
   Counter latch_count_{};
+};
+
+// The supervisor's monitors over one tick's sensors and commands (supervise task). Causes it
+// finds (others are latched where they are detected: the overrun streak by the executive hook,
+// the heartbeat by the link task, the allocation guard and the haptics glue's refusals and
+// passivity guard in supervise):
+//   driver error    read_errors > 0 in driver_error_streak consecutive ticks (single errors counted);
+//   PSD out of range the coil's PSD saturated for psd_out_streak consecutive ACTIVE ticks (the
+//                   coil current is already zero from the first such tick: haptics.cpp);
+//   coil over-current |measured| > overcurrent_a for overcurrent_streak ticks;
+//   coil I^2 t      the thermal integral of the coil current (measured if the board has a monitor,
+//                   else commanded) over its limit.
+struct SafetyLimits {
+  std::uint32_t driver_error_streak = 3;
+  std::uint32_t psd_out_streak = 20;
+  double overcurrent_a = 5.5;  // 10 % over the amplifier's 5 A
+  std::uint32_t overcurrent_streak = 3;
+  bool has_current_monitor = true;
+  control::CoilThermalParams thermal{};
+  double dt_s = 1e-3;
+};
+
+class SafetyMonitor {
+ public:
+  void configure(const SafetyLimits& l) {
+    lim_ = l;
+    thermal_ = control::CoilThermal(l.thermal);
+  }
+  // Returns the cause to latch, or Fault::kCount when all is well.
+  Fault check(const SensorFrame& s, const ActuatorFrame& cmd, bool active);
+  // After SAFE_STOP is cleared: streaks restart (the thermal state cools on its own).
+  void reset_streaks() { driver_streak_ = psd_streak_ = oc_streak_ = 0; }
+
+  std::uint32_t read_error_ticks() const { return read_error_ticks_; }
+  std::uint32_t psd_out_ticks() const { return psd_out_ticks_; }
+  double thermal_a2s() const { return thermal_.accumulated_a2s(); }
+
+ private:
+  SafetyLimits lim_{};
+  control::CoilThermal thermal_{};
+  std::uint32_t driver_streak_ = 0, psd_streak_ = 0, oc_streak_ = 0;
+  Counter read_error_ticks_{}, psd_out_ticks_{};
 };
 
 }  // namespace exo::app

@@ -1,5 +1,7 @@
 // The task table and the task bodies. One tick runs, in this order: read, estimate, render,
 // control, supervise, write, link; slower tasks at fixed phases (see docs/architecture.md).
+#include "boards/isu_haptic/exo_geometry.hpp"
+#include "boards/isu_haptic/rig.hpp"
 #include "firmware/app/app.hpp"
 #include "firmware/core/alloc_guard.hpp"
 
@@ -8,15 +10,21 @@ namespace tasks {
 
 void read_exo(App& app) { (void)app; }
 void read_puma(App& app) { (void)app; }
-void estimate(App& app) { (void)app; }
-void render(App& app) { (void)app; }
-void control_haptics(App& app) { (void)app; }
+bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorState::kActive; }
+void estimate(App& app) { app.haptics.estimate(app.sensors, app.puma_axis_m); }
+void render(App& app) { app.haptics.render(haptics_on(app)); }
+void control_haptics(App& app) { app.haptics.control(app.sensors, app.actuators, haptics_on(app)); }
 void control_puma(App& app) { (void)app; }
 
 void supervise(App& app) {
   if (alloc_guard::after_arm_count() > 0 && !app.supervisor.faults().has(Fault::kAllocAfterStart)) {
     app.supervisor.latch(Fault::kAllocAfterStart);
   }
+  const Fault f = app.safety.check(app.sensors, app.actuators, haptics_on(app));
+  if (f != Fault::kCount) app.supervisor.latch(f);
+  if (app.haptics.take_refusal() && haptics_on(app)) app.supervisor.latch(Fault::kSceneRefused);
+  if (app.haptics.passivity_tripped() && !app.supervisor.faults().has(Fault::kPassivityGuard))
+    app.supervisor.latch(Fault::kPassivityGuard);
   if (app.supervisor.safe_stop()) app.actuators = ActuatorFrame::safe();
 }
 
@@ -27,6 +35,7 @@ void telemetry(App& app) {
   TelemetrySample& t = app.telemetry;
   t.tick = app.tick.slot;
   t.time_s = app.time_s;
+  app.haptics.fill_telemetry(t);
   t.supervisor_state = static_cast<std::uint8_t>(app.supervisor.state());
   t.fault_bits = app.supervisor.faults().bits;
 }
@@ -53,6 +62,24 @@ static_assert(exec::table_is_valid(kTaskTable), "task table: a period is zero or
 
 bool init(App& app, std::FILE* err) {
   if (!app.link.open(stdout, err)) return false;
+  HapticsConfig hc{};
+  hc.coil.n_per_a = rig::kCoilNPerA;
+  hc.coil.max_current_a = rig::kCoilMaxCurrentA;
+  hc.coil.max_force_n = rig::kCoilMaxForceN;
+  hc.exo.torque_limit_nm = rig::kExoTorqueLimitNm;
+  hc.coil_radius_m = rig::kExoCoilRadiusM;
+  hc.exo_home_rad = rig::kExoHomeRad[0];
+  app.haptics.init(hc, rig::kExoGeometry);
+  SafetyLimits sl{};
+  sl.has_current_monitor = rig::kHasCoilMonitor;
+  app.safety.configure(sl);
+  app.link.bind(HapticsLinkPort{
+      &app.haptics,
+      [](void* h, const control::Scene& s) { return static_cast<Haptics*>(h)->offer(s); },
+      [](void* h, double pos, double vel, std::uint16_t seq, std::uint64_t ns) {
+        static_cast<Haptics*>(h)->set_surface(pos, vel, seq, ns);
+      },
+      [](void* h) { static_cast<Haptics*>(h)->surface_stale(); }});
   app.supervisor.init_done();
   return true;
 }
@@ -69,6 +96,7 @@ void on_tick_start(App& app, const exec::TickInfo& info) {
     app.start_ns = info.deadline_ns;
   }
   app.tick = info;
+  app.haptics.tick_boundary();  // a staged scene takes effect here, never inside a tick
   app.time_s = static_cast<double>(info.deadline_ns - app.start_ns) * 1e-9;
   app.platform.on_tick(info.wake_ns);
 }

@@ -1,0 +1,181 @@
+#include "firmware/app/haptics.hpp"
+
+#include <cmath>
+
+namespace exo::app {
+
+using control::PrimitiveKind;
+
+void Haptics::init(const HapticsConfig& cfg, const control::ExoGeometry& geometry) {
+  cfg_ = cfg;
+  geom_ = geometry;
+  // The admission models the loop exactly as configured here.
+  cfg_.admission.loop.dt_s = cfg.dt_s;
+  cfg_.admission.loop.filter_hz = cfg.finger_filter_hz;
+  cfg_.coil.dt_s = cfg.dt_s;
+  cfg_.exo.dt_s = cfg.dt_s;
+  cfg_.passivity.dt_s = cfg.dt_s;
+  table_.build(cfg_.admission);
+  finger_vel_.configure(cfg.finger_filter_hz, cfg.dt_s);
+  coil_.configure(cfg_.coil);
+  coil_.reset();
+  tracker_.configure(cfg_.exo);
+  guard_.configure(cfg_.passivity);
+}
+
+void Haptics::instantiate(SceneSlot& slot) const {
+  for (std::size_t i = 0; i < slot.scene.count; ++i) {
+    const control::Primitive& p = slot.scene.prims[i];
+    RenderPrimitive& r = slot.prims[i];
+    r = RenderPrimitive{};
+    r.kind = p.kind;
+    switch (p.kind) {
+      case PrimitiveKind::kWall: r.wall = control::Wall<double>(p.wall); break;
+      case PrimitiveKind::kButton: r.button = control::Button<double>(p.button); break;
+      case PrimitiveKind::kYoyo: r.yoyo = control::Yoyo<double>(p.yoyo, cfg_.dt_s); break;
+      case PrimitiveKind::kMass: r.mass = control::VirtualMass<double>(p.mass, cfg_.dt_s); break;
+      case PrimitiveKind::kClay: r.clay = control::Clay<double>(p.clay); break;
+      case PrimitiveKind::kCount: break;
+    }
+  }
+  slot.valid = true;
+}
+
+void Haptics::reset_dynamics(SceneSlot& slot) const {
+  for (std::size_t i = 0; i < slot.scene.count; ++i) {
+    RenderPrimitive& r = slot.prims[i];
+    if (r.kind == PrimitiveKind::kYoyo) r.yoyo.reset(finger_pos_m_);
+    if (r.kind == PrimitiveKind::kMass) r.mass.reset({0.0, 0.0, 0.0});
+  }
+}
+
+control::SceneError Haptics::offer(const control::Scene& s) {
+  control::SceneError e = control::validate(s);
+  if (e.ok()) {
+    e = control::admit(s, table_);
+    if (!e.ok() && s.admission_override) {
+      if (cfg_.allow_admission_override) {
+        counters_.overrides_used.inc();
+        e = control::SceneError{};
+      } else {
+        control::set_error(e, Status::kNoPermission, e.index, e.primitive.data(), e.field.data(), e.value, e.limit,
+                           "admission override not enabled in this image");
+      }
+    }
+  }
+  if (!e.ok()) {
+    counters_.scenes_refused.inc();
+    refusal_pending_ = true;
+    return e;  // neither slot touched
+  }
+  SceneSlot& idle = slots_[1 - active_];
+  idle.scene = s;
+  instantiate(idle);
+  pending_ = true;
+  return e;
+}
+
+void Haptics::tick_boundary() {
+  if (!pending_) return;
+  pending_ = false;
+  active_ = 1 - active_;
+  reset_dynamics(slots_[active_]);
+  guard_.reset();
+  ++generation_;
+  counters_.scenes_installed.inc();
+}
+
+void Haptics::set_surface(double pos_m, double vel_mps, std::uint16_t seq, std::uint64_t tick_ns) {
+  (void)vel_mps;
+  (void)seq;
+  (void)tick_ns;
+  counters_.surface_updates.inc();
+  SceneSlot& slot = slots_[active_];
+  for (std::size_t i = 0; i < slot.scene.count; ++i) {
+    if (slot.prims[i].kind == PrimitiveKind::kClay) slot.prims[i].clay.set_surface(pos_m);
+  }
+}
+
+void Haptics::surface_stale() { counters_.surface_stale.inc(); }
+
+void Haptics::estimate(const SensorFrame& s, double puma_axis_m) {
+  // Eq. 5.1 on the rendered axis: the yoke's arc position plus the PSD's coil-to-yoke error.
+  const double y_exo = cfg_.coil_radius_m * (s.exo_theta_rad[0] - cfg_.exo_home_rad);
+  finger_pos_m_ = control::finger_position(puma_axis_m, y_exo, s.psd_err_m[0]);
+  if (!estimate_primed_) {
+    finger_vel_.reset(finger_pos_m_);
+    estimate_primed_ = true;
+  }
+  finger_vel_mps_ = finger_vel_.update(finger_pos_m_);
+  in_field_ = !s.psd_saturated[0];
+}
+
+void Haptics::render(bool active) {
+  SceneSlot& slot = slots_[active_];
+  double f = 0.0;
+  surface_pos_m_ = 0.0;
+  bool surface_set = false;
+  if (active && slot.valid) {
+    if (!was_active_) reset_dynamics(slot);
+    const double x = finger_pos_m_, v = finger_vel_mps_;
+    for (std::size_t i = 0; i < slot.scene.count; ++i) {
+      RenderPrimitive& r = slot.prims[i];
+      double fi = 0.0, surf = 0.0;
+      bool has_surf = true;
+      switch (r.kind) {
+        case PrimitiveKind::kWall: fi = r.wall.force(x, v); surf = r.wall.surface(); break;
+        case PrimitiveKind::kButton: fi = r.button.force(x, v); surf = r.button.surface(); break;
+        case PrimitiveKind::kYoyo: fi = r.yoyo.step(x, v); surf = r.yoyo.position(); break;
+        case PrimitiveKind::kClay: fi = r.clay.force(x, v, cfg_.dt_s); surf = r.clay.surface(); break;
+        case PrimitiveKind::kMass:  // rendered by the PUMA (admittance), stepped by its glue
+        case PrimitiveKind::kCount: has_surf = false; break;
+      }
+      f += fi;
+      if (has_surf && !surface_set) {
+        surface_pos_m_ = surf;
+        surface_set = true;
+      }
+    }
+    f = guard_.update(f, v);
+    if (guard_.damping_nspm() > 0.0) counters_.passivity_active_ticks.inc();
+  } else {
+    guard_.reset();
+  }
+  was_active_ = active;
+  force_n_ = f;
+}
+
+void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active) {
+  if (!active) {
+    coil_.reset();
+    tracker_.reset(s.psd_err_m, s.exo_theta_rad);
+    a.coil_current_a = 0.0;
+    a.exo_torque_nm = {0.0, 0.0};
+    return;
+  }
+  if (!in_field_) counters_.out_of_field_ticks.inc();
+  a.coil_current_a = coil_.update(force_n_, in_field_);
+  if (coil_.clamped()) counters_.force_clamped.inc();
+  a.exo_torque_nm = tracker_.update(geom_, s.psd_err_m, s.exo_theta_rad);
+}
+
+const control::VirtualMass<double>* Haptics::virtual_mass() const {
+  const SceneSlot& slot = slots_[active_];
+  if (!slot.valid) return nullptr;
+  for (std::size_t i = 0; i < slot.scene.count; ++i) {
+    if (slot.prims[i].kind == PrimitiveKind::kMass) return &slot.prims[i].mass;
+  }
+  return nullptr;
+}
+
+void Haptics::fill_telemetry(TelemetrySample& t) const {
+  t.finger_pos_m = finger_pos_m_;
+  t.finger_vel_mps = finger_vel_mps_;
+  t.surface_pos_m = surface_pos_m_;
+  t.force_cmd_n = force_n_;
+  t.coil_current_cmd_a = coil_.current();
+  t.passivity_energy_j = guard_.energy_j();
+  t.passivity_damping_nspm = guard_.damping_nspm();
+}
+
+}  // namespace exo::app

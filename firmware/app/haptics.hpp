@@ -1,0 +1,134 @@
+// The haptics glue the app owns: the estimate / render / control_haptics task bodies and the
+// scene slot.
+//
+// estimate: finger position along the rendered axis (eq. 5.1: PUMA + exoskeleton + PSD error) and
+//   its velocity (backward difference + 5 Hz Tustin, the estimate the stability analysis models).
+// render: the active scene's force on the finger (sum of its coil primitives), then the passivity
+//   guard; the mass primitive's state is the PUMA's admittance target.
+// control: force -> coil current (clamped 9.4 N / 5 A, slew-limited, zero out of the field) into
+//   ActuatorFrame::coil_current_a; PSD tracking PD + gravity compensation into exo_torque_nm.
+//
+// Scene slot (double-buffered): offer() validates and admits a scene into the idle slot; it is
+// installed at the next tick boundary (tick_boundary(), from on_tick_start); until then the old
+// scene runs. A refused scene never touches either slot.
+//
+// The rendered axis is the coil's arc about the proximal knuckle (the exoskeleton's virtual
+// pivot, section 2.2.2), as arc length at the coil radius, positive in the flexion-up direction:
+// near the home pose it is the dissertation's vertical y (Fig. 5-5).
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include "firmware/app/signals.hpp"
+#include "firmware/app/supervisor.hpp"
+#include "firmware/app/telemetry.hpp"
+#include "firmware/control/admission.hpp"
+#include "firmware/control/coil.hpp"
+#include "firmware/control/environments.hpp"
+#include "firmware/control/exo.hpp"
+#include "firmware/control/filters.hpp"
+#include "firmware/control/passivity.hpp"
+#include "firmware/control/scene.hpp"
+
+namespace exo::app {
+
+struct HapticsConfig {
+  double dt_s = 1e-3;
+  double finger_filter_hz = 5.0;  // finger velocity estimate [D 2.2.4]; the admission models it
+  double coil_radius_m = 0.05;    // knuckle to coil centre (boards/isu_haptic/exo_geometry.hpp)
+  double exo_home_rad = 1.0471975511965976;  // theta1 at the home pose (rig.hpp)
+  control::CoilParams coil{};
+  control::ExoTrackingParams exo{};
+  control::PassivityParams passivity{};
+  control::AdmissionConfig admission{};
+  bool allow_admission_override = false;  // test scenarios only (scene.admission_override)
+};
+
+// One primitive, instantiated for rendering.
+struct RenderPrimitive {
+  control::PrimitiveKind kind = control::PrimitiveKind::kWall;
+  control::Wall<double> wall{};
+  control::Button<double> button{};
+  control::Yoyo<double> yoyo{};
+  control::VirtualMass<double> mass{};
+  control::Clay<double> clay{};
+};
+
+struct SceneSlot {
+  control::Scene scene{};
+  std::array<RenderPrimitive, control::kMaxPrimitives> prims{};
+  bool valid = false;
+};
+
+struct HapticsCounters {
+  Counter scenes_installed, scenes_refused, overrides_used, force_clamped, out_of_field_ticks, passivity_active_ticks,
+      surface_updates, surface_stale;
+};
+
+class Haptics {
+ public:
+  // Not in a task: builds the admission table (a few tens of ms).
+  void init(const HapticsConfig& cfg, const control::ExoGeometry& geometry);
+
+  // Task bodies. active: the supervisor is ACTIVE (otherwise outputs rest and states reset).
+  void estimate(const SensorFrame& s, double puma_axis_m);
+  void render(bool active);
+  void control(const SensorFrame& s, ActuatorFrame& a, bool active);
+
+  // Scene slot.
+  control::SceneError offer(const control::Scene& s);
+  void tick_boundary();
+  bool has_scene() const { return slots_[active_].valid; }
+  const control::Scene& active_scene() const { return slots_[active_].scene; }
+  std::uint32_t scene_generation() const { return generation_; }
+
+  // Streamed clay surface (from the link).
+  void set_surface(double pos_m, double vel_mps, std::uint16_t seq, std::uint64_t tick_ns);
+  void surface_stale();
+
+  // For the supervisor (read and cleared by take_refusal()).
+  bool take_refusal() {
+    const bool r = refusal_pending_;
+    refusal_pending_ = false;
+    return r;
+  }
+  bool passivity_tripped() const { return guard_.tripped(); }
+
+  void fill_telemetry(TelemetrySample& t) const;
+  const HapticsCounters& counters() const { return counters_; }
+  double finger_pos_m() const { return finger_pos_m_; }
+  double finger_vel_mps() const { return finger_vel_mps_; }
+  double force_cmd_n() const { return force_n_; }
+  double coil_current_cmd_a() const { return coil_.current(); }
+  // The admittance target for the PUMA glue (the scene's mass primitive), if any.
+  const control::VirtualMass<double>* virtual_mass() const;
+  const control::AdmissionTable& admission() const { return table_; }
+
+ private:
+  void instantiate(SceneSlot& slot) const;
+  void reset_dynamics(SceneSlot& slot) const;
+
+  HapticsConfig cfg_{};
+  control::ExoGeometry geom_{};
+  control::AdmissionTable table_{};
+  SceneSlot slots_[2]{};
+  int active_ = 0;
+  bool pending_ = false;
+  bool refusal_pending_ = false;
+  bool was_active_ = false;
+  std::uint32_t generation_ = 0;
+
+  control::FilteredDifferentiator<double> finger_vel_{};
+  control::CoilCommand<double> coil_{};
+  control::ExoTracker<double> tracker_{};
+  control::PassivityGuard<double> guard_{};
+  bool estimate_primed_ = false;
+  double finger_pos_m_ = 0.0;
+  double finger_vel_mps_ = 0.0;
+  double force_n_ = 0.0;      // after the guard, before the coil clamps
+  double surface_pos_m_ = 0.0;
+  bool in_field_ = true;
+  HapticsCounters counters_{};
+};
+
+}  // namespace exo::app

@@ -1,0 +1,34 @@
+#include "firmware/app/supervisor.hpp"
+
+#include <cmath>
+
+namespace exo::app {
+
+Fault SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool active) {
+  Fault cause = Fault::kCount;
+  auto pick = [&cause](Fault f) {
+    if (cause == Fault::kCount) cause = f;
+  };
+  if (s.read_errors > 0) {
+    read_error_ticks_.inc();
+    if (++driver_streak_ >= lim_.driver_error_streak) pick(Fault::kDriverError);
+  } else {
+    driver_streak_ = 0;
+  }
+  if (active && s.psd_saturated[0]) {
+    psd_out_ticks_.inc();
+    if (++psd_streak_ >= lim_.psd_out_streak) pick(Fault::kPsdOutOfRange);
+  } else {
+    psd_streak_ = 0;
+  }
+  const double i = lim_.has_current_monitor ? s.coil_current_a : cmd.coil_current_a;
+  if (lim_.has_current_monitor && std::fabs(i) > lim_.overcurrent_a) {
+    if (++oc_streak_ >= lim_.overcurrent_streak) pick(Fault::kCoilOverCurrent);
+  } else {
+    oc_streak_ = 0;
+  }
+  if (!thermal_.update(i, lim_.dt_s)) pick(Fault::kCoilI2t);
+  return cause;
+}
+
+}  // namespace exo::app

@@ -1,0 +1,178 @@
+// The app's haptics glue and the safety supervisor: scene slot semantics, rendering into the
+// actuator frame, and every monitored cause.
+#include <gtest/gtest.h>
+
+#include "boards/isu_haptic/exo_geometry.hpp"
+#include "firmware/app/haptics.hpp"
+#include "firmware/app/supervisor.hpp"
+
+using namespace exo;
+using namespace exo::app;
+using control::PrimitiveKind;
+using control::Scene;
+
+namespace {
+
+Scene wall_scene(const char* name, double k, double b, double pos = -0.01) {
+  Scene s;
+  control::set_name(s.name, name);
+  s.count = 1;
+  control::set_name(s.prims[0].name, "w");
+  s.prims[0].kind = PrimitiveKind::kWall;
+  s.prims[0].wall = control::WallParams{pos, control::Side::kBelow, k, b};
+  return s;
+}
+
+struct Rig {
+  Haptics h;
+  SensorFrame s;
+  ActuatorFrame a;
+  Rig() {
+    HapticsConfig c;
+    h.init(c, rig::kExoGeometry);
+    s.exo_theta_rad = {c.exo_home_rad, 0.0};
+  }
+  // One tick with the finger at position x on the rendered axis (via the PSD error).
+  void tick(double x, bool active = true) {
+    h.tick_boundary();
+    s.psd_err_m[0] = x;
+    h.estimate(s, 0.0);
+    h.render(active);
+    h.control(s, a, active);
+  }
+};
+
+}  // namespace
+
+TEST(HapticsGlue, SceneInstalledOnlyAtTickBoundary) {
+  Rig r;
+  ASSERT_TRUE(r.h.offer(wall_scene("one", 1000.0, 0.0)).ok());
+  EXPECT_FALSE(r.h.has_scene());  // staged, not running
+  r.tick(-0.012);
+  ASSERT_TRUE(r.h.has_scene());
+  EXPECT_STREQ(r.h.active_scene().name.data(), "one");
+  for (int i = 0; i < 100; ++i) r.tick(-0.012);
+  EXPECT_NEAR(r.h.force_cmd_n(), 2.0, 1e-9);  // 1000 N/m * 2 mm
+  EXPECT_NEAR(r.a.coil_current_a, 2.0 / 1.88, 1e-9);
+  // A second scene: the first keeps running until the boundary.
+  ASSERT_TRUE(r.h.offer(wall_scene("two", 2000.0, 0.0)).ok());
+  EXPECT_STREQ(r.h.active_scene().name.data(), "one");
+  r.tick(-0.012);
+  EXPECT_STREQ(r.h.active_scene().name.data(), "two");
+  EXPECT_EQ(r.h.scene_generation(), 2u);
+}
+
+TEST(HapticsGlue, RefusedSceneLeavesTheRunningOneAndNamesTheField) {
+  Rig r;
+  ASSERT_TRUE(r.h.offer(wall_scene("ok", 1000.0, 0.0)).ok());
+  r.tick(0.0);
+  const control::SceneError e = r.h.offer(wall_scene("buzz", 4000.0, 10.0));
+  EXPECT_FALSE(e.ok());
+  EXPECT_STREQ(e.primitive.data(), "w");
+  EXPECT_STREQ(e.field.data(), "k_npm");
+  EXPECT_DOUBLE_EQ(e.value, 4000.0);
+  EXPECT_LT(e.limit, 4000.0);
+  EXPECT_TRUE(r.h.take_refusal());
+  EXPECT_FALSE(r.h.take_refusal());
+  r.tick(0.0);
+  EXPECT_STREQ(r.h.active_scene().name.data(), "ok");
+  // Override requested but not enabled in the image: refused.
+  Scene o = wall_scene("over", 4000.0, 10.0);
+  o.admission_override = true;
+  EXPECT_EQ(r.h.offer(o).status, Status::kNoPermission);
+}
+
+TEST(HapticsGlue, OverrideWhenTheImageAllowsIt) {
+  Haptics h;
+  HapticsConfig c;
+  c.allow_admission_override = true;
+  h.init(c, rig::kExoGeometry);
+  Scene o = wall_scene("over", 4000.0, 10.0);
+  EXPECT_FALSE(h.offer(o).ok());
+  o.admission_override = true;
+  EXPECT_TRUE(h.offer(o).ok());
+  EXPECT_EQ(h.counters().overrides_used, 1u);
+}
+
+TEST(HapticsGlue, ForceClampedOutOfFieldAndInactive) {
+  Rig r;
+  ASSERT_TRUE(r.h.offer(wall_scene("w", 2000.0, 0.0)).ok());
+  for (int i = 0; i < 50; ++i) r.tick(-0.02);  // 1 cm in: 20 N requested
+  EXPECT_NEAR(r.a.coil_current_a, 5.0, 1e-9);    // 9.4 N / 1.88 N/A
+  EXPECT_LE(r.a.coil_current_a * 1.88, 9.41);
+  r.s.psd_saturated[0] = true;
+  r.tick(-0.02);
+  EXPECT_DOUBLE_EQ(r.a.coil_current_a, 0.0);
+  r.s.psd_saturated[0] = false;
+  r.tick(-0.02, false);
+  EXPECT_DOUBLE_EQ(r.a.coil_current_a, 0.0);
+  EXPECT_DOUBLE_EQ(r.a.exo_torque_nm[0], 0.0);
+}
+
+TEST(HapticsGlue, ClaySurfaceFromTheLink) {
+  Rig r;
+  Scene s;
+  control::set_name(s.name, "clay");
+  s.count = 1;
+  control::set_name(s.prims[0].name, "c");
+  s.prims[0].kind = PrimitiveKind::kClay;
+  s.prims[0].clay = control::ClayParams{0.0, control::Side::kBelow, 1000.0, 0.0, 9.0, 0.05, 0.2};
+  ASSERT_TRUE(r.h.offer(s).ok());
+  r.tick(-0.001);
+  r.tick(-0.001);
+  EXPECT_NEAR(r.h.force_cmd_n(), 1.0, 1e-6);
+  r.h.set_surface(0.002, 0.0, 1, 0);
+  r.tick(-0.001);
+  EXPECT_NEAR(r.h.force_cmd_n(), 3.0, 1e-6);
+}
+
+TEST(Safety, EveryMonitoredCause) {
+  SafetyLimits l;
+  SafetyMonitor m;
+  m.configure(l);
+  SensorFrame s;
+  ActuatorFrame a;
+  s.read_errors = 1;
+  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
+  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
+  EXPECT_EQ(m.check(s, a, true), Fault::kDriverError);
+  s.read_errors = 0;
+  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
+  s.psd_saturated[0] = true;
+  for (int i = 0; i < 19; ++i) ASSERT_EQ(m.check(s, a, true), Fault::kCount);
+  EXPECT_EQ(m.check(s, a, true), Fault::kPsdOutOfRange);
+  s.psd_saturated[0] = false;
+  s.coil_current_a = 6.0;
+  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
+  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
+  EXPECT_EQ(m.check(s, a, true), Fault::kCoilOverCurrent);
+  SafetyMonitor t;
+  t.configure(l);
+  s.coil_current_a = 4.9;  // under the over-current limit, over the thermal rating
+  Fault f = Fault::kCount;
+  int n = 0;
+  while (f == Fault::kCount && n < 100000) {
+    f = t.check(s, a, true);
+    ++n;
+  }
+  EXPECT_EQ(f, Fault::kCoilI2t);
+  EXPECT_NEAR(n, 42000.0 / (4.9 * 4.9 - 4.0), 2);
+}
+
+TEST(Safety, SupervisorLatchesAndNeedsAnExplicitClear) {
+  Supervisor s;
+  s.init_done();
+  ASSERT_TRUE(s.activate());
+  s.latch(Fault::kPsdOutOfRange);
+  s.latch(Fault::kCoilI2t);
+  EXPECT_TRUE(s.safe_stop());
+  EXPECT_EQ(s.first_cause(), Fault::kPsdOutOfRange);
+  EXPECT_TRUE(s.faults().has(Fault::kCoilI2t));
+  EXPECT_FALSE(s.activate());  // no way back without the explicit command
+  s.deactivate();
+  EXPECT_TRUE(s.safe_stop());
+  EXPECT_TRUE(s.clear_and_ready());
+  EXPECT_EQ(s.state(), SupervisorState::kReady);
+  EXPECT_EQ(ActuatorFrame::safe().coil_current_a, 0.0);
+  EXPECT_FALSE(ActuatorFrame::safe().arm_power_enable);  // PUMA brakes hold the arm
+}
