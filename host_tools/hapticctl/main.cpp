@@ -6,12 +6,14 @@
 
 namespace hapticctl {
 // Declarations of the sub-commands (definitions in cmd_*.cpp).
+int cmd_stability(int argc, char** argv);
 }  // namespace hapticctl
 
 namespace {
 
 const hapticctl::Command kCommands[] = {
     {"help", nullptr, "this text"},
+    {"stability", hapticctl::cmd_stability, "stability limits of a scene file or a wall (--k --b) [--json]"},
 };
 
 void usage(std::FILE* out) {
