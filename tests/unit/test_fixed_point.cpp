@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "firmware/core/fixed_point.hpp"
@@ -64,6 +65,7 @@ TEST(FixedPoint, SinCosErrorBound) {
     const q16_16 x = q16_16::from_raw(any(rng));
     worst = std::max(worst, std::fabs(sc::sin(x).to_double() - std::sin(x.to_double())));
   }
+  std::printf("sin/cos worst error %.3e\n", worst);
   EXPECT_LE(worst, 2.0e-5);
   EXPECT_GT(worst, 1e-7);  // the bound is a real one: the table does not happen to be exact
 }
