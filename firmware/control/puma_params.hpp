@@ -68,9 +68,10 @@ inline constexpr std::array<double, kDof> kJointMin_rad{-160 * kPi / 180, -110 *
                                                         -266 * kPi / 180, -100 * kPi / 180, -266 * kPi / 180};
 inline constexpr std::array<double, kDof> kJointMax_rad{160 * kPi / 180, 110 * kPi / 180, 135 * kPi / 180,
                                                         266 * kPi / 180, 100 * kPi / 180, 266 * kPi / 180};
-// Assumption (not in the dissertation): peak joint torques [N m] of the PUMA 560 amplifiers as
-// commonly quoted, and joint speed limits [rad/s] (82, 74, 122, 228, 241, 228 deg/s, rounded up).
+// Assumptions (not in the dissertation): peak joint torques [N m] as commonly quoted for the
+// PUMA 560, and joint speed limits [rad/s] chosen to pass the Fig. 2-14 circle (its joint speeds
+// reach 1.4, 1.6, 2.2, 1.8, 0.6, 0.5 rad/s) with margin.
 inline constexpr std::array<double, kDof> kTorqueMax_nm{97.6, 186.4, 89.4, 24.2, 20.1, 21.3};
-inline constexpr std::array<double, kDof> kVelocityMax_radps{1.5, 1.5, 2.2, 4.0, 4.2, 4.0};
+inline constexpr std::array<double, kDof> kVelocityMax_radps{2.0, 2.0, 3.0, 4.0, 4.0, 4.0};
 
 }  // namespace exo::control::puma

@@ -1,0 +1,159 @@
+#include "firmware/control/puma_admittance.hpp"
+
+#include <cmath>
+
+namespace exo::control::puma {
+
+Wrench FtConditioner::grip_weight_sensor(const Mat3& R06) const {
+  // Gravity on the grip, expressed in the sensor frame: R_s0 (0, 0, -m g).
+  const Mat3 R0s = R06 * cfg_.R_6s;
+  Wrench w;
+  w.force_n = R0s.transpose() * Vec3(0.0, 0.0, -cfg_.grip_mass_kg * kGravity_mps2);
+  w.torque_nm = cfg_.grip_com_m.cross(w.force_n);
+  return w;
+}
+
+bool FtConditioner::capture_bias(const std::array<double, 6>& ft, const Mat3& R06) {
+  const Vec6 raw = Eigen::Map<const Vec6>(ft.data());
+  if (!raw.allFinite() || !R06.allFinite()) {
+    faults_.inc();
+    return false;
+  }
+  const Wrench g = grip_weight_sensor(R06);
+  bias_.head<3>() = raw.head<3>() - g.force_n;
+  bias_.tail<3>() = raw.tail<3>() - g.torque_nm;
+  return true;
+}
+
+bool FtConditioner::hand_wrench_base(const std::array<double, 6>& ft, const Mat3& R06, Wrench& out) {
+  const Vec6 raw = Eigen::Map<const Vec6>(ft.data());
+  if (!raw.allFinite() || !R06.allFinite() || raw.head<3>().norm() > cfg_.force_max_n) {
+    faults_.inc();
+    return false;
+  }
+  const Wrench g = grip_weight_sensor(R06);
+  Vec3 f = raw.head<3>() - bias_.head<3>() - g.force_n;
+  Vec3 t = raw.tail<3>() - bias_.tail<3>() - g.torque_nm;
+  // Dead-band on the magnitude: below it no force, above it the force unchanged (so a held
+  // weight reads its full m g, not m g minus the band).
+  if (f.norm() < cfg_.deadband_force_n) f.setZero();
+  if (t.norm() < cfg_.deadband_torque_nm) t.setZero();
+  const Mat3 R0s = R06 * cfg_.R_6s;
+  out.force_n = R0s * f;
+  out.torque_nm = R0s * t;
+  return true;
+}
+
+void Admittance::engage(const Vec3& x0_m) {
+  x0_ = x0_m;
+  tgt_ = CartesianTarget{};
+  tgt_.x = x0_m;
+  free_x_ = x0_m;
+  free_v_.setZero();
+  force_held_.setZero();
+  wall_force_prev_.setZero();
+  divider_phase_ = 0;
+}
+
+// Perfectly plastic collision with every wall the point is past (skipping the spring-damper
+// walls when moving the virtual object itself): back onto the wall, no velocity or acceleration
+// into it.
+void Admittance::apply_walls(Vec3& x, Vec3& v, Vec3& a, bool skip_reaction_walls) {
+  for (int k = 0; k < cfg_.wall_count && k < static_cast<int>(cfg_.walls.size()); ++k) {
+    const Wall& w = cfg_.walls[static_cast<unsigned>(k)];
+    if (skip_reaction_walls && w.reaction) continue;
+    const double pen = w.normal.dot(x - x0_) - w.offset_m;
+    if (pen < 0.0) continue;
+    x -= pen * w.normal;
+    const double vn = w.normal.dot(v);
+    if (vn > 0.0) v -= vn * w.normal;
+    const double an = w.normal.dot(a);
+    if (an > 0.0) a -= an * w.normal;
+  }
+}
+
+const CartesianTarget& Admittance::update(const Vec3& force_in, const Vec3& x_actual_m, double dt_s) {
+  if (!(dt_s > 0.0) || !force_in.allFinite() || !x_actual_m.allFinite()) return tgt_;
+  const Vec3 g(0.0, 0.0, cfg_.gravity ? -kGravity_mps2 : 0.0);
+  Vec3 x, v, a;
+  switch (cfg_.mode) {
+    case AdmittanceMode::kAcceleration: {
+      // eq. 3.6-3.8 on the virtual object, with the walls' reaction of the previous step.
+      a = (force_in + wall_force_prev_).cwiseQuotient(cfg_.mass_kg) + g;
+      free_v_ += a * dt_s;
+      for (int i = 0; i < 3; ++i) {
+        const double vmax = cfg_.velocity_max_mps[i];
+        if (std::fabs(free_v_[i]) > vmax) {
+          free_v_[i] = std::copysign(vmax, free_v_[i]);
+          if (a[i] * free_v_[i] > 0.0) a[i] = 0.0;
+        }
+      }
+      free_x_ += free_v_ * dt_s;
+      apply_walls(free_x_, free_v_, a, true);
+      // Spring-damper walls: the reaction on the object, from how far it sank in.
+      wall_force_prev_.setZero();
+      for (int k = 0; k < cfg_.wall_count && k < static_cast<int>(cfg_.walls.size()); ++k) {
+        const Wall& w = cfg_.walls[static_cast<unsigned>(k)];
+        const double pen = w.normal.dot(free_x_ - x0_) - w.offset_m;
+        if (!w.reaction || pen < 0.0) continue;
+        const double vin = std::fmax(0.0, w.normal.dot(free_v_));
+        wall_force_prev_ -= (w.k_n_per_m * pen + w.b_n_s_per_m * vin) * w.normal;
+      }
+      x = free_x_;
+      v = free_v_;
+      break;
+    }
+    case AdmittanceMode::kVelocity: {
+      a.setZero();
+      v = force_in.cwiseQuotient(cfg_.damping_n_s_per_m);
+      v = v.cwiseMax(-cfg_.velocity_max_mps).cwiseMin(cfg_.velocity_max_mps);
+      x = tgt_.x + v * dt_s;
+      break;
+    }
+    case AdmittanceMode::kPosition:
+    case AdmittanceMode::kPositionDualLoop:
+    default: {
+      const int div = cfg_.mode == AdmittanceMode::kPositionDualLoop && cfg_.force_divider > 1 ? cfg_.force_divider : 1;
+      if (divider_phase_ == 0) force_held_ = force_in;
+      divider_phase_ = (divider_phase_ + 1) % div;
+      a.setZero();
+      v.setZero();
+      // eq. 3.11 relative to the measured position; the step per update is bounded by the
+      // velocity limit so a force spike cannot throw the target across the workspace.
+      Vec3 dx = force_held_.cwiseQuotient(cfg_.stiffness_n_per_m);
+      const Vec3 dmax = cfg_.velocity_max_mps * dt_s * static_cast<double>(div);
+      dx = dx.cwiseMax(-dmax).cwiseMin(dmax);
+      x = x_actual_m + dx;
+      break;
+    }
+  }
+  // The robot's target never crosses any wall.
+  const Vec3 x_before = x;
+  apply_walls(x, v, a, false);
+  tgt_.x = x;
+  tgt_.v = v;
+  tgt_.a = a;
+  tgt_.in_contact = (x - x_before).squaredNorm() > 0.0 || wall_force_prev_.squaredNorm() > 0.0;
+  tgt_.wall_force_n = wall_force_prev_;
+  return tgt_;
+}
+
+KinFault cartesian_to_joint_ref(const CartesianTarget& tgt, const Mat3& R, const Vec6& q_ref, JointRef& out) {
+  Pose pose;
+  pose.R = R;
+  pose.p = tgt.x;
+  JointRef r;
+  KinFault f = inverse_nearest(pose, q_ref, r.q);
+  if (f != KinFault::kNone) return f;
+  Vec6 twist = Vec6::Zero(), acc = Vec6::Zero();
+  twist.head<3>() = tgt.v;
+  acc.head<3>() = tgt.a;
+  f = cartesian_to_joint_velocity(r.q, twist, r.qd);
+  if (f != KinFault::kNone) return f;
+  f = cartesian_to_joint_acceleration(r.q, r.qd, acc, r.qdd);
+  if (f != KinFault::kNone) return f;
+  out = r;
+  return KinFault::kNone;
+}
+
+}  // namespace exo::control::puma

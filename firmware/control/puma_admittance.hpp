@@ -1,0 +1,117 @@
+// PUMA admittance modes driven by the wrist F/T sensor (dissertation section 3.2): the hand's
+// force sets a Cartesian target for the tool (frame 6 origin), which inverse kinematics turns
+// into the joint reference for computed torque. Orientation is held at the engage pose.
+//
+//  - desired acceleration (eq. 3.4-3.8): virtual mass M, optional gravity (weight lifting),
+//    virtual walls with perfectly plastic collision and an optional spring-damper reaction,
+//    a per-axis Cartesian velocity limit (z 0.5 m/s in the dissertation);
+//  - desired velocity (eq. 3.9): xd = B^-1 F, a = 0;
+//  - desired position (eq. 3.11): x_d = x + K^-1 F, v = a = 0, optionally with the force loop
+//    at 1/force_divider of the position loop's rate (the dual-loop variant, Fig. 3-18).
+//
+// Conventions: the F/T reading is the wrench the grip applies to the sensor (hand force plus the
+// grip's weight plus the sensor's bias) in the sensor frame, which is frame 6 rotated by R_6s.
+// Cartesian positions are in the base frame; walls are planes through offsets measured from
+// the engage position.
+#pragma once
+#include <array>
+#include <cstdint>
+
+#include "firmware/control/puma_kinematics.hpp"
+#include "firmware/control/puma_control.hpp"
+#include "firmware/core/fault.hpp"
+
+namespace exo::control::puma {
+
+struct FtConfig {
+  Mat3 R_6s = Mat3::Identity();  // sensor axes in frame 6
+  double grip_mass_kg = 0.0;     // what hangs beyond the sensor
+  Vec3 grip_com_m = Vec3::Zero();  // its centre of mass, sensor frame
+  double deadband_force_n = 1.0;   // |F| below this reads as no force
+  double deadband_torque_nm = 0.1;
+  double force_max_n = 600.0;      // a reading beyond this is a sensor fault
+};
+
+struct Wrench {
+  Vec3 force_n = Vec3::Zero();
+  Vec3 torque_nm = Vec3::Zero();
+};
+
+// Bias removal, grip weight compensation, dead-band, rotation to the base frame.
+class FtConditioner {
+ public:
+  explicit FtConditioner(const FtConfig& cfg = {}) : cfg_(cfg) {}
+  // Takes the current reading as zero hand force (grip weight predicted at R06).
+  bool capture_bias(const std::array<double, 6>& ft, const Mat3& R06);
+  // The hand's wrench on the grip in the base frame. False (out untouched) for a non-finite or
+  // out-of-range reading; counted.
+  bool hand_wrench_base(const std::array<double, 6>& ft, const Mat3& R06, Wrench& out);
+  std::uint32_t fault_count() const { return faults_; }
+  const FtConfig& config() const { return cfg_; }
+
+ private:
+  Wrench grip_weight_sensor(const Mat3& R06) const;
+  FtConfig cfg_;
+  Vec6 bias_ = Vec6::Zero();
+  Counter faults_{};
+};
+
+enum class AdmittanceMode : std::uint8_t { kAcceleration, kVelocity, kPosition, kPositionDualLoop };
+
+struct Wall {
+  Vec3 normal = Vec3::UnitY();  // unit; the allowed side is normal . (x - x0) <= offset
+  double offset_m = 0.1;
+  // false: perfectly plastic, the object stops at the wall. true: also a spring-damper reaction
+  // force on the virtual object (it sinks in by F/k, felt as a gradual build-up; the robot's
+  // target stays on the wall).
+  bool reaction = false;
+  double k_n_per_m = 375.0;
+  double b_n_s_per_m = 0.0;
+};
+
+struct AdmittanceConfig {
+  AdmittanceMode mode = AdmittanceMode::kAcceleration;
+  Vec3 mass_kg = Vec3::Constant(5.0);
+  bool gravity = false;  // the virtual mass has weight (g along -z)
+  Vec3 damping_n_s_per_m = Vec3::Constant(100.0);  // velocity mode
+  Vec3 stiffness_n_per_m = Vec3::Constant(1e5);    // position mode (1000 N/cm)
+  Vec3 velocity_max_mps{1.0, 1.0, 0.5};
+  std::array<Wall, 4> walls{};
+  int wall_count = 0;
+  int force_divider = 3;  // dual-loop: force sampled every 3rd position update
+};
+
+struct CartesianTarget {
+  Vec3 x = Vec3::Zero(), v = Vec3::Zero(), a = Vec3::Zero();
+  Vec3 wall_force_n = Vec3::Zero();  // the spring-damper reaction, for display
+  bool in_contact = false;
+};
+
+class Admittance {
+ public:
+  explicit Admittance(const AdmittanceConfig& cfg = {}) : cfg_(cfg) {}
+  void engage(const Vec3& x0_m);
+  // F: the hand's force (base frame); x_actual: the tool's measured position (position mode).
+  const CartesianTarget& update(const Vec3& force_n, const Vec3& x_actual_m, double dt_s);
+  const CartesianTarget& target() const { return tgt_; }
+  const AdmittanceConfig& config() const { return cfg_; }
+  AdmittanceConfig& config() { return cfg_; }
+
+ private:
+  void apply_walls(Vec3& x, Vec3& v, Vec3& a, bool skip_reaction_walls);
+  AdmittanceConfig cfg_;
+  CartesianTarget tgt_{};
+  // Acceleration mode: the virtual object's own state. With a spring-damper wall it may sink
+  // into the wall (the reaction pushes it back); the robot's target is its projection.
+  Vec3 free_x_ = Vec3::Zero(), free_v_ = Vec3::Zero();
+  Vec3 x0_ = Vec3::Zero();
+  Vec3 force_held_ = Vec3::Zero();
+  Vec3 wall_force_prev_ = Vec3::Zero();
+  int divider_phase_ = 0;
+};
+
+// Cartesian target (position, velocity, acceleration of the tool; orientation R held with zero
+// angular rates) to the joint reference, nearest to q_ref.
+KinFault cartesian_to_joint_ref(const CartesianTarget& tgt, const Mat3& R, const Vec6& q_ref, JointRef& out);
+
+}  // namespace exo::control::puma

@@ -1,0 +1,122 @@
+#include "firmware/control/puma_control.hpp"
+
+#include <cmath>
+
+#include "firmware/control/puma_abbrev_dynamics.hpp"
+
+namespace exo::control::puma {
+
+namespace {
+struct Trig {
+  double s[6], c[6];
+  explicit Trig(const Vec6& q) {
+    for (int i = 0; i < 6; ++i) {
+      s[i] = std::sin(q[i]);
+      c[i] = std::cos(q[i]);
+    }
+  }
+};
+void to_array(const Vec6& v, double (&a)[6]) {
+  for (int i = 0; i < 6; ++i) a[i] = v[i];
+}
+}  // namespace
+
+Vec6 abbrev_torque(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
+  const Trig t(q);
+  double a[6], b[6], tau[6];
+  to_array(qd, a);
+  to_array(qdd, b);
+  abbrev::torque(t.s, t.c, a, b, tau);
+  return Eigen::Map<Vec6>(tau);
+}
+
+Vec6 abbrev_gravity(const Vec6& q) {
+  const Trig t(q);
+  double g[6];
+  abbrev::gravity(abbrev::harmonics(t.s, t.c), g);
+  return Eigen::Map<Vec6>(g);
+}
+
+Mat6 abbrev_mass_matrix(const Vec6& q) {
+  const Trig t(q);
+  double H[6][6];
+  abbrev::mass_matrix(abbrev::harmonics(t.s, t.c), H);
+  Mat6 m;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) m(i, j) = H[i][j];
+  return m;
+}
+
+Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd) {
+  const Trig t(q);
+  double a[6], c[6];
+  to_array(qd, a);
+  abbrev::coriolis(abbrev::harmonics(t.s, t.c), a, c);
+  return Eigen::Map<Vec6>(c);
+}
+
+CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd) {
+  CtOutput out;
+  if (!q.allFinite() || !qd.allFinite() || !ref_in.q.allFinite() || !ref_in.qd.allFinite() ||
+      !ref_in.qdd.allFinite()) {
+    out.overspeed = true;
+    overspeeds_.inc();
+    return out;
+  }
+  // Joint velocity limits: the reference never asks for more than the limit (and stops
+  // accelerating a clipped joint further); the arm moving well past it is a fault.
+  JointRef ref = ref_in;
+  for (int i = 0; i < 6; ++i) {
+    const double vmax = cfg_.velocity_max_radps[i];
+    if (std::fabs(ref.qd[i]) > vmax) {
+      ref.qd[i] = std::copysign(vmax, ref.qd[i]);
+      if (ref.qdd[i] * ref.qd[i] > 0.0) ref.qdd[i] = 0.0;
+      out.velocity_limited = true;
+    }
+    if (std::fabs(qd[i]) > cfg_.overspeed_factor * vmax) out.overspeed = true;
+  }
+  const Vec6 e = ref.q - q, ed = ref.qd - qd;
+  Vec6 tau;
+  switch (cfg_.mode) {
+    case CtMode::kComputedTorqueAbbrev:
+    case CtMode::kComputedTorqueFull: {
+      const Vec6 qdd_cmd = ref.qdd + cfg_.kv_per_s.cwiseProduct(ed) + cfg_.kp_per_s2.cwiseProduct(e);
+      tau = cfg_.mode == CtMode::kComputedTorqueAbbrev ? abbrev_torque(q, qd, qdd_cmd) : rne(q, qd, qdd_cmd);
+      break;
+    }
+    case CtMode::kJointPd:
+      tau = cfg_.pd_kp_nm_per_rad.cwiseProduct(e) + cfg_.pd_kd_nms_per_rad.cwiseProduct(ed);
+      break;
+    case CtMode::kJointPdGravity:
+      tau = cfg_.pd_kp_nm_per_rad.cwiseProduct(e) + cfg_.pd_kd_nms_per_rad.cwiseProduct(ed) + abbrev_gravity(q);
+      break;
+  }
+  for (int i = 0; i < 6; ++i) {
+    const double m = cfg_.torque_max_nm[i];
+    if (tau[i] > m || tau[i] < -m) {
+      tau[i] = std::copysign(m, tau[i]);
+      out.saturated = true;
+    }
+  }
+  out.tau_nm = tau;
+  if (out.saturated) saturations_.inc();
+  if (out.velocity_limited) velocity_limits_.inc();
+  if (out.overspeed) overspeeds_.inc();
+  return out;
+}
+
+const Vec6& VelocityEstimator::update(const Vec6& q, double dt_s) {
+  if (!primed_ || !(dt_s > 0.0) || !q.allFinite()) {
+    q_prev_ = q.allFinite() ? q : q_prev_;
+    qd_.setZero();
+    primed_ = q.allFinite();
+    return qd_;
+  }
+  const Vec6 raw = (q - q_prev_) / dt_s;
+  const double a = 1.0 - std::exp(-2.0 * kPi * fc_hz_ * dt_s);
+  qd_ += a * (raw - qd_);
+  q_prev_ = q;
+  return qd_;
+}
+
+}  // namespace exo::control::puma

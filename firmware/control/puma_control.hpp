@@ -1,0 +1,86 @@
+// PUMA 560 joint control: computed torque with a PD outer loop (dissertation eq. 3.2) on the
+// generated abbreviated model (or the full RNE, for comparison), joint-PD-only mode, torque
+// saturation and joint velocity limits. dt is an argument; no I/O.
+#pragma once
+#include <cstdint>
+
+#include "firmware/control/puma_rne.hpp"
+#include "firmware/core/fault.hpp"
+
+namespace exo::control::puma {
+
+// Abbreviated tau = H qdd + C qd + G in double (the generated header, evaluated once per call).
+Vec6 abbrev_torque(const Vec6& q, const Vec6& qd, const Vec6& qdd);
+Vec6 abbrev_gravity(const Vec6& q);
+Mat6 abbrev_mass_matrix(const Vec6& q);
+Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd);
+
+// A joint reference: position, velocity, acceleration.
+struct JointRef {
+  Vec6 q = Vec6::Zero(), qd = Vec6::Zero(), qdd = Vec6::Zero();
+};
+
+enum class CtMode : std::uint8_t {
+  kComputedTorqueAbbrev,  // eq. 3.2 with the generated abbreviated model
+  kComputedTorqueFull,    // eq. 3.2 with the full RNE
+  kJointPd,               // local joint PD only (Fig. 2-14 a), no model
+  kJointPdGravity,        // local joint PD plus the abbreviated gravity term
+};
+
+struct CtConfig {
+  CtMode mode = CtMode::kComputedTorqueAbbrev;
+  // Outer loop of eq. 3.2 (per joint): e'' + Kv e' + Kp e = 0, here wn = 30 rad/s, critically
+  // damped (wn T = 0.09 at the 3 ms control period).
+  Vec6 kp_per_s2 = Vec6::Constant(900.0);
+  Vec6 kv_per_s = Vec6::Constant(60.0);
+  // Joint PD modes: torque gains. Defaults: the same 20 rad/s bandwidth on the diagonal inertia
+  // of the stretched-out arm with rotor inertia (about 4, 7, 1.3, 0.2, 0.2, 0.2 kg m^2).
+  Vec6 pd_kp_nm_per_rad = (Vec6() << 1600, 2800, 520, 80, 80, 80).finished();
+  Vec6 pd_kd_nms_per_rad = (Vec6() << 160, 280, 52, 8, 8, 8).finished();
+  Vec6 torque_max_nm = Eigen::Map<const Vec6>(kTorqueMax_nm.data());
+  Vec6 velocity_max_radps = Eigen::Map<const Vec6>(kVelocityMax_radps.data());
+  // An actual joint speed above this factor times the limit is an overspeed fault.
+  double overspeed_factor = 1.25;
+};
+
+struct CtOutput {
+  Vec6 tau_nm = Vec6::Zero();
+  bool saturated = false;       // some joint torque was clipped
+  bool velocity_limited = false;  // the reference speed was clipped
+  bool overspeed = false;       // the arm moves faster than overspeed_factor x the limit
+};
+
+class ComputedTorque {
+ public:
+  explicit ComputedTorque(const CtConfig& cfg = {}) : cfg_(cfg) {}
+  const CtConfig& config() const { return cfg_; }
+  void set_mode(CtMode m) { cfg_.mode = m; }
+
+  // q, qd: measured joint state. Non-finite inputs give zero torque and overspeed = true.
+  CtOutput update(const JointRef& ref, const Vec6& q, const Vec6& qd);
+
+  std::uint32_t saturation_count() const { return saturations_; }
+  std::uint32_t velocity_limit_count() const { return velocity_limits_; }
+  std::uint32_t overspeed_count() const { return overspeeds_; }
+
+ private:
+  CtConfig cfg_;
+  Counter saturations_{}, velocity_limits_{}, overspeeds_{};
+};
+
+// Joint velocity from successive positions: backward difference through a first-order low-pass
+// (cut-off fc). The first sample gives zero velocity.
+class VelocityEstimator {
+ public:
+  explicit VelocityEstimator(double cutoff_hz = 50.0) : fc_hz_(cutoff_hz) {}
+  void reset() { primed_ = false; }
+  const Vec6& update(const Vec6& q, double dt_s);
+  const Vec6& velocity() const { return qd_; }
+
+ private:
+  double fc_hz_;
+  bool primed_ = false;
+  Vec6 q_prev_ = Vec6::Zero(), qd_ = Vec6::Zero();
+};
+
+}  // namespace exo::control::puma

@@ -1,0 +1,67 @@
+#include "firmware/control/puma_loop.hpp"
+
+namespace exo::control::puma {
+
+bool PumaLoop::engage(const Vec6& q, const std::array<double, 6>& ft) {
+  if (!q.allFinite()) return false;
+  const Pose p = forward(q);
+  if (!ft_.capture_bias(ft, p.R)) return false;
+  R_hold_ = p.R;
+  adm_.engage(p.p);
+  ref_ = JointRef{q, Vec6::Zero(), Vec6::Zero()};
+  vel_.reset();
+  engaged_ = true;
+  return true;
+}
+
+PumaLoopOutput PumaLoop::control(const Vec6& q, PumaLoopOutput out) {
+  const CtOutput c = ct_.update(ref_, q, vel_.velocity());
+  out.tau_nm = c.tau_nm;
+  out.overspeed = c.overspeed;
+  out.saturated = c.saturated;
+  return out;
+}
+
+PumaLoopOutput PumaLoop::step(const Vec6& q, const std::array<double, 6>& ft, bool ft_valid, double dt_s) {
+  PumaLoopOutput out;
+  vel_.update(q, dt_s);
+  if (!engaged_) engage(q, ft);
+  const Pose p = forward(q);
+  Wrench w;
+  if (!ft_valid || !ft_.hand_wrench_base(ft, p.R, w)) {
+    out.ft_fault = true;
+    w = Wrench{};
+  }
+  hand_ = w;
+  const CartesianTarget& tgt = adm_.update(w.force_n, p.p, dt_s);
+  JointRef r;
+  out.kin = cartesian_to_joint_ref(tgt, R_hold_, ref_.q, r);
+  if (out.kin == KinFault::kNone) {
+    ref_ = r;
+  } else {
+    // Keep the last reachable reference, at rest, and restart the virtual object there.
+    ref_.qd.setZero();
+    ref_.qdd.setZero();
+    adm_.engage(forward(ref_.q).p);
+  }
+  return control(q, out);
+}
+
+PumaLoopOutput PumaLoop::track(const JointRef& ref, const Vec6& q, double dt_s) {
+  vel_.update(q, dt_s);
+  ref_ = ref;
+  return control(q, PumaLoopOutput{});
+}
+
+PumaLoopOutput PumaLoop::hold(const Vec6& q, double dt_s) {
+  vel_.update(q, dt_s);
+  if (!hold_armed_ && q.allFinite()) {
+    q_hold_ = q;
+    hold_armed_ = true;
+    engaged_ = false;  // leaving SAFE_STOP re-engages from the pose then
+  }
+  ref_ = JointRef{q_hold_, Vec6::Zero(), Vec6::Zero()};
+  return control(q, PumaLoopOutput{});
+}
+
+}  // namespace exo::control::puma
