@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "firmware/control/puma_abbrev_dynamics.hpp"
+#include "firmware/core/fixed_point.hpp"
 
 namespace exo::control::puma {
 
@@ -53,6 +54,21 @@ Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd) {
   to_array(qd, a);
   abbrev::coriolis(abbrev::harmonics(t.s, t.c), a, c);
   return Eigen::Map<Vec6>(c);
+}
+
+Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
+  q16_16 s[6], c[6], a[6], b[6], tau[6];
+  for (int i = 0; i < 6; ++i) {
+    const q16_16 qi(q[i]);
+    s[i] = scalar::sin(qi);
+    c[i] = scalar::cos(qi);
+    a[i] = q16_16(qd[i]);
+    b[i] = q16_16(qdd[i]);
+  }
+  abbrev::torque(s, c, a, b, tau);
+  Vec6 out;
+  for (int i = 0; i < 6; ++i) out[i] = tau[i].to_double();
+  return out;
 }
 
 CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd) {

@@ -14,6 +14,8 @@ Vec6 abbrev_torque(const Vec6& q, const Vec6& qd, const Vec6& qdd);
 Vec6 abbrev_gravity(const Vec6& q);
 Mat6 abbrev_mass_matrix(const Vec6& q);
 Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd);
+// The same model evaluated in q16_16 (inputs rounded to q16_16, sin/cos from its table).
+Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd);
 
 // A joint reference: position, velocity, acceleration.
 struct JointRef {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "firmware/control/puma_abbrev_dynamics.hpp"
+#include "firmware/control/puma_control.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/control/puma_rne.hpp"
 
@@ -190,4 +191,24 @@ TEST(PumaAbbrev, RandomTrajectoryError) {
   for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct_of_overall(i), 1.0) << "joint " << i + 1;
   const double bound[6] = {1.1, 0.3, 0.65, 9.5, 15.0, 0.05};
   for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct(i), bound[i]) << "joint " << i + 1;
+}
+
+// The fixed-point build's extra error over the double abbreviated model. Bound: each of the
+// ~460 operations rounds by at most 2^-17 relative to its operand scale, sin/cos carry 2e-5, and
+// the inputs are rounded to 2^-16; the largest sums (joint 2: ~30 terms of up to 50 N m) make
+// a few 1e-3 N m (measured: 1.3e-3 N m on joint 2). Asserted at 0.005 N m.
+TEST(PumaAbbrev, FixedPointExtraErrorIsBounded) {
+  double worst[6] = {0, 0, 0, 0, 0, 0};
+  auto check = [&](const std::vector<Point>& pts) {
+    for (const Point& p : pts) {
+      const Vec6 d = (puma::abbrev_torque_q16(p.q, p.qd, p.qdd) - abbrev_torque(p)).cwiseAbs();
+      for (int i = 0; i < 6; ++i) worst[i] = std::max(worst[i], d[i]);
+    }
+  };
+  check(circle_trajectory());
+  check(random_trajectories(5, 14));
+  std::printf("q16_16 vs double abbreviated model, max |diff| [N m]:");
+  for (int i = 0; i < 6; ++i) std::printf(" %.5f", worst[i]);
+  std::printf("\n");
+  for (int i = 0; i < 6; ++i) EXPECT_LT(worst[i], 0.005) << "joint " << i + 1;
 }
