@@ -6,12 +6,14 @@
 
 namespace hapticctl {
 // Declarations of the sub-commands (definitions in cmd_*.cpp).
+int cmd_dynamics(int argc, char** argv);
 }  // namespace hapticctl
 
 namespace {
 
 const hapticctl::Command kCommands[] = {
     {"help", nullptr, "this text"},
+    {"dynamics", &hapticctl::cmd_dynamics, "PUMA 560 model torques, H, C qd, G at a state"},
 };
 
 void usage(std::FILE* out) {
