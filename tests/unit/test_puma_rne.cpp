@@ -7,29 +7,14 @@
 #include <random>
 
 #include "firmware/control/puma_rne.hpp"
+#include "tests/support/puma_kdl_chain.hpp"
 
 namespace puma = exo::control::puma;
 using puma::Vec6;
 
 namespace {
 
-// Modified DH: T(i-1,i) = [Rx(alpha) Tx(a) Tz(d)] Rz(theta). A fixed segment carries the bracket,
-// the joint segment carries the link's inertia in link frame i (KDL's segment tip frame).
-KDL::Chain make_chain() {
-  KDL::Chain chain;
-  for (int i = 0; i < puma::kDof; ++i) {
-    const auto& row = puma::kDh[static_cast<unsigned>(i)];
-    const KDL::Frame fixed = KDL::Frame(KDL::Rotation::RotX(row.alpha_rad)) * KDL::Frame(KDL::Vector(row.a_m, 0, 0)) *
-                             KDL::Frame(KDL::Vector(0, 0, row.d_m));
-    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), fixed));
-    const auto& c = puma::kCom_m[static_cast<unsigned>(i)];
-    const auto& in = puma::kInertia_kgm2[static_cast<unsigned>(i)];
-    const KDL::RigidBodyInertia I(puma::kMass_kg[static_cast<unsigned>(i)], KDL::Vector(c[0], c[1], c[2]),
-                                  KDL::RotationalInertia(in[0], in[1], in[2], 0, 0, 0));
-    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame::Identity(), I));
-  }
-  return chain;
-}
+KDL::Chain make_chain() { return exo::test::make_puma_kdl_chain(); }
 
 struct Sample {
   Vec6 q, qd, qdd;
