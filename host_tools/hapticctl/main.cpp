@@ -7,6 +7,7 @@
 namespace hapticctl {
 // Declarations of the sub-commands (definitions in cmd_*.cpp).
 int cmd_stability(int argc, char** argv);
+int cmd_dynamics(int argc, char** argv);
 }  // namespace hapticctl
 
 namespace {
@@ -14,6 +15,7 @@ namespace {
 const hapticctl::Command kCommands[] = {
     {"help", nullptr, "this text"},
     {"stability", hapticctl::cmd_stability, "stability limits of a scene file or a wall (--k --b) [--json]"},
+    {"dynamics", &hapticctl::cmd_dynamics, "PUMA 560 model torques, H, C qd, G at a state"},
 };
 
 void usage(std::FILE* out) {
