@@ -154,6 +154,19 @@ void LinkTask::enter_boot() {
   sdo_.reset();
 }
 
+void LinkTask::check_ready() {
+  const bool ready = t_->ready();
+  if (ready && !was_ready_) {
+    if (!booted_) {
+      booted_ = true;
+      enter_boot();  // the first time the channel carries frames: CiA 301 boot-up
+    } else {
+      next_hb_ns_ = now_ns_;  // a host (re)opened the channel: tell it our state at once
+    }
+  }
+  was_ready_ = ready;
+}
+
 void LinkTask::reset_stream() {
   stream_seen_ = false;
   stream_stale_ = false;
@@ -347,14 +360,13 @@ void LinkTask::run(Supervisor& sup, const TelemetrySample& tel, const exec::Tick
   if (lat > wake_max_ns_) wake_max_ns_ = lat;
   if (!t_) return;
 
-  const bool ready = t_->ready();
-  if (ready && !was_ready_) enter_boot();  // the host opened the channel (SLCAN O) or the bus is up
-  was_ready_ = ready;
+  check_ready();
 
   std::uint32_t n = 0;
   for (; n < kMaxFramesPerTick; ++n) {
     const link::Rx r = t_->receive();
     if (r.kind == link::Rx::Kind::kNone) break;
+    check_ready();  // a command on this line may have opened the SLCAN channel
     if (r.kind == link::Rx::Kind::kFrame) {
       count(LinkCounter::kRxFrames);
       handle_frame(r.frame);

@@ -94,6 +94,7 @@ class LinkTask final : public link::ObjectDictionary {
   void handle_nmt(const link::CanFrame& f);
   void handle_rx_event(link::LinkEvent e);
   void enter_boot();
+  void check_ready();
   void report_faults();
   void send_heartbeat(link::NmtState s);
   void send_telemetry();
@@ -105,6 +106,7 @@ class LinkTask final : public link::ObjectDictionary {
   link::SocketCanTransport can_{};
   link::Transport* t_ = nullptr;
   bool was_ready_ = false;
+  bool booted_ = false;
 
   std::uint8_t upload_[1024] = {};
   static_assert(sizeof(upload_) >= link::kSceneMaxBytes, "the upload buffer holds the largest scene");
