@@ -372,11 +372,14 @@ void LinkTask::run(Supervisor& sup, const TelemetrySample& tel, const exec::Tick
       handle_frame(r.frame);
     } else if (r.kind == link::Rx::Kind::kEvent) {
       handle_rx_event(r.event);
+    } else if (r.kind == link::Rx::Kind::kSkipped) {
+      continue;
     } else {
       count(LinkCounter::kIoErrors);
       break;  // a failing descriptor: try again next tick
     }
   }
+  check_ready();
   if (n == kMaxFramesPerTick) count(LinkCounter::kBudgetExhausted);
   if (n > max_frames_in_tick_) max_frames_in_tick_ = n;
 

@@ -88,7 +88,16 @@ bool SocketCanTransport::accepts(std::uint32_t id) const {
 
 Rx SocketCanTransport::receive() {
   Rx r;
-  if (fd_ < 0) return r;
+  bool more = false;
+  r = receive_one(more);
+  // A datagram with nothing for the caller (a filtered id, a warning) is not "queue empty".
+  if (r.kind == Rx::Kind::kNone && more) r.kind = Rx::Kind::kSkipped;
+  return r;
+}
+
+Rx SocketCanTransport::receive_one(bool& more) {
+  more = false;
+  Rx r;
   can_frame k{};
   const ssize_t got = ::read(fd_, &k, sizeof k);
   if (got < 0) {
@@ -99,6 +108,7 @@ Rx SocketCanTransport::receive() {
     return r;
   }
   if (got == 0) return r;
+  more = true;
   if (static_cast<std::size_t>(got) != sizeof k) {  // a CAN FD frame or a truncated datagram
     counters_.read_errors.inc();
     r.kind = Rx::Kind::kEvent;

@@ -37,6 +37,7 @@ class SocketCanTransport final : public Transport {
 
  private:
   bool accepts(std::uint32_t id) const;
+  Rx receive_one(bool& more);
   bool write_one(const CanFrame& f);  // false: would block (kept queued)
 
   int fd_ = -1;

@@ -14,7 +14,8 @@
 namespace exo::link {
 
 struct Rx {
-  enum class Kind : std::uint8_t { kNone, kFrame, kEvent, kError };
+  // kSkipped: something was read but carries nothing for the caller (more may be waiting).
+  enum class Kind : std::uint8_t { kNone, kFrame, kEvent, kError, kSkipped };
   Kind kind = Kind::kNone;
   CanFrame frame{};
   LinkEvent event = LinkEvent::kCount;  // kEvent: what happened (already answered, e.g. BEL)

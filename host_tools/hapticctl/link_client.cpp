@@ -114,7 +114,7 @@ bool LinkClient::recv(CanFrame& f, double timeout_s) {
       return true;
     }
     if (r.kind == Rx::Kind::kError) throw std::runtime_error("link: read failed (device gone?)");
-    if (r.kind == Rx::Kind::kEvent) continue;
+    if (r.kind == Rx::Kind::kEvent || r.kind == Rx::Kind::kSkipped) continue;
     const double left = end - now_s();
     if (left <= 0) return false;
     pollfd p{t_->fd(), POLLIN, 0};

@@ -1,0 +1,466 @@
+// The link task over a socketpair(AF_UNIX, SOCK_SEQPACKET) carrying struct can_frame (the
+// SocketCAN stand-in) and over a stream socketpair carrying SLCAN: NMT, heartbeat loss,
+// the surface stream (gaps, duplicates, staleness), bad lengths, unknown ids, SDO scene upload
+// (success, CRC mismatch, repeated segment, range refusal with its reason), the per-tick budget,
+// error frames and bus-off. Time is given to run() explicitly: no sleeping, no timing asserts.
+#include <gtest/gtest.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "firmware/app/link_task.hpp"
+#include "firmware/link/scene_codec.hpp"
+
+using namespace exo;
+using namespace exo::link;
+using exo::app::LinkTask;
+using exo::app::Supervisor;
+using exo::app::SupervisorState;
+
+namespace {
+
+constexpr std::uint64_t kMs = 1'000'000;
+
+struct CanRig {
+  int peer = -1;
+  SocketCanTransport can;
+  LinkTask link;
+  Supervisor sup;
+  app::TelemetrySample tel;
+  exec::TickInfo tick{0, 0, 0};
+  std::uint64_t now = 1'000 * kMs;
+  LinkSpec spec;
+
+  CanRig() {
+    int sv[2];
+    EXPECT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
+    peer = sv[1];
+    const CanFilter f[3] = {{0x000, 0x7FF}, {1, 0x07F}, {0x77F, 0x7FF}};
+    EXPECT_EQ(can.adopt(sv[0], f, 3), Status::kOk);
+    spec.kind = LinkSpec::Kind::kCan;
+    link.attach(can, spec);
+    sup.init_done();
+    step();  // boot-up
+    drain();
+  }
+  ~CanRig() {
+    link.close();
+    ::close(peer);
+  }
+  void step(std::uint64_t dt_ns = kMs) {
+    link.run(sup, tel, tick, now);
+    tick.slot += 1;
+    tick.deadline_ns += kMs;
+    tick.wake_ns = tick.deadline_ns;
+    now += dt_ns;
+  }
+  void put(const CanFrame& f) {
+    can_frame k{};
+    k.can_id = f.id;
+    k.can_dlc = f.len;
+    std::memcpy(k.data, f.data.data(), 8);
+    ASSERT_EQ(::write(peer, &k, sizeof k), static_cast<ssize_t>(sizeof k));
+  }
+  void put_raw(canid_t id, std::uint8_t dlc, std::initializer_list<std::uint8_t> d = {}) {
+    can_frame k{};
+    k.can_id = id;
+    k.can_dlc = dlc;
+    std::size_t i = 0;
+    for (auto b : d) k.data[i++] = b;
+    ASSERT_EQ(::write(peer, &k, sizeof k), static_cast<ssize_t>(sizeof k));
+  }
+  std::vector<CanFrame> drain() {
+    std::vector<CanFrame> out;
+    can_frame k{};
+    while (::recv(peer, &k, sizeof k, MSG_DONTWAIT) == static_cast<ssize_t>(sizeof k)) {
+      CanFrame f = make_frame(k.can_id & CAN_SFF_MASK, k.can_dlc);
+      std::memcpy(f.data.data(), k.data, 8);
+      out.push_back(f);
+    }
+    return out;
+  }
+  // The frames the firmware answers with after one more tick.
+  std::vector<CanFrame> exchange(const CanFrame& f) {
+    put(f);
+    step();
+    return drain();
+  }
+  static const CanFrame* find(const std::vector<CanFrame>& v, std::uint32_t id) {
+    for (const auto& f : v)
+      if (f.id == id) return &f;
+    return nullptr;
+  }
+  static bool has_emcy(const std::vector<CanFrame>& v, std::uint16_t code) {
+    for (const auto& f : v)
+      if (f.id == 0x081 && get_u16(f.data.data()) == code) return true;
+    return false;
+  }
+  void nmt(NmtCommand c) {
+    CanFrame f = make_frame(0, 2);
+    f.data[0] = static_cast<std::uint8_t>(c);
+    f.data[1] = 1;
+    put(f);
+    step();
+  }
+  std::uint32_t count(LinkCounter c) const { return link.counter(c); }
+
+  // SDO client helpers.
+  CanFrame sdo(std::uint8_t cmd, std::uint16_t idx, std::uint8_t sub, std::uint32_t v) {
+    const auto out = exchange(sdo::encode_sdo(0x601, cmd, idx, sub, v));
+    const CanFrame* r = find(out, 0x581);
+    EXPECT_NE(r, nullptr);
+    return r ? *r : CanFrame{};
+  }
+  // Returns the abort code of the last answer (0 if accepted).
+  std::uint32_t download(const std::vector<std::uint8_t>& blob, int repeat_segment = -1) {
+    CanFrame r = sdo(0x21, od::kSceneData, 1, static_cast<std::uint32_t>(blob.size()));
+    if (r.data[0] == 0x80) return get_u32(&r.data[4]);
+    std::uint8_t t = 0;
+    int seg = 0;
+    for (std::size_t off = 0; off < blob.size(); ++seg) {
+      const std::size_t n = std::min<std::size_t>(7, blob.size() - off);
+      const bool last = off + n == blob.size();
+      const std::uint8_t cmd = static_cast<std::uint8_t>(t | ((7 - n) << 1) | (last ? 1 : 0));
+      auto out = exchange(sdo::encode_segment(0x601, cmd, blob.data() + off, n));
+      if (seg == repeat_segment) out = exchange(sdo::encode_segment(0x601, cmd, blob.data() + off, n));
+      const CanFrame* a = find(out, 0x581);
+      if (!a) return 0xFFFFFFFF;
+      if (a->data[0] == 0x80) return get_u32(&a->data[4]);
+      off += n;
+      t ^= 0x10;
+    }
+    return 0;
+  }
+  std::string upload_string(std::uint16_t idx, std::uint8_t sub) {
+    CanFrame r = sdo(0x40, idx, sub, 0);
+    std::string s;
+    std::uint8_t t = 0;
+    for (int i = 0; i < 100 && r.data[0] != 0x80; ++i) {
+      r = sdo(static_cast<std::uint8_t>(0x60 | t), 0, 0, 0);
+      const unsigned n = 7u - ((r.data[0] >> 1) & 7u);
+      s.append(reinterpret_cast<const char*>(&r.data[1]), n);
+      if (r.data[0] & 1) break;
+      t ^= 0x10;
+    }
+    return s;
+  }
+};
+
+control::Scene wall_scene(double k) {
+  control::Scene s{};
+  control::set_name(s.name, "wall");
+  s.count = 1;
+  s.prims[0].kind = control::PrimitiveKind::kWall;
+  control::set_name(s.prims[0].name, "floor");
+  s.prims[0].wall.pos_m = -0.1;
+  s.prims[0].wall.k_npm = k;
+  s.prims[0].wall.b_nspm = 2.0;
+  return s;
+}
+
+std::vector<std::uint8_t> blob_of(const control::Scene& s) {
+  std::vector<std::uint8_t> b(kSceneMaxBytes);
+  b.resize(serialize_scene(s, b.data(), b.size()));
+  return b;
+}
+
+}  // namespace
+
+TEST(LinkTask, BootsAndObeysNmt) {
+  CanRig r;
+  EXPECT_EQ(r.link.nmt_state(), NmtState::kPreOperational);
+  r.nmt(NmtCommand::kStart);
+  EXPECT_EQ(r.sup.state(), SupervisorState::kActive);
+  EXPECT_EQ(r.link.nmt_state(), NmtState::kOperational);
+  for (int i = 0; i < 100; ++i) r.step();
+  const auto out = r.drain();
+  const CanFrame* hb = CanRig::find(out, 0x701);
+  ASSERT_NE(hb, nullptr);
+  EXPECT_EQ(hb->data[0], 0x05);  // operational
+  EXPECT_EQ(hb->data[1], static_cast<std::uint8_t>(SupervisorState::kActive));
+  EXPECT_NE(CanRig::find(out, 0x381), nullptr);  // telemetry flows in operational
+  r.nmt(NmtCommand::kStop);
+  EXPECT_EQ(r.sup.state(), SupervisorState::kReady);
+  EXPECT_EQ(r.link.nmt_state(), NmtState::kStopped);
+  // A command for another node is not ours.
+  CanFrame other = make_frame(0, 2);
+  other.data[0] = 0x01;
+  other.data[1] = 9;
+  r.exchange(other);
+  EXPECT_EQ(r.sup.state(), SupervisorState::kReady);
+}
+
+TEST(LinkTask, NmtStartRefusedInSafeStopIsCountedAndAnswered) {
+  CanRig r;
+  r.sup.latch(Fault::kCoilI2t);
+  r.step();
+  auto out = r.drain();
+  EXPECT_TRUE(CanRig::has_emcy(out, 0x4200));  // the latched fault, CiA 301 temperature class
+  CanFrame start = make_frame(0, 2);
+  start.data[0] = 0x01;
+  start.data[1] = 1;
+  out = r.exchange(start);
+  EXPECT_EQ(r.sup.state(), SupervisorState::kSafeStop);
+  EXPECT_EQ(r.count(LinkCounter::kNmtRefused), 1u);
+  EXPECT_TRUE(CanRig::has_emcy(out, emcy_code::kDeviceSpecific));
+  // Reset node clears the latch (and the EMCY "error reset" says so).
+  r.nmt(NmtCommand::kResetNode);
+  out = r.drain();
+  EXPECT_EQ(r.sup.state(), SupervisorState::kReady);
+  EXPECT_TRUE(CanRig::has_emcy(out, 0x0000));
+  const CanFrame* boot = CanRig::find(out, 0x701);
+  ASSERT_NE(boot, nullptr);
+  EXPECT_EQ(boot->data[0], 0x00);  // boot-up
+}
+
+TEST(LinkTask, HostHeartbeatLossLatchesSafeStop) {
+  CanRig r;
+  r.nmt(NmtCommand::kStart);
+  CanFrame hb = make_frame(0x77F, 1);
+  hb.data[0] = 0x05;
+  r.exchange(hb);
+  EXPECT_TRUE(r.link.host_watch_armed());
+  for (int i = 0; i < 400; ++i) r.step();  // 400 ms: within the 500 ms timeout
+  EXPECT_EQ(r.sup.state(), SupervisorState::kActive);
+  for (int i = 0; i < 200; ++i) r.step();
+  EXPECT_EQ(r.sup.state(), SupervisorState::kSafeStop);
+  EXPECT_TRUE(r.sup.faults().has(Fault::kHeartbeatLost));
+  EXPECT_EQ(r.count(LinkCounter::kHeartbeatLost), 1u);
+  EXPECT_TRUE(CanRig::has_emcy(r.drain(), 0x8130));
+}
+
+TEST(LinkTask, HostGoodbyeDisarmsTheWatchdog) {
+  CanRig r;
+  r.nmt(NmtCommand::kStart);
+  CanFrame hb = make_frame(0x77F, 1);
+  hb.data[0] = 0x05;
+  r.exchange(hb);
+  hb.data[0] = 0x04;  // stopped: the host leaves cleanly
+  r.exchange(hb);
+  for (int i = 0; i < 1000; ++i) r.step();
+  EXPECT_EQ(r.sup.state(), SupervisorState::kActive);
+  EXPECT_EQ(r.count(LinkCounter::kHeartbeatLost), 0u);
+}
+
+TEST(LinkTask, SurfaceStreamGapsDuplicatesAndStaleness) {
+  CanRig r;
+  // Outside operational a surface sample is ignored (and counted).
+  r.exchange(encode(SurfaceSample{0.01, 0, 0}, 1));
+  EXPECT_EQ(r.count(LinkCounter::kPdoNotOperational), 1u);
+  r.nmt(NmtCommand::kStart);
+  r.exchange(encode(SurfaceSample{0.010, 0, 1}, 1));
+  r.exchange(encode(SurfaceSample{0.011, 0, 2}, 1));
+  EXPECT_NEAR(r.link.surface_pos_m(), 0.011, 1e-6);
+  EXPECT_EQ(r.count(LinkCounter::kSequenceGaps), 0u);
+  auto out = r.exchange(encode(SurfaceSample{0.015, 0, 6}, 1));  // 3 lost: a gap, but newer data
+  EXPECT_EQ(r.count(LinkCounter::kSequenceGaps), 1u);
+  EXPECT_NEAR(r.link.surface_pos_m(), 0.015, 1e-6);
+  r.exchange(encode(SurfaceSample{0.099, 0, 6}, 1));  // duplicate: counted, not applied
+  r.exchange(encode(SurfaceSample{0.099, 0, 4}, 1));  // older: counted, not applied
+  EXPECT_EQ(r.count(LinkCounter::kSequenceGaps), 3u);
+  EXPECT_NEAR(r.link.surface_pos_m(), 0.015, 1e-6);
+  r.drain();
+  for (int i = 0; i < 60; ++i) r.step();  // > 50 ms without a sample
+  EXPECT_TRUE(r.link.stream_stale());
+  EXPECT_EQ(r.count(LinkCounter::kStaleStreams), 1u);
+  EXPECT_TRUE(CanRig::has_emcy(r.drain(), 0x8250));
+  // A new stream after staleness starts afresh: no gap for its first sequence number.
+  r.exchange(encode(SurfaceSample{0.02, 0, 0}, 1));
+  EXPECT_FALSE(r.link.stream_stale());
+  EXPECT_EQ(r.count(LinkCounter::kSequenceGaps), 3u);
+}
+
+TEST(LinkTask, WrongDlcAndUnknownIdsAreCountedAndAnswered) {
+  CanRig r;
+  r.nmt(NmtCommand::kStart);
+  CanFrame s = encode(SurfaceSample{0.01, 0, 1}, 1);
+  s.len = 5;
+  auto out = r.exchange(s);
+  EXPECT_EQ(r.count(LinkCounter::kBadLengths), 1u);
+  EXPECT_TRUE(CanRig::has_emcy(out, 0x8210));
+  CanFrame n = make_frame(0, 1);  // NMT with one byte
+  r.exchange(n);
+  EXPECT_EQ(r.count(LinkCounter::kBadLengths), 2u);
+  out = r.exchange(make_frame(0x301, 8));  // RPDO2: not used by this node
+  EXPECT_EQ(r.count(LinkCounter::kUnknownIds), 1u);
+  EXPECT_TRUE(CanRig::has_emcy(out, emcy_code::kDeviceSpecific));
+  r.put_raw(0x123, 9);  // DLC 9 on the wire: refused by the transport
+  r.step();
+  EXPECT_EQ(r.count(LinkCounter::kBadLengths), 3u);
+  // SDO with a short frame: counted and answered with an abort.
+  CanFrame q = sdo::encode_sdo(0x601, 0x40, 0x1000, 0, 0);
+  q.len = 4;
+  out = r.exchange(q);
+  const CanFrame* a = CanRig::find(out, 0x581);
+  ASSERT_NE(a, nullptr);
+  EXPECT_EQ(a->data[0], 0x80);
+  EXPECT_EQ(r.count(LinkCounter::kBadLengths), 4u);
+}
+
+TEST(LinkTask, ScenesUploadCheckedAndRefusedWithReasons) {
+  CanRig r;
+  EXPECT_EQ(r.download(blob_of(wall_scene(2333))), 0u);
+  EXPECT_EQ(r.link.scene_generation(), 1u);
+  EXPECT_NEAR(r.link.last_scene().prims[0].wall.k_npm, 2333, 1e-9);
+
+  // One flipped bit anywhere: CRC mismatch, nothing applied.
+  auto bad = blob_of(wall_scene(3000));
+  bad[20] ^= 0x04;
+  EXPECT_EQ(r.download(bad), sdo::abort_code::kCrc);
+  EXPECT_EQ(r.count(LinkCounter::kCrcErrors), 1u);
+  EXPECT_EQ(r.link.scene_generation(), 1u);
+  EXPECT_NEAR(r.link.last_scene().prims[0].wall.k_npm, 2333, 1e-9);
+
+  // A repeated segment: the toggle bit did not alternate.
+  EXPECT_EQ(r.download(blob_of(wall_scene(3000)), 3), sdo::abort_code::kToggle);
+  EXPECT_EQ(r.link.scene_generation(), 1u);
+
+  // Out of range (K above SceneLimits::kMaxStiffnessNpm): refused naming primitive 0, field k_npm.
+  const std::uint32_t code = r.download(blob_of(wall_scene(50000)));
+  EXPECT_EQ(code & 0xFFFF0000u, sdo::abort_code::kSceneField);
+  EXPECT_EQ((code >> 8) & 0xFFu, 0u);
+  EXPECT_STREQ(field_name(control::PrimitiveKind::kWall, static_cast<std::uint8_t>(code & 0xFF)), "k_npm");
+  const std::string why = r.upload_string(od::kSceneStatus, 5);
+  EXPECT_NE(why.find("floor.k_npm"), std::string::npos) << why;
+  EXPECT_EQ(r.link.scene_generation(), 1u);
+  EXPECT_EQ(r.sdo(0x40, od::kSceneStatus, 4, 0).data[4], 2u);  // CRC and range (the toggle abort is the SDO's)
+  EXPECT_EQ(r.upload_string(od::kDeviceName, 0), "exohaptics sim");
+}
+
+TEST(LinkTask, AdmissionVerdictFromTheHapticsPortIsTheAnswer) {
+  CanRig r;
+  app::HapticsLinkPort port;
+  port.offer_scene = [](void*, const control::Scene& s) {
+    control::SceneError e{};
+    if (s.prims[0].wall.k_npm > 4000)
+      control::set_error(e, Status::kOutOfRange, 0, "floor", "k_npm", s.prims[0].wall.k_npm, 4000, "above K_max");
+    return e;
+  };
+  r.link.bind(port);
+  EXPECT_EQ(r.download(blob_of(wall_scene(3000))), 0u);
+  const std::uint32_t code = r.download(blob_of(wall_scene(5000)));
+  EXPECT_EQ(code, sdo::abort_code::kSceneAdmission | scene_field_detail(0, 2));
+  EXPECT_EQ(r.link.scene_generation(), 1u);
+  EXPECT_NEAR(r.link.last_scene().prims[0].wall.k_npm, 3000, 1e-9);  // the old scene stays
+}
+
+TEST(LinkTask, SdoTransferTimesOut) {
+  CanRig r;
+  r.sdo(0x21, od::kSceneData, 1, 100);
+  for (int i = 0; i < 1100; ++i) r.step();
+  const auto out = r.drain();
+  const CanFrame* a = CanRig::find(out, 0x581);
+  ASSERT_NE(a, nullptr);
+  EXPECT_EQ(get_u32(&a->data[4]), sdo::abort_code::kTimeout);
+  EXPECT_EQ(r.count(LinkCounter::kSdoTimeouts), 1u);
+}
+
+TEST(LinkTask, AFloodIsBoundedPerTick) {
+  CanRig r;
+  for (int i = 0; i < 100; ++i) r.put(make_frame(0x7FF, 0));  // not ours: filtered in user space
+  for (int i = 0; i < 40; ++i) r.put(make_frame(0x77F, 1));
+  r.step();
+  EXPECT_EQ(r.count(LinkCounter::kBudgetExhausted), 1u);
+  EXPECT_LE(r.count(LinkCounter::kRxFrames), LinkTask::kMaxFramesPerTick);
+  for (int i = 0; i < 10; ++i) r.step();
+  EXPECT_EQ(r.count(LinkCounter::kRxFrames), 40u);  // the rest over the next ticks
+}
+
+TEST(LinkTask, ErrorFramesAndBusOff) {
+  CanRig r;
+  r.put_raw(CAN_ERR_FLAG | CAN_ERR_CRTL, 8, {0, CAN_ERR_CRTL_RX_PASSIVE});
+  r.step();
+  EXPECT_EQ(r.count(LinkCounter::kErrorPassive), 1u);
+  EXPECT_TRUE(CanRig::has_emcy(r.drain(), 0x8120));
+  r.put_raw(CAN_ERR_FLAG | CAN_ERR_BUSOFF, 8);
+  r.step();
+  EXPECT_TRUE(r.can.bus_off());
+  EXPECT_EQ(r.can.send(make_frame(0x181, 0)), Status::kNotReady);
+  for (int i = 0; i < 200; ++i) r.step();
+  EXPECT_TRUE(r.drain().empty());  // nothing is sent while bus-off
+  r.put_raw(CAN_ERR_FLAG | CAN_ERR_RESTARTED, 8);
+  r.step();
+  EXPECT_FALSE(r.can.bus_off());
+  EXPECT_EQ(r.count(LinkCounter::kBusOff), 1u);
+  EXPECT_TRUE(CanRig::has_emcy(r.drain(), 0x8140));
+}
+
+TEST(LinkTask, KernelSocketCanWhenAvailable) {
+  SocketCanTransport t;
+  const CanFilter f{0, 0};
+  const Status st = t.open("vcan0", &f, 1);
+  if (st == Status::kUnsupported) GTEST_SKIP() << "this kernel has no SocketCAN (EAFNOSUPPORT): kernel CAN test skipped";
+  if (st != Status::kOk) GTEST_SKIP() << "no vcan0 interface (ip link add vcan0 type vcan): kernel CAN test skipped";
+  EXPECT_EQ(t.send(make_frame(0x701, 1)), Status::kOk);
+  t.flush();
+  EXPECT_EQ(t.counters().tx_frames, 1u);
+}
+
+// SLCAN over a stream socketpair: the LAWICEL side of the same link task.
+TEST(LinkTaskSlcan, BadBytesAreAnsweredWithBelAndCounted) {
+  int sv[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
+  auto t = std::make_unique<SlcanStreamTransport>(SlcanStreamTransport::Role::kDevice);
+  ASSERT_EQ(t->adopt(sv[0]), Status::kOk);
+  auto link = std::make_unique<LinkTask>();
+  LinkSpec spec;
+  spec.kind = LinkSpec::Kind::kPty;
+  link->attach(*t, spec);
+  Supervisor sup;
+  sup.init_done();
+  app::TelemetrySample tel;
+  exec::TickInfo tick{0, 0, 0};
+  std::uint64_t now = kMs;
+  auto run = [&](int n) {
+    for (int i = 0; i < n; ++i) {
+      link->run(sup, tel, tick, now);
+      ++tick.slot;
+      now += kMs;
+    }
+  };
+  auto read_all = [&]() {
+    std::string s;
+    char b[4096];
+    ssize_t k;
+    while ((k = ::recv(sv[1], b, sizeof b, MSG_DONTWAIT)) > 0) s.append(b, static_cast<std::size_t>(k));
+    return s;
+  };
+  run(200);
+  EXPECT_EQ(read_all(), "");  // no frame before O
+  const std::string open = "\rC\rS8\rO\r";
+  ASSERT_EQ(::write(sv[1], open.data(), open.size()), static_cast<ssize_t>(open.size()));
+  run(2);
+  std::string got = read_all();
+  EXPECT_EQ(got.substr(0, 4), "\r\r\rt");  // empty line ignored; C, S8, O acknowledged
+  EXPECT_EQ(got.substr(3, 6), "t70180");  // then the boot-up heartbeat
+  std::mt19937 rng(1);
+  std::string junk;
+  for (int i = 0; i < 3000; ++i) {
+    char c = static_cast<char>(rng() & 0x7F);
+    if (c == '\r' || c == '\n' || c == '\a') c = 'x';
+    junk.push_back(c);
+    if (i % 20 == 19) junk.push_back('\r');
+  }
+  junk += std::string(200, 'A') + "\r";  // one over-long line
+  ASSERT_EQ(::write(sv[1], junk.data(), junk.size()), static_cast<ssize_t>(junk.size()));
+  run(300);
+  got = read_all();
+  const auto bels = static_cast<std::uint32_t>(std::count(got.begin(), got.end(), '\a'));
+  EXPECT_GE(link->counter(LinkCounter::kMalformedLines), 140u);  // ~151 lines, a few may be valid commands
+  EXPECT_EQ(bels, link->counter(LinkCounter::kMalformedLines));  // each one answered BEL
+  EXPECT_EQ(t->counters().overlong_lines, 1u);
+  // Still working: NMT start over SLCAN.
+  const std::string start = "t00020101\r";
+  ASSERT_EQ(::write(sv[1], start.data(), start.size()), static_cast<ssize_t>(start.size()));
+  run(2);
+  EXPECT_EQ(sup.state(), SupervisorState::kActive);
+  link->close();
+  ::close(sv[1]);
+}
