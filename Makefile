@@ -234,10 +234,12 @@ $(FB)/%: tests/fuzz/%.cpp $(FUZZ_FW_SRCS) | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(Q)clang++ $(FUZZ_FLAGS) $< $(filter-out firmware/core/alloc_guard.cpp,$(FUZZ_FW_SRCS)) -o $@
 
+# A crash fails the target (the log is kept beside the corpus).
 fuzz: $(FUZZ_BINS)
-	@set -e; for f in $(FUZZ_BINS); do echo "== fuzz $$f ($(FUZZ_SECONDS) s)"; \
-	  mkdir -p $(FB)/corpus/$$(basename $$f); \
-	  $$f -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FB)/corpus/$$(basename $$f) 2>&1 | tail -n 3; done
+	@set -e; for f in $(FUZZ_BINS); do n=$$(basename $$f); echo "== fuzz $$f ($(FUZZ_SECONDS) s)"; \
+	  mkdir -p $(FB)/corpus/$$n; \
+	  if $$f -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FB)/corpus/$$n > $(FB)/$$n.log 2>&1; then \
+	    tail -n 3 $(FB)/$$n.log; else tail -n 30 $(FB)/$$n.log; echo "fuzz: $$n FAILED (log $(FB)/$$n.log)"; exit 1; fi; done
 
 # ---------------------------------------------------------------------------- run and install
 RUN_ARGS ?=

@@ -33,14 +33,17 @@ int cmd_check(int argc, char** argv) {
 
 int cmd_push(int argc, char** argv) {
   const char* path = nullptr;
-  bool check = true;
+  bool check = true, corrupt = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--no-check")) check = false;
+    else if (!std::strcmp(argv[i], "--inject-crc-error")) corrupt = true;
     else if (!path) path = argv[i];
     else path = nullptr, i = argc;
   }
   if (!path) {
-    std::fprintf(stderr, "usage: hapticctl push SCENE.toml [--no-check]\n  --no-check  skip the local stability check (the firmware still judges)\n");
+    std::fprintf(stderr, "usage: hapticctl push SCENE.toml [--no-check] [--inject-crc-error]\n"
+                 "  --no-check          skip the local checks (the firmware still judges)\n"
+                 "  --inject-crc-error  flip one bit after the CRC is computed (tests the firmware's check)\n");
     return 2;
   }
   SceneCheck c = load_scene(path);
@@ -63,6 +66,7 @@ int cmd_push(int argc, char** argv) {
   }
   blob.resize(n);
   const std::uint32_t crc = get_u32(blob.data() + n - 4);
+  if (corrupt) blob[n / 2] ^= 0x01;  // a test aid: one flipped bit the firmware must catch
   LinkClient link(require_link());
   const bool tty = isatty(2);
   const double t0 = LinkClient::now_s();

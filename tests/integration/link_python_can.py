@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""An independent client: python-can (Debian python3-can) with its `slcan` interface on the
+image's pty receives the heartbeat and the telemetry TPDOs, and the firmware obeys its NMT start."""
+import os, re, subprocess, sys, time
+
+try:
+    import can
+except ImportError:
+    print("SKIP: python3-can is not installed (make deps)")
+    sys.exit(0)
+
+image = os.path.join(os.environ["EXO_BUILD"], "exohaptics")
+img = subprocess.Popen([image, "--allow-non-rt", "--duration", "15", "--link", "pty,node=5"],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+m = re.search(r"link pty (\S+)", img.stdout.readline())
+failures = []
+
+
+def check(what, cond, detail=""):
+    print(("ok   " if cond else "FAIL ") + what + (f"  [{detail}]" if detail and not cond else ""))
+    if not cond:
+        failures.append(what)
+
+
+def collect(bus, seconds):
+    frames = []
+    end = time.time() + seconds
+    while time.time() < end:
+        msg = bus.recv(0.05)
+        if msg is not None:
+            frames.append(msg)
+    return frames
+
+
+try:
+    check("the image printed its pty", m is not None)
+    bus = can.Bus(interface="slcan", channel=m.group(1), bitrate=1000000, sleep_after_open=0)
+    check("version in the python-can format", bus.get_version(1.0) == (10, 13))
+    sn = bus.get_serial_number(1.0)
+    check("serial number answered (%r)" % sn, sn is not None and len(sn) == 4)
+    frames = collect(bus, 0.6)
+    hbs = [f for f in frames if f.arbitration_id == 0x705]
+    check("heartbeats from node 5 (%d)" % len(hbs), len(hbs) >= 3)
+    # (The boot-up message went out on `O`; python-can's get_version() read past it.)
+    check("pre-operational before the start", hbs and hbs[-1].data[0] == 0x7F, [bytes(h.data).hex() for h in hbs])
+    check("no telemetry before NMT start", not any(f.arbitration_id in (0x185, 0x285, 0x385, 0x485) for f in frames))
+    bus.send(can.Message(arbitration_id=0x000, data=[0x01, 0x05], is_extended_id=False))  # NMT start node 5
+    frames = collect(bus, 1.0)
+    hbs = [f for f in frames if f.arbitration_id == 0x705]
+    check("heartbeat says operational and the supervisor ACTIVE",
+          hbs and hbs[-1].data[0] == 0x05 and hbs[-1].data[1] == 2, [bytes(h.data).hex() for h in hbs])
+    ids = {f.arbitration_id for f in frames}
+    check("telemetry TPDO1..4 arrive", {0x185, 0x285, 0x385, 0x485} <= ids, sorted(hex(i) for i in ids))
+    tp3 = [f for f in frames if f.arbitration_id == 0x385]
+    ticks = [int.from_bytes(bytes(f.data[0:4]), "little") for f in tp3]
+    check("TPDO3 ticks increase (%d samples)" % len(ticks), len(ticks) >= 20 and all(b > a for a, b in zip(ticks, ticks[1:])))
+    check("TPDO3 reports ACTIVE/operational", tp3 and tp3[-1].data[4] == 2 and tp3[-1].data[5] == 0x05)
+    # 50 Hz default telemetry divider on a serial link (docs/link.md): 1 s gives about 50.
+    check("telemetry rate near the 50 Hz default (%d in 1 s)" % len(tp3), 30 <= len(tp3) <= 55)
+    bus.send(can.Message(arbitration_id=0x000, data=[0x02, 0x05], is_extended_id=False))  # NMT stop
+    frames = collect(bus, 0.4)
+    hbs = [f for f in frames if f.arbitration_id == 0x705]
+    check("NMT stop obeyed", hbs and hbs[-1].data[0] == 0x04 and hbs[-1].data[1] == 1, [bytes(h.data).hex() for h in hbs])
+    bus.send(can.Message(arbitration_id=0x000, data=[0x82, 0x00], is_extended_id=False))  # reset comm, all nodes
+    frames = collect(bus, 0.4)
+    hbs = [bytes(f.data).hex() for f in frames if f.arbitration_id == 0x705]
+    check("reset communication: boot-up, then pre-operational", len(hbs) >= 2 and hbs[0][:2] == "00" and hbs[-1][:2] == "7f", hbs)
+    bus.shutdown()
+finally:
+    img.terminate()
+    out, err = img.communicate(timeout=10)
+check("image exited cleanly", img.returncode == 0, err[-300:])
+print("%d failure(s)" % len(failures))
+sys.exit(1 if failures else 0)
