@@ -231,3 +231,21 @@ TEST(LinkSpec, ParsesEveryForm) {
                           "pty,node=128", "pty,speed=3", "pty,node", "pty,node=7,host=7", "can:averyveryverylongname"})
     EXPECT_FALSE(parse_link_spec(bad, s, err, sizeof err)) << bad;
 }
+
+// docs/link.md, "Bandwidth": the default dividers keep each configuration under 50 % load.
+TEST(Bandwidth, DefaultDividersStayUnderHalfLoad) {
+  const double tick_hz = 1000.0, hb_hz = 1000.0 / kDefaultHeartbeatMs, stream_hz = 100.0;
+  // Serial 115200 8N1: 10 bits per character, each direction on its own wire.
+  const double chars_per_s = 115200.0 / 10.0;
+  const double tel_hz = tick_hz / kDefaultTelemetryDividerSerial;
+  const double dev_to_host = tel_hz * kTelemetryFrameCount * slcan::line_bytes(8) + hb_hz * slcan::line_bytes(8) +
+                             (stream_hz + hb_hz) * 2.0;  // "z\r" for every host frame
+  const double host_to_dev = stream_hz * slcan::line_bytes(8) + hb_hz * slcan::line_bytes(1);
+  EXPECT_LT(dev_to_host / chars_per_s, 0.5) << dev_to_host;
+  EXPECT_LT(host_to_dev / chars_per_s, 0.5) << host_to_dev;
+  EXPECT_NEAR(chars_per_s / slcan::line_bytes(8), 523.6, 0.1);  // link-facts.md: ~520 frames/s
+  // CAN 1 Mbit/s, one shared bus; worst-case stuffed 8-byte frame 135 bits, 1-byte 65.
+  const double can_tel_hz = tick_hz / kDefaultTelemetryDividerCan;
+  const double bits = can_tel_hz * kTelemetryFrameCount * 135 + hb_hz * 135 + hb_hz * 65 + 1000.0 * 135;  // 1 kHz stream
+  EXPECT_LT(bits / 1e6, 0.5) << bits;
+}
