@@ -184,7 +184,7 @@ host: $(HAPTICCTL) $(CLAYSIM)
 $(B)/tests/%: $(B)/obj/tests/unit/%.o $(TEST_SUP_OBJS) $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB)
 	@mkdir -p $(@D)
 	@$(if $(filter 1,$(V)),,echo "  LD    $@")
-	$(Q)$(CXX) $(HOST_CXXFLAGS) $< $(TEST_SUP_OBJS) $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB) $(WRAP_LDFLAGS) $(TEST_LDLIBS) $(BOARD_LDLIBS) -o $@
+	$(Q)$(CXX) $(HOST_CXXFLAGS) $< $(TEST_SUP_OBJS) $(GUARD_OBJ) $(HOST_LIB) $(FW_LIB) $(WRAP_LDFLAGS) $(TEST_LDLIBS) $(BOARD_LDLIBS) -o $@
 
 # ctest runs a CTestTestfile.cmake written here: one entry per unit binary and per
 # integration script, so the summary counts every suite.
@@ -218,7 +218,8 @@ dyngen:
 	$(PYTHON) host_tools/dyngen/puma_dyngen.py --out firmware/control/puma_abbrev_dynamics.hpp
 
 # ---------------------------------------------------------------------------- benchmarks
-$(B)/bench/%: $(B)/obj/tests/bench/%.o $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB)
+# Host code first: it uses firmware/control and firmware/link (static libraries resolve left to right).
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(GUARD_OBJ) $(HOST_LIB) $(FW_LIB)
 	@mkdir -p $(@D)
 	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) -lbenchmark -lpthread -lorocos-kdl -lpng -lm $(BOARD_LDLIBS) -o $@
 

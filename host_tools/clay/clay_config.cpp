@@ -2,8 +2,11 @@
 #define TOML_EXCEPTIONS 0
 #include "host_tools/clay/clay_config.hpp"
 
+#include "firmware/control/scene_toml.hpp"
+
 #include <toml++/toml.h>
 
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -82,6 +85,8 @@ ClayParams parse_clay_params(std::string_view toml_text, const std::string& src)
       p.rate_hz = number(src, node, k);
     } else if (k == "lead_periods") {
       p.lead_periods = number(src, node, k);
+    } else if (k == "start_fraction") {
+      p.start_fraction = number(src, node, k);
     } else if (k == "hold_fraction") {
       p.hold_fraction = number(src, node, k);
     } else if (k == "nodes") {
@@ -92,6 +97,8 @@ ClayParams parse_clay_params(std::string_view toml_text, const std::string& src)
       p.axis_sign = number(src, node, k);
     } else if (k == "force_sign") {
       p.force_sign = number(src, node, k);
+    } else if (k == "scene") {
+      p.scene_path = text(src, node, k);
     } else if (k == "png") {
       p.png_path = text(src, node, k);
     } else if (k == "png_sequence_dir") {
@@ -118,12 +125,49 @@ ClayParams parse_clay_params(std::string_view toml_text, const std::string& src)
   return p;
 }
 
-ClayParams load_clay_params(const std::string& path) {
+std::string slurp(const std::string& path, const char* what) {
   std::ifstream f(path);
-  if (!f) throw std::runtime_error("cannot open clay file '" + path + "'");
+  if (!f) throw std::runtime_error(std::string("cannot open ") + what + " '" + path + "'");
   std::ostringstream ss;
   ss << f.rdbuf();
-  return parse_clay_params(ss.str(), path);
+  return ss.str();
+}
+
+void apply_scene(ClayParams& p, const exo::control::Scene& scene, const std::string& scene_name) {
+  for (std::uint8_t i = 0; i < scene.count; ++i) {
+    const exo::control::Primitive& pr = scene.prims[i];
+    if (pr.kind != exo::control::PrimitiveKind::kClay) continue;
+    const exo::control::ClayParams& c = pr.clay;
+    // The firmware's wall pushes out of the clay along +axis (side below) or -axis (above); the
+    // clay model always has its clay below, so an "above" scene is mirrored.
+    p.axis_sign = c.side == exo::control::Side::kBelow ? 1.0 : -1.0;
+    p.force_sign = p.axis_sign;
+    p.stiffness_n_per_m = c.k_npm;
+    p.yield_force_n = c.yield_force_n;
+    p.origin_m.y() = p.axis_sign * c.pos_m - p.size_m.y();  // the block's top is the scene's surface
+    return;
+  }
+  throw std::runtime_error(scene_name + ": the scene has no clay primitive");
+}
+
+ClayParams load_clay_params(const std::string& path) {
+  const std::string text = slurp(path, "clay file");
+  ClayParams p = parse_clay_params(text, path);
+  if (!p.scene_path.empty()) {
+    // Relative to the clay file, so a scenes/ pair works from any directory.
+    const std::filesystem::path sp = std::filesystem::path(path).parent_path() / p.scene_path;
+    exo::control::Scene scene{};
+    exo::control::SceneParseError err{};
+    if (!exo::control::parse_scene_toml(slurp(sp.string(), "scene file"), sp.string(), scene, err))
+      throw std::runtime_error(std::string(err.message.data()));
+    apply_scene(p, scene, sp.string());
+    try {
+      p.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(path + " with " + sp.string() + ": " + e.what());
+    }
+  }
+  return p;
 }
 
 }  // namespace clay

@@ -32,7 +32,8 @@ void ClayParams::validate() const {
   require(max_flow_mps > 0.0 && max_flow_mps <= 10.0, "max_flow_mps", "between 0 and 10 m/s");
   require(rate_hz >= 30.0 && rate_hz <= 100.0, "rate_hz", "between 30 and 100 Hz");
   require(lead_periods >= 0.0 && lead_periods <= 2.0, "lead_periods", "between 0 and 2");
-  require(hold_fraction > 0.0 && hold_fraction <= 1.0, "hold_fraction", "between 0 and 1");
+  require(start_fraction > 0.5 && start_fraction <= 1.0, "start_fraction", "between 0.5 and 1");
+  require(hold_fraction > 0.0 && hold_fraction <= start_fraction, "hold_fraction", "between 0 and start_fraction");
   require(nodes >= 2 && nodes <= 257, "nodes", "between 2 and 257");
   require(newton_steps >= 0 && newton_steps <= 50, "newton_steps", "between 0 and 50");
   require(axis_sign == 1.0 || axis_sign == -1.0, "axis_sign", "1 or -1");
@@ -60,7 +61,7 @@ ClayModel::Step ClayModel::step(double t_s, double finger_m, double finger_vel_m
   s.where = contact_.find(vol_, p_.finger_x_m, p_.finger_z_m, p_.newton_steps);
   s.surface_m = s.where.found ? s.where.point.y() : before;
   s.contact = valid && s.where.found && force_n > 0.0 && finger_m <= s.surface_m;
-  const double gate = last_.plastic ? p_.hold_fraction * p_.yield_force_n : p_.yield_force_n;
+  const double gate = (last_.plastic ? p_.hold_fraction : p_.start_fraction) * p_.yield_force_n;
   if (valid && s.where.found && force_n >= gate) {
     // Plastic flow: the spring of the firmware's wall is to carry the yield force.
     const double lead_m = p_.lead_periods / p_.rate_hz * std::min(finger_vel_mps, 0.0);

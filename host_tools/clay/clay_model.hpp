@@ -43,11 +43,14 @@ struct ClayParams {
   // Model update rate, Hz (30-100; slow updates feel "chunky", section 5.3.3).
   double rate_hz = 50.0;
   // Plastic flow places the surface where finger + F_y / K will be half a model period ahead
-  // (lead_periods = 0.5), so the wall's force averages F_y between updates instead of rising
-  // above it by K v T; 0 puts it at the current finger position.
-  double lead_periods = 0.5;
-  // Once flowing, the flow continues while the force stays above hold_fraction * F_y (the lead
-  // lowers the force just after an update).
+  // (lead_periods = 0.5), so a plain spring-damper wall's force averages F_y between updates
+  // instead of rising above it by K v T. 0 (default) puts it at the current finger position, which
+  // is exactly where the firmware's clay wall, yielding locally, has put it.
+  double lead_periods = 0.0;
+  // Flow starts when the force reaches start_fraction * F_y (the firmware clamps its clay force at
+  // F_y, and the telemetry quantises it) and continues while it stays above hold_fraction * F_y
+  // (a lead lowers the force just after an update).
+  double start_fraction = 0.97;
   double hold_fraction = 0.8;
   // Contact search: nodal-mapping grid and Newton steps.
   int nodes = 17;
@@ -56,6 +59,9 @@ struct ClayParams {
   // of the clay (upward) = force_sign * force_n.
   double axis_sign = 1.0;
   double force_sign = 1.0;
+  // The scene file (relative to the clay file) whose clay primitive gives the stiffness, the yield
+  // force, the surface position (the block's top) and the side; empty: the values above.
+  std::string scene_path;
   // Outputs (empty: none): a PNG of the final state, and a PNG every png_every updates into
   // png_sequence_dir (rendered at the end, never inside the stream loop).
   std::string png_path;

@@ -1,9 +1,10 @@
-// claysim: the clay in a host-only closed loop, without hapticctl or the firmware: a 1 kHz
-// spring-damper wall around the streamed surface (what the firmware renders, section 5.3.3), a
-// finger-and-hand model driven toward a scripted press, and the clay source updating at its rate.
+// claysim: the clay in a host-only closed loop, without hapticctl or the image: the firmware's clay
+// wall law (exo::control::Clay, section 5.3.3) or a plain spring-damper at 1 kHz around the
+// streamed surface, a finger-and-hand model driven toward a scripted press, and the clay source
+// updating at its rate.
 // Writes the trace as CSV and the PNGs the clay file asks for.
 //
-//   claysim [--clay FILE] [--press DEPTH_M[,DEPTH_M...]] [--rate HZ] [--csv FILE] [--png FILE] [--frames DIR]
+//   claysim [--clay FILE] [--press DEPTH_M[,DEPTH_M...]] [--rate HZ] [--plain-wall] [--csv FILE] [--png FILE] [--frames DIR]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/control/environments.hpp"
 #include "host_tools/clay/clay_config.hpp"
 #include "host_tools/clay/clay_source.hpp"
 
@@ -20,8 +22,10 @@ namespace {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: claysim [--clay FILE] [--press DEPTH_M[,DEPTH_M...]] [--rate HZ] [--csv FILE] [--png FILE] [--frames DIR]\n"
-               "  each press takes the hand's intent DEPTH_M below the clay surface and back (1.5 s)\n");
+               "usage: claysim [--clay FILE] [--press DEPTH_M[,DEPTH_M...]] [--rate HZ] [--plain-wall]\n"
+               "               [--csv FILE] [--png FILE] [--frames DIR]\n"
+               "  each press takes the hand's intent DEPTH_M below the clay surface and back (1.5 s);\n"
+               "  the wall is the firmware's clay law (local yielding) unless --plain-wall\n");
   return 2;
 }
 
@@ -30,6 +34,7 @@ int usage() {
 int main(int argc, char** argv) {
   std::string clay_file, csv, png, frames;
   double rate_hz = 0.0;
+  bool plain_wall = false;
   std::vector<double> presses{0.003, 0.012};
   for (int i = 1; i < argc; ++i) {
     const auto arg = [&](const char* name) { return !std::strcmp(argv[i], name) && i + 1 < argc; };
@@ -45,6 +50,8 @@ int main(int argc, char** argv) {
       }
     } else if (arg("--rate")) {
       rate_hz = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--plain-wall")) {
+      plain_wall = true;
     } else if (arg("--csv")) {
       csv = argv[++i];
     } else if (arg("--png")) {
@@ -59,15 +66,22 @@ int main(int argc, char** argv) {
     clay::ClayParams p = clay_file.empty() ? clay::ClayParams{} : clay::load_clay_params(clay_file);
     if (!png.empty()) p.png_path = png;
     if (rate_hz > 0.0) p.rate_hz = rate_hz;
+    if (plain_wall) p.lead_periods = 0.5;  // no local yielding in the plant: lead the finger
     if (!frames.empty()) p.png_sequence_dir = frames;
     clay::ClaySource src(p);
     const double surface0 = src.model().rest_surface_m();
     // The plant: finger + hand as one mass pulled toward the intent through the hand's impedance;
     // the wall pushes it out of the clay (unilateral spring-damper, stiffness from the clay file).
     const double m_kg = 0.05, kh = 600.0, bh = 6.0, tick_s = 1e-3, stream_hz = 100.0;
-    const double kw = p.stiffness_n_per_m, bw = 5.0;
+    const double kw = p.stiffness_n_per_m, bw = 2.0;
     double x = surface0 + 0.01, v = 0.0, wall = surface0, wall_v = 0.0, force = 0.0;
     const double t_press = 1.5, t_end = 0.5 + t_press * static_cast<double>(presses.size());
+    exo::control::ClayParams fw;
+    fw.pos_m = surface0;
+    fw.k_npm = kw;
+    fw.b_nspm = bw;
+    fw.yield_force_n = p.yield_force_n;
+    exo::control::Clay<double> law(fw);
     long ticks = 0;
     for (double t = 0.0; t < t_end; t = static_cast<double>(++ticks) * tick_s) {
       // Intent: a raised-cosine dip per press, from 1 cm above the surface to its depth and back.
@@ -81,9 +95,14 @@ int main(int argc, char** argv) {
       if (ticks % static_cast<long>(1.0 / (stream_hz * tick_s)) == 0) {
         hapticctl::FingerFeedback fb{t, x, v, force, true};
         if (!src.next(t, fb, wall, wall_v)) break;
+        law.set_surface(wall);
       }
-      const double pen = wall - x;
-      force = pen > 0.0 ? std::max(0.0, kw * pen + bw * (wall_v - v)) : 0.0;
+      if (plain_wall) {
+        const double pen = wall - x;
+        force = pen > 0.0 ? std::max(0.0, kw * pen + bw * (wall_v - v)) : 0.0;
+      } else {
+        force = law.force(x, v, tick_s);
+      }
       const double a = (kh * (intent - x) - bh * v + force) / m_kg;
       v += a * tick_s;  // semi-implicit Euler: stable for this stiff contact at 1 kHz
       x += v * tick_s;
