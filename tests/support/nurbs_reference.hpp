@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 #include <vector>
 
 namespace clay_ref {
@@ -34,6 +35,19 @@ struct Volume {
   std::vector<Eigen::Vector3d> P;  // (i * n1 + j) * n2 + k
   std::vector<double> W;
 };
+
+inline Volume make_volume(const std::array<int, 3>& deg, const std::array<std::vector<double>, 3>& U,
+                          const std::vector<Eigen::Vector3d>& P, const std::vector<double>& W) {
+  Volume r;
+  for (size_t d = 0; d < 3; ++d) {
+    r.p[d] = deg[d];
+    r.U[d] = U[d];
+    r.n[d] = static_cast<int>(U[d].size()) - deg[d] - 1;
+  }
+  r.P = P;
+  r.W = W;
+  return r;
+}
 
 // All rational basis values R_ijk(u, v, w), one per control point (zeros included).
 inline std::vector<double> rational_row(const Volume& v, const Eigen::Vector3d& uvw) {

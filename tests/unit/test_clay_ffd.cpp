@@ -38,15 +38,7 @@ Fixture make_fixture() {
         P.emplace_back(0.01 * i, 0.01 * j, 0.01 * k);
         W.push_back(wd(rng));
       }
-  clay_ref::Volume r;
-  for (size_t d = 0; d < 3; ++d) {
-    r.p[d] = deg[d];
-    r.U[d] = U[d];
-    r.n[d] = n[d];
-  }
-  r.P = P;
-  r.W = W;
-  return {NurbsVolume(deg, U, P, W), r};
+  return {NurbsVolume(deg, U, P, W), clay_ref::make_volume(deg, U, P, W)};
 }
 
 // The full m x N matrix B of eq. 5.9 from the reference.

@@ -46,15 +46,7 @@ Pair random_volume(std::mt19937& rng, std::array<int, 3> deg, std::array<int, 3>
         P.push_back(Vector3d(i + jit(rng), j + jit(rng), k + jit(rng)) * 0.01);
         W.push_back(wd(rng));
       }
-  clay_ref::Volume r;
-  for (size_t d = 0; d < 3; ++d) {
-    r.p[d] = deg[d];
-    r.U[d] = U[d];
-    r.n[d] = n[d];
-  }
-  r.P = P;
-  r.W = W;
-  return {NurbsVolume(deg, U, P, W), r};
+  return {NurbsVolume(deg, U, P, W), clay_ref::make_volume(deg, U, P, W)};
 }
 
 TEST(ClayNurbs, BasisMatchesPieglTillerExample) {
