@@ -4,6 +4,8 @@
 // second (the issue asks for >= 50). Recorded in docs/sim.md.
 #include <benchmark/benchmark.h>
 
+// The sim board only (another board's build has no plant to measure).
+#if __has_include("emu/cards.hpp")
 #include <ctime>
 #include <memory>
 
@@ -101,5 +103,6 @@ void BM_Sim10sImageLockstep(benchmark::State& st) {
 BENCHMARK(BM_Sim10sImageLockstep)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 }  // namespace
+#endif
 
 BENCHMARK_MAIN();

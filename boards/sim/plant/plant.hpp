@@ -66,7 +66,7 @@ struct HandParams {
 
 struct PlantParams {
   double step_s = 1e-4;             // 10 kHz
-  double coil_radius_m = 0.05;      // [A] knuckle to coil centre: the arc of finger_pos_m (= the haptics glue's radius)
+  double coil_radius_m = rig::kExoCoilRadiusM;  // knuckle to coil centre: the arc of finger_pos_m
   double distal_radius_m = 0.03;    // [A] distal pivot to the distal PSD's light source
   double ft_noise_counts = 0.3;     // [A] F/T noise, counts rms
   double monitor_noise_v = 1e-3;    // [A] coil current monitor noise
