@@ -7,16 +7,16 @@ namespace exo::sim {
 namespace {
 
 using M3 = PumaMat3;
-V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
-V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-V3 mul(const M3& R, V3 v) {
+[[gnu::always_inline]] inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+[[gnu::always_inline]] inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+[[gnu::always_inline]] inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+[[gnu::always_inline]] inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+[[gnu::always_inline]] inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+[[gnu::always_inline]] inline V3 mul(const M3& R, V3 v) {
   return {R.m[0] * v.x + R.m[1] * v.y + R.m[2] * v.z, R.m[3] * v.x + R.m[4] * v.y + R.m[5] * v.z,
           R.m[6] * v.x + R.m[7] * v.y + R.m[8] * v.z};
 }
-M3 mul(const M3& A, const M3& B) {
+[[gnu::always_inline]] inline M3 mul(const M3& A, const M3& B) {
   M3 C{};
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
@@ -42,9 +42,9 @@ Chain make_chain(const PumaParams& p, const Vec6& q) {
   return c;
 }
 
-V3 v3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
-V3 diag_mul(V3 I, V3 w) { return {I.x * w.x, I.y * w.y, I.z * w.z}; }
-V3 mul_t(const M3& R, V3 v) {
+[[gnu::always_inline]] inline V3 v3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+[[gnu::always_inline]] inline V3 diag_mul(V3 I, V3 w) { return {I.x * w.x, I.y * w.y, I.z * w.z}; }
+[[gnu::always_inline]] inline V3 mul_t(const M3& R, V3 v) {
   return {R.m[0] * v.x + R.m[3] * v.y + R.m[6] * v.z, R.m[1] * v.x + R.m[4] * v.y + R.m[7] * v.z,
           R.m[2] * v.x + R.m[5] * v.y + R.m[8] * v.z};
 }
