@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "firmware/control/admission.hpp"
 #include "firmware/control/scene_toml.hpp"
 
 namespace hapticctl {
@@ -33,9 +34,16 @@ void check_scene_offline(SceneCheck& c) {
     c.message = std::string(e.primitive.data()) + "." + e.field.data() + ": " + e.reason.data();
     return;
   }
+  // The firmware admits against a table of the same exact analysis; the host bisects per
+  // primitive, so its verdict is never more lenient than the firmware's by more than the grid.
+  const exo::control::SceneError a = exo::control::admit_exact(c.scene, exo::control::AdmissionConfig{}, nullptr);
+  if (!a.ok()) {
+    c.message = std::string(a.primitive.data()) + "." + a.field.data() + ": " + a.reason.data();
+    return;
+  }
   c.admitted = true;
   c.message = "scene '" + std::string(c.scene.name.data()) + "': " + std::to_string(c.scene.count) +
-              " primitive(s), ranges ok";
+              " primitive(s), ranges ok, stable within the admission margin";
 }
 
 std::string json_escape(const std::string& s) {
