@@ -42,9 +42,9 @@ TEST(SceneToml, WallValues) {
   ASSERT_TRUE(parse_scene_toml(slurp("scenes/wall.toml"), "wall.toml", s, e)) << e.message.data();
   EXPECT_STREQ(s.name.data(), "wall");
   EXPECT_STREQ(s.prims[0].name.data(), "floor");
-  EXPECT_DOUBLE_EQ(s.prims[0].wall.pos_m, -0.10);
+  EXPECT_DOUBLE_EQ(s.prims[0].wall.pos_m, 0.010);
   EXPECT_DOUBLE_EQ(s.prims[0].wall.k_npm, 2333.0);
-  EXPECT_EQ(s.prims[0].wall.side, Side::kBelow);
+  EXPECT_EQ(s.prims[0].wall.side, Side::kAbove);
   EXPECT_FALSE(s.admission_override);
 }
 
