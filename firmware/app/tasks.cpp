@@ -8,8 +8,14 @@
 namespace exo::app {
 namespace tasks {
 
-void read_exo(App& app) { (void)app; }
-void read_puma(App& app) { (void)app; }
+void read_exo(App& app) {
+  app.sensors.read_errors = 0;  // first read of the tick
+  app.rig.read_exo(app.sensors);
+}
+void read_puma(App& app) {
+  app.rig.read_puma(app.sensors);
+  app.rig.read_ft(app.sensors);
+}
 bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorState::kActive; }
 void estimate(App& app) { app.haptics.estimate(app.sensors, app.puma_axis_m); }
 void render(App& app) { app.haptics.render(haptics_on(app)); }
@@ -28,8 +34,8 @@ void supervise(App& app) {
   if (app.supervisor.safe_stop()) app.actuators = ActuatorFrame::safe();
 }
 
-void write_exo(App& app) { (void)app; }
-void write_puma(App& app) { (void)app; }
+void write_exo(App& app) { app.rig.write_exo(app.actuators); }
+void write_puma(App& app) { app.rig.write_puma(app.actuators); }
 void link(App& app) { app.link.run(app.supervisor, app.telemetry, app.tick, LinkTask::wall_now_ns()); }
 void telemetry(App& app) {
   TelemetrySample& t = app.telemetry;
@@ -38,6 +44,7 @@ void telemetry(App& app) {
   app.haptics.fill_telemetry(t);
   t.supervisor_state = static_cast<std::uint8_t>(app.supervisor.state());
   t.fault_bits = app.supervisor.faults().bits;
+  app.log.push(t);
 }
 void housekeeping(App& app) { (void)app; }
 
@@ -61,6 +68,7 @@ void housekeeping(App& app) { (void)app; }
 static_assert(exec::table_is_valid(kTaskTable), "task table: a period is zero or a phase is outside its period");
 
 bool init(App& app, std::FILE* err) {
+  if (app.rig.init(app.platform.io(), err) != Status::kOk) return false;
   if (!app.link.open(stdout, err)) return false;
   HapticsConfig hc{};
   hc.coil.n_per_a = rig::kCoilNPerA;
@@ -88,6 +96,7 @@ void force_safe_outputs(App& app) {
   app.actuators = ActuatorFrame::safe();
   tasks::write_exo(app);
   tasks::write_puma(app);
+  app.rig.write_safe();  // every DAC, including the unused ones, and arm power off
 }
 
 void on_tick_start(App& app, const exec::TickInfo& info) {
@@ -99,6 +108,11 @@ void on_tick_start(App& app, const exec::TickInfo& info) {
   app.haptics.tick_boundary();  // a staged scene takes effect here, never inside a tick
   app.time_s = static_cast<double>(info.deadline_ns - app.start_ns) * 1e-9;
   app.platform.on_tick(info.wake_ns);
+}
+
+void on_idle(App& app, std::uint64_t ns_left) {
+  app.log.drain(ns_left);
+  app.platform.idle(ns_left);
 }
 
 void on_overrun_fault(App& app) {
