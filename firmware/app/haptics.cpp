@@ -1,6 +1,9 @@
 #include "firmware/app/haptics.hpp"
 
 #include <cmath>
+#include <string>
+
+#include "firmware/control/scene_toml.hpp"
 
 namespace exo::app {
 
@@ -73,6 +76,34 @@ control::SceneError Haptics::offer(const control::Scene& s) {
   instantiate(idle);
   pending_ = true;
   return e;
+}
+
+bool Haptics::load_scene_file(const char* path, std::FILE* err) {
+  std::FILE* f = std::fopen(path, "rb");
+  if (!f) {
+    std::fprintf(err, "exohaptics: cannot open scene file %s\n", path);
+    return false;
+  }
+  std::string text;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  std::fclose(f);
+  control::Scene s;
+  control::SceneParseError pe;
+  if (!control::parse_scene_toml(text, path, s, pe)) {
+    std::fprintf(err, "exohaptics: %s\n", pe.message.data());
+    return false;
+  }
+  const control::SceneError e = offer(s);
+  if (!e.ok()) {
+    refusal_pending_ = false;  // reported here, not a runtime refusal
+    std::fprintf(err, "exohaptics: scene %s refused: %s.%s = %g: %s (limit %g)\n", path, e.primitive.data(),
+                 e.field.data(), e.value, e.reason.data(), e.limit);
+    return false;
+  }
+  tick_boundary();
+  return true;
 }
 
 void Haptics::tick_boundary() {

@@ -18,6 +18,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <cstdio>
 
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
@@ -74,6 +75,10 @@ class Haptics {
   void estimate(const SensorFrame& s, double puma_axis_m);
   void render(bool active);
   void control(const SensorFrame& s, ActuatorFrame& a, bool active);
+
+  // Not in a task (reads and parses a file, allocates): the start-up scene, installed at once.
+  // false with a message naming file, line and field (or the admission limit) on err.
+  bool load_scene_file(const char* path, std::FILE* err);
 
   // Scene slot.
   control::SceneError offer(const control::Scene& s);

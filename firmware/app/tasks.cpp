@@ -1,5 +1,7 @@
 // The task table and the task bodies. One tick runs, in this order: read, estimate, render,
 // control, supervise, write, link; slower tasks at fixed phases (see docs/architecture.md).
+#include <string_view>
+
 #include "boards/isu_haptic/exo_geometry.hpp"
 #include "boards/isu_haptic/rig.hpp"
 #include "firmware/app/app.hpp"
@@ -77,7 +79,10 @@ bool init(App& app, std::FILE* err) {
   hc.exo.torque_limit_nm = rig::kExoTorqueLimitNm;
   hc.coil_radius_m = rig::kExoCoilRadiusM;
   hc.exo_home_rad = rig::kExoHomeRad[0];
+  // Only the simulated rig may render a scene that asks to skip admission (test scenarios).
+  hc.allow_admission_override = std::string_view(board::kName) == "sim";
   app.haptics.init(hc, rig::kExoGeometry);
+  if (const char* scene = app.platform.default_scene(); scene && !app.haptics.load_scene_file(scene, err)) return false;
   SafetyLimits sl{};
   sl.has_current_monitor = rig::kHasCoilMonitor;
   app.safety.configure(sl);

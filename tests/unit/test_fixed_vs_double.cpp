@@ -56,8 +56,9 @@ TEST(FixedVsDouble, ExoKinematics) {
   report("exo_forward", worst, 1e-4, "m");
 }
 
-// Gravity torques ~0.1 N m: the lengths err ~1e-4 m (above) on d ~ 0.05 m, and the sqrt and the
-// small products (m g d ~ 1e-2) round to 2^-16 each: bound 5e-4 N m (0.5 % of full scale).
+// Gravity torques up to ~0.3 N m (0.5 kg at P1, P2): the lengths err ~1e-4 m (above), times
+// (m1 + m2) g ~ 5 N: 5e-4 N m; the products are rounded to 2^-17 each and the later ones are
+// multiplied by g = 9.81: ~1e-4 N m each. Bound 1.5e-3 N m (0.5 % of full scale).
 TEST(FixedVsDouble, ExoGravity) {
   Rand r;
   const ExoGeometry& g = exo::rig::kExoGeometry;
@@ -68,7 +69,7 @@ TEST(FixedVsDouble, ExoGravity) {
     const auto b = exo_gravity<Q>(g, Q(t1), Q(t2));
     worst = std::max({worst, std::fabs(a[0] - d(b[0])), std::fabs(a[1] - d(b[1]))});
   }
-  report("exo_gravity", worst, 5e-4, "N m");
+  report("exo_gravity", worst, 1.5e-3, "N m");
 }
 
 // Tustin low-pass (5 Hz, 1 kHz) on PSD errors in +-6 mm: each step rounds two products (2^-16);
