@@ -167,7 +167,7 @@ void Haptics::render(bool active) {
         surface_set = true;
       }
     }
-    f = guard_.update(f, v);
+    f = guard_.update(f, x);
     if (guard_.damping_nspm() > 0.0) counters_.passivity_active_ticks.inc();
   } else {
     guard_.reset();
@@ -187,7 +187,16 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active) {
   if (!in_field_) counters_.out_of_field_ticks.inc();
   a.coil_current_a = coil_.update(force_n_, in_field_);
   if (coil_.clamped()) counters_.force_clamped.inc();
-  a.exo_torque_nm = tracker_.update(geom_, s.psd_err_m, s.exo_theta_rad);
+  // The coil's reaction on the yoke, -F at the coil radius, is cancelled by the proximal motor.
+  a.exo_torque_nm = tracker_.update(geom_, s.psd_err_m, s.exo_theta_rad, {coil_.force() * cfg_.coil_radius_m, 0.0});
+}
+
+unsigned Haptics::button_clicks() const {
+  unsigned n = 0;
+  const SceneSlot& slot = slots_[active_];
+  for (std::size_t i = 0; i < slot.scene.count; ++i)
+    if (slot.prims[i].kind == PrimitiveKind::kButton) n += slot.prims[i].button.clicks();
+  return n;
 }
 
 const control::VirtualMass<double>* Haptics::virtual_mass() const {

@@ -108,6 +108,13 @@ class Haptics {
   // The admittance target for the PUMA glue (the scene's mass primitive), if any.
   const control::VirtualMass<double>* virtual_mass() const;
   const control::AdmissionTable& admission() const { return table_; }
+  // Clicks of the active scene's buttons so far (tests, telemetry).
+  unsigned button_clicks() const;
+  // Diagnostics: run without the passivity guard (tests that show what it catches).
+  void set_passivity_enabled(bool on) {
+    cfg_.passivity.enabled = on;
+    guard_.configure(cfg_.passivity);
+  }
 
  private:
   void instantiate(SceneSlot& slot) const;

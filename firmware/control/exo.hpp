@@ -88,12 +88,14 @@ std::array<T, 2> exo_gravity(const ExoGeometry& g, T th1, T th2) {
   return {g1, g2};
 }
 
-// PSD tracking (section 2.2.4, Fig. 2-11): a PD loop on the coil-to-yoke misalignment. The PSD
-// error is low-passed (5 Hz Tustin) and differentiated through the same filter; the motor's own
-// velocity (finite difference of the joint encoder) adds damping; gravity compensation is fed
-// forward. Torques are clamped as a vector (direction preserved).
+// PSD tracking (section 2.2.4, Fig. 2-11): a PD loop on the coil-to-yoke misalignment. P acts
+// on the PSD error itself; its rate is the finite difference through the 5 Hz Tustin low-pass
+// (the dissertation filters the differentiated signal, whose noise the difference amplifies);
+// the motor's own velocity (finite difference of the joint encoder) adds damping; gravity
+// compensation and known disturbances are fed forward. Torques are clamped as a vector
+// (direction preserved).
 struct ExoTrackingParams {
-  std::array<double, 2> kp_nm_per_m{60.0, 40.0};     // torque per metre of PSD error [assumption]
+  std::array<double, 2> kp_nm_per_m{80.0, 40.0};     // torque per metre of PSD error [assumption]
   std::array<double, 2> kd_nms_per_m{1.5, 1.0};      // torque per m/s of filtered error rate
   std::array<double, 2> kv_nms_per_rad{0.02, 0.02};  // motor damping on the joint rate
   double filter_hz = 5.0;                            // [D 2.2.4]
@@ -108,7 +110,6 @@ class ExoTracker {
   void configure(const ExoTrackingParams& p) {
     p_ = p;
     for (int i = 0; i < 2; ++i) {
-      err_lp_[i].configure(p.filter_hz, p.dt_s);
       err_rate_[i].configure(p.filter_hz, p.dt_s);
       joint_rate_[i].configure(0.0, p.dt_s);  // plain finite difference [D 2.2.4]
       kp_[i] = T(p.kp_nm_per_m[i]);
@@ -118,21 +119,23 @@ class ExoTracker {
   }
   void reset(const std::array<T, 2>& psd_err_m, const std::array<T, 2>& theta_rad) {
     for (int i = 0; i < 2; ++i) {
-      err_lp_[i].reset(psd_err_m[i]);
       err_rate_[i].reset(psd_err_m[i]);
       joint_rate_[i].reset(theta_rad[i]);
     }
   }
-  // One tick: PSD errors [m] and joint angles [rad] in, joint torques [N m] out.
-  std::array<T, 2> update(const ExoGeometry& g, const std::array<T, 2>& psd_err_m, const std::array<T, 2>& theta_rad) {
+  // One tick: PSD errors [m] and joint angles [rad] in, joint torques [N m] out. feedforward_nm:
+  // known disturbances to cancel, e.g. the coil force's reaction on the yoke (F r): without it
+  // the yoke is pushed off the coil exactly when the finger presses hardest.
+  std::array<T, 2> update(const ExoGeometry& g, const std::array<T, 2>& psd_err_m, const std::array<T, 2>& theta_rad,
+                          const std::array<T, 2>& feedforward_nm = {}) {
     std::array<T, 2> tau{};
     const std::array<T, 2> grav = p_.gravity_compensation ? exo_gravity(g, theta_rad[0], theta_rad[1])
                                                            : std::array<T, 2>{};
     for (int i = 0; i < 2; ++i) {
-      const T e = err_lp_[i].update(psd_err_m[i]);
+      const T e = psd_err_m[i];
       const T de = err_rate_[i].update(psd_err_m[i]);
       const T w = joint_rate_[i].update(theta_rad[i]);
-      tau[i] = kp_[i] * e + kd_[i] * de - kv_[i] * w + grav[i];
+      tau[i] = kp_[i] * e + kd_[i] * de - kv_[i] * w + grav[i] + feedforward_nm[i];
     }
     return clamp_vector(tau);
   }
@@ -152,7 +155,6 @@ class ExoTracker {
 
  private:
   ExoTrackingParams p_{};
-  std::array<TustinLowpass<T>, 2> err_lp_{};
   std::array<FilteredDifferentiator<T>, 2> err_rate_{};
   std::array<FilteredDifferentiator<T>, 2> joint_rate_{};
   std::array<T, 2> kp_{}, kd_{}, kv_{};

@@ -1,9 +1,13 @@
 // Time-domain passivity observer and controller on the coil port (Hannaford & Ryu 2002).
-// f: the force the device puts on the finger [N], v: the finger velocity [m/s]. The environment
-// (the virtual scene behind the coil) absorbs the power -f v; the observer integrates it,
-// E(n) = T sum(-f v). When E < 0 the scene has produced energy: the controller adds the damping
-// alpha = -E / (T v^2) (capped at alpha_max), f <- f - alpha v, which dissipates the excess.
-// A deficit beyond fault_energy_j that the capped damping cannot remove is reported (tripped()).
+// f: the force the device puts on the finger [N], x: the finger position [m]. Under the
+// zero-order hold the force f(n-1) acts while the finger moves from x(n-1) to x(n), so the
+// energy the scene (the environment behind the coil) has absorbed is, exactly,
+//   E(n) = E(n-1) - f(n-1) (x(n) - x(n-1))        (T sum(-f v) with v the backward difference).
+// It uses the raw position difference, not the filtered velocity: a 5 Hz filter would hide the
+// very oscillation the observer is there to see. When E < 0 the scene has produced energy: the
+// controller adds the damping alpha = -E / (T v^2) (capped at alpha_max), f <- f - alpha v,
+// which dissipates the excess over the next period. A deficit beyond fault_energy_j that the
+// capped damping cannot remove is reported (tripped()).
 #pragma once
 #include "firmware/core/fixed_point.hpp"
 
@@ -27,21 +31,35 @@ class PassivityGuard {
   void reset() {
     e_j_ = 0.0;
     alpha_ = 0.0;
+    f_prev_ = 0.0;
+    primed_ = false;
     tripped_ = false;
   }
-  T update(T force_n, T vel_mps) {
+  // One tick: the scene's force for this tick and the finger position now; returns the force
+  // to apply (with the added damping).
+  T update(T force_n, T pos_m) {
     const double f = scalar::to_double(force_n);
-    const double v = scalar::to_double(vel_mps);
-    e_j_ += -f * v * p_.dt_s;
-    alpha_ = 0.0;
-    if (!p_.enabled || e_j_ >= 0.0) return force_n;
-    if (v * v > p_.min_speed_mps * p_.min_speed_mps) {
-      alpha_ = -e_j_ / (p_.dt_s * v * v);
-      if (alpha_ > p_.alpha_max_nspm) alpha_ = p_.alpha_max_nspm;
-      e_j_ += alpha_ * v * v * p_.dt_s;
+    const double x = scalar::to_double(pos_m);
+    if (!primed_) {
+      x_prev_ = x;
+      primed_ = true;
     }
-    if (e_j_ < -p_.fault_energy_j) tripped_ = true;
-    return T(f - alpha_ * v);
+    const double dx = x - x_prev_;
+    x_prev_ = x;
+    e_j_ -= f_prev_ * dx;
+    const double v = dx / p_.dt_s;
+    alpha_ = 0.0;
+    double out = f;
+    if (p_.enabled && e_j_ < 0.0) {
+      if (v * v > p_.min_speed_mps * p_.min_speed_mps) {
+        alpha_ = -e_j_ / (p_.dt_s * v * v);
+        if (alpha_ > p_.alpha_max_nspm) alpha_ = p_.alpha_max_nspm;
+        out = f - alpha_ * v;
+      }
+      if (e_j_ < -p_.fault_energy_j) tripped_ = true;
+    }
+    f_prev_ = out;
+    return T(out);
   }
   double energy_j() const { return e_j_; }
   double damping_nspm() const { return alpha_; }
@@ -51,6 +69,9 @@ class PassivityGuard {
   PassivityParams p_{};
   double e_j_ = 0.0;
   double alpha_ = 0.0;
+  double f_prev_ = 0.0;
+  double x_prev_ = 0.0;
+  bool primed_ = false;
   bool tripped_ = false;
 };
 

@@ -113,7 +113,7 @@ TEST(Exo, TrackerDrivesErrorDownAndClampsAsAVector) {
   for (int i = 0; i < 200; ++i) tau = t.update(exo::rig::kExoGeometry, {0.004, 0.001}, {0.0, 0.0});
   // Positive error -> positive torque; the clamp scales both so the ratio of the P terms survives.
   EXPECT_NEAR(tau[0], 0.1, 1e-9);
-  EXPECT_NEAR(tau[1] / tau[0], (40.0 * 0.001) / (60.0 * 0.004), 1e-3);
+  EXPECT_NEAR(tau[1] / tau[0], (40.0 * 0.001) / (80.0 * 0.004), 1e-3);
 }
 
 TEST(Finger, EquationFiveOne) { EXPECT_DOUBLE_EQ(finger_position(-0.2, 0.08, 0.002), -0.118); }
@@ -269,23 +269,40 @@ TEST(Coupling, EquationFourTwentyThree) {
 TEST(Passivity, ObserverAndController) {
   PassivityGuard<double> g;
   g.configure(PassivityParams{1e-3, 40.0, 0.05, 1e-3, true});
-  // A dissipative law (f = -b v) accumulates positive energy and is left alone.
-  for (int i = 0; i < 100; ++i) EXPECT_DOUBLE_EQ(g.update(-5.0 * 0.1, 0.1), -0.5);
-  EXPECT_NEAR(g.energy_j(), 100 * 0.5 * 0.1 * 1e-3, 1e-12);
-  // An active law (f = +b v) drains it; once negative, the controller adds damping that brings
-  // the observed energy back to zero.
+  // The finger moves at 0.1 m/s. A dissipative law (f = -5 v) accumulates the energy
+  // sum(5 v * v T) and is left alone.
+  double x = 0.0;
+  g.update(-0.5, x);
+  for (int i = 0; i < 100; ++i) {
+    x += 1e-4;
+    EXPECT_DOUBLE_EQ(g.update(-0.5, x), -0.5);
+  }
+  EXPECT_NEAR(g.energy_j(), 100 * 0.5 * 1e-4, 1e-12);
+  // An active law (f = +5 v) drains it; once negative, the controller adds damping.
   double f = 0;
   int n = 0;
   while (g.damping_nspm() == 0.0 && n < 1000) {
-    f = g.update(5.0 * 0.1, 0.1);
+    x += 1e-4;
+    f = g.update(0.5, x);
     ++n;
   }
-  EXPECT_NEAR(n, 101, 1);
+  // 5e-3 J banked; the first active step still carries the last dissipative force (ZOH pairing),
+  // then 0.05 mJ per step: negative after 1 + 101 + 1 steps.
+  EXPECT_NEAR(n, 103, 1);
   EXPECT_GT(g.damping_nspm(), 0.0);
-  EXPECT_NEAR(g.energy_j(), 0.0, 1e-12);
-  EXPECT_LT(f, 0.5);
+  EXPECT_NEAR(f, 0.5 - g.damping_nspm() * 0.1, 1e-12);
+  // The damping just cancels the deficit: alpha v^2 T = -E.
+  EXPECT_NEAR(g.damping_nspm() * 0.1 * 0.1 * 1e-3, -g.energy_j(), 1e-12);
+  // The controlled force, applied over the next step, removes that deficit: what remains is the
+  // active law's work of that one step, -0.5 N * 0.1 mm.
+  x += 1e-4;
+  g.update(0.5, x);
+  EXPECT_NEAR(g.energy_j(), -0.5 * 1e-4, 1e-12);
   EXPECT_FALSE(g.tripped());
   // Beyond the damping cap the deficit grows and the guard trips.
-  for (int i = 0; i < 100000 && !g.tripped(); ++i) g.update(100.0, 1.0);
+  for (int i = 0; i < 100000 && !g.tripped(); ++i) {
+    x += 1e-3;
+    g.update(100.0, x);
+  }
   EXPECT_TRUE(g.tripped());
 }

@@ -235,18 +235,19 @@ TEST(FixedVsDouble, ExoTracker) {
   report("ExoTracker", worst, 3e-2, "N m");
 }
 
-// Passivity guard: computed in double inside; q16_16 only rounds its output: bound 2^-17 N... plus
-// alpha v with |v| <= 0.5: 1e-5 N.
+// Passivity guard: computed in double inside; q16_16 only rounds its output (2^-17 N) and the
+// position inputs are on the grid in both: bound 1e-5 N.
 TEST(FixedVsDouble, PassivityGuard) {
   Rand r;
   PassivityGuard<double> a;
   PassivityGuard<Q> b;
   a.configure(PassivityParams{});
   b.configure(PassivityParams{});
-  double worst = 0;
+  double worst = 0, x = 0;
   for (int i = 0; i < kTrials; ++i) {
-    const double f = r(-5, 5), v = r(-0.5, 0.5);
-    worst = std::max(worst, std::fabs(a.update(f, v) - d(b.update(Q(f), Q(v)))));
+    const double f = r(-5, 5);
+    x = q(x + r(-5e-4, 5e-4));
+    worst = std::max(worst, std::fabs(a.update(f, x) - d(b.update(Q(f), Q(x)))));
   }
   report("PassivityGuard", worst, 1e-5, "N");
 }

@@ -1,0 +1,203 @@
+// Closed loop on the sim board: the real image composition (App, its task table, RigIo and the
+// drivers over the emulated cards, the plant) runs the haptics scenarios in lockstep, and the
+// plant's truth is checked against what the laws promise.
+#include <gtest/gtest.h>
+
+#if __has_include("emu/cards.hpp")
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "firmware/app/app.hpp"
+
+using namespace exo;
+using namespace exo::app;
+
+namespace {
+
+struct Sample {
+  double t_s, finger_m, coil_force_n, force_cmd_n, damping;
+  SupervisorState state;
+};
+
+struct SimApp {
+  std::unique_ptr<App> a = std::make_unique<App>();
+  std::vector<Sample> log;
+
+  bool open(const char* scenario) {
+    std::string s = scenario;
+    char a0[] = "img", a1[] = "--scenario";
+    char* argv[] = {a0, a1, s.data()};
+    if (a->platform.parse_option(3, argv, 1, stderr) <= 0) return false;
+    if (a->platform.open(stderr) != Status::kOk) return false;
+    return init(*a, stderr);
+  }
+  // Runs the task table tick by tick as the executive does; activates at t = 0.
+  void run(double seconds) {
+    const auto n = static_cast<std::uint64_t>(seconds * 1000.0 + 0.5);
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const exec::TickInfo info{k, k * 1'000'000ull, k * 1'000'000ull};
+      on_tick_start(*a, info);
+      if (k == 0) a->supervisor.activate();
+      for (const auto& t : kTaskTable)
+        if (t.due(k)) t.fn(*a);
+      on_idle(*a, 1'000'000);
+      auto& pl = a->platform.plant();
+      if (std::getenv("EXO_HAPTICS_TRACE") && k % 50 == 0)
+        std::printf("t %.3f finger %.5f psd %.5f %.5f coil %.3f cmd %.3f state %s cause %s theta %.4f\n", k * 1e-3,
+                    a->platform.plant().finger.s.pos_m, a->sensors.psd_err_m[0], a->sensors.psd_err_m[1],
+                    a->platform.plant().coil_force_n(), a->haptics.force_cmd_n(), to_string(a->supervisor.state()),
+                    to_string(a->supervisor.first_cause()), a->sensors.exo_theta_rad[0]);
+      log.push_back({k * 1e-3, pl.finger.s.pos_m, pl.coil_force_n(), a->haptics.force_cmd_n(),
+                     a->telemetry.passivity_damping_nspm, a->supervisor.state()});
+    }
+  }
+  // Peak-to-peak of the finger position over [t0, t1).
+  double p2p(double t0, double t1) const {
+    double lo = 1e9, hi = -1e9;
+    for (const Sample& s : log)
+      if (s.t_s >= t0 && s.t_s < t1) {
+        lo = std::min(lo, s.finger_m);
+        hi = std::max(hi, s.finger_m);
+      }
+    return hi - lo;
+  }
+  double max_abs_coil(double t0 = 0, double t1 = 1e9) const {
+    double m = 0;
+    for (const Sample& s : log)
+      if (s.t_s >= t0 && s.t_s < t1) m = std::max(m, std::fabs(s.coil_force_n));
+    return m;
+  }
+};
+
+}  // namespace
+
+// Contact lost while pressing: the finger bounces off the wall (the grown oscillation's limit
+// cycle on a unilateral wall).
+int contact_losses(const SimApp& r, double t0, double t1) {
+  int n = 0;
+  bool in = false;
+  for (const Sample& s : r.log) {
+    if (s.t_s < t0 || s.t_s >= t1) continue;
+    const bool now = std::fabs(s.force_cmd_n) > 1e-6;
+    if (in && !now) ++n;
+    in = now;
+  }
+  return n;
+}
+
+TEST(HapticsSim, WallAtPointEightKmaxSettles) {
+  SimApp r;
+  ASSERT_TRUE(r.open("scenarios/haptics_wall_stable.toml"));
+  r.run(3.0);
+  EXPECT_EQ(r.a->supervisor.state(), SupervisorState::kActive) << to_string(r.a->supervisor.first_cause());
+  const double late = r.p2p(2.0, 3.0);
+  std::printf("0.8 K_max: finger p2p %.3g mm (2-3 s), %d contact losses, coil force %.3g N at the end\n", late * 1e3,
+              contact_losses(r, 1.5, 3.0), r.log.back().coil_force_n);
+  EXPECT_LT(late, 0.1e-3);  // resting on the wall, the hand's tremor only
+  EXPECT_EQ(contact_losses(r, 1.5, 3.0), 0);
+  EXPECT_LT(r.log.back().coil_force_n, -0.2);  // pressing: the wall pushes back down
+}
+
+TEST(HapticsSim, WallAtOnePointTwoKmaxGrowsAndIsCaught) {
+  // Without the guard: the oscillation grows until the finger bounces off the wall.
+  SimApp bare;
+  ASSERT_TRUE(bare.open("scenarios/haptics_wall_unstable.toml"));
+  EXPECT_EQ(bare.a->haptics.counters().overrides_used, 1u);  // the scenario said so explicitly
+  bare.a->haptics.set_passivity_enabled(false);
+  bare.run(3.0);
+  // With it (the image's configuration).
+  SimApp r;
+  ASSERT_TRUE(r.open("scenarios/haptics_wall_unstable.toml"));
+  r.run(3.0);
+  double t_guard = -1;
+  for (const Sample& s : r.log)
+    if (t_guard < 0 && s.damping > 0) t_guard = s.t_s;
+  std::printf("1.2 K_max: unguarded p2p %.3g mm with %d contact losses; guarded p2p %.3g mm, %d losses, guard from "
+              "%.3f s, state %s\n",
+              bare.p2p(2.0, 3.0) * 1e3, contact_losses(bare, 1.5, 3.0), r.p2p(2.0, 3.0) * 1e3,
+              contact_losses(r, 1.5, 3.0), t_guard, to_string(r.a->supervisor.state()));
+  EXPECT_GT(contact_losses(bare, 1.5, 3.0), 10);
+  EXPECT_GT(bare.p2p(2.0, 3.0), 0.2e-3);
+  EXPECT_GT(t_guard, 0.0);
+  const bool stopped = r.a->supervisor.state() == SupervisorState::kSafeStop;
+  EXPECT_TRUE(stopped || (r.p2p(2.0, 3.0) < 0.5 * bare.p2p(2.0, 3.0) && contact_losses(r, 1.5, 3.0) == 0))
+      << "the guard neither calmed it nor stopped it";
+}
+
+TEST(HapticsSim, StiffWallPushedOverSixNewtonsAsFigFiveSix) {
+  SimApp r;
+  ASSERT_TRUE(r.open("scenarios/haptics_wall_fig56.toml"));
+  r.run(4.0);
+  EXPECT_EQ(r.a->supervisor.state(), SupervisorState::kActive) << to_string(r.a->supervisor.first_cause());
+  const double fmax = r.max_abs_coil(1.5, 2.5);
+  // Force-penetration slope over the pressing phase.
+  double pen = 0, f = 0;
+  for (const Sample& s : r.log)
+    if (s.t_s > 2.0 && s.t_s < 2.5) {
+      pen += s.finger_m - 0.010;
+      f += -s.coil_force_n;
+    }
+  std::printf("Fig. 5-6: max coil force %.3g N, slope %.0f N/m\n", fmax, f / pen);
+  EXPECT_GT(fmax, 6.0);
+  EXPECT_NEAR(f / pen, 2333.0, 0.1 * 2333.0);
+}
+
+TEST(HapticsSim, CoilForceNeverAboveItsLimit) {
+  SimApp r;
+  ASSERT_TRUE(r.open("scenarios/haptics_coil_limit.toml"));
+  r.run(4.0);
+  const double fmax = r.max_abs_coil();
+  std::printf("coil limit: max coil force %.4f N, commanded %.4f A\n", fmax, r.a->haptics.coil_current_cmd_a());
+  EXPECT_LE(fmax, 9.41);
+  EXPECT_GT(fmax, 9.0);  // the push really was beyond the limit
+  EXPECT_GT(r.a->haptics.counters().force_clamped, 0u);
+}
+
+TEST(HapticsSim, ButtonClicks) {
+  SimApp r;
+  ASSERT_TRUE(r.open("scenarios/haptics_button.toml"));
+  r.run(4.0);
+  EXPECT_EQ(r.a->supervisor.state(), SupervisorState::kActive) << to_string(r.a->supervisor.first_cause());
+  // The force rises to the detent (2 N), drops to 1.2 N at the click, then stiffens.
+  double peak_before = 0, min_after = 1e9;
+  bool dropped = false;
+  for (const Sample& s : r.log) {
+    const double f = -s.force_cmd_n;
+    if (!dropped) {
+      peak_before = std::max(peak_before, f);
+      if (peak_before > 1.8 && f < 1.4) dropped = true;
+    }
+  }
+  for (const Sample& s : r.log)
+    if (s.t_s > 0.0 && dropped) min_after = std::min(min_after, -s.force_cmd_n);
+  std::printf("button: detent peak %.3g N, click %s\n", peak_before, dropped ? "yes" : "no");
+  EXPECT_NEAR(peak_before, 2.0, 0.3);
+  EXPECT_TRUE(dropped);
+  EXPECT_EQ(r.a->haptics.button_clicks(), 1u);
+}
+
+TEST(HapticsSim, YoyoOscillatesAndDiesOut) {
+  SimApp r;
+  ASSERT_TRUE(r.open("scenarios/haptics_yoyo.toml"));
+  r.run(8.0);
+  EXPECT_EQ(r.a->supervisor.state(), SupervisorState::kActive) << to_string(r.a->supervisor.first_cause());
+  auto force_p2p = [&](double t0, double t1) {
+    double lo = 1e9, hi = -1e9;
+    for (const Sample& s : r.log)
+      if (s.t_s >= t0 && s.t_s < t1) {
+        lo = std::min(lo, s.force_cmd_n);
+        hi = std::max(hi, s.force_cmd_n);
+      }
+    return hi - lo;
+  };
+  const double early = force_p2p(1.0, 2.0), late = force_p2p(7.0, 8.0);
+  std::printf("yo-yo: force p2p %.3g N (1-2 s) -> %.3g N (7-8 s)\n", early, late);
+  EXPECT_GT(early, 0.02);
+  EXPECT_LT(late, 0.05 * early);  // envelope exp(-t / 1 s): 6 s later below 1 %
+}
+#endif
