@@ -56,13 +56,13 @@ struct SimApp {
                      a->telemetry.passivity_damping_nspm, a->supervisor.state()});
     }
   }
-  // Peak-to-peak of the finger position over [t0, t1).
-  double p2p(double t0, double t1) const {
+  // Peak-to-peak of a logged quantity (default: the finger position) over [t0, t1).
+  double p2p(double t0, double t1, double Sample::*field = &Sample::finger_m) const {
     double lo = 1e9, hi = -1e9;
     for (const Sample& s : log)
       if (s.t_s >= t0 && s.t_s < t1) {
-        lo = std::min(lo, s.finger_m);
-        hi = std::max(hi, s.finger_m);
+        lo = std::min(lo, s.*field);
+        hi = std::max(hi, s.*field);
       }
     return hi - lo;
   }
@@ -186,16 +186,7 @@ TEST(HapticsSim, YoyoOscillatesAndDiesOut) {
   ASSERT_TRUE(r.open("scenarios/haptics_yoyo.toml"));
   r.run(8.0);
   EXPECT_EQ(r.a->supervisor.state(), SupervisorState::kActive) << to_string(r.a->supervisor.first_cause());
-  auto force_p2p = [&](double t0, double t1) {
-    double lo = 1e9, hi = -1e9;
-    for (const Sample& s : r.log)
-      if (s.t_s >= t0 && s.t_s < t1) {
-        lo = std::min(lo, s.force_cmd_n);
-        hi = std::max(hi, s.force_cmd_n);
-      }
-    return hi - lo;
-  };
-  const double early = force_p2p(1.0, 2.0), late = force_p2p(7.0, 8.0);
+  const double early = r.p2p(1.0, 2.0, &Sample::force_cmd_n), late = r.p2p(7.0, 8.0, &Sample::force_cmd_n);
   std::printf("yo-yo: force p2p %.3g N (1-2 s) -> %.3g N (7-8 s)\n", early, late);
   EXPECT_GT(early, 0.02);
   EXPECT_LT(late, 0.05 * early);  // envelope exp(-t / 1 s): 6 s later below 1 %
