@@ -6,6 +6,7 @@
 
 #include "board.hpp"
 #include "firmware/app/link_task.hpp"
+#include "firmware/app/puma.hpp"
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
 #include "firmware/app/telemetry.hpp"
@@ -20,6 +21,7 @@ struct App {
   ActuatorFrame actuators;
   TelemetrySample telemetry;
   LinkTask link;  // the host link (idle unless --link was given)
+  PumaApp puma;   // PUMA admittance + computed torque (firmware/app/puma.hpp)
 
   exec::TickInfo tick{};
   double time_s = 0.0;  // scheduling-clock time since start

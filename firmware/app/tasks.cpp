@@ -11,13 +11,16 @@ void read_puma(App& app) { (void)app; }
 void estimate(App& app) { (void)app; }
 void render(App& app) { (void)app; }
 void control_haptics(App& app) { (void)app; }
-void control_puma(App& app) { (void)app; }
+void control_puma(App& app) { puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns); }
 
 void supervise(App& app) {
   if (alloc_guard::after_arm_count() > 0 && !app.supervisor.faults().has(Fault::kAllocAfterStart)) {
     app.supervisor.latch(Fault::kAllocAfterStart);
   }
-  if (app.supervisor.safe_stop()) app.actuators = ActuatorFrame::safe();
+  if (app.supervisor.safe_stop()) {
+    app.actuators = ActuatorFrame::safe();
+    puma_safe_stop(app.puma, app.sensors, app.actuators);  // the PUMA holds, it is not dropped
+  }
 }
 
 void write_exo(App& app) { (void)app; }

@@ -57,29 +57,33 @@ void Admittance::engage(const Vec3& x0_m) {
 
 // Perfectly plastic collision with every wall the point is past (skipping the spring-damper
 // walls when moving the virtual object itself): back onto the wall, no velocity or acceleration
-// into it.
-void Admittance::apply_walls(Vec3& x, Vec3& v, Vec3& a, bool skip_reaction_walls) {
+// into it. Returns whether the point touches any of them.
+bool Admittance::apply_walls(Vec3& x, Vec3& v, Vec3& a, bool skip_reaction_walls) {
+  bool contact = false;
   for (int k = 0; k < cfg_.wall_count && k < static_cast<int>(cfg_.walls.size()); ++k) {
     const Wall& w = cfg_.walls[static_cast<unsigned>(k)];
     if (skip_reaction_walls && w.reaction) continue;
     const double pen = w.normal.dot(x - x0_) - w.offset_m;
     if (pen < 0.0) continue;
+    contact = true;
     x -= pen * w.normal;
     const double vn = w.normal.dot(v);
     if (vn > 0.0) v -= vn * w.normal;
     const double an = w.normal.dot(a);
     if (an > 0.0) a -= an * w.normal;
   }
+  return contact;
 }
 
 const CartesianTarget& Admittance::update(const Vec3& force_in, const Vec3& x_actual_m, double dt_s) {
   if (!(dt_s > 0.0) || !force_in.allFinite() || !x_actual_m.allFinite()) return tgt_;
   const Vec3 g(0.0, 0.0, cfg_.gravity ? -kGravity_mps2 : 0.0);
   Vec3 x, v, a;
+  bool contact = false;
   switch (cfg_.mode) {
     case AdmittanceMode::kAcceleration: {
       // eq. 3.6-3.8 on the virtual object, with the walls' reaction of the previous step.
-      a = (force_in + wall_force_prev_).cwiseQuotient(cfg_.mass_kg) + g;
+      a = (force_in + wall_force_prev_ - cfg_.mass_damping_n_s_per_m.cwiseProduct(free_v_)).cwiseQuotient(cfg_.mass_kg) + g;
       free_v_ += a * dt_s;
       for (int i = 0; i < 3; ++i) {
         const double vmax = cfg_.velocity_max_mps[i];
@@ -89,7 +93,7 @@ const CartesianTarget& Admittance::update(const Vec3& force_in, const Vec3& x_ac
         }
       }
       free_x_ += free_v_ * dt_s;
-      apply_walls(free_x_, free_v_, a, true);
+      contact = apply_walls(free_x_, free_v_, a, true);
       // Spring-damper walls: the reaction on the object, from how far it sank in.
       wall_force_prev_.setZero();
       for (int k = 0; k < cfg_.wall_count && k < static_cast<int>(cfg_.walls.size()); ++k) {
@@ -128,12 +132,11 @@ const CartesianTarget& Admittance::update(const Vec3& force_in, const Vec3& x_ac
     }
   }
   // The robot's target never crosses any wall.
-  const Vec3 x_before = x;
-  apply_walls(x, v, a, false);
+  contact = apply_walls(x, v, a, false) || contact;
   tgt_.x = x;
   tgt_.v = v;
   tgt_.a = a;
-  tgt_.in_contact = (x - x_before).squaredNorm() > 0.0 || wall_force_prev_.squaredNorm() > 0.0;
+  tgt_.in_contact = contact || wall_force_prev_.squaredNorm() > 0.0;
   tgt_.wall_force_n = wall_force_prev_;
   return tgt_;
 }

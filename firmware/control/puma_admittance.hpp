@@ -73,6 +73,7 @@ struct AdmittanceConfig {
   AdmittanceMode mode = AdmittanceMode::kAcceleration;
   Vec3 mass_kg = Vec3::Constant(5.0);
   bool gravity = false;  // the virtual mass has weight (g along -z)
+  Vec3 mass_damping_n_s_per_m = Vec3::Zero();      // B of eq. 3.4 in the acceleration mode
   Vec3 damping_n_s_per_m = Vec3::Constant(100.0);  // velocity mode
   Vec3 stiffness_n_per_m = Vec3::Constant(1e5);    // position mode (1000 N/cm)
   Vec3 velocity_max_mps{1.0, 1.0, 0.5};
@@ -98,7 +99,7 @@ class Admittance {
   AdmittanceConfig& config() { return cfg_; }
 
  private:
-  void apply_walls(Vec3& x, Vec3& v, Vec3& a, bool skip_reaction_walls);
+  bool apply_walls(Vec3& x, Vec3& v, Vec3& a, bool skip_reaction_walls);
   AdmittanceConfig cfg_;
   CartesianTarget tgt_{};
   // Acceleration mode: the virtual object's own state. With a spring-damper wall it may sink

@@ -54,7 +54,7 @@ PumaLoopOutput PumaLoop::track(const JointRef& ref, const Vec6& q, double dt_s) 
 }
 
 PumaLoopOutput PumaLoop::hold(const Vec6& q, double dt_s) {
-  vel_.update(q, dt_s);
+  if (dt_s > 0.0) vel_.update(q, dt_s);
   if (!hold_armed_ && q.allFinite()) {
     q_hold_ = q;
     hold_armed_ = true;

@@ -38,6 +38,7 @@ class PumaLoop {
   // Joint-space tracking of an external reference (trajectory tests, Fig. 2-14).
   PumaLoopOutput track(const JointRef& ref, const Vec6& q, double dt_s);
   // Holds the joint position captured at the first call after hold_reset(): SAFE_STOP.
+  // dt_s = 0 reuses the current velocity estimate (a second call in the same period).
   PumaLoopOutput hold(const Vec6& q, double dt_s);
   void hold_reset() { hold_armed_ = false; }
 

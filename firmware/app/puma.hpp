@@ -1,0 +1,36 @@
+// The app's PUMA glue: the control_puma task (every 3 ticks) runs the admittance mode and
+// computed torque from sensors.puma_q_rad and sensors.ft and writes actuators.puma_torque_nm;
+// in READY and SAFE_STOP it holds the arm where it is (gravity + PD on the abbreviated model).
+// Faults: a kinematic fault (singularity, reach, joint limit), an overspeed or a joint outside
+// its limits latch kPumaLimit; three refused F/T readings in a row latch kFtSensor.
+#pragma once
+#include <cstdint>
+
+#include "firmware/app/signals.hpp"
+#include "firmware/app/supervisor.hpp"
+#include "firmware/control/puma_loop.hpp"
+#include "firmware/core/fault.hpp"
+
+namespace exo::app {
+
+struct PumaApp {
+  control::puma::PumaLoop loop{};
+  std::uint64_t last_ns = 0;
+  bool have_last = false;
+  bool holding = false;       // the last output was the hold
+  bool was_active = false;
+  std::uint8_t ft_bad_streak = 0;
+  control::puma::PumaLoopOutput last{};
+  Counter kin_faults{}, ft_faults{}, overspeed_faults{}, limit_faults{}, saturations{};
+
+  // New admittance parameters take effect at the next engage (the next ACTIVE).
+  void configure(const control::puma::AdmittanceConfig& cfg) { loop.admittance().config() = cfg; }
+};
+
+// control_puma's body. now_ns: the tick's deadline (dt from the previous call).
+void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFrame& a, std::uint64_t now_ns);
+// Called by supervise after it replaced the outputs with the safe ones: puts the PUMA's hold
+// torque back (a zero torque would let the arm fall).
+void puma_safe_stop(PumaApp& p, const SensorFrame& s, ActuatorFrame& a);
+
+}  // namespace exo::app

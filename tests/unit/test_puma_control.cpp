@@ -1,0 +1,261 @@
+// Computed torque (eq. 3.2), the joint PD modes, saturation and velocity limits, the velocity
+// estimator, F/T conditioning and the admittance modes (eq. 3.6-3.9, 3.11), each against the
+// closed-form result it implements.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "firmware/control/puma_admittance.hpp"
+#include "firmware/control/puma_control.hpp"
+#include "firmware/control/puma_kinematics.hpp"
+
+namespace puma = exo::control::puma;
+using puma::Mat3;
+using puma::Vec3;
+using puma::Vec6;
+
+namespace {
+Vec6 q0() { return (Vec6() << 0.1, -0.4, 0.6, 0.2, 0.8, -0.3).finished(); }
+Vec6 v6(double a, double b, double c, double d, double e, double f) { return (Vec6() << a, b, c, d, e, f).finished(); }
+}  // namespace
+
+TEST(PumaComputedTorque, OnTheReferenceItIsTheModelsInverseDynamics) {
+  puma::JointRef ref{q0(), v6(0.3, -0.2, 0.4, 0.5, -0.1, 0.2), v6(1, -2, 0.5, 3, 1, -1)};
+  puma::CtConfig cfg;
+  cfg.torque_max_nm = Vec6::Constant(1e6);
+  cfg.mode = puma::CtMode::kComputedTorqueFull;
+  puma::ComputedTorque full(cfg);
+  EXPECT_LT((full.update(ref, ref.q, ref.qd).tau_nm - puma::rne(ref.q, ref.qd, ref.qdd)).norm(), 1e-12);
+  cfg.mode = puma::CtMode::kComputedTorqueAbbrev;
+  puma::ComputedTorque abbr(cfg);
+  EXPECT_LT((abbr.update(ref, ref.q, ref.qd).tau_nm - puma::abbrev_torque(ref.q, ref.qd, ref.qdd)).norm(), 1e-12);
+}
+
+TEST(PumaComputedTorque, OuterLoopIsEq32) {
+  // tau = H (qdd_d + Kv ed + Kp e) + C + G: with the full model, H^-1 (tau - bias) gives back
+  // the commanded acceleration.
+  puma::CtConfig cfg;
+  cfg.mode = puma::CtMode::kComputedTorqueFull;
+  cfg.torque_max_nm = Vec6::Constant(1e6);
+  puma::ComputedTorque ct(cfg);
+  const puma::JointRef ref{q0(), v6(0.2, 0.1, 0, 0, 0, 0), v6(0.5, 0, 0, 0, 0, 0)};
+  const Vec6 q = q0() + v6(0.01, -0.02, 0.005, 0.01, 0, -0.01);
+  const Vec6 qd = v6(0.1, 0.1, -0.1, 0, 0.2, 0);
+  const Vec6 tau = ct.update(ref, q, qd).tau_nm;
+  Vec6 qdd;
+  ASSERT_TRUE(puma::forward_dynamics(q, qd, tau, qdd));
+  const Vec6 want = ref.qdd + cfg.kv_per_s.cwiseProduct(ref.qd - qd) + cfg.kp_per_s2.cwiseProduct(ref.q - q);
+  EXPECT_LT((qdd - want).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(PumaComputedTorque, SaturatesAndCounts) {
+  puma::ComputedTorque ct;
+  puma::JointRef ref{q0() + Vec6::Constant(1.0), Vec6::Zero(), Vec6::Zero()};
+  const puma::CtOutput out = ct.update(ref, q0(), Vec6::Zero());
+  EXPECT_TRUE(out.saturated);
+  for (int i = 0; i < 6; ++i) EXPECT_LE(std::fabs(out.tau_nm[i]), puma::kTorqueMax_nm[static_cast<unsigned>(i)]);
+  EXPECT_DOUBLE_EQ(std::fabs(out.tau_nm[1]), puma::kTorqueMax_nm[1]);
+  EXPECT_EQ(ct.saturation_count(), 1u);
+}
+
+TEST(PumaComputedTorque, ReferenceSpeedIsClippedAndOverspeedFlagged) {
+  puma::CtConfig cfg;
+  cfg.mode = puma::CtMode::kJointPd;
+  cfg.torque_max_nm = Vec6::Constant(1e6);
+  puma::ComputedTorque ct(cfg);
+  puma::JointRef ref{q0(), Vec6::Zero(), Vec6::Zero()};
+  ref.qd[2] = 10.0;  // above the 3 rad/s limit
+  const puma::CtOutput out = ct.update(ref, q0(), Vec6::Zero());
+  EXPECT_TRUE(out.velocity_limited);
+  EXPECT_NEAR(out.tau_nm[2], cfg.pd_kd_nms_per_rad[2] * puma::kVelocityMax_radps[2], 1e-9);
+  EXPECT_FALSE(out.overspeed);
+  Vec6 qd = Vec6::Zero();
+  qd[0] = 1.3 * puma::kVelocityMax_radps[0];
+  EXPECT_TRUE(ct.update(ref, q0(), qd).overspeed);
+  EXPECT_EQ(ct.overspeed_count(), 1u);
+}
+
+TEST(PumaComputedTorque, NonFiniteInputGivesZeroTorqueAndAFault) {
+  puma::ComputedTorque ct;
+  Vec6 q = q0();
+  q[3] = std::nan("");
+  const puma::CtOutput out = ct.update(puma::JointRef{q0(), Vec6::Zero(), Vec6::Zero()}, q, Vec6::Zero());
+  EXPECT_TRUE(out.overspeed);
+  EXPECT_EQ(out.tau_nm, Vec6::Zero());
+}
+
+TEST(PumaComputedTorque, JointPdModes) {
+  puma::CtConfig cfg;
+  cfg.mode = puma::CtMode::kJointPd;
+  puma::ComputedTorque pd(cfg);
+  const puma::JointRef ref{q0() + Vec6::Constant(0.01), Vec6::Constant(0.1), Vec6::Zero()};
+  const Vec6 want = cfg.pd_kp_nm_per_rad * 0.01 + cfg.pd_kd_nms_per_rad * 0.1;
+  EXPECT_LT((pd.update(ref, q0(), Vec6::Zero()).tau_nm - want).norm(), 1e-9);
+  pd.set_mode(puma::CtMode::kJointPdGravity);
+  EXPECT_LT((pd.update(ref, q0(), Vec6::Zero()).tau_nm - want - puma::gravity(q0())).norm(), 1e-9);
+}
+
+TEST(PumaVelocityEstimator, ConvergesToTheRampRate) {
+  puma::VelocityEstimator est(50.0);
+  const Vec6 rate = v6(0.5, -1.0, 2.0, 0.0, 0.3, -0.3);
+  for (int k = 0; k < 200; ++k) est.update(rate * (k * 3e-3), 3e-3);
+  EXPECT_LT((est.velocity() - rate).norm(), 1e-9);
+}
+
+TEST(PumaFtConditioner, RemovesBiasAndGripWeightAtAnyPose) {
+  puma::FtConfig cfg;
+  cfg.grip_mass_kg = 0.4;
+  cfg.grip_com_m = Vec3(0.0, 0.0, 0.05);
+  cfg.deadband_force_n = 0.5;
+  puma::FtConditioner ft(cfg);
+  const Vec3 bias_f(1.5, -2.0, 0.7), bias_t(0.1, 0.05, -0.02);
+  auto reading = [&](const Mat3& R06, const Vec3& hand_base) {
+    const Vec3 g = R06.transpose() * Vec3(0, 0, -0.4 * 9.81);
+    const Vec3 f = bias_f + g + R06.transpose() * hand_base;
+    const Vec3 t = bias_t + Vec3(0, 0, 0.05).cross(g);
+    return std::array<double, 6>{f.x(), f.y(), f.z(), t.x(), t.y(), t.z()};
+  };
+  const Mat3 R1 = puma::forward(q0()).R;
+  ASSERT_TRUE(ft.capture_bias(reading(R1, Vec3::Zero()), R1));
+  const Mat3 R2 = puma::forward(q0() + v6(0.3, 0.2, -0.4, 1.0, 0.5, -0.7)).R;
+  puma::Wrench w;
+  ASSERT_TRUE(ft.hand_wrench_base(reading(R2, Vec3(3.0, -4.0, 12.0)), R2, w));
+  EXPECT_LT((w.force_n - Vec3(3.0, -4.0, 12.0)).norm(), 1e-9);
+  EXPECT_LT(w.torque_nm.norm(), 1e-9);
+  // Inside the dead-band: nothing; just above: the full force (no offset).
+  ASSERT_TRUE(ft.hand_wrench_base(reading(R2, Vec3(0.0, 0.3, 0.3)), R2, w));
+  EXPECT_EQ(w.force_n, Vec3::Zero());
+  ASSERT_TRUE(ft.hand_wrench_base(reading(R2, Vec3(0.0, 0.0, 0.6)), R2, w));
+  EXPECT_NEAR(w.force_n.z(), 0.6, 1e-9);
+  // Bad readings are refused and counted.
+  auto bad = reading(R2, Vec3::Zero());
+  bad[1] = std::nan("");
+  EXPECT_FALSE(ft.hand_wrench_base(bad, R2, w));
+  bad[1] = 1e4;
+  EXPECT_FALSE(ft.hand_wrench_base(bad, R2, w));
+  EXPECT_EQ(ft.fault_count(), 2u);
+}
+
+TEST(PumaAdmittance, AccelerationModeIntegratesFOverM) {
+  puma::AdmittanceConfig cfg;
+  cfg.mass_kg = Vec3::Constant(5.0);
+  cfg.velocity_max_mps = Vec3::Constant(10.0);
+  puma::Admittance adm(cfg);
+  const Vec3 x0(0.5, 0.1, 0.3);
+  adm.engage(x0);
+  const double dt = 3e-3;
+  const Vec3 F(10.0, -5.0, 2.5);
+  const int n = 100;
+  for (int k = 0; k < n; ++k) adm.update(F, x0, dt);
+  const double t = n * dt;
+  const Vec3 a = F / 5.0;
+  EXPECT_LT((adm.target().a - a).norm(), 1e-12);
+  EXPECT_LT((adm.target().v - a * t).norm(), 1e-12);
+  // Semi-implicit Euler: x = a dt^2 n (n + 1) / 2.
+  EXPECT_LT((adm.target().x - x0 - a * dt * dt * n * (n + 1) / 2).norm(), 1e-12);
+}
+
+TEST(PumaAdmittance, VelocityLimitAndWeight) {
+  puma::AdmittanceConfig cfg;
+  cfg.mass_kg = Vec3::Constant(5.0);
+  cfg.gravity = true;
+  puma::Admittance adm(cfg);
+  adm.engage(Vec3::Zero());
+  // Holding m g: the weight is balanced, nothing moves.
+  for (int k = 0; k < 100; ++k) adm.update(Vec3(0, 0, 5.0 * 9.81), Vec3::Zero(), 3e-3);
+  EXPECT_LT(adm.target().x.norm(), 1e-12);
+  // Let go: it falls, at most 0.5 m/s (the dissertation's z limit).
+  for (int k = 0; k < 200; ++k) adm.update(Vec3::Zero(), Vec3::Zero(), 3e-3);
+  EXPECT_DOUBLE_EQ(adm.target().v.z(), -0.5);
+  EXPECT_EQ(adm.target().a.z(), 0.0);  // clipped: no further acceleration asked for
+}
+
+TEST(PumaAdmittance, PlasticWallStopsTheObject) {
+  puma::AdmittanceConfig cfg;
+  cfg.mass_kg = Vec3::Constant(10.0);
+  cfg.wall_count = 1;
+  cfg.walls[0].normal = Vec3::UnitY();
+  cfg.walls[0].offset_m = 0.1;
+  puma::Admittance adm(cfg);
+  adm.engage(Vec3(0.4, 0.0, 0.2));
+  for (int k = 0; k < 1000; ++k) {
+    adm.update(Vec3(0, 20.0, 0), Vec3::Zero(), 3e-3);
+    ASSERT_LE(adm.target().x.y(), 0.1 + 1e-12);
+  }
+  EXPECT_NEAR(adm.target().x.y(), 0.1, 1e-12);
+  EXPECT_EQ(adm.target().v.y(), 0.0);
+  EXPECT_TRUE(adm.target().in_contact);
+  // Pulling back leaves the wall at once.
+  adm.update(Vec3(0, -20.0, 0), Vec3::Zero(), 3e-3);
+  EXPECT_LT(adm.target().v.y(), 0.0);
+}
+
+TEST(PumaAdmittance, SpringDamperWallPushesBack) {
+  puma::AdmittanceConfig cfg;
+  cfg.mass_kg = Vec3::Constant(10.0);
+  cfg.mass_damping_n_s_per_m = Vec3::Constant(50.0);
+  cfg.wall_count = 1;
+  cfg.walls[0].offset_m = 0.1;
+  cfg.walls[0].reaction = true;
+  cfg.walls[0].k_n_per_m = 375.0;
+  puma::Admittance adm(cfg);
+  adm.engage(Vec3::Zero());
+  for (int k = 0; k < 4000; ++k) adm.update(Vec3(0, 30.0, 0), Vec3::Zero(), 3e-3);
+  // The object sank in by F/k; the robot's target stays on the wall.
+  EXPECT_NEAR(adm.target().wall_force_n.y(), -30.0, 0.1);
+  EXPECT_NEAR(adm.target().x.y(), 0.1, 1e-12);
+  // Released, the reaction pushes the object back out of the wall.
+  for (int k = 0; k < 200; ++k) adm.update(Vec3::Zero(), Vec3::Zero(), 3e-3);
+  EXPECT_LT(adm.target().x.y(), 0.1);
+}
+
+TEST(PumaAdmittance, VelocityModeIsRateControl) {
+  puma::AdmittanceConfig cfg;
+  cfg.mode = puma::AdmittanceMode::kVelocity;
+  cfg.damping_n_s_per_m = Vec3::Constant(100.0);
+  puma::Admittance adm(cfg);
+  adm.engage(Vec3::Zero());
+  for (int k = 0; k < 10; ++k) adm.update(Vec3(20.0, 0, -10.0), Vec3::Zero(), 3e-3);
+  EXPECT_LT((adm.target().v - Vec3(0.2, 0, -0.1)).norm(), 1e-12);
+  EXPECT_LT((adm.target().x - Vec3(0.2, 0, -0.1) * 0.03).norm(), 1e-12);
+  EXPECT_EQ(adm.target().a, Vec3::Zero());
+}
+
+TEST(PumaAdmittance, PositionModeAndItsDualLoop) {
+  puma::AdmittanceConfig cfg;
+  cfg.mode = puma::AdmittanceMode::kPosition;
+  cfg.stiffness_n_per_m = Vec3::Constant(5e4);  // 500 N/cm
+  puma::Admittance adm(cfg);
+  adm.engage(Vec3::Zero());
+  const Vec3 x(0.5, 0.1, 0.2);
+  adm.update(Vec3(10.0, 0, 0), x, 3e-3);
+  EXPECT_LT((adm.target().x - x - Vec3(2e-4, 0, 0)).norm(), 1e-15);
+  EXPECT_EQ(adm.target().v, Vec3::Zero());
+  // Dual loop: the force is sampled on every third position update only.
+  cfg.mode = puma::AdmittanceMode::kPositionDualLoop;
+  puma::Admittance dual(cfg);
+  dual.engage(Vec3::Zero());
+  const double forces[6] = {10, 20, 30, 40, 50, 60};
+  const double used[6] = {10, 10, 10, 40, 40, 40};
+  for (int k = 0; k < 6; ++k) {
+    dual.update(Vec3(forces[k], 0, 0), x, 3e-3);
+    EXPECT_NEAR(dual.target().x.x() - x.x(), used[k] / 5e4, 1e-15) << k;
+  }
+}
+
+TEST(PumaAdmittance, TargetToJointReference) {
+  const Vec6 q = q0();
+  const puma::Pose p = puma::forward(q);
+  puma::CartesianTarget tgt;
+  tgt.x = p.p + Vec3(0.01, -0.02, 0.015);
+  tgt.v = Vec3(0.1, 0.2, -0.1);
+  tgt.a = Vec3(1.0, 0.0, 0.5);
+  puma::JointRef ref;
+  ASSERT_EQ(puma::cartesian_to_joint_ref(tgt, p.R, q, ref), puma::KinFault::kNone);
+  EXPECT_LT((puma::forward(ref.q).p - tgt.x).norm(), 1e-9);
+  const Vec6 tw = puma::jacobian(ref.q) * ref.qd;
+  EXPECT_LT((tw.head<3>() - tgt.v).norm(), 1e-9);
+  EXPECT_LT(tw.tail<3>().norm(), 1e-9);  // orientation held
+  const Vec6 acc = puma::jacobian(ref.q) * ref.qdd + puma::jacobian_dot_qd(ref.q, ref.qd);
+  EXPECT_LT((acc.head<3>() - tgt.a).norm(), 1e-8);
+}
