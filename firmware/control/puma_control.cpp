@@ -71,6 +71,18 @@ Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
   return out;
 }
 
+Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
+  Vec6 t;
+  for (int i = 0; i < 6; ++i) {
+    const unsigned u = static_cast<unsigned>(i);
+    const double g = kGearRatio[u];
+    const double ramp = ramp_radps > 0.0 ? std::fmax(-1.0, std::fmin(1.0, qd[i] / ramp_radps)) : (qd[i] > 0 ? 1.0 : -1.0);
+    const double coul = (ramp >= 0.0 ? kMotorCoulombPos[u] : -kMotorCoulombNeg[u]) * std::fabs(g);
+    t[i] = kMotorViscous[u] * g * g * qd[i] + coul * ramp;
+  }
+  return t;
+}
+
 CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd) {
   CtOutput out;
   if (!q.allFinite() || !qd.allFinite() || !ref_in.q.allFinite() || !ref_in.qd.allFinite() ||
@@ -98,6 +110,7 @@ CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec
     case CtMode::kComputedTorqueFull: {
       const Vec6 qdd_cmd = ref.qdd + cfg_.kv_per_s.cwiseProduct(ed) + cfg_.kp_per_s2.cwiseProduct(e);
       tau = cfg_.mode == CtMode::kComputedTorqueAbbrev ? abbrev_torque(q, qd, qdd_cmd) : rne(q, qd, qdd_cmd);
+      if (cfg_.friction_compensation) tau += friction_feedforward(ref.qd, cfg_.coulomb_ramp_radps);
       break;
     }
     case CtMode::kJointPd:

@@ -17,6 +17,10 @@ Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd);
 // The same model evaluated in q16_16 (inputs rounded to q16_16, sin/cos from its table).
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd);
 
+// Friction feed-forward at joint speed qd: viscous + Coulomb, the Coulomb part scaled by
+// clamp(qd / ramp, -1, 1) (puma::friction's model, smoothed through zero).
+Vec6 friction_feedforward(const Vec6& qd, double ramp_radps);
+
 // A joint reference: position, velocity, acceleration.
 struct JointRef {
   Vec6 q = Vec6::Zero(), qd = Vec6::Zero(), qdd = Vec6::Zero();
@@ -41,6 +45,10 @@ struct CtConfig {
   Vec6 pd_kd_nms_per_rad = (Vec6() << 160, 280, 52, 8, 8, 8).finished();
   Vec6 torque_max_nm = Eigen::Map<const Vec6>(kTorqueMax_nm.data());
   Vec6 velocity_max_radps = Eigen::Map<const Vec6>(kVelocityMax_radps.data());
+  // The F~ of eq. 3.2: viscous + Coulomb friction (puma_params) fed forward on the reference
+  // velocity, the Coulomb part ramped in over |qd_d| < coulomb_ramp (no chatter at rest).
+  bool friction_compensation = true;
+  double coulomb_ramp_radps = 0.05;
   // An actual joint speed above this factor times the limit is an overspeed fault.
   double overspeed_factor = 1.25;
 };

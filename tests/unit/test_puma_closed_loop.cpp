@@ -23,7 +23,7 @@ constexpr int kDivider = 3;  // control every 3rd plant step
 
 struct Plant {
   Vec6 q, qd = Vec6::Zero();
-  bool friction = false;
+  bool friction = true;  // the joints' viscous + Coulomb friction (the same model as F~)
   Vec6 accel(const Vec6& qq, const Vec6& vv, const Vec6& tau, const Vec3& f_hand_base) const {
     puma::RneOptions opt;
     opt.tool_force_n = puma::forward(qq).R.transpose() * f_hand_base;
@@ -206,10 +206,10 @@ double circle_rms_error(puma::CtMode mode, bool friction) {
 }  // namespace
 
 TEST(PumaClosedLoop, CircleComputedTorqueBeatsJointPdFiveTimes) {
-  const double ct = circle_rms_error(puma::CtMode::kComputedTorqueAbbrev, false);
-  const double ct_full = circle_rms_error(puma::CtMode::kComputedTorqueFull, false);
-  const double pd = circle_rms_error(puma::CtMode::kJointPd, false);
-  const double pdg = circle_rms_error(puma::CtMode::kJointPdGravity, false);
+  const double ct = circle_rms_error(puma::CtMode::kComputedTorqueAbbrev, true);
+  const double ct_full = circle_rms_error(puma::CtMode::kComputedTorqueFull, true);
+  const double pd = circle_rms_error(puma::CtMode::kJointPd, true);
+  const double pdg = circle_rms_error(puma::CtMode::kJointPdGravity, true);
   std::printf("circle RMS error: CT abbrev %.5f m, CT full %.5f m, joint PD %.5f m, PD + gravity %.5f m\n", ct,
               ct_full, pd, pdg);
   EXPECT_GT(pd / ct, 5.0);

@@ -23,6 +23,7 @@ TEST(PumaComputedTorque, OnTheReferenceItIsTheModelsInverseDynamics) {
   puma::JointRef ref{q0(), v6(0.3, -0.2, 0.4, 0.5, -0.1, 0.2), v6(1, -2, 0.5, 3, 1, -1)};
   puma::CtConfig cfg;
   cfg.torque_max_nm = Vec6::Constant(1e6);
+  cfg.friction_compensation = false;
   cfg.mode = puma::CtMode::kComputedTorqueFull;
   puma::ComputedTorque full(cfg);
   EXPECT_LT((full.update(ref, ref.q, ref.qd).tau_nm - puma::rne(ref.q, ref.qd, ref.qdd)).norm(), 1e-12);
@@ -37,6 +38,7 @@ TEST(PumaComputedTorque, OuterLoopIsEq32) {
   puma::CtConfig cfg;
   cfg.mode = puma::CtMode::kComputedTorqueFull;
   cfg.torque_max_nm = Vec6::Constant(1e6);
+  cfg.friction_compensation = false;
   puma::ComputedTorque ct(cfg);
   const puma::JointRef ref{q0(), v6(0.2, 0.1, 0, 0, 0, 0), v6(0.5, 0, 0, 0, 0, 0)};
   const Vec6 q = q0() + v6(0.01, -0.02, 0.005, 0.01, 0, -0.01);
@@ -46,6 +48,26 @@ TEST(PumaComputedTorque, OuterLoopIsEq32) {
   ASSERT_TRUE(puma::forward_dynamics(q, qd, tau, qdd));
   const Vec6 want = ref.qdd + cfg.kv_per_s.cwiseProduct(ref.qd - qd) + cfg.kp_per_s2.cwiseProduct(ref.q - q);
   EXPECT_LT((qdd - want).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(PumaComputedTorque, FrictionFeedForwardIsTheModelAwayFromRest) {
+  // Beyond the ramp it is puma::friction exactly; inside it the Coulomb part scales linearly.
+  const Vec6 fast = v6(0.3, -0.2, 0.5, -1.0, 0.7, 0.1);
+  EXPECT_LT((puma::friction_feedforward(fast, 0.05) - puma::friction(fast)).norm(), 1e-12);
+  const Vec6 slow = Vec6::Constant(0.01);
+  const Vec6 ff = puma::friction_feedforward(slow, 0.05);
+  const double coul1 = 0.395 * 62.6111;
+  EXPECT_NEAR(ff[0], 1.48e-3 * 62.6111 * 62.6111 * 0.01 + 0.2 * coul1, 1e-9);
+  EXPECT_EQ(puma::friction_feedforward(Vec6::Zero(), 0.05), Vec6::Zero());
+  // Computed torque adds it on the reference velocity.
+  puma::CtConfig cfg;
+  cfg.torque_max_nm = Vec6::Constant(1e6);
+  puma::ComputedTorque with(cfg);
+  cfg.friction_compensation = false;
+  puma::ComputedTorque without(cfg);
+  const puma::JointRef ref{q0(), fast, Vec6::Zero()};
+  EXPECT_LT((with.update(ref, q0(), fast).tau_nm - without.update(ref, q0(), fast).tau_nm - puma::friction(fast)).norm(),
+            1e-9);
 }
 
 TEST(PumaComputedTorque, SaturatesAndCounts) {
