@@ -11,6 +11,7 @@
 #include "firmware/control/puma_control.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/control/puma_rne.hpp"
+#include "tests/support/puma_circle.hpp"
 
 namespace puma = exo::control::puma;
 using puma::Vec3;
@@ -52,27 +53,16 @@ struct ErrorStats {
 
 }  // namespace
 
-// The circle of Fig. 2-14: radius 0.1 m in a constant-x plane, 2 pi rad/s, tool orientation held.
+// The circle of Fig. 2-14 (tests/support/puma_circle.hpp), sampled at 1 kHz over one revolution.
 std::vector<Point> circle_trajectory() {
-  Vec6 qc;
-  qc << 0.0, -0.35, 0.5, 0.0, 0.75, 0.0;
-  const puma::Pose centre = puma::forward(qc);
-  const double w = 2.0 * puma::kPi, r = 0.1;
   std::vector<Point> pts;
-  Vec6 q = qc;
+  puma::Vec6 q = exo::test::puma_home();
   for (int k = 0; k < 1000; ++k) {
-    const double t = k * 1e-3;
-    puma::Pose target = centre;
-    target.p += Vec3(0.0, r * std::cos(w * t) - r, r * std::sin(w * t));
-    Point p;
-    EXPECT_EQ(puma::inverse_nearest(target, q, p.q), puma::KinFault::kNone);
-    Vec6 twist = Vec6::Zero(), acc = Vec6::Zero();
-    twist.head<3>() = Vec3(0.0, -r * w * std::sin(w * t), r * w * std::cos(w * t));
-    acc.head<3>() = Vec3(0.0, -r * w * w * std::cos(w * t), -r * w * w * std::sin(w * t));
-    EXPECT_EQ(puma::cartesian_to_joint_velocity(p.q, twist, p.qd), puma::KinFault::kNone);
-    EXPECT_EQ(puma::cartesian_to_joint_acceleration(p.q, p.qd, acc, p.qdd), puma::KinFault::kNone);
-    q = p.q;
-    pts.push_back(p);
+    bool ok = false;
+    const puma::JointRef ref = exo::test::puma_circle_ref(k * 1e-3, q, &ok);
+    EXPECT_TRUE(ok);
+    q = ref.q;
+    pts.push_back(Point{ref.q, ref.qd, ref.qdd});
   }
   return pts;
 }

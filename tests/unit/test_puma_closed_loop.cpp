@@ -11,6 +11,7 @@
 
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/control/puma_loop.hpp"
+#include "tests/support/puma_circle.hpp"
 
 namespace puma = exo::control::puma;
 using puma::Vec3;
@@ -50,8 +51,7 @@ struct Plant {
   }
 };
 
-// A working pose away from the singularities, wrist bent so the held orientation is regular.
-Vec6 home() { return (Vec6() << 0.0, -0.35, 0.5, 0.0, 0.75, 0.0).finished(); }
+Vec6 home() { return exo::test::puma_home(); }
 
 struct Hand {
   double k = 1000.0, b = 60.0;  // N/m, N s/m: a firm grip
@@ -162,17 +162,10 @@ TEST(PumaClosedLoop, TenKgMassStopsAtTheWall) {
 
 namespace {
 
-// The Fig. 2-14 circle, as a joint reference: radius 0.1 m in the constant-x plane through the
-// home pose's tool, 2 pi rad/s, orientation held.
 puma::JointRef circle_ref(double t, const Vec6& q_prev) {
-  const puma::Pose centre = puma::forward(home());
-  const double w = 2.0 * puma::kPi, r = 0.1;
-  puma::CartesianTarget tgt;
-  tgt.x = centre.p + Vec3(0.0, r * std::cos(w * t) - r, r * std::sin(w * t));
-  tgt.v = Vec3(0.0, -r * w * std::sin(w * t), r * w * std::cos(w * t));
-  tgt.a = Vec3(0.0, -r * w * w * std::cos(w * t), -r * w * w * std::sin(w * t));
-  puma::JointRef ref;
-  EXPECT_EQ(puma::cartesian_to_joint_ref(tgt, centre.R, q_prev, ref), puma::KinFault::kNone);
+  bool ok = false;
+  const puma::JointRef ref = exo::test::puma_circle_ref(t, q_prev, &ok);
+  EXPECT_TRUE(ok);
   return ref;
 }
 

@@ -16,6 +16,10 @@ namespace {
 
 KDL::Chain make_chain() { return exo::test::make_puma_kdl_chain(); }
 
+void to_kdl(const Vec6& v, KDL::JntArray& a) {
+  for (int i = 0; i < 6; ++i) a(static_cast<unsigned>(i)) = v[i];
+}
+
 struct Sample {
   Vec6 q, qd, qdd;
 };
@@ -47,11 +51,9 @@ TEST(PumaRne, MatchesKdlRneTo1e9) {
   double worst = 0.0;
   for (const Sample& s : samples(500, 1)) {
     KDL::JntArray q(6), qd(6), qdd(6), tau(6);
-    for (int i = 0; i < 6; ++i) {
-      q(i) = s.q[i];
-      qd(i) = s.qd[i];
-      qdd(i) = s.qdd[i];
-    }
+    to_kdl(s.q, q);
+    to_kdl(s.qd, qd);
+    to_kdl(s.qdd, qdd);
     KDL::Wrenches fext(chain.getNrOfSegments(), KDL::Wrench::Zero());
     ASSERT_GE(solver.CartToJnt(q, qd, qdd, fext, tau), 0);
     const Vec6 mine = puma::rne(s.q, s.qd, s.qdd, opt);
@@ -69,11 +71,9 @@ TEST(PumaRne, ToolWrenchMatchesKdl) {
     opt.tool_force_n = puma::Vec3(10.0, -20.0, 30.0);
     opt.tool_moment_nm = puma::Vec3(1.0, 2.0, -3.0);
     KDL::JntArray q(6), qd(6), qdd(6), tau(6);
-    for (int i = 0; i < 6; ++i) {
-      q(i) = s.q[i];
-      qd(i) = s.qd[i];
-      qdd(i) = s.qdd[i];
-    }
+    to_kdl(s.q, q);
+    to_kdl(s.qd, qd);
+    to_kdl(s.qdd, qdd);
     KDL::Wrenches fext(chain.getNrOfSegments(), KDL::Wrench::Zero());
     fext.back() = KDL::Wrench(KDL::Vector(10.0, -20.0, 30.0), KDL::Vector(1.0, 2.0, -3.0));
     ASSERT_GE(solver.CartToJnt(q, qd, qdd, fext, tau), 0);

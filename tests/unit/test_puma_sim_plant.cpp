@@ -10,6 +10,7 @@
 #include "boards/isu_haptic/rig.hpp"
 #include "boards/sim/plant/plant.hpp"
 #include "firmware/control/puma_loop.hpp"
+#include "tests/support/puma_circle.hpp"
 
 namespace puma = exo::control::puma;
 namespace sim = exo::sim;
@@ -21,7 +22,7 @@ namespace {
 constexpr int kStepsPerControl = 30;  // 3 ms of 0.1 ms plant steps
 constexpr double kDt = 3e-3;
 
-Vec6 home() { return (Vec6() << 0.0, -0.35, 0.5, 0.0, 0.75, 0.0).finished(); }
+Vec6 home() { return exo::test::puma_home(); }
 
 struct Rig {
   sim::Plant plant;
@@ -113,14 +114,9 @@ TEST(PumaOnSimPlant, TenKgMassStopsAtTheWall) {
 namespace {
 
 puma::JointRef circle_ref(double t, const Vec6& q_prev) {
-  const puma::Pose centre = puma::forward(home());
-  const double w = 2.0 * puma::kPi, r = 0.1;
-  puma::CartesianTarget tgt;
-  tgt.x = centre.p + Vec3(0.0, r * std::cos(w * t) - r, r * std::sin(w * t));
-  tgt.v = Vec3(0.0, -r * w * std::sin(w * t), r * w * std::cos(w * t));
-  tgt.a = Vec3(0.0, -r * w * w * std::cos(w * t), -r * w * w * std::sin(w * t));
-  puma::JointRef ref;
-  EXPECT_EQ(puma::cartesian_to_joint_ref(tgt, centre.R, q_prev, ref), puma::KinFault::kNone);
+  bool ok = false;
+  const puma::JointRef ref = exo::test::puma_circle_ref(t, q_prev, &ok);
+  EXPECT_TRUE(ok);
   return ref;
 }
 
