@@ -184,7 +184,7 @@ host: $(HAPTICCTL) $(CLAYSIM)
 $(B)/tests/%: $(B)/obj/tests/unit/%.o $(TEST_SUP_OBJS) $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB)
 	@mkdir -p $(@D)
 	@$(if $(filter 1,$(V)),,echo "  LD    $@")
-	$(Q)$(CXX) $(HOST_CXXFLAGS) $< $(TEST_SUP_OBJS) $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB) $(WRAP_LDFLAGS) $(TEST_LDLIBS) $(BOARD_LDLIBS) -o $@
+	$(Q)$(CXX) $(HOST_CXXFLAGS) $< $(TEST_SUP_OBJS) $(GUARD_OBJ) $(HOST_LIB) $(FW_LIB) $(WRAP_LDFLAGS) $(TEST_LDLIBS) $(BOARD_LDLIBS) -o $@
 
 # ctest runs a CTestTestfile.cmake written here: one entry per unit binary and per
 # integration script, so the summary counts every suite.
@@ -218,7 +218,8 @@ dyngen:
 	$(PYTHON) host_tools/dyngen/puma_dyngen.py --out firmware/control/puma_abbrev_dynamics.hpp
 
 # ---------------------------------------------------------------------------- benchmarks
-$(B)/bench/%: $(B)/obj/tests/bench/%.o $(GUARD_OBJ) $(FW_LIB) $(HOST_LIB)
+# Host code first: it uses firmware/control and firmware/link (static libraries resolve left to right).
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(GUARD_OBJ) $(HOST_LIB) $(FW_LIB)
 	@mkdir -p $(@D)
 	$(Q)$(CXX) $(HOST_CXXFLAGS) $^ $(WRAP_LDFLAGS) -lbenchmark -lpthread -lorocos-kdl -lpng -lm $(BOARD_LDLIBS) -o $@
 
@@ -234,10 +235,12 @@ $(FB)/%: tests/fuzz/%.cpp $(FUZZ_FW_SRCS) | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(Q)clang++ $(FUZZ_FLAGS) $< $(filter-out firmware/core/alloc_guard.cpp,$(FUZZ_FW_SRCS)) -o $@
 
+# A crash fails the target (the log is kept beside the corpus).
 fuzz: $(FUZZ_BINS)
-	@set -e; for f in $(FUZZ_BINS); do echo "== fuzz $$f ($(FUZZ_SECONDS) s)"; \
-	  mkdir -p $(FB)/corpus/$$(basename $$f); \
-	  $$f -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FB)/corpus/$$(basename $$f) 2>&1 | tail -n 3; done
+	@set -e; for f in $(FUZZ_BINS); do n=$$(basename $$f); echo "== fuzz $$f ($(FUZZ_SECONDS) s)"; \
+	  mkdir -p $(FB)/corpus/$$n; \
+	  if $$f -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FB)/corpus/$$n > $(FB)/$$n.log 2>&1; then \
+	    tail -n 3 $(FB)/$$n.log; else tail -n 30 $(FB)/$$n.log; echo "fuzz: $$n FAILED (log $(FB)/$$n.log)"; exit 1; fi; done
 
 # ---------------------------------------------------------------------------- run and install
 RUN_ARGS ?=

@@ -5,23 +5,31 @@
 #include <cstdint>
 
 #include "board.hpp"
+#include "firmware/app/haptics.hpp"
 #include "firmware/app/link_task.hpp"
 #include "firmware/app/puma.hpp"
+#include "firmware/app/rig_io.hpp"
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
 #include "firmware/app/telemetry.hpp"
+#include "firmware/app/telemetry_log.hpp"
 #include "firmware/exec/executive.hpp"
 
 namespace exo::app {
 
 struct App {
   board::Platform platform;
+  RigIo rig;  // the cards of the rig, bound to platform.io() by init()
   Supervisor supervisor;
   SensorFrame sensors;
   ActuatorFrame actuators;
   TelemetrySample telemetry;
+  TelemetryLog log;  // --log: the CSV ring, drained by on_idle
   LinkTask link;  // the host link (idle unless --link was given)
-  PumaApp puma;   // PUMA admittance + computed torque (firmware/app/puma.hpp)
+  Haptics haptics;        // finger estimate, scene rendering, coil and exoskeleton control
+  SafetyMonitor safety;   // the supervisor's per-tick monitors
+  PumaApp puma;           // PUMA admittance + computed torque (firmware/app/puma.hpp)
+  double puma_axis_m = 0.0;  // the PUMA's motion along the rendered axis (eq. 5.1; PUMA glue)
 
   exec::TickInfo tick{};
   double time_s = 0.0;  // scheduling-clock time since start
@@ -37,6 +45,8 @@ void force_safe_outputs(App& app);
 // Executive hooks.
 void on_tick_start(App& app, const exec::TickInfo& info);
 void on_overrun_fault(App& app);
+// After each tick's tasks: background writing (telemetry log, the board's own logs).
+void on_idle(App& app, std::uint64_t ns_left);
 
 // The task table: defined in tasks.cpp, placed in .exo_tasks by the linker script.
 inline constexpr std::size_t kTaskCount = 12;

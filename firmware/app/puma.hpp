@@ -21,6 +21,7 @@ struct PumaApp {
   bool was_active = false;
   std::uint8_t ft_bad_streak = 0;
   control::puma::PumaLoopOutput last{};
+  control::puma::Vec3 tool_pos_m = control::puma::Vec3::Zero();  // frame 6 origin, base frame
   Counter kin_faults{}, ft_faults{}, overspeed_faults{}, limit_faults{}, saturations{};
 
   // New admittance parameters take effect at the next engage (the next ACTIVE).
