@@ -22,7 +22,10 @@ bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorSta
 void estimate(App& app) { app.haptics.estimate(app.sensors, app.puma_axis_m); }
 void render(App& app) { app.haptics.render(haptics_on(app)); }
 void control_haptics(App& app) { app.haptics.control(app.sensors, app.actuators, haptics_on(app)); }
-void control_puma(App& app) { (void)app; }
+void control_puma(App& app) {
+  puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
+  app.puma_axis_m = app.puma.tool_pos_m.z();  // the rendered (vertical) axis of eq. 5.1
+}
 
 void supervise(App& app) {
   if (alloc_guard::after_arm_count() > 0 && !app.supervisor.faults().has(Fault::kAllocAfterStart)) {
@@ -33,7 +36,10 @@ void supervise(App& app) {
   if (app.haptics.take_refusal() && haptics_on(app)) app.supervisor.latch(Fault::kSceneRefused);
   if (app.haptics.passivity_tripped() && !app.supervisor.faults().has(Fault::kPassivityGuard))
     app.supervisor.latch(Fault::kPassivityGuard);
-  if (app.supervisor.safe_stop()) app.actuators = ActuatorFrame::safe();
+  if (app.supervisor.safe_stop()) {
+    app.actuators = ActuatorFrame::safe();
+    puma_safe_stop(app.puma, app.sensors, app.actuators);  // the PUMA holds, it is not dropped
+  }
 }
 
 void write_exo(App& app) { app.rig.write_exo(app.actuators); }

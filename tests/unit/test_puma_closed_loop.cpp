@@ -11,6 +11,7 @@
 
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/control/puma_loop.hpp"
+#include "tests/support/puma_circle.hpp"
 
 namespace puma = exo::control::puma;
 using puma::Vec3;
@@ -23,7 +24,7 @@ constexpr int kDivider = 3;  // control every 3rd plant step
 
 struct Plant {
   Vec6 q, qd = Vec6::Zero();
-  bool friction = false;
+  bool friction = true;  // the joints' viscous + Coulomb friction (the same model as F~)
   Vec6 accel(const Vec6& qq, const Vec6& vv, const Vec6& tau, const Vec3& f_hand_base) const {
     puma::RneOptions opt;
     opt.tool_force_n = puma::forward(qq).R.transpose() * f_hand_base;
@@ -50,8 +51,7 @@ struct Plant {
   }
 };
 
-// A working pose away from the singularities, wrist bent so the held orientation is regular.
-Vec6 home() { return (Vec6() << 0.0, -0.35, 0.5, 0.0, 0.75, 0.0).finished(); }
+Vec6 home() { return exo::test::puma_home(); }
 
 struct Hand {
   double k = 1000.0, b = 60.0;  // N/m, N s/m: a firm grip
@@ -162,17 +162,10 @@ TEST(PumaClosedLoop, TenKgMassStopsAtTheWall) {
 
 namespace {
 
-// The Fig. 2-14 circle, as a joint reference: radius 0.1 m in the constant-x plane through the
-// home pose's tool, 2 pi rad/s, orientation held.
 puma::JointRef circle_ref(double t, const Vec6& q_prev) {
-  const puma::Pose centre = puma::forward(home());
-  const double w = 2.0 * puma::kPi, r = 0.1;
-  puma::CartesianTarget tgt;
-  tgt.x = centre.p + Vec3(0.0, r * std::cos(w * t) - r, r * std::sin(w * t));
-  tgt.v = Vec3(0.0, -r * w * std::sin(w * t), r * w * std::cos(w * t));
-  tgt.a = Vec3(0.0, -r * w * w * std::cos(w * t), -r * w * w * std::sin(w * t));
-  puma::JointRef ref;
-  EXPECT_EQ(puma::cartesian_to_joint_ref(tgt, centre.R, q_prev, ref), puma::KinFault::kNone);
+  bool ok = false;
+  const puma::JointRef ref = exo::test::puma_circle_ref(t, q_prev, &ok);
+  EXPECT_TRUE(ok);
   return ref;
 }
 
@@ -206,10 +199,10 @@ double circle_rms_error(puma::CtMode mode, bool friction) {
 }  // namespace
 
 TEST(PumaClosedLoop, CircleComputedTorqueBeatsJointPdFiveTimes) {
-  const double ct = circle_rms_error(puma::CtMode::kComputedTorqueAbbrev, false);
-  const double ct_full = circle_rms_error(puma::CtMode::kComputedTorqueFull, false);
-  const double pd = circle_rms_error(puma::CtMode::kJointPd, false);
-  const double pdg = circle_rms_error(puma::CtMode::kJointPdGravity, false);
+  const double ct = circle_rms_error(puma::CtMode::kComputedTorqueAbbrev, true);
+  const double ct_full = circle_rms_error(puma::CtMode::kComputedTorqueFull, true);
+  const double pd = circle_rms_error(puma::CtMode::kJointPd, true);
+  const double pdg = circle_rms_error(puma::CtMode::kJointPdGravity, true);
   std::printf("circle RMS error: CT abbrev %.5f m, CT full %.5f m, joint PD %.5f m, PD + gravity %.5f m\n", ct,
               ct_full, pd, pdg);
   EXPECT_GT(pd / ct, 5.0);
