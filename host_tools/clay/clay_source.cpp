@@ -13,6 +13,8 @@ namespace {
 constexpr size_t kMaxFrames = 2000;  // bounds the memory of a long recording (about 12 kB each)
 }  // namespace
 
+const int kClaySourceLinked = 1;
+
 bool is_clay_spec(const std::string& spec) { return spec == "clay" || spec.rfind("clay:", 0) == 0; }
 
 std::unique_ptr<hapticctl::SurfaceSource> make_clay_source(const std::string& spec) {

@@ -17,6 +17,12 @@ std::unique_ptr<hapticctl::SurfaceSource> make_clay_source(const std::string& sp
 // True when spec names the clay source ("clay" or "clay:..."), for the streamer's factory.
 bool is_clay_spec(const std::string& spec);
 
+// A streamer may reference the factory weakly (so it links without host_tools/clay); a weak
+// reference does not pull clay_source.o out of the host library. This emitted reference from every
+// file that includes this header does, so the factory is present whenever it is included.
+extern const int kClaySourceLinked;
+[[gnu::used]] inline const int* const kClaySourceLinkRef = &kClaySourceLinked;
+
 }  // namespace clay
 
 // ------------------------------------------------------------------------------------------------

@@ -234,7 +234,15 @@ TEST(ClayConfig, TheShippedFileTakesTheWallFromItsScene) {
   EXPECT_EQ(p.yield_force_n, 3.0);
   EXPECT_NEAR(p.origin_m.y() + p.size_m.y(), -0.10, 1e-15);
   EXPECT_EQ(p.axis_sign, 1.0);
-  EXPECT_NO_THROW(clay::make_clay_source("clay:scenes/clay_dent.toml"));
+  EXPECT_EQ(p.png_path, "clay_dent.png");  // relative to where hapticctl runs
+  // A source from a file (here one that writes no picture into the working directory).
+  const std::filesystem::path f = std::filesystem::temp_directory_path() / "exo_clay_config_test.toml";
+  std::ofstream(f) << "[clay]\nscene = \"" << std::filesystem::absolute("scenes/clay.toml").string()
+                   << "\"\nrate_hz = 60\n";
+  const auto src = clay::make_clay_source("clay:" + f.string());
+  ASSERT_TRUE(src);
+  EXPECT_EQ(dynamic_cast<const ClaySource&>(*src).model().params().rate_hz, 60.0);
+  std::filesystem::remove(f);
   EXPECT_NO_THROW(clay::make_clay_source("clay"));
   EXPECT_THROW(clay::make_clay_source("clay:scenes/no_such_file.toml"), std::runtime_error);
   EXPECT_TRUE(clay::is_clay_spec("clay:x"));
