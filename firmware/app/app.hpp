@@ -7,6 +7,7 @@
 #include "board.hpp"
 #include "firmware/app/haptics.hpp"
 #include "firmware/app/link_task.hpp"
+#include "firmware/app/puma.hpp"
 #include "firmware/app/rig_io.hpp"
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
@@ -27,6 +28,7 @@ struct App {
   LinkTask link;  // the host link (idle unless --link was given)
   Haptics haptics;        // finger estimate, scene rendering, coil and exoskeleton control
   SafetyMonitor safety;   // the supervisor's per-tick monitors
+  PumaApp puma;           // PUMA admittance + computed torque (firmware/app/puma.hpp)
   double puma_axis_m = 0.0;  // the PUMA's motion along the rendered axis (eq. 5.1; PUMA glue)
 
   exec::TickInfo tick{};

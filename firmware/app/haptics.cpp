@@ -1,6 +1,9 @@
 #include "firmware/app/haptics.hpp"
 
 #include <cmath>
+#include <string>
+
+#include "firmware/control/scene_toml.hpp"
 
 namespace exo::app {
 
@@ -75,6 +78,34 @@ control::SceneError Haptics::offer(const control::Scene& s) {
   return e;
 }
 
+bool Haptics::load_scene_file(const char* path, std::FILE* err) {
+  std::FILE* f = std::fopen(path, "rb");
+  if (!f) {
+    std::fprintf(err, "exohaptics: cannot open scene file %s\n", path);
+    return false;
+  }
+  std::string text;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  std::fclose(f);
+  control::Scene s;
+  control::SceneParseError pe;
+  if (!control::parse_scene_toml(text, path, s, pe)) {
+    std::fprintf(err, "exohaptics: %s\n", pe.message.data());
+    return false;
+  }
+  const control::SceneError e = offer(s);
+  if (!e.ok()) {
+    refusal_pending_ = false;  // reported here, not a runtime refusal
+    std::fprintf(err, "exohaptics: scene %s refused: %s.%s = %g: %s (limit %g)\n", path, e.primitive.data(),
+                 e.field.data(), e.value, e.reason.data(), e.limit);
+    return false;
+  }
+  tick_boundary();
+  return true;
+}
+
 void Haptics::tick_boundary() {
   if (!pending_) return;
   pending_ = false;
@@ -136,7 +167,7 @@ void Haptics::render(bool active) {
         surface_set = true;
       }
     }
-    f = guard_.update(f, v);
+    f = guard_.update(f, x);
     if (guard_.damping_nspm() > 0.0) counters_.passivity_active_ticks.inc();
   } else {
     guard_.reset();
@@ -156,7 +187,16 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active) {
   if (!in_field_) counters_.out_of_field_ticks.inc();
   a.coil_current_a = coil_.update(force_n_, in_field_);
   if (coil_.clamped()) counters_.force_clamped.inc();
-  a.exo_torque_nm = tracker_.update(geom_, s.psd_err_m, s.exo_theta_rad);
+  // The coil's reaction on the yoke, -F at the coil radius, is cancelled by the proximal motor.
+  a.exo_torque_nm = tracker_.update(geom_, s.psd_err_m, s.exo_theta_rad, {coil_.force() * cfg_.coil_radius_m, 0.0});
+}
+
+unsigned Haptics::button_clicks() const {
+  unsigned n = 0;
+  const SceneSlot& slot = slots_[active_];
+  for (std::size_t i = 0; i < slot.scene.count; ++i)
+    if (slot.prims[i].kind == PrimitiveKind::kButton) n += slot.prims[i].button.clicks();
+  return n;
 }
 
 const control::VirtualMass<double>* Haptics::virtual_mass() const {

@@ -1,5 +1,7 @@
 // The task table and the task bodies. One tick runs, in this order: read, estimate, render,
 // control, supervise, write, link; slower tasks at fixed phases (see docs/architecture.md).
+#include <string_view>
+
 #include "boards/isu_haptic/exo_geometry.hpp"
 #include "boards/isu_haptic/rig.hpp"
 #include "firmware/app/app.hpp"
@@ -20,7 +22,10 @@ bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorSta
 void estimate(App& app) { app.haptics.estimate(app.sensors, app.puma_axis_m); }
 void render(App& app) { app.haptics.render(haptics_on(app)); }
 void control_haptics(App& app) { app.haptics.control(app.sensors, app.actuators, haptics_on(app)); }
-void control_puma(App& app) { (void)app; }
+void control_puma(App& app) {
+  puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
+  app.puma_axis_m = app.puma.tool_pos_m.z();  // the rendered (vertical) axis of eq. 5.1
+}
 
 void supervise(App& app) {
   if (alloc_guard::after_arm_count() > 0 && !app.supervisor.faults().has(Fault::kAllocAfterStart)) {
@@ -31,7 +36,10 @@ void supervise(App& app) {
   if (app.haptics.take_refusal() && haptics_on(app)) app.supervisor.latch(Fault::kSceneRefused);
   if (app.haptics.passivity_tripped() && !app.supervisor.faults().has(Fault::kPassivityGuard))
     app.supervisor.latch(Fault::kPassivityGuard);
-  if (app.supervisor.safe_stop()) app.actuators = ActuatorFrame::safe();
+  if (app.supervisor.safe_stop()) {
+    app.actuators = ActuatorFrame::safe();
+    puma_safe_stop(app.puma, app.sensors, app.actuators);  // the PUMA holds, it is not dropped
+  }
 }
 
 void write_exo(App& app) { app.rig.write_exo(app.actuators); }
@@ -77,7 +85,10 @@ bool init(App& app, std::FILE* err) {
   hc.exo.torque_limit_nm = rig::kExoTorqueLimitNm;
   hc.coil_radius_m = rig::kExoCoilRadiusM;
   hc.exo_home_rad = rig::kExoHomeRad[0];
+  // Only the simulated rig may render a scene that asks to skip admission (test scenarios).
+  hc.allow_admission_override = std::string_view(board::kName) == "sim";
   app.haptics.init(hc, rig::kExoGeometry);
+  if (const char* scene = app.platform.default_scene(); scene && !app.haptics.load_scene_file(scene, err)) return false;
   SafetyLimits sl{};
   sl.has_current_monitor = rig::kHasCoilMonitor;
   app.safety.configure(sl);
