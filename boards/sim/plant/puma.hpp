@@ -65,7 +65,9 @@ struct PumaParams {
 };
 
 struct PumaState {
-  Vec6 q_rad{0, -1.5707963267948966, 1.5707963267948966, 0, 0, 0};  // [A] a ready pose
+  // [A] start pose: the PUMA work's working pose, away from the shoulder, elbow and wrist
+  // singularities (tests/support/puma_circle.hpp), every encoder count within +-2^15.
+  Vec6 q_rad{0.0, -0.35, 0.5, 0.0, 0.75, 0.0};
   Vec6 qd_radps{};
 };
 
