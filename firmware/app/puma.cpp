@@ -1,11 +1,30 @@
 #include "firmware/app/puma.hpp"
 
+#include "boards/isu_haptic/rig.hpp"
+
 namespace exo::app {
 
 namespace {
 namespace cp = control::puma;
 
 cp::Vec6 joints(const SensorFrame& s) { return Eigen::Map<const cp::Vec6>(s.puma_q_rad.data()); }
+
+// The rig's limits (boards/isu_haptic/rig.hpp) replace the model's defaults: the board is the
+// one place for hardware figures.
+void apply_rig_limits(PumaApp& p) {
+  cp::CtConfig cfg = p.loop.controller().config();
+  cfg.torque_max_nm = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data());
+  cfg.velocity_max_radps = Eigen::Map<const cp::Vec6>(rig::kPumaVelocityLimitRadS.data());
+  p.loop.controller() = cp::ComputedTorque(cfg);
+  p.configured = true;
+}
+
+bool within_rig_limits(const cp::Vec6& q) {
+  for (unsigned i = 0; i < 6; ++i) {
+    if (!(q[i] >= rig::kPumaJointMinRad[i] && q[i] <= rig::kPumaJointMaxRad[i])) return false;
+  }
+  return true;
+}
 
 void write_torque(const cp::PumaLoopOutput& out, ActuatorFrame& a) {
   for (int i = 0; i < 6; ++i) a.puma_torque_nm[static_cast<unsigned>(i)] = out.tau_nm[i];
@@ -14,12 +33,13 @@ void write_torque(const cp::PumaLoopOutput& out, ActuatorFrame& a) {
 }  // namespace
 
 void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFrame& a, std::uint64_t now_ns) {
+  if (!p.configured) apply_rig_limits(p);
   const double dt = p.have_last && now_ns > p.last_ns ? static_cast<double>(now_ns - p.last_ns) * 1e-9 : 3e-3;
   p.last_ns = now_ns;
   p.have_last = true;
   const cp::Vec6 q = joints(s);
   if (q.allFinite()) p.tool_pos_m = cp::forward(q).p;
-  if (!q.allFinite() || !cp::within_limits(q)) {
+  if (!q.allFinite() || !within_rig_limits(q)) {
     p.limit_faults.inc();
     sup.latch(Fault::kPumaLimit);
   }
@@ -43,10 +63,10 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   } else {
     p.ft_bad_streak = 0;
   }
-  if (p.last.kin != cp::KinFault::kNone) {
-    p.kin_faults.inc();
-    sup.latch(Fault::kPumaLimit);
-  }
+  // A target the arm cannot take (out of reach, joint limit, near a singularity) is refused:
+  // counted, and the loop holds the last reachable reference at rest. Not latched: the arm is
+  // under control, only the hand's push is not followed (e.g. at the workspace edge).
+  if (p.last.kin != cp::KinFault::kNone) p.kin_faults.inc();
   if (p.last.overspeed) {
     p.overspeed_faults.inc();
     sup.latch(Fault::kPumaLimit);

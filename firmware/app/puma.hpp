@@ -1,8 +1,10 @@
 // The app's PUMA glue: the control_puma task (every 3 ticks) runs the admittance mode and
 // computed torque from sensors.puma_q_rad and sensors.ft and writes actuators.puma_torque_nm;
 // in READY and SAFE_STOP it holds the arm where it is (gravity + PD on the abbreviated model).
-// Faults: a kinematic fault (singularity, reach, joint limit), an overspeed or a joint outside
-// its limits latch kPumaLimit; three refused F/T readings in a row latch kFtSensor.
+// Torque and joint speed limits and the joint-limit check are the rig's (rig.hpp).
+// Faults: an overspeed or a joint outside its limits latch kPumaLimit; three refused F/T readings
+// in a row latch kFtSensor. A kinematic fault (singularity, reach, joint limit of the target) is
+// counted and the arm holds its last reachable reference.
 #pragma once
 #include <cstdint>
 
@@ -17,6 +19,7 @@ struct PumaApp {
   control::puma::PumaLoop loop{};
   std::uint64_t last_ns = 0;
   bool have_last = false;
+  bool configured = false;    // the rig's torque and speed limits applied
   bool holding = false;       // the last output was the hold
   bool was_active = false;
   std::uint8_t ft_bad_streak = 0;

@@ -91,28 +91,36 @@ TEST(PumaApp, RefusedFtReadingsLatchAfterThree) {
   EXPECT_TRUE(sup.faults().has(Fault::kFtSensor));
 }
 
-TEST(PumaApp, UnreachableTargetLatchesPumaLimit) {
+TEST(PumaApp, UnreachableTargetIsCountedAndHeld) {
   static PumaApp p;
   Supervisor sup;
   sup.init_done();
   ASSERT_TRUE(sup.activate());
+  puma::AdmittanceConfig slow;
+  // Slow enough that even a perfect arm stays under the joint speed limit near the singularity
+  // (qd ~ v / sigma_min <= 0.01 / 0.02 rad/s).
+  slow.velocity_max_mps = puma::Vec3::Constant(0.01);
+  p.configure(slow);
   ActuatorFrame a;
-  // Nearly stretched out: pulling outward drives the target to the elbow singularity.
+  // Bent towards stretched out: pulling outward drives the target to the elbow singularity.
   Vec6 q;
-  q << 0.0, -0.35, 1.45, 0.0, 0.75, 0.0;
+  q << 0.0, -0.35, 1.3, 0.0, 0.75, 0.0;
   SensorFrame s = at(q);
   std::uint64_t t = 0;
   exo::app::puma_control(p, s, sup, a, t += 3'000'000);
   const puma::Pose pose = puma::forward(q);
-  const puma::Vec3 out = pose.p.normalized() * 200.0;  // a hard pull away from the base
-  const puma::Vec3 fs = pose.R.transpose() * out;
-  s.ft = {fs.x(), fs.y(), fs.z(), 0.0, 0.0, 0.0};
-  for (int k = 0; k < 400 && !sup.safe_stop(); ++k) {
-    exo::app::puma_control(p, s, sup, a, t += 3'000'000);
+  const puma::Vec3 fs = pose.R.transpose() * (pose.p.normalized() * 30.0);  // pull away from the base
+  for (int k = 0; k < 10000 && p.kin_faults == 0u; ++k) {
     s = at(p.loop.reference().q);  // a perfect arm follows its reference
     s.ft = {fs.x(), fs.y(), fs.z(), 0.0, 0.0, 0.0};
+    exo::app::puma_control(p, s, sup, a, t += 3'000'000);
   }
-  EXPECT_TRUE(sup.faults().has(Fault::kPumaLimit));
   EXPECT_GT(p.kin_faults, 0u);
+  EXPECT_FALSE(sup.safe_stop()) << "overspeed " << p.overspeed_faults << " limit " << p.limit_faults << " ft "
+                                << p.ft_faults << " qd " << p.loop.velocity().transpose();
   EXPECT_TRUE(tau(a).allFinite());
+  EXPECT_TRUE(p.loop.reference().q.allFinite());
+  EXPECT_EQ(p.loop.reference().qd, Vec6::Zero());  // held at rest
+  const puma::SingularityMargins m = puma::singularity_margins(p.loop.reference().q);
+  EXPECT_GT(m.arm_sigma_min_m, 0.5 * puma::kArmSigmaMin_m);  // stopped at the edge, not past it
 }
