@@ -38,7 +38,13 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   p.last_ns = now_ns;
   p.have_last = true;
   const cp::Vec6 q = joints(s);
-  if (q.allFinite()) p.tool_pos_m = cp::forward(q).p;
+  if (q.allFinite()) {
+    p.tool_pos_m = cp::forward(q).p;
+    if (!p.have_start) {
+      p.tool_start_m = p.tool_pos_m;
+      p.have_start = true;
+    }
+  }
   if (!q.allFinite() || !within_rig_limits(q)) {
     p.limit_faults.inc();
     sup.latch(Fault::kPumaLimit);

@@ -22,7 +22,7 @@ void render(App& app) { app.haptics.render(haptics_on(app)); }
 void control_haptics(App& app) { app.haptics.control(app.sensors, app.actuators, haptics_on(app)); }
 void control_puma(App& app) {
   puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
-  app.puma_axis_m = app.puma.tool_pos_m.z();  // the rendered (vertical) axis of eq. 5.1
+  app.puma_axis_m = app.puma.axis_motion_m();  // the PUMA's motion along the vertical axis (eq. 5.1)
 }
 
 void supervise(App& app) {
