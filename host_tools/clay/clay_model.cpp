@@ -80,7 +80,8 @@ ClayModel::Step ClayModel::step(double t_s, double finger_m, double finger_vel_m
   s.surface_vel_mps = dt > 0.0 ? (s.surface_m - before) / dt : 0.0;
   last_ = s;
   ++n_updates_;
-  if (trace_.size() < kMaxTrace) trace_.push_back({t_s, finger_m, s.surface_m, force_n, s.contact, s.plastic});
+  // Without telemetry there is no finger to record.
+  if (valid && trace_.size() < kMaxTrace) trace_.push_back({t_s, finger_m, s.surface_m, force_n, s.contact, s.plastic});
   return s;
 }
 

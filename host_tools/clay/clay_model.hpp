@@ -104,7 +104,7 @@ class ClayModel {
   double rest_surface_m() const { return rest_surface_m_; }
   double surface_m() const { return last_.surface_m; }
   const Step& last() const { return last_; }
-  const std::vector<TracePoint>& trace() const { return trace_; }
+  const std::vector<TracePoint>& trace() const { return trace_; }  // updates with valid telemetry
   long n_updates() const { return n_updates_; }
   long n_plastic() const { return n_plastic_; }
 

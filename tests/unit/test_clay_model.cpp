@@ -201,6 +201,8 @@ TEST(ClayModel, NoTelemetryNoDeformation) {
   EXPECT_EQ(src.model().n_plastic(), 0);
   EXPECT_EQ(pos, src.model().rest_surface_m());
   EXPECT_NEAR(pos, -0.10, 1e-15);
+  EXPECT_TRUE(src.model().trace().empty());  // nothing to plot either
+  EXPECT_EQ(src.model().n_updates(), 20);
 }
 
 // ------------------------------------------------------------------------------------ the file
