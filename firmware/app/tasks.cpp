@@ -1,34 +1,58 @@
 // The task table and the task bodies. One tick runs, in this order: read, estimate, render,
 // control, supervise, write, link; slower tasks at fixed phases (see docs/architecture.md).
+#include <string_view>
+
+#include "boards/isu_haptic/exo_geometry.hpp"
+#include "boards/isu_haptic/rig.hpp"
 #include "firmware/app/app.hpp"
 #include "firmware/core/alloc_guard.hpp"
 
 namespace exo::app {
 namespace tasks {
 
-void read_exo(App& app) { (void)app; }
-void read_puma(App& app) { (void)app; }
-void estimate(App& app) { (void)app; }
-void render(App& app) { (void)app; }
-void control_haptics(App& app) { (void)app; }
-void control_puma(App& app) { (void)app; }
+void read_exo(App& app) {
+  app.sensors.read_errors = 0;  // first read of the tick
+  app.rig.read_exo(app.sensors);
+}
+void read_puma(App& app) {
+  app.rig.read_puma(app.sensors);
+  app.rig.read_ft(app.sensors);
+}
+bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorState::kActive; }
+void estimate(App& app) { app.haptics.estimate(app.sensors, app.puma_axis_m); }
+void render(App& app) { app.haptics.render(haptics_on(app)); }
+void control_haptics(App& app) { app.haptics.control(app.sensors, app.actuators, haptics_on(app)); }
+void control_puma(App& app) {
+  puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
+  app.puma_axis_m = app.puma.tool_pos_m.z();  // the rendered (vertical) axis of eq. 5.1
+}
 
 void supervise(App& app) {
   if (alloc_guard::after_arm_count() > 0 && !app.supervisor.faults().has(Fault::kAllocAfterStart)) {
     app.supervisor.latch(Fault::kAllocAfterStart);
   }
-  if (app.supervisor.safe_stop()) app.actuators = ActuatorFrame::safe();
+  const Fault f = app.safety.check(app.sensors, app.actuators, haptics_on(app));
+  if (f != Fault::kCount) app.supervisor.latch(f);
+  if (app.haptics.take_refusal() && haptics_on(app)) app.supervisor.latch(Fault::kSceneRefused);
+  if (app.haptics.passivity_tripped() && !app.supervisor.faults().has(Fault::kPassivityGuard))
+    app.supervisor.latch(Fault::kPassivityGuard);
+  if (app.supervisor.safe_stop()) {
+    app.actuators = ActuatorFrame::safe();
+    puma_safe_stop(app.puma, app.sensors, app.actuators);  // the PUMA holds, it is not dropped
+  }
 }
 
-void write_exo(App& app) { (void)app; }
-void write_puma(App& app) { (void)app; }
+void write_exo(App& app) { app.rig.write_exo(app.actuators); }
+void write_puma(App& app) { app.rig.write_puma(app.actuators); }
 void link(App& app) { app.link.run(app.supervisor, app.telemetry, app.tick, LinkTask::wall_now_ns()); }
 void telemetry(App& app) {
   TelemetrySample& t = app.telemetry;
   t.tick = app.tick.slot;
   t.time_s = app.time_s;
+  app.haptics.fill_telemetry(t);
   t.supervisor_state = static_cast<std::uint8_t>(app.supervisor.state());
   t.fault_bits = app.supervisor.faults().bits;
+  app.log.push(t);
 }
 void housekeeping(App& app) { (void)app; }
 
@@ -52,7 +76,29 @@ void housekeeping(App& app) { (void)app; }
 static_assert(exec::table_is_valid(kTaskTable), "task table: a period is zero or a phase is outside its period");
 
 bool init(App& app, std::FILE* err) {
+  if (app.rig.init(app.platform.io(), err) != Status::kOk) return false;
   if (!app.link.open(stdout, err)) return false;
+  HapticsConfig hc{};
+  hc.coil.n_per_a = rig::kCoilNPerA;
+  hc.coil.max_current_a = rig::kCoilMaxCurrentA;
+  hc.coil.max_force_n = rig::kCoilMaxForceN;
+  hc.exo.torque_limit_nm = rig::kExoTorqueLimitNm;
+  hc.coil_radius_m = rig::kExoCoilRadiusM;
+  hc.exo_home_rad = rig::kExoHomeRad[0];
+  // Only the simulated rig may render a scene that asks to skip admission (test scenarios).
+  hc.allow_admission_override = std::string_view(board::kName) == "sim";
+  app.haptics.init(hc, rig::kExoGeometry);
+  if (const char* scene = app.platform.default_scene(); scene && !app.haptics.load_scene_file(scene, err)) return false;
+  SafetyLimits sl{};
+  sl.has_current_monitor = rig::kHasCoilMonitor;
+  app.safety.configure(sl);
+  app.link.bind(HapticsLinkPort{
+      &app.haptics,
+      [](void* h, const control::Scene& s) { return static_cast<Haptics*>(h)->offer(s); },
+      [](void* h, double pos, double vel, std::uint16_t seq, std::uint64_t ns) {
+        static_cast<Haptics*>(h)->set_surface(pos, vel, seq, ns);
+      },
+      [](void* h) { static_cast<Haptics*>(h)->surface_stale(); }});
   app.supervisor.init_done();
   return true;
 }
@@ -61,6 +107,7 @@ void force_safe_outputs(App& app) {
   app.actuators = ActuatorFrame::safe();
   tasks::write_exo(app);
   tasks::write_puma(app);
+  app.rig.write_safe();  // every DAC, including the unused ones, and arm power off
 }
 
 void on_tick_start(App& app, const exec::TickInfo& info) {
@@ -69,8 +116,14 @@ void on_tick_start(App& app, const exec::TickInfo& info) {
     app.start_ns = info.deadline_ns;
   }
   app.tick = info;
+  app.haptics.tick_boundary();  // a staged scene takes effect here, never inside a tick
   app.time_s = static_cast<double>(info.deadline_ns - app.start_ns) * 1e-9;
   app.platform.on_tick(info.wake_ns);
+}
+
+void on_idle(App& app, std::uint64_t ns_left) {
+  app.log.drain(ns_left);
+  app.platform.idle(ns_left);
 }
 
 void on_overrun_fault(App& app) {

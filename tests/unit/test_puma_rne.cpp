@@ -7,28 +7,17 @@
 #include <random>
 
 #include "firmware/control/puma_rne.hpp"
+#include "tests/support/puma_kdl_chain.hpp"
 
 namespace puma = exo::control::puma;
 using puma::Vec6;
 
 namespace {
 
-// Modified DH: T(i-1,i) = [Rx(alpha) Tx(a) Tz(d)] Rz(theta). A fixed segment carries the bracket,
-// the joint segment carries the link's inertia in link frame i (KDL's segment tip frame).
-KDL::Chain make_chain() {
-  KDL::Chain chain;
-  for (int i = 0; i < puma::kDof; ++i) {
-    const auto& row = puma::kDh[static_cast<unsigned>(i)];
-    const KDL::Frame fixed = KDL::Frame(KDL::Rotation::RotX(row.alpha_rad)) * KDL::Frame(KDL::Vector(row.a_m, 0, 0)) *
-                             KDL::Frame(KDL::Vector(0, 0, row.d_m));
-    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), fixed));
-    const auto& c = puma::kCom_m[static_cast<unsigned>(i)];
-    const auto& in = puma::kInertia_kgm2[static_cast<unsigned>(i)];
-    const KDL::RigidBodyInertia I(puma::kMass_kg[static_cast<unsigned>(i)], KDL::Vector(c[0], c[1], c[2]),
-                                  KDL::RotationalInertia(in[0], in[1], in[2], 0, 0, 0));
-    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame::Identity(), I));
-  }
-  return chain;
+KDL::Chain make_chain() { return exo::test::make_puma_kdl_chain(); }
+
+void to_kdl(const Vec6& v, KDL::JntArray& a) {
+  for (int i = 0; i < 6; ++i) a(static_cast<unsigned>(i)) = v[i];
 }
 
 struct Sample {
@@ -62,11 +51,9 @@ TEST(PumaRne, MatchesKdlRneTo1e9) {
   double worst = 0.0;
   for (const Sample& s : samples(500, 1)) {
     KDL::JntArray q(6), qd(6), qdd(6), tau(6);
-    for (int i = 0; i < 6; ++i) {
-      q(i) = s.q[i];
-      qd(i) = s.qd[i];
-      qdd(i) = s.qdd[i];
-    }
+    to_kdl(s.q, q);
+    to_kdl(s.qd, qd);
+    to_kdl(s.qdd, qdd);
     KDL::Wrenches fext(chain.getNrOfSegments(), KDL::Wrench::Zero());
     ASSERT_GE(solver.CartToJnt(q, qd, qdd, fext, tau), 0);
     const Vec6 mine = puma::rne(s.q, s.qd, s.qdd, opt);
@@ -84,11 +71,9 @@ TEST(PumaRne, ToolWrenchMatchesKdl) {
     opt.tool_force_n = puma::Vec3(10.0, -20.0, 30.0);
     opt.tool_moment_nm = puma::Vec3(1.0, 2.0, -3.0);
     KDL::JntArray q(6), qd(6), qdd(6), tau(6);
-    for (int i = 0; i < 6; ++i) {
-      q(i) = s.q[i];
-      qd(i) = s.qd[i];
-      qdd(i) = s.qdd[i];
-    }
+    to_kdl(s.q, q);
+    to_kdl(s.qd, qd);
+    to_kdl(s.qdd, qdd);
     KDL::Wrenches fext(chain.getNrOfSegments(), KDL::Wrench::Zero());
     fext.back() = KDL::Wrench(KDL::Vector(10.0, -20.0, 30.0), KDL::Vector(1.0, 2.0, -3.0));
     ASSERT_GE(solver.CartToJnt(q, qd, qdd, fext, tau), 0);

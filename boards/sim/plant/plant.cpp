@@ -26,7 +26,10 @@ std::int64_t round_i64(double x) { return static_cast<std::int64_t>(std::llround
 
 void Plant::reset(std::uint64_t seed) {
   rng.reseed(seed);
+  tremor_rng.reseed(seed ^ 0x5DEECE66Dull);
+  tremor_n_ = 0.0;
   t_s_ = 0.0;
+  steps_ = 0;
   exo.s = ExoState{};
   finger.s = FingerState{};
   distal.s = FingerState{};
@@ -54,7 +57,9 @@ void Plant::update_faults() {
   ActiveFaults a{};
   for (std::size_t i = 0; i < fault_count; ++i) {
     const FaultSpec& f = faults[i];
-    const bool on = t_s_ >= f.t_s && (f.duration_s <= 0.0 || t_s_ < f.t_s + f.duration_s);
+    // Half a step of slack: the schedule is in seconds, the clock in whole steps.
+    const double t = t_s_ + 0.5 * p.step_s;
+    const bool on = t >= f.t_s && (f.duration_s <= 0.0 || t < f.t_s + f.duration_s);
     if (!on) continue;
     a.bits |= 1u << static_cast<unsigned>(f.kind);
     switch (f.kind) {
@@ -63,6 +68,7 @@ void Plant::update_faults() {
         if (f.card == Card::kTrc && f.channel < 6) a.puma_glitch_counts[f.channel] += f.counts;
         break;
       case InjectedFault::kPsdSaturation: a.psd_saturated_mask |= 1u << f.channel; break;
+      case InjectedFault::kFtStuck: a.ft_no_ready = a.ft_no_ready || f.ft_no_ready; break;
       case InjectedFault::kDacIgnored:
         if (f.card == Card::kTrc) a.trc_ignored_mask |= 1u << f.channel;
         else a.ao_ignored_mask |= 1u << f.channel;
@@ -86,7 +92,6 @@ std::array<double, 2> Plant::psd_error_m() const {
 
 void Plant::step() {
   const double dt = p.step_s;
-  update_faults();
 
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
   coil.step(dt, coil_cmd_a_);
@@ -94,8 +99,20 @@ void Plant::step() {
   const double mis = std::fabs(e[0]) > std::fabs(e[1]) ? e[0] : e[1];
   coil_force_n_ = coil.force_n(mis);
 
-  // Finger and distal segment, driven by the hand's intent.
-  finger.step(dt, coil_force_n_, finger_intent.value(t_s_)[0], finger_intent.force_mode(t_s_));
+  // Finger and distal segment, driven by the hand's intent (plus tremor: first-order low-pass of
+  // white noise, scaled so that its rms is tremor_force_n).
+  if (p.tremor_force_n > 0) {
+    if (tremor_for_hz_ != p.tremor_hz || tremor_for_dt_ != dt) {
+      tremor_for_hz_ = p.tremor_hz;
+      tremor_for_dt_ = dt;
+      tremor_a_ = std::exp(-6.283185307179586 * p.tremor_hz * dt);
+      tremor_b_ = std::sqrt(1.0 - tremor_a_ * tremor_a_);
+    }
+    tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
+  }
+  const double f_int = finger_intent.value(t_s_)[0];
+  const bool f_mode = finger_intent.force_mode(t_s_);
+  finger.step(dt, coil_force_n_ + tremor_n_, f_int, f_mode);
   distal.step(dt, 0.0, distal_intent.value(t_s_)[0], distal_intent.force_mode(t_s_));
 
   // Exoskeleton: its motors, gravity, and the coil force's reaction on the yoke.
@@ -127,7 +144,9 @@ void Plant::step() {
   puma.step(dt, tau, V3{}, !arm_power_);
   applied_tau_ = tau_amp;
 
-  t_s_ += dt;
+  ++steps_;
+  t_s_ = static_cast<double>(steps_) * dt;  // no drift from summing dt
+  update_faults();                          // the faults in force from now to the next step
 }
 
 void Plant::set_ao_volts(unsigned channel, double v) {
@@ -159,13 +178,14 @@ std::int64_t Plant::exo_encoder_edges(unsigned ch) const {
 
 std::int64_t Plant::puma_encoder_counts(unsigned j) const {
   if (j >= 6) return 0;
-  // Inverse of the firmware's conversion (rig.hpp): a_j = (count - offset) * rad_per_count;
-  // q5 = a5 - c0 a4; q6 = a6 - c1 a4 - c2 q5; q_j += joint offset.
+  // Inverse of the firmware's conversion (rig.hpp, ROBOT.C order): a_j = (count - offset) *
+  // rad_per_count; q6 = a6 - c1 a4 - c2 a5 (joint 5 before its own correction);
+  // q5 = a5 - c0 a4; q_j = that + joint offset.
   const Vec6& q = puma.s.q_rad;
   double a[6];
   for (unsigned i = 0; i < 6; ++i) a[i] = q[i] - rig::kPumaJointOffsetRad[i];
   a[4] = a[4] + rig::kPumaWristCoupling[0] * a[3];
-  a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * (q[4] - rig::kPumaJointOffsetRad[4]);
+  a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];
   return round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j] + active.puma_glitch_counts[j];
 }
 

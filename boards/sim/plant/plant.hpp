@@ -44,6 +44,7 @@ struct FaultSpec {
   Card card = Card::kNone;
   unsigned channel = 0;
   std::int32_t counts = 0;  // encoder glitch size
+  bool ft_no_ready = false; // F/T stuck: true = never raises ready, false = one frozen sample
 };
 
 // What the emulators consult, refreshed at every plant step from the fault schedule.
@@ -54,6 +55,7 @@ struct ActiveFaults {
   std::uint32_t trc_ignored_mask = 0;      // TRC004 DAC joints
   std::array<std::int64_t, 2> exo_glitch_edges{};
   std::array<std::int64_t, 6> puma_glitch_counts{};
+  bool ft_no_ready = false;
   bool has(InjectedFault f) const { return (bits >> static_cast<unsigned>(f)) & 1u; }
 };
 
@@ -64,10 +66,14 @@ struct HandParams {
 
 struct PlantParams {
   double step_s = 1e-4;             // 10 kHz
-  double coil_radius_m = 0.05;      // [A] knuckle to coil centre (the arc of finger_pos_m)
+  double coil_radius_m = 0.05;      // [A] knuckle to coil centre: the arc of finger_pos_m (= the haptics glue's radius)
   double distal_radius_m = 0.03;    // [A] distal pivot to the distal PSD's light source
   double ft_noise_counts = 0.3;     // [A] F/T noise, counts rms
   double monitor_noise_v = 1e-3;    // [A] coil current monitor noise
+  // Physiological tremor: band-limited noise force on the finger, low-passed white noise
+  // (8-12 Hz tremor of a few tens of um at the fingertip) [A].
+  double tremor_force_n = 0.003;    // rms
+  double tremor_hz = 10.0;          // low-pass corner
 };
 
 class Plant {
@@ -82,7 +88,8 @@ class Plant {
   Exo exo{};
   Puma puma{};
   HandParams hand{};
-  Rng rng{1};
+  Rng rng{1};         // sensor noise (PSDs, monitor, F/T)
+  Rng tremor_rng{2};  // the hand's tremor: its own stream, so sensor reads do not change it
 
   IntentScript<1> finger_intent{};
   IntentScript<1> distal_intent{};
@@ -125,6 +132,9 @@ class Plant {
  private:
   void update_faults();
   double t_s_ = 0.0;
+  std::uint64_t steps_ = 0;
+  double tremor_n_ = 0.0;
+  double tremor_for_hz_ = -1.0, tremor_for_dt_ = -1.0, tremor_a_ = 0.0, tremor_b_ = 0.0;
   std::array<double, 10> ao_v_{};
   std::array<double, 2> exo_v_{};
   double coil_cmd_a_ = 0.0;
