@@ -18,6 +18,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <cstdio>
 
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
@@ -75,6 +76,10 @@ class Haptics {
   void render(bool active);
   void control(const SensorFrame& s, ActuatorFrame& a, bool active);
 
+  // Not in a task (reads and parses a file, allocates): the start-up scene, installed at once.
+  // false with a message naming file, line and field (or the admission limit) on err.
+  bool load_scene_file(const char* path, std::FILE* err);
+
   // Scene slot.
   control::SceneError offer(const control::Scene& s);
   void tick_boundary();
@@ -103,6 +108,13 @@ class Haptics {
   // The admittance target for the PUMA glue (the scene's mass primitive), if any.
   const control::VirtualMass<double>* virtual_mass() const;
   const control::AdmissionTable& admission() const { return table_; }
+  // Clicks of the active scene's buttons so far (tests, telemetry).
+  unsigned button_clicks() const;
+  // Diagnostics: run without the passivity guard (tests that show what it catches).
+  void set_passivity_enabled(bool on) {
+    cfg_.passivity.enabled = on;
+    guard_.configure(cfg_.passivity);
+  }
 
  private:
   void instantiate(SceneSlot& slot) const;

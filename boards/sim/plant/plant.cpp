@@ -26,6 +26,8 @@ std::int64_t round_i64(double x) { return static_cast<std::int64_t>(std::llround
 
 void Plant::reset(std::uint64_t seed) {
   rng.reseed(seed);
+  tremor_rng.reseed(seed ^ 0x5DEECE66Dull);
+  tremor_n_ = 0.0;
   t_s_ = 0.0;
   steps_ = 0;
   exo.s = ExoState{};
@@ -97,8 +99,20 @@ void Plant::step() {
   const double mis = std::fabs(e[0]) > std::fabs(e[1]) ? e[0] : e[1];
   coil_force_n_ = coil.force_n(mis);
 
-  // Finger and distal segment, driven by the hand's intent.
-  finger.step(dt, coil_force_n_, finger_intent.value(t_s_)[0], finger_intent.force_mode(t_s_));
+  // Finger and distal segment, driven by the hand's intent (plus tremor: first-order low-pass of
+  // white noise, scaled so that its rms is tremor_force_n).
+  if (p.tremor_force_n > 0) {
+    if (tremor_for_hz_ != p.tremor_hz || tremor_for_dt_ != dt) {
+      tremor_for_hz_ = p.tremor_hz;
+      tremor_for_dt_ = dt;
+      tremor_a_ = std::exp(-6.283185307179586 * p.tremor_hz * dt);
+      tremor_b_ = std::sqrt(1.0 - tremor_a_ * tremor_a_);
+    }
+    tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
+  }
+  const double f_int = finger_intent.value(t_s_)[0];
+  const bool f_mode = finger_intent.force_mode(t_s_);
+  finger.step(dt, coil_force_n_ + tremor_n_, f_int, f_mode);
   distal.step(dt, 0.0, distal_intent.value(t_s_)[0], distal_intent.force_mode(t_s_));
 
   // Exoskeleton: its motors, gravity, and the coil force's reaction on the yoke.
@@ -164,13 +178,14 @@ std::int64_t Plant::exo_encoder_edges(unsigned ch) const {
 
 std::int64_t Plant::puma_encoder_counts(unsigned j) const {
   if (j >= 6) return 0;
-  // Inverse of the firmware's conversion (rig.hpp): a_j = (count - offset) * rad_per_count;
-  // q5 = a5 - c0 a4; q6 = a6 - c1 a4 - c2 q5; q_j += joint offset.
+  // Inverse of the firmware's conversion (rig.hpp, ROBOT.C order): a_j = (count - offset) *
+  // rad_per_count; q6 = a6 - c1 a4 - c2 a5 (joint 5 before its own correction);
+  // q5 = a5 - c0 a4; q_j = that + joint offset.
   const Vec6& q = puma.s.q_rad;
   double a[6];
   for (unsigned i = 0; i < 6; ++i) a[i] = q[i] - rig::kPumaJointOffsetRad[i];
   a[4] = a[4] + rig::kPumaWristCoupling[0] * a[3];
-  a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * (q[4] - rig::kPumaJointOffsetRad[4]);
+  a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];
   return round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j] + active.puma_glitch_counts[j];
 }
 
