@@ -20,6 +20,7 @@ void Haptics::init(const HapticsConfig& cfg, const control::ExoGeometry& geometr
   cfg_.passivity.dt_s = cfg.dt_s;
   table_.build(cfg_.admission);
   finger_vel_.configure(cfg.finger_filter_hz, cfg.dt_s);
+  puma_lp_.configure(cfg.puma_filter_hz, cfg.dt_s);
   coil_.configure(cfg_.coil);
   coil_.reset();
   tracker_.configure(cfg_.exo);
@@ -130,9 +131,20 @@ void Haptics::set_surface(double pos_m, double vel_mps, std::uint16_t seq, std::
 void Haptics::surface_stale() { counters_.surface_stale.inc(); }
 
 void Haptics::estimate(const SensorFrame& s, double puma_axis_m) {
-  // Eq. 5.1 on the rendered axis: the yoke's arc position plus the PSD's coil-to-yoke error.
+  // Eq. 5.1 on the rendered axis: the PUMA's motion along it since the haptics became active
+  // (the scene's frame is fixed then), the yoke's arc position, the PSD's coil-to-yoke error.
+  // A step no arm can make in one tick (the PUMA's first reading, a glitch) moves the reference
+  // with it instead of rendering a phantom penetration; counted.
+  const bool jump = std::isfinite(puma_axis_m) && std::fabs(puma_axis_m - puma_last_m_) > kPumaJumpM;
+  if (jump) counters_.puma_rereferenced.inc();
+  if (!was_active_ || jump || !std::isfinite(puma_ref_m_)) {
+    puma_ref_m_ = puma_axis_m - (puma_last_m_ - puma_ref_m_) * (was_active_ && jump ? 1.0 : 0.0);
+    if (!was_active_) puma_lp_.reset(0.0);
+  }
+  if (std::isfinite(puma_axis_m)) puma_last_m_ = puma_axis_m;
+  const double y_puma = puma_lp_.update(std::isfinite(puma_axis_m) ? puma_axis_m - puma_ref_m_ : 0.0);
   const double y_exo = cfg_.coil_radius_m * (s.exo_theta_rad[0] - cfg_.exo_home_rad);
-  finger_pos_m_ = control::finger_position(puma_axis_m, y_exo, s.psd_err_m[0]);
+  finger_pos_m_ = control::finger_position(y_puma, y_exo, s.psd_err_m[0]);
   if (!estimate_primed_) {
     finger_vel_.reset(finger_pos_m_);
     estimate_primed_ = true;

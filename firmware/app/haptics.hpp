@@ -36,6 +36,10 @@ namespace exo::app {
 struct HapticsConfig {
   double dt_s = 1e-3;
   double finger_filter_hz = 5.0;  // finger velocity estimate [D 2.2.4]; the admission models it
+  // The PUMA term of eq. 5.1 changes every third tick in encoder-count steps (~30 um at the tool)
+  // as the admittance loop settles; each step kicks a stiff contact. The arm moves slowly (0.5 m/s
+  // at most, section 3.2.1), so its term is low-passed: a 5 ms lag, 2.5 mm at full speed.
+  double puma_filter_hz = 30.0;
   double coil_radius_m = 0.05;    // knuckle to coil centre (boards/isu_haptic/exo_geometry.hpp)
   double exo_home_rad = 1.0471975511965976;  // theta1 at the home pose (rig.hpp)
   control::CoilParams coil{};
@@ -63,7 +67,7 @@ struct SceneSlot {
 
 struct HapticsCounters {
   Counter scenes_installed, scenes_refused, overrides_used, force_clamped, out_of_field_ticks, passivity_active_ticks,
-      surface_updates, surface_stale;
+      surface_updates, surface_stale, puma_rereferenced;
 };
 
 class Haptics {
@@ -72,6 +76,8 @@ class Haptics {
   void init(const HapticsConfig& cfg, const control::ExoGeometry& geometry);
 
   // Task bodies. active: the supervisor is ACTIVE (otherwise outputs rest and states reset).
+  // puma_axis_m: the PUMA tool's position along the rendered axis (absolute; the glue uses its
+  // motion since activation).
   void estimate(const SensorFrame& s, double puma_axis_m);
   void render(bool active);
   void control(const SensorFrame& s, ActuatorFrame& a, bool active);
@@ -131,10 +137,14 @@ class Haptics {
   std::uint32_t generation_ = 0;
 
   control::FilteredDifferentiator<double> finger_vel_{};
+  control::TustinLowpass<double> puma_lp_{};
   control::CoilCommand<double> coil_{};
   control::ExoTracker<double> tracker_{};
   control::PassivityGuard<double> guard_{};
   bool estimate_primed_ = false;
+  static constexpr double kPumaJumpM = 0.01;  // 10 m/s over one tick: not a motion
+  double puma_ref_m_ = 0.0;   // the PUMA's axis position when the haptics became active
+  double puma_last_m_ = 0.0;
   double finger_pos_m_ = 0.0;
   double finger_vel_mps_ = 0.0;
   double force_n_ = 0.0;      // after the guard, before the coil clamps

@@ -48,11 +48,13 @@ struct SimApp {
       on_idle(*a, 1'000'000);
       auto& pl = a->platform.plant();
       if (std::getenv("EXO_HAPTICS_TRACE") && k % 50 == 0)
-        std::printf("t %.3f finger %.5f psd %.5f %.5f coil %.3f cmd %.3f state %s cause %s theta %.4f\n", k * 1e-3,
-                    a->platform.plant().finger.s.pos_m, a->sensors.psd_err_m[0], a->sensors.psd_err_m[1],
+        std::printf("t %.3f puma %.7f finger %.5f psd %.5f %.5f coil %.3f cmd %.3f state %s cause %s theta %.4f\n", k * 1e-3,
+                    a->puma_axis_m, a->platform.plant().finger.s.pos_m, a->sensors.psd_err_m[0], a->sensors.psd_err_m[1],
                     a->platform.plant().coil_force_n(), a->haptics.force_cmd_n(), to_string(a->supervisor.state()),
                     to_string(a->supervisor.first_cause()), a->sensors.exo_theta_rad[0]);
-      log.push_back({k * 1e-3, pl.finger.s.pos_m, pl.coil_force_n(), a->haptics.force_cmd_n(),
+      // The finger in the world along the rendered axis: the plant's finger (exoskeleton frame)
+      // plus the PUMA's motion, which is what eq. 5.1 estimates (exactly, on the sim).
+      log.push_back({k * 1e-3, a->haptics.finger_pos_m(), pl.coil_force_n(), a->haptics.force_cmd_n(),
                      a->telemetry.passivity_damping_nspm, a->supervisor.state()});
     }
   }
@@ -64,6 +66,22 @@ struct SimApp {
         lo = std::min(lo, s.*field);
         hi = std::max(hi, s.*field);
       }
+    return hi - lo;
+  }
+  // Peak-to-peak of the finger's oscillation over [t0, t1): the position minus its 50 ms centred
+  // mean, so that the slow drift of the PUMA (admittance mode, following the hand) is left out
+  // and a contact oscillation (tens of Hz) is not.
+  double osc_p2p(double t0, double t1) const {
+    double lo = 1e9, hi = -1e9;
+    const std::size_t w = 25;  // ticks each side
+    for (std::size_t i = w; i + w < log.size(); ++i) {
+      if (log[i].t_s < t0 || log[i].t_s >= t1) continue;
+      double m = 0;
+      for (std::size_t j = i - w; j <= i + w; ++j) m += log[j].finger_m;
+      const double r = log[i].finger_m - m / static_cast<double>(2 * w + 1);
+      lo = std::min(lo, r);
+      hi = std::max(hi, r);
+    }
     return hi - lo;
   }
   double max_abs_coil(double t0 = 0, double t1 = 1e9) const {
@@ -95,10 +113,12 @@ TEST(HapticsSim, WallAtPointEightKmaxSettles) {
   ASSERT_TRUE(r.open("scenarios/haptics_wall_stable.toml"));
   r.run(3.0);
   EXPECT_EQ(r.a->supervisor.state(), SupervisorState::kActive) << to_string(r.a->supervisor.first_cause());
-  const double late = r.p2p(2.0, 3.0);
-  std::printf("0.8 K_max: finger p2p %.3g mm (2-3 s), %d contact losses, coil force %.3g N at the end\n", late * 1e3,
+  const double late = r.osc_p2p(2.0, 3.0);
+  std::printf("0.8 K_max: finger oscillation p2p %.3g mm (2-3 s), %d contact losses, coil force %.3g N at the end\n", late * 1e3,
               contact_losses(r, 1.5, 3.0), r.log.back().coil_force_n);
-  EXPECT_LT(late, 0.1e-3);  // resting on the wall, the hand's tremor only
+  // Resting on the wall: what ripple remains is forced (the hand's tremor, the PUMA term's
+  // encoder steps), well under the unstable wall's (0.5 mm, haptics_wall_unstable).
+  EXPECT_LT(late, 0.2e-3);
   EXPECT_EQ(contact_losses(r, 1.5, 3.0), 0);
   EXPECT_LT(r.log.back().coil_force_n, -0.2);  // pressing: the wall pushes back down
 }
@@ -117,15 +137,15 @@ TEST(HapticsSim, WallAtOnePointTwoKmaxGrowsAndIsCaught) {
   double t_guard = -1;
   for (const Sample& s : r.log)
     if (t_guard < 0 && s.damping > 0) t_guard = s.t_s;
-  std::printf("1.2 K_max: unguarded p2p %.3g mm with %d contact losses; guarded p2p %.3g mm, %d losses, guard from "
-              "%.3f s, state %s\n",
-              bare.p2p(2.0, 3.0) * 1e3, contact_losses(bare, 1.5, 3.0), r.p2p(2.0, 3.0) * 1e3,
+  std::printf("1.2 K_max: unguarded oscillation p2p %.3g mm with %d contact losses; guarded %.3g mm, %d losses, "
+              "guard from %.3f s, state %s\n",
+              bare.osc_p2p(2.0, 3.0) * 1e3, contact_losses(bare, 1.5, 3.0), r.osc_p2p(2.0, 3.0) * 1e3,
               contact_losses(r, 1.5, 3.0), t_guard, to_string(r.a->supervisor.state()));
   EXPECT_GT(contact_losses(bare, 1.5, 3.0), 10);
-  EXPECT_GT(bare.p2p(2.0, 3.0), 0.2e-3);
+  EXPECT_GT(bare.osc_p2p(2.0, 3.0), 0.2e-3);
   EXPECT_GT(t_guard, 0.0);
   const bool stopped = r.a->supervisor.state() == SupervisorState::kSafeStop;
-  EXPECT_TRUE(stopped || (r.p2p(2.0, 3.0) < 0.5 * bare.p2p(2.0, 3.0) && contact_losses(r, 1.5, 3.0) == 0))
+  EXPECT_TRUE(stopped || (r.osc_p2p(2.0, 3.0) < 0.5 * bare.osc_p2p(2.0, 3.0) && contact_losses(r, 1.5, 3.0) == 0))
       << "the guard neither calmed it nor stopped it";
 }
 
