@@ -183,6 +183,19 @@ void Haptics::render(bool active) {
     if (guard_.damping_nspm() > 0.0) counters_.passivity_active_ticks.inc();
   } else {
     guard_.reset();
+    // Not rendering, but the telemetry still shows where the scene's surface is.
+    for (std::size_t i = 0; slot.valid && i < slot.scene.count && !surface_set; ++i) {
+      const RenderPrimitive& r = slot.prims[i];
+      surface_set = true;
+      switch (r.kind) {
+        case PrimitiveKind::kWall: surface_pos_m_ = r.wall.surface(); break;
+        case PrimitiveKind::kButton: surface_pos_m_ = r.button.surface(); break;
+        case PrimitiveKind::kYoyo: surface_pos_m_ = r.yoyo.position(); break;
+        case PrimitiveKind::kClay: surface_pos_m_ = r.clay.surface(); break;
+        case PrimitiveKind::kMass:
+        case PrimitiveKind::kCount: surface_set = false; break;
+      }
+    }
   }
   was_active_ = active;
   force_n_ = f;
