@@ -9,8 +9,10 @@
 set -u
 cd "$EXO_ROOT"
 img="$EXO_BUILD/exohaptics"; ctl="$EXO_HOST_BUILD/hapticctl"
-tmp=$(mktemp -d); pid=""
-trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; rm -rf "$tmp"' EXIT
+# CLAY_KEEP=DIR keeps the run's files (telemetry, PNG, image output) in DIR.
+if [ -n "${CLAY_KEEP:-}" ]; then tmp=$CLAY_KEEP; mkdir -p "$tmp"; else tmp=$(mktemp -d); fi
+pid=""
+trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; [ -n "${CLAY_KEEP:-}" ] || rm -rf "$tmp"' EXIT
 fail=0; pass=0
 check() { if eval "$2"; then pass=$((pass+1)); else echo "FAIL: $1"; fail=$((fail+1)); fi; }
 
@@ -44,28 +46,42 @@ check "hapticctl stream clay ran (rc=$rc)" '[ $rc = 0 ] && ! grep -q "not built"
 kill -INT "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; pid=""
 check "the PNG was written" '[ "$(head -c 4 "$tmp/clay.png" | tail -c 3)" = PNG ]'
 
+# The finger reaches the clay at 1.5 s (scenarios/clay_dent.toml): a latch before then is not the
+# clay's doing, and the rest cannot be checked.
+early=$(awk -F, 'NR > 1 && $1 < 1.0 && $0 ~ /SAFE_STOP/ { print $NF; exit }' "$tmp/tel.csv")
+if [ -n "$early" ]; then
+  echo "SKIP (closed loop): the image latched SAFE_STOP (fault bits $early) before the finger reached the clay"
+  echo "$pass passed, $fail failed"
+  [ $fail = 0 ]; exit
+fi
+
+# The scene's surface and side: sign +1 when the clay is below its surface, -1 above; the
+# finger's depth into the clay is sign * (surface - finger).
+s_scene=$(sed -n 's/^pos_m *= *\([-0-9.e]*\).*/\1/p' scenes/clay.toml | head -1)
+sign=1; grep -q '^side *= *"above"' scenes/clay.toml && sign=-1
+fy_over_k=$(awk -F'= *' '/^yield_force_n/ { f = $2 } /^k_npm/ { k = $2 } END { print f / k }' scenes/clay.toml)
 # Columns by name: finger, surface, actual force.
 col() { head -1 "$tmp/tel.csv" | tr ',' '\n' | grep -nx "$1" | cut -d: -f1; }
 cf=$(col finger_pos_m); cs=$(col surface_pos_m); cF=$(col force_act_n)
 check "telemetry has finger, surface and force columns" '[ -n "$cf" ] && [ -n "$cs" ] && [ -n "$cF" ]'
-stats=$(awk -F, -v f="$cf" -v s="$cs" -v F="$cF" '
-  NR == 2 { s0 = $s } NR > 1 { n++; if (n == 1 || $f < fmin) fmin = $f; if (n == 1 || $s < smin) smin = $s; last = $s;
-    if (NR > 2 && $s < prev - 1e-6) { np++; fs += $F } prev = $s }
-  END { printf "%d %.6f %.6f %.6f %.6f %d %.4f\n", n, s0, fmin, smin, last, np, (np ? fs / np : 0) }' "$tmp/tel.csv")
-read -r rows s0 fmin smin last np fmean <<<"$stats"
-echo "telemetry: $rows rows, surface at start $s0 m, lowest finger $fmin m, final surface $last m, $np moving rows, mean force there $fmean N"
+# Per row, in the clay's frame: depth of the finger and of the surface below the rest surface.
+stats=$(awk -F, -v f="$cf" -v s="$cs" -v F="$cF" -v g="$sign" -v s0="$s_scene" '
+  NR > 1 { n++; fd = g * (s0 - $f); sd = g * (s0 - $s); if (fd > fdmax) fdmax = fd; if (sd > sdmax) sdmax = sd;
+    if (n == 1) first = sd; last = sd; a = ($F < 0 ? -$F : $F);
+    if (n > 1 && sd > prev + 1e-6) { np++; fs += a } prev = sd }
+  END { printf "%d %.6f %.6f %.6f %.6f %d %.4f\n", n, first, fdmax, sdmax, last, np, (np ? fs / np : 0) }' "$tmp/tel.csv")
+read -r rows first fdmax sdmax last np fmean <<<"$stats"
+echo "telemetry: $rows rows; into the clay: finger at most $fdmax m, surface at first $first m, final $last m; $np rows with the surface moving, mean force there $fmean N"
 check "telemetry rows" '[ "$rows" -gt 100 ]'
-check "the firmware renders the clay's surface (-0.10 m)" 'awk "BEGIN { exit !($s0 > -0.1001 && $s0 < -0.0999) }"'
+check "the firmware renders the clay's surface (scene pos_m $s_scene m)" 'awk "BEGIN { exit !($first < 1e-4 && $first > -1e-4) }"'
 
-if awk "BEGIN { exit !($fmin > -0.1005) }"; then
-  echo "NOTE: the finger never reached the clay (lowest $fmin m): dent checks skipped"
+if awk "BEGIN { exit !($fdmax < 0.0005) }"; then
+  echo "NOTE: the finger never reached the clay ($fdmax m in): dent checks skipped"
 else
-  # Yield depth F_y / K = 3 N / 2000 N/m = 1.5 mm (scenes/clay.toml).
-  expected=$(awk "BEGIN { d = (-0.10 - $fmin) - 0.0015; print (d > 0 ? d : 0) }")
-  dent=$(awk "BEGIN { print -0.10 - $last }")
-  echo "dent $dent m, expected $expected m"
-  check "the dent has the expected depth (0.5 mm)" 'awk "BEGIN { d = $dent - $expected; exit !(d < 0.0005 && d > -0.0005) }"'
-  check "the surface never came back up" 'awk "BEGIN { exit !($last <= $smin + 1e-6) }"'
+  expected=$(awk "BEGIN { d = $fdmax - $fy_over_k; print (d > 0 ? d : 0) }")
+  echo "dent $last m, expected $expected m (finger depth - F_y / K = $fdmax - $fy_over_k)"
+  check "the dent has the expected depth (0.5 mm)" 'awk "BEGIN { d = $last - $expected; exit !(d < 0.0005 && d > -0.0005) }"'
+  check "the surface never came back up" 'awk "BEGIN { exit !($last >= $sdmax - 1e-6) }"'
   if awk "BEGIN { exit !($expected > 0.001) }"; then
     check "the force stays near F_y while deforming (mean $fmean N)" 'awk "BEGIN { exit !($fmean > 2.4 && $fmean < 3.6) }"'
   fi

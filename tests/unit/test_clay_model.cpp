@@ -234,8 +234,11 @@ TEST(ClayConfig, TheShippedFileTakesTheWallFromItsScene) {
   const ClayParams p = clay::load_clay_params("scenes/clay_dent.toml");
   EXPECT_EQ(p.stiffness_n_per_m, 2000.0);  // scenes/clay.toml's clay primitive
   EXPECT_EQ(p.yield_force_n, 3.0);
-  EXPECT_NEAR(p.origin_m.y() + p.size_m.y(), -0.10, 1e-15);
-  EXPECT_EQ(p.axis_sign, 1.0);
+  // The clay sits above its surface at +0.010 m (side "above"): the model works mirrored, its top
+  // at world y = -0.010 m, and streams +0.010 m.
+  EXPECT_NEAR(p.origin_m.y() + p.size_m.y(), -0.010, 1e-15);
+  EXPECT_EQ(p.axis_sign, -1.0);
+  EXPECT_EQ(p.force_sign, -1.0);
   EXPECT_EQ(p.png_path, "clay_dent.png");  // relative to where hapticctl runs
   // A source from a file (here one that writes no picture into the working directory).
   const std::filesystem::path f = std::filesystem::temp_directory_path() / "exo_clay_config_test.toml";
@@ -244,6 +247,9 @@ TEST(ClayConfig, TheShippedFileTakesTheWallFromItsScene) {
   const auto src = clay::make_clay_source("clay:" + f.string());
   ASSERT_TRUE(src);
   EXPECT_EQ(dynamic_cast<const ClaySource&>(*src).model().params().rate_hz, 60.0);
+  double pos = 0, vel = 0;
+  src->next(0.0, {}, pos, vel);
+  EXPECT_NEAR(pos, 0.010, 1e-15);  // the scene's surface, in the firmware's axis
   std::filesystem::remove(f);
   EXPECT_NO_THROW(clay::make_clay_source("clay"));
   EXPECT_THROW(clay::make_clay_source("clay:scenes/no_such_file.toml"), std::runtime_error);
