@@ -93,8 +93,14 @@ int main(int argc, char** argv) {
         intent -= (0.01 + presses[static_cast<size_t>(k)]) * 0.5 * (1.0 - std::cos(2.0 * 3.14159265358979 * ph));
       }
       if (ticks % static_cast<long>(1.0 / (stream_hz * tick_s)) == 0) {
-        hapticctl::FingerFeedback fb{t, x, v, force, true};
-        if (!src.next(t, fb, wall, wall_v)) break;
+        // The source speaks the firmware's axis (mirrored when the clay is above its surface);
+        // this loop works in the clay's own frame, clay below.
+        const double g = p.axis_sign;
+        hapticctl::FingerFeedback fb{t, g * x, g * v, p.force_sign * force, true};
+        double pos = 0.0, vel = 0.0;
+        if (!src.next(t, fb, pos, vel)) break;
+        wall = g * pos;
+        wall_v = g * vel;
         law.set_surface(wall);
       }
       if (plain_wall) {
@@ -117,7 +123,7 @@ int main(int argc, char** argv) {
       std::fclose(f);
     }
     src.finish();
-    std::printf("claysim: rest surface %.4f m, final %.4f m, dent %.2f mm, %ld updates, %ld plastic\n", surface0,
+    std::printf("claysim (clay frame, clay below): rest surface %.4f m, final %.4f m, dent %.2f mm, %ld updates, %ld plastic\n", surface0,
                 src.model().surface_m(), 1e3 * (surface0 - src.model().surface_m()), src.model().n_updates(),
                 src.model().n_plastic());
     return 0;
