@@ -65,7 +65,10 @@ struct PumaParams {
 };
 
 struct PumaState {
-  Vec6 q_rad{0, -1.5707963267948966, 1.5707963267948966, 0, 0, 0};  // [A] a ready pose
+  // [A] the PUMA's working pose (the firmware tests' too): the classic ready pose
+  // (0, -90, 90, 0, 0, 0) deg is the arm stretched straight up with q5 = 0, a shoulder, elbow
+  // and wrist singularity where the firmware's admittance latches kPumaLimit at once.
+  Vec6 q_rad{0.0, -0.35, 0.5, 0.0, 0.75, 0.0};
   Vec6 qd_radps{};
 };
 
