@@ -19,6 +19,8 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   p.have_last = true;
   const cp::Vec6 q = joints(s);
   if (q.allFinite()) p.tool_pos_m = cp::forward(q).p;
+  if (sup.state() != SupervisorState::kActive || !p.was_active) p.axis_origin_m = p.tool_pos_m.z();  // engage pose
+  p.axis_m = p.tool_pos_m.z() - p.axis_origin_m;
   if (!q.allFinite() || !cp::within_limits(q)) {
     p.limit_faults.inc();
     sup.latch(Fault::kPumaLimit);

@@ -22,6 +22,11 @@ struct PumaApp {
   std::uint8_t ft_bad_streak = 0;
   control::puma::PumaLoopOutput last{};
   control::puma::Vec3 tool_pos_m = control::puma::Vec3::Zero();  // frame 6 origin, base frame
+  // Eq. 5.1's y_puma: the arm's vertical motion since the supervisor went ACTIVE (scene
+  // coordinates are relative to the pose the scene started at). While not ACTIVE the origin
+  // follows the held arm, so the value is 0 there and continuous at the engage.
+  double axis_origin_m = 0.0;
+  double axis_m = 0.0;
   Counter kin_faults{}, ft_faults{}, overspeed_faults{}, limit_faults{}, saturations{};
 
   // New admittance parameters take effect at the next engage (the next ACTIVE).

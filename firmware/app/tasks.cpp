@@ -24,7 +24,7 @@ void render(App& app) { app.haptics.render(haptics_on(app)); }
 void control_haptics(App& app) { app.haptics.control(app.sensors, app.actuators, haptics_on(app)); }
 void control_puma(App& app) {
   puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
-  app.puma_axis_m = app.puma.tool_pos_m.z();  // the rendered (vertical) axis of eq. 5.1
+  app.puma_axis_m = app.puma.axis_m;  // the rendered (vertical) axis of eq. 5.1, from the engage pose
 }
 
 void supervise(App& app) {
@@ -33,7 +33,10 @@ void supervise(App& app) {
   }
   const Fault f = app.safety.check(app.sensors, app.actuators, haptics_on(app));
   if (f != Fault::kCount) app.supervisor.latch(f);
-  if (app.haptics.take_refusal() && haptics_on(app)) app.supervisor.latch(Fault::kSceneRefused);
+  // A refused upload is answered (SDO abort) and counted; the running scene keeps running. Only
+  // a refusal that leaves ACTIVE without any scene to render is a fault.
+  if (app.haptics.take_refusal() && haptics_on(app) && !app.haptics.has_scene())
+    app.supervisor.latch(Fault::kSceneRefused);
   if (app.haptics.passivity_tripped() && !app.supervisor.faults().has(Fault::kPassivityGuard))
     app.supervisor.latch(Fault::kPassivityGuard);
   if (app.supervisor.safe_stop()) {
