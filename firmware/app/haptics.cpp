@@ -201,12 +201,19 @@ void Haptics::render(bool active) {
   force_n_ = f;
 }
 
-void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active) {
+void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track) {
   if (!active) {
+    // No rendering: no coil current. The exoskeleton still follows the finger while tracking
+    // (READY): a yoke left to gravity falls off the coil within ~50 ms, and the first ACTIVE
+    // tick would then find the coil out of the field.
     coil_.reset();
-    tracker_.reset(s.psd_err_m, s.exo_theta_rad);
     a.coil_current_a = 0.0;
-    a.exo_torque_nm = {0.0, 0.0};
+    if (track) {
+      a.exo_torque_nm = tracker_.update(geom_, s.psd_err_m, s.exo_theta_rad, {0.0, 0.0});
+    } else {
+      tracker_.reset(s.psd_err_m, s.exo_theta_rad);
+      a.exo_torque_nm = {0.0, 0.0};
+    }
     return;
   }
   if (!in_field_) counters_.out_of_field_ticks.inc();

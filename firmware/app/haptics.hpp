@@ -80,7 +80,8 @@ class Haptics {
   // motion since activation).
   void estimate(const SensorFrame& s, double puma_axis_m);
   void render(bool active);
-  void control(const SensorFrame& s, ActuatorFrame& a, bool active);
+  // track: the exoskeleton follows the finger (READY and ACTIVE); active: the coil renders.
+  void control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track);
 
   // Not in a task (reads and parses a file, allocates): the start-up scene, installed at once.
   // false with a message naming file, line and field (or the admission limit) on err.

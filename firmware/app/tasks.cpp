@@ -21,7 +21,13 @@ void read_puma(App& app) {
 bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorState::kActive; }
 void estimate(App& app) { app.haptics.estimate(app.sensors, app.puma_axis_m); }
 void render(App& app) { app.haptics.render(haptics_on(app)); }
-void control_haptics(App& app) { app.haptics.control(app.sensors, app.actuators, haptics_on(app)); }
+// The exoskeleton tracks the finger in READY too; only ACTIVE renders forces.
+bool tracking_on(const App& app) {
+  return app.supervisor.state() == SupervisorState::kActive || app.supervisor.state() == SupervisorState::kReady;
+}
+void control_haptics(App& app) {
+  app.haptics.control(app.sensors, app.actuators, haptics_on(app), tracking_on(app));
+}
 void control_puma(App& app) {
   puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
   app.puma_axis_m = app.puma.axis_motion_m();  // the PUMA's motion along the vertical axis (eq. 5.1)

@@ -38,7 +38,7 @@ void BM_HapticsTick(benchmark::State& st) {
     s.psd_err_m[0] = x;
     h.estimate(s, 0.0);
     h.render(true);
-    h.control(s, a, true);
+    h.control(s, a, true, true);
     benchmark::DoNotOptimize(a.coil_current_a);
   }
 }

@@ -2,6 +2,8 @@
 // actuator frame, and every monitored cause.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "boards/isu_haptic/exo_geometry.hpp"
 #include "firmware/app/haptics.hpp"
 #include "firmware/app/supervisor.hpp"
@@ -33,12 +35,12 @@ struct Rig {
     s.exo_theta_rad = {c.exo_home_rad, 0.0};
   }
   // One tick with the finger at position x on the rendered axis (via the PSD error).
-  void tick(double x, bool active = true) {
+  void tick(double x, bool active = true, bool track = true) {
     h.tick_boundary();
     s.psd_err_m[0] = x;
     h.estimate(s, 0.0);
     h.render(active);
-    h.control(s, a, active);
+    h.control(s, a, active, track);
   }
 };
 
@@ -104,9 +106,26 @@ TEST(HapticsGlue, ForceClampedOutOfFieldAndInactive) {
   r.tick(-0.02);
   EXPECT_DOUBLE_EQ(r.a.coil_current_a, 0.0);
   r.s.psd_saturated[0] = false;
-  r.tick(-0.02, false);
+  r.tick(-0.02, false, false);
   EXPECT_DOUBLE_EQ(r.a.coil_current_a, 0.0);
   EXPECT_DOUBLE_EQ(r.a.exo_torque_nm[0], 0.0);
+}
+
+// READY: no force on the finger, but the exoskeleton keeps following it (the PSD error drives
+// the proximal motor), so that the coil is still in the field when the scene starts.
+TEST(HapticsGlue, ReadyTracksTheFingerWithoutRendering) {
+  Rig r;
+  ASSERT_TRUE(r.h.offer(wall_scene("w", 2000.0, 0.0)).ok());
+  for (int i = 0; i < 20; ++i) r.tick(-0.002, false, true);  // 2 mm misalignment, wall penetrated
+  EXPECT_DOUBLE_EQ(r.a.coil_current_a, 0.0);
+  const double tau_neg = r.a.exo_torque_nm[0];
+  EXPECT_NE(tau_neg, 0.0);
+  Rig r2;
+  ASSERT_TRUE(r2.h.offer(wall_scene("w", 2000.0, 0.0)).ok());
+  for (int i = 0; i < 20; ++i) r2.tick(+0.002, false, true);
+  EXPECT_DOUBLE_EQ(r2.a.coil_current_a, 0.0);
+  // The correction reverses with the misalignment (gravity compensation is common to both).
+  EXPECT_GT(std::fabs(r2.a.exo_torque_nm[0] - tau_neg), 1e-6);
 }
 
 TEST(HapticsGlue, ClaySurfaceFromTheLink) {
