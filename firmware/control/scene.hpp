@@ -44,6 +44,9 @@ struct WallParams {
   Side side = Side::kBelow;
   double k_npm = 2000.0;
   double b_nspm = 0.0;
+  // The surface stream moves it (pos_m until the first sample), with the clay's stale-surface
+  // hold and fade (ClayParams' defaults).
+  bool streamed = false;
 };
 
 // Push-button (section 5.2.2, Fig. 5-7). Depths d are measured from the button surface into it.

@@ -38,14 +38,16 @@ struct FieldRef {
   double* num = nullptr;
   Side* side = nullptr;
   bool required = false;
+  bool* flag = nullptr;
 };
 
 constexpr std::size_t kMaxFields = 12;
 struct FieldList {
   std::array<FieldRef, kMaxFields> f{};
   std::size_t n = 0;
-  void num(const char* k, double& d, bool req = false) { f[n++] = FieldRef{k, &d, nullptr, req}; }
-  void side(const char* k, Side& s) { f[n++] = FieldRef{k, nullptr, &s, false}; }
+  void num(const char* k, double& d, bool req = false) { f[n++] = FieldRef{k, &d, nullptr, req, nullptr}; }
+  void side(const char* k, Side& s) { f[n++] = FieldRef{k, nullptr, &s, false, nullptr}; }
+  void flag(const char* k, bool& b) { f[n++] = FieldRef{k, nullptr, nullptr, false, &b}; }
 };
 
 FieldList fields_of(Primitive& p) {
@@ -56,6 +58,7 @@ FieldList fields_of(Primitive& p) {
       l.side("side", p.wall.side);
       l.num("k_npm", p.wall.k_npm, true);
       l.num("b_nspm", p.wall.b_nspm);
+      l.flag("streamed", p.wall.streamed);
       break;
     case PrimitiveKind::kButton:
       l.num("pos_m", p.button.pos_m, true);
@@ -146,6 +149,12 @@ bool parse_primitive(Ctx& c, const toml::table& t, std::uint8_t index, Primitive
         return false;
       }
       *f->num = *v;
+    } else if (f->flag) {
+      if (!node.is_boolean()) {
+        fail(c, node.source(), p.name.data(), f->key, "must be true or false");
+        return false;
+      }
+      *f->flag = node.as_boolean()->get();
     } else {
       const auto* s = node.as_string();
       if (!s || (s->get() != "below" && s->get() != "above")) {

@@ -11,22 +11,26 @@ namespace {
 using control::Primitive;
 using control::PrimitiveKind;
 
-enum class FieldType : std::uint8_t { kF64, kSide };
+enum class FieldType : std::uint8_t { kF64, kSide, kBool };
 
 struct Field {
   const char* name;
   FieldType type;
   double* (*f64)(Primitive&);
   control::Side* (*side)(Primitive&);
+  bool* (*flag)(Primitive&) = nullptr;
 };
 
 #define EXO_F64(block, member) \
-  Field { #member, FieldType::kF64, [](Primitive& p) -> double* { return &p.block.member; }, nullptr }
+  Field { #member, FieldType::kF64, [](Primitive& p) -> double* { return &p.block.member; }, nullptr, nullptr }
 #define EXO_SIDE(block) \
-  Field { "side", FieldType::kSide, nullptr, [](Primitive& p) -> control::Side* { return &p.block.side; } }
+  Field { "side", FieldType::kSide, nullptr, [](Primitive& p) -> control::Side* { return &p.block.side; }, nullptr }
+#define EXO_BOOL(block, member) \
+  Field { #member, FieldType::kBool, nullptr, nullptr, [](Primitive& p) -> bool* { return &p.block.member; } }
 
 // The wire order of each kind's fields. Append-only per kind (the version number changes otherwise).
-const Field kWall[] = {EXO_F64(wall, pos_m), EXO_SIDE(wall), EXO_F64(wall, k_npm), EXO_F64(wall, b_nspm)};
+const Field kWall[] = {EXO_F64(wall, pos_m), EXO_SIDE(wall), EXO_F64(wall, k_npm), EXO_F64(wall, b_nspm),
+                       EXO_BOOL(wall, streamed)};
 const Field kButton[] = {EXO_F64(button, pos_m),       EXO_SIDE(button),         EXO_F64(button, f_init_n),
                          EXO_F64(button, f_detent_n),  EXO_F64(button, f_drop_n), EXO_F64(button, x2_m),
                          EXO_F64(button, x3_m),        EXO_F64(button, x4_m),     EXO_F64(button, k_stiff_npm),
@@ -107,6 +111,7 @@ std::size_t serialize_scene(const control::Scene& s, std::uint8_t* out, std::siz
     w.bytes(p.name.data(), control::kNameLen);
     for (std::size_t i = 0; i < t.n; ++i) {
       if (t.f[i].type == FieldType::kF64) w.f64(*t.f[i].f64(p));
+      else if (t.f[i].type == FieldType::kBool) w.u8(*t.f[i].flag(p) ? 1 : 0);
       else w.u8(static_cast<std::uint8_t>(static_cast<std::int8_t>(*t.f[i].side(p))));
     }
   }
@@ -157,6 +162,11 @@ bool deserialize_scene(const std::uint8_t* p, std::size_t n, control::Scene& out
       if (t.f[i].type == FieldType::kF64) {
         if (!r.has(8)) return fail(SceneCodecError::Kind::kTruncated, k, fno);
         *t.f[i].f64(pr) = r.f64();
+      } else if (t.f[i].type == FieldType::kBool) {
+        if (!r.has(1)) return fail(SceneCodecError::Kind::kTruncated, k, fno);
+        const std::uint8_t b = r.u8();
+        if (b > 1) return fail(SceneCodecError::Kind::kField, k, fno);
+        *t.f[i].flag(pr) = b == 1;
       } else {
         if (!r.has(1)) return fail(SceneCodecError::Kind::kTruncated, k, fno);
         const std::int8_t sv = static_cast<std::int8_t>(r.u8());

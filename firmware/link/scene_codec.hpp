@@ -2,7 +2,8 @@
 // (never a memcpy of the struct), doubles as IEEE 754 binary64:
 //   u32 magic "EXSC" | u16 version | u16 body length | body | u32 CRC-32 over everything before it
 //   body: name[24] | u8 count | u8 admission_override | count x primitive
-//   primitive: u8 kind | name[24] | the kind's fields in kFieldTable order (f64, Side as i8)
+//   primitive: u8 kind | name[24] | the kind's fields in kFieldTable order (f64, Side as i8,
+//   bool as u8 0/1)
 // Field numbers (the low byte of a kSceneField abort code) are positions in the kind's table;
 // the scene-level ones are kFieldScene*. The CRC covers the whole scene: a single flipped bit
 // anywhere is refused before decoding.
@@ -15,7 +16,7 @@
 namespace exo::link {
 
 inline constexpr std::uint32_t kSceneMagic = 0x43535845;  // "EXSC"
-inline constexpr std::uint16_t kSceneVersion = 1;
+inline constexpr std::uint16_t kSceneVersion = 2;  // 2: wall.streamed
 inline constexpr std::size_t kSceneHeaderBytes = 8;
 inline constexpr std::size_t kSceneMaxFields = 10;
 inline constexpr std::size_t kScenePrimBytes = 1 + control::kNameLen + kSceneMaxFields * 8;
