@@ -1,6 +1,7 @@
 #include "firmware/app/haptics.hpp"
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "firmware/control/scene_toml.hpp"
@@ -33,11 +34,26 @@ void Haptics::instantiate(SceneSlot& slot) const {
     r = RenderPrimitive{};
     r.kind = p.kind;
     switch (p.kind) {
-      case PrimitiveKind::kWall: r.wall = control::Wall<double>(p.wall); break;
+      case PrimitiveKind::kWall:
+        r.wall = control::Wall<double>(p.wall);
+        if (p.wall.streamed) {
+          control::ClayParams c{};
+          c.pos_m = p.wall.pos_m;
+          c.side = p.wall.side;
+          c.k_npm = p.wall.k_npm;
+          c.b_nspm = p.wall.b_nspm;
+          c.yield_force_n = std::numeric_limits<double>::infinity();
+          r.clay = control::Clay<double>(c);
+          r.streamed = true;
+        }
+        break;
       case PrimitiveKind::kButton: r.button = control::Button<double>(p.button); break;
       case PrimitiveKind::kYoyo: r.yoyo = control::Yoyo<double>(p.yoyo, cfg_.dt_s); break;
       case PrimitiveKind::kMass: r.mass = control::VirtualMass<double>(p.mass, cfg_.dt_s); break;
-      case PrimitiveKind::kClay: r.clay = control::Clay<double>(p.clay); break;
+      case PrimitiveKind::kClay:
+        r.clay = control::Clay<double>(p.clay);
+        r.streamed = true;
+        break;
       case PrimitiveKind::kCount: break;
     }
   }
@@ -118,12 +134,12 @@ void Haptics::tick_boundary() {
 
 void Haptics::set_surface(double pos_m, double vel_mps, std::uint16_t seq, std::uint64_t tick_ns) {
   (void)vel_mps;
-  (void)seq;
   (void)tick_ns;
+  stream_seq_ = seq;
   counters_.surface_updates.inc();
   SceneSlot& slot = slots_[active_];
   for (std::size_t i = 0; i < slot.scene.count; ++i) {
-    if (slot.prims[i].kind == PrimitiveKind::kClay) slot.prims[i].clay.set_surface(pos_m);
+    if (slot.prims[i].streamed) slot.prims[i].clay.set_surface(pos_m);
   }
 }
 
@@ -154,7 +170,15 @@ void Haptics::render(bool active) {
       double fi = 0.0, surf = 0.0;
       bool has_surf = true;
       switch (r.kind) {
-        case PrimitiveKind::kWall: fi = r.wall.force(x, v); surf = r.wall.surface(); break;
+        case PrimitiveKind::kWall:
+          if (r.streamed) {
+            fi = r.clay.force(x, v, cfg_.dt_s);
+            surf = r.clay.surface();
+          } else {
+            fi = r.wall.force(x, v);
+            surf = r.wall.surface();
+          }
+          break;
         case PrimitiveKind::kButton: fi = r.button.force(x, v); surf = r.button.surface(); break;
         case PrimitiveKind::kYoyo: fi = r.yoyo.step(x, v); surf = r.yoyo.position(); break;
         case PrimitiveKind::kClay: fi = r.clay.force(x, v, cfg_.dt_s); surf = r.clay.surface(); break;
@@ -174,13 +198,18 @@ void Haptics::render(bool active) {
   }
   was_active_ = active;
   force_n_ = f;
+  rendered_seq_ = stream_seq_;
 }
 
-void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active) {
+void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track) {
   if (!active) {
     coil_.reset();
-    tracker_.reset(s.psd_err_m, s.exo_theta_rad);
     a.coil_current_a = 0.0;
+    if (track) {  // READY: the exoskeleton keeps following the finger, no coil force
+      a.exo_torque_nm = tracker_.update(geom_, s.psd_err_m, s.exo_theta_rad, {0.0, 0.0});
+      return;
+    }
+    tracker_.reset(s.psd_err_m, s.exo_theta_rad);
     a.exo_torque_nm = {0.0, 0.0};
     return;
   }
@@ -212,6 +241,7 @@ void Haptics::fill_telemetry(TelemetrySample& t) const {
   t.finger_pos_m = finger_pos_m_;
   t.finger_vel_mps = finger_vel_mps_;
   t.surface_pos_m = surface_pos_m_;
+  t.surface_seq = rendered_seq_;
   t.force_cmd_n = force_n_;
   t.coil_current_cmd_a = coil_.current();
   t.passivity_energy_j = guard_.energy_j();

@@ -52,7 +52,8 @@ struct RenderPrimitive {
   control::Button<double> button{};
   control::Yoyo<double> yoyo{};
   control::VirtualMass<double> mass{};
-  control::Clay<double> clay{};
+  control::Clay<double> clay{};  // also a streamed wall's (infinite yield: elastic only)
+  bool streamed = false;          // set_surface moves it (clay, or a wall marked streamed)
 };
 
 struct SceneSlot {
@@ -74,7 +75,10 @@ class Haptics {
   // Task bodies. active: the supervisor is ACTIVE (otherwise outputs rest and states reset).
   void estimate(const SensorFrame& s, double puma_axis_m);
   void render(bool active);
-  void control(const SensorFrame& s, ActuatorFrame& a, bool active);
+  // track (READY): the PSD tracking and gravity compensation run without coil force, so the
+  // yoke stays on the finger while the rig waits for NMT start (unpowered it falls to its stop,
+  // the PSD saturates and ACTIVE would latch kPsdOutOfRange at once).
+  void control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track = false);
 
   // Not in a task (reads and parses a file, allocates): the start-up scene, installed at once.
   // false with a message naming file, line and field (or the admission limit) on err.
@@ -87,7 +91,8 @@ class Haptics {
   const control::Scene& active_scene() const { return slots_[active_].scene; }
   std::uint32_t scene_generation() const { return generation_; }
 
-  // Streamed clay surface (from the link).
+  // The surface stream (from the link) moves the streamable primitives: every clay, and every
+  // wall marked `streamed`; a stale stream holds, then fades their force (ClayParams).
   void set_surface(double pos_m, double vel_mps, std::uint16_t seq, std::uint64_t tick_ns);
   void surface_stale();
 
@@ -139,6 +144,8 @@ class Haptics {
   double finger_vel_mps_ = 0.0;
   double force_n_ = 0.0;      // after the guard, before the coil clamps
   double surface_pos_m_ = 0.0;
+  std::uint16_t stream_seq_ = 0;    // of the last set_surface
+  std::uint16_t rendered_seq_ = 0;  // of the sample the last render used (telemetry)
   bool in_field_ = true;
   HapticsCounters counters_{};
 };

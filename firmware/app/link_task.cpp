@@ -211,7 +211,7 @@ void LinkTask::send_telemetry() {
   t.coil_current_cmd_a = tel_->coil_current_cmd_a;
   t.passivity_energy_j = tel_->passivity_energy_j;
   t.passivity_damping_nspm = tel_->passivity_damping_nspm;
-  t.surface_seq = surface_seq_;
+  t.surface_seq = tel_->surface_seq;  // the sample the surface was rendered from, not the newest
   t.supervisor_state = static_cast<std::uint8_t>(sup_->state());
   t.nmt_state = static_cast<std::uint8_t>(nmt_);
   t.fault_bits = static_cast<std::uint16_t>(sup_->faults().bits & 0xFFFFu);

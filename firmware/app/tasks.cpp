@@ -21,7 +21,10 @@ void read_puma(App& app) {
 bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorState::kActive; }
 void estimate(App& app) { app.haptics.estimate(app.sensors, app.puma_axis_m); }
 void render(App& app) { app.haptics.render(haptics_on(app)); }
-void control_haptics(App& app) { app.haptics.control(app.sensors, app.actuators, haptics_on(app)); }
+void control_haptics(App& app) {
+  app.haptics.control(app.sensors, app.actuators, haptics_on(app),
+                      app.supervisor.state() == SupervisorState::kReady);
+}
 void control_puma(App& app) {
   puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
   app.puma_axis_m = app.puma.axis_m;  // the rendered (vertical) axis of eq. 5.1, from the engage pose

@@ -11,6 +11,7 @@ struct TelemetrySample {
   double finger_pos_m = 0.0;        // along the rendered axis (dissertation eq. 5.1)
   double finger_vel_mps = 0.0;
   double surface_pos_m = 0.0;       // the active scene's surface (wall / streamed clay)
+  std::uint16_t surface_seq = 0;    // the stream sample surface_pos_m was rendered from
   double force_cmd_n = 0.0;         // commanded coil force
   double force_act_n = 0.0;         // actual coil force (sim: plant; rig: k * measured current)
   double coil_current_cmd_a = 0.0;

@@ -35,8 +35,8 @@ if not m:
 link = "serial:" + m.group(1)
 print("image link:", link)
 try:
-    rc, out = hctl("push", os.path.join(root, "scenes", "wall.toml"))
-    check("push wall.toml admitted", rc == 0 and "admitted" in out, out)
+    rc, out = hctl("push", os.path.join(root, "scenes", "wall_streamed.toml"))  # a wall the stream moves
+    check("push wall_streamed.toml admitted", rc == 0 and "admitted" in out, out)
     rc, out = hctl("nmt", "start")
     check("nmt start -> operational, ACTIVE", rc == 0 and "ACTIVE" in out, out)
 

@@ -176,3 +176,32 @@ TEST(Safety, SupervisorLatchesAndNeedsAnExplicitClear) {
   EXPECT_EQ(ActuatorFrame::safe().coil_current_a, 0.0);
   EXPECT_FALSE(ActuatorFrame::safe().arm_power_enable);  // PUMA brakes hold the arm
 }
+
+// The stream moves a wall marked streamed (and no other): its surface follows each sample, a
+// stream that stops holds it 0.05 s, then fades its force out over 0.2 s (the clay's defaults).
+TEST(HapticsGlue, StreamedWallFollowsTheStreamAndFades) {
+  Rig r;
+  Scene s = wall_scene("moving", 1000.0, 0.0);
+  s.count = 2;
+  s.prims[0].wall.streamed = true;
+  control::set_name(s.prims[1].name, "fixed");
+  s.prims[1].kind = PrimitiveKind::kWall;
+  s.prims[1].wall = control::WallParams{-0.05, control::Side::kBelow, 1000.0, 0.0, false};
+  ASSERT_TRUE(r.h.offer(s).ok());
+  r.tick(-0.012);
+  r.tick(-0.012);
+  EXPECT_NEAR(r.h.force_cmd_n(), 2.0, 1e-6);  // pos_m until the first sample: 2 mm deep
+  r.h.set_surface(-0.011, 0.0, 1, 0);
+  r.tick(-0.012);
+  EXPECT_NEAR(r.h.force_cmd_n(), 1.0, 1e-6);  // the moving wall only: 1 mm deep
+  TelemetrySample t;
+  r.h.fill_telemetry(t);
+  EXPECT_DOUBLE_EQ(t.surface_pos_m, -0.011);
+  for (int i = 0; i < 149; ++i) r.tick(-0.012);  // 0.15 s since the sample: half-way down the fade
+  EXPECT_NEAR(r.h.force_cmd_n(), 0.5, 0.01);
+  for (int i = 0; i < 150; ++i) r.tick(-0.012);
+  EXPECT_NEAR(r.h.force_cmd_n(), 0.0, 1e-9);
+  r.h.set_surface(-0.010, 0.0, 2, 0);  // a new stream: full force again
+  r.tick(-0.012);
+  EXPECT_NEAR(r.h.force_cmd_n(), 2.0, 1e-6);
+}
