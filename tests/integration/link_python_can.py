@@ -64,7 +64,11 @@ try:
     bus.send(can.Message(arbitration_id=0x000, data=[0x82, 0x00], is_extended_id=False))  # reset comm, all nodes
     frames = collect(bus, 0.4)
     hbs = [bytes(f.data).hex() for f in frames if f.arbitration_id == 0x705]
-    check("reset communication: boot-up, then pre-operational", len(hbs) >= 2 and hbs[0][:2] == "00" and hbs[-1][:2] == "7f", hbs)
+    # A heartbeat already on its way when the reset frame went out may come first (still stopped).
+    boot = next((i for i, h in enumerate(hbs) if h[:2] == "00"), None)
+    check("reset communication: boot-up, then pre-operational",
+          boot is not None and boot <= 1 and all(h[:2] == "04" for h in hbs[:boot]) and len(hbs) > boot + 1
+          and all(h[:2] == "7f" for h in hbs[boot + 1:]), hbs)
     bus.shutdown()
 finally:
     img.terminate()
