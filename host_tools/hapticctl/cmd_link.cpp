@@ -256,7 +256,9 @@ int cmd_stream(int argc, char** argv) {
     const double t = now - t0;
     if (duration > 0 && t >= duration) break;
     if (now >= next) {
-      if (!source->next(t, fb, pos, vel)) break;
+      // Sample k stands for the surface at k / rate: a late send (loaded host) delays it, it
+      // does not change its value.
+      if (!source->next(static_cast<double>(sent) * period, fb, pos, vel)) break;
       link.send(encode(SurfaceSample{pos, vel, seq++}, link.node()));
       ++sent;
       pmin = std::min(pmin, pos);

@@ -15,7 +15,7 @@ struct FingerFeedback {
 class SurfaceSource {
  public:
   virtual ~SurfaceSource() = default;
-  // Surface position and velocity at host time t_s. Returns false when the source is exhausted.
+  // Surface position and velocity at the sample's time t_s (k / rate since the stream began). Returns false when the source is exhausted.
   virtual bool next(double t_s, const FingerFeedback& fb, double& pos_m, double& vel_mps) = 0;
 };
 
