@@ -234,8 +234,9 @@ TEST(ClayConfig, TheShippedFileTakesTheWallFromItsScene) {
   const ClayParams p = clay::load_clay_params("scenes/clay_dent.toml");
   EXPECT_EQ(p.stiffness_n_per_m, 2000.0);  // scenes/clay.toml's clay primitive
   EXPECT_EQ(p.yield_force_n, 3.0);
-  EXPECT_NEAR(p.origin_m.y() + p.size_m.y(), -0.10, 1e-15);
-  EXPECT_EQ(p.axis_sign, 1.0);
+  // scenes/clay.toml: pos_m = 0.010, side "above": mirrored into the model's clay-below frame.
+  EXPECT_NEAR(p.origin_m.y() + p.size_m.y(), -0.010, 1e-15);
+  EXPECT_EQ(p.axis_sign, -1.0);
   EXPECT_EQ(p.png_path, "clay_dent.png");  // relative to where hapticctl runs
   // A source from a file (here one that writes no picture into the working directory).
   const std::filesystem::path f = std::filesystem::temp_directory_path() / "exo_clay_config_test.toml";
