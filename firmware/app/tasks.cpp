@@ -21,13 +21,16 @@ void read_puma(App& app) {
 bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorState::kActive; }
 void estimate(App& app) { app.haptics.estimate(app.sensors, app.puma_axis_m); }
 void render(App& app) { app.haptics.render(haptics_on(app)); }
+// The exoskeleton tracks the finger in READY too; only ACTIVE renders forces.
+bool tracking_on(const App& app) {
+  return app.supervisor.state() == SupervisorState::kActive || app.supervisor.state() == SupervisorState::kReady;
+}
 void control_haptics(App& app) {
-  app.haptics.control(app.sensors, app.actuators, haptics_on(app),
-                      app.supervisor.state() == SupervisorState::kReady);
+  app.haptics.control(app.sensors, app.actuators, haptics_on(app), tracking_on(app));
 }
 void control_puma(App& app) {
   puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
-  app.puma_axis_m = app.puma.axis_m;  // the rendered (vertical) axis of eq. 5.1, from the engage pose
+  app.puma_axis_m = app.puma.axis_motion_m();  // the PUMA's motion along the vertical axis (eq. 5.1)
 }
 
 void supervise(App& app) {
@@ -36,10 +39,7 @@ void supervise(App& app) {
   }
   const Fault f = app.safety.check(app.sensors, app.actuators, haptics_on(app));
   if (f != Fault::kCount) app.supervisor.latch(f);
-  // A refused upload is answered (SDO abort) and counted; the running scene keeps running. Only
-  // a refusal that leaves ACTIVE without any scene to render is a fault.
-  if (app.haptics.take_refusal() && haptics_on(app) && !app.haptics.has_scene())
-    app.supervisor.latch(Fault::kSceneRefused);
+  if (app.haptics.take_refusal() && haptics_on(app)) app.supervisor.latch(Fault::kSceneRefused);
   if (app.haptics.passivity_tripped() && !app.supervisor.faults().has(Fault::kPassivityGuard))
     app.supervisor.latch(Fault::kPassivityGuard);
   if (app.supervisor.safe_stop()) {

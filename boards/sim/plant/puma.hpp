@@ -65,9 +65,10 @@ struct PumaParams {
 };
 
 struct PumaState {
-  // [A] the PUMA's working pose (the firmware tests' too): the classic ready pose
-  // (0, -90, 90, 0, 0, 0) deg is the arm stretched straight up with q5 = 0, a shoulder, elbow
-  // and wrist singularity where the firmware's admittance latches kPumaLimit at once.
+  // [A] the PUMA's working pose (the firmware tests' too, tests/support/puma_circle.hpp): the
+  // classic ready pose (0, -90, 90, 0, 0, 0) deg is the arm stretched straight up with q5 = 0, a
+  // shoulder, elbow and wrist singularity where the admittance latches kPumaLimit at once.
+  // Every encoder count stays within +-2^15 (the TRC004 driver's signed start).
   Vec6 q_rad{0.0, -0.35, 0.5, 0.0, 0.75, 0.0};
   Vec6 qd_radps{};
 };
