@@ -39,7 +39,10 @@ void supervise(App& app) {
   }
   const Fault f = app.safety.check(app.sensors, app.actuators, haptics_on(app));
   if (f != Fault::kCount) app.supervisor.latch(f);
-  if (app.haptics.take_refusal() && haptics_on(app)) app.supervisor.latch(Fault::kSceneRefused);
+  // A refused upload is answered (SDO abort) and counted; the running scene keeps running (issue 7).
+  // Only a refusal that leaves ACTIVE without any scene to render is a fault.
+  if (app.haptics.take_refusal() && haptics_on(app) && !app.haptics.has_scene())
+    app.supervisor.latch(Fault::kSceneRefused);
   if (app.haptics.passivity_tripped() && !app.supervisor.faults().has(Fault::kPassivityGuard))
     app.supervisor.latch(Fault::kPassivityGuard);
   if (app.supervisor.safe_stop()) {
