@@ -1,6 +1,6 @@
 #!/bin/sh
 # The demo behind `make run`: the sim-board image in real time with its link on a pseudo-terminal;
-# hapticctl pushes the wall scene, starts it, streams a moving surface at 100 Hz while logging the
+# hapticctl pushes the streamed wall scene, starts it, streams a moving surface at 100 Hz while logging the
 # telemetry, reads the status, stops; then a short summary.
 # usage: demo.sh IMAGE HAPTICCTL [extra image args]
 set -eu
@@ -20,8 +20,8 @@ done
 [ -n "$path" ] || { echo "demo: the image did not open its pty"; cat "$out/image.err"; exit 1; }
 link="serial:$path"
 echo "== image running on the sim board, link $link"
-echo "== hapticctl push scenes/wall.toml"
-"$ctl" --link "$link" push "$here/scenes/wall.toml"
+echo "== hapticctl push scenes/wall_streamed.toml (a floor under the finger that the stream moves)"
+"$ctl" --link "$link" push "$here/scenes/wall_streamed.toml"
 echo "== hapticctl nmt start"
 "$ctl" --link "$link" nmt start
 echo "== hapticctl stream sine:0.01:1:-0.09 (3 s at 100 Hz, telemetry to $out/telemetry.csv)"
