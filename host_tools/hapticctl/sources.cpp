@@ -8,13 +8,6 @@
 
 #include "host_tools/clay/clay_source.hpp"
 
-// The clay source lives in host_tools/clay; until (unless) it is linked in, the weak references
-// below are null and `clay` reports that it is not built.
-namespace clay {
-[[gnu::weak]] std::unique_ptr<hapticctl::SurfaceSource> make_clay_source(const std::string& spec);
-[[gnu::weak]] bool is_clay_spec(const std::string& spec);
-}  // namespace clay
-
 namespace hapticctl {
 namespace {
 
@@ -122,10 +115,8 @@ std::unique_ptr<SurfaceSource> make_surface_source(const std::string& spec) {
     if (v[2] <= 0) throw std::runtime_error(spec + ": the duration must be > 0");
     return std::make_unique<Ramp>(v[0], v[1], v[2]);
   }
-  if (spec == "clay" || spec.rfind("clay:", 0) == 0) {
-    if (!clay::make_clay_source) throw std::runtime_error("the clay source is not built into this hapticctl");
-    return clay::make_clay_source(spec);
-  }
+  // The factory hook: the clay model (host_tools/clay) provides its own source.
+  if (clay::is_clay_spec(spec)) return clay::make_clay_source(spec);
   throw std::runtime_error("unknown surface source '" + spec + "' (csv:FILE, sine:A:F[:O], ramp:FROM:TO:S, clay[:FILE])");
 }
 
