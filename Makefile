@@ -3,6 +3,16 @@
 # `make` alone is `make BOARD=sim image`. Objects go to build/<board>/ (build/<board>-san/ with
 # SANITIZE=1); host tools to build/host/. Everything is -j safe.
 
+# Parallel by default: a `make` without -j uses every core (and says so once). An explicit -jN
+# or MAKEFLAGS wins.
+NPROC := $(shell nproc 2>/dev/null || echo 2)
+ifeq ($(filter -j%,$(MAKEFLAGS)),)
+ifeq ($(MAKELEVEL),0)
+MAKEFLAGS += -j$(NPROC)
+$(info make: $(NPROC) parallel jobs (override with -jN))
+endif
+endif
+
 BOARD    ?= sim
 SANITIZE ?= 0
 BUILD    ?= build
@@ -20,6 +30,15 @@ include boards/$(BOARD)/board.mk
 
 Q := $(if $(filter 1,$(V)),,@)
 CXX      ?= g++
+# ccache when it is installed (not required). The compile lines use relative paths, so with the
+# directory left out of the hash two checkouts of the tree share one cache.
+CCACHE   := $(shell command -v ccache 2>/dev/null)
+ifneq ($(CCACHE),)
+ifeq ($(origin CXX),default)
+CXX := $(CCACHE) g++
+endif
+export CCACHE_NOHASHDIR := 1
+endif
 PYTHON   := /usr/bin/python3
 PKGS_CFLAGS :=
 CPPFLAGS := -I. -isystem /usr/include/eigen3 -MMD -MP
