@@ -1,5 +1,5 @@
 # exohaptics: one entry point.
-#   make [BOARD=sim|isu_haptic] [image|run|test|bench|fuzz|flash|dyngen|clean|deps]
+#   make [BOARD=sim|isu_haptic] [image|run|test|bench|fuzz|flash|dyngen|experiments|clean|deps]
 # `make` alone is `make BOARD=sim image`. Objects go to build/<board>/ (build/<board>-san/ with
 # SANITIZE=1); host tools to build/host/. Everything is -j safe.
 
@@ -99,11 +99,11 @@ FUZZ_SECONDS ?= 10
 # ---------------------------------------------------------------------------- packages
 DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev libbenchmark-dev \
             libeigen3-dev liborocos-kdl-dev libtomlplusplus-dev libpng-dev \
-            python3 python3-sympy python3-can python3-serial cmake
+            python3 python3-sympy python3-can python3-serial python3-matplotlib python3-numpy cmake
 DEPS_STAMP := $(BUILD)/.deps-ok
 
 .PHONY: all image run test test-build bench fuzz flash dyngen clean deps host help sizes \
-        image-relink check-generated
+        image-relink check-generated experiments experiments-doc
 .DEFAULT_GOAL := image
 .SECONDARY:
 all: image host
@@ -228,7 +228,7 @@ OTHER_IMAGE := $(BUILD)/isu_haptic$(SANSUFFIX)/exohaptics
 other-image: | $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory BOARD=isu_haptic SANITIZE=$(SANITIZE) image
 
-test-build: $(TEST_BINS) $(BENCH_BINS) $(IMAGE) $(HAPTICCTL) $(B)/tests/CTestTestfile.cmake other-image
+test-build: $(TEST_BINS) $(BENCH_BINS) $(IMAGE) $(HAPTICCTL) $(CLAYSIM) $(B)/tests/CTestTestfile.cmake other-image
 
 CTEST_J ?= 2
 test: test-build
@@ -239,6 +239,20 @@ check-generated:
 
 dyngen:
 	$(PYTHON) host_tools/dyngen/puma_dyngen.py --out firmware/control/puma_abbrev_dynamics.hpp
+
+# ---------------------------------------------------------------------------- experiments
+# The dissertation figure by figure (experiments/*.toml, docs/experiments.md): every scenario
+# through the image in lockstep, the analyses through hapticctl, pictures and report.md under
+# build/experiments/. EXPERIMENTS_ARGS e.g. --only fig5_6 or --no-plots.
+EXPERIMENTS_ARGS ?=
+EXPERIMENTS_RUN = $(PYTHON) host_tools/experiments/run.py --image $(IMAGE) --host-build $(HB) --out $(BUILD)/experiments \
+                  --jobs $(NPROC) $(EXPERIMENTS_ARGS)
+experiments: $(IMAGE) $(HAPTICCTL) $(CLAYSIM) | $(DEPS_STAMP)
+	@$(EXPERIMENTS_RUN) --check-doc docs/experiments.md
+
+# Rewrites docs/experiments.md from a fresh run (commit it with the change that moved a number).
+experiments-doc: $(IMAGE) $(HAPTICCTL) $(CLAYSIM) | $(DEPS_STAMP)
+	@$(EXPERIMENTS_RUN) --write-doc docs/experiments.md
 
 # ---------------------------------------------------------------------------- benchmarks
 # Host code first: it uses firmware/control and firmware/link (static libraries resolve left to right).

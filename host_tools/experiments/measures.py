@@ -1,0 +1,247 @@
+"""What an experiment measures: the logs as columns, the measures named in experiment files,
+the verdict against the dissertation's value, and the analyses that are more than one column."""
+import csv
+import json
+import math
+import re
+
+import numpy as np
+
+
+def read_csv(path, prefix):
+    """A CSV with a header row as {prefix.column: float array} (non-numbers, e.g. the supervisor
+    state, as strings)."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return {}
+    head, body = rows[0], rows[1:]
+    cols = {}
+    for j, name in enumerate(head):
+        vals = [r[j] if j < len(r) else "" for r in body]
+        try:
+            cols[f"{prefix}.{name}"] = np.array([float(v) for v in vals])
+        except ValueError:
+            cols[f"{prefix}.{name}"] = np.array(vals, dtype=object)
+    return cols
+
+
+# The PUMA 560's modified DH (Craig; docs/dynamics.md): (alpha_{i-1}, a_{i-1}, d_i).
+_DH = [(0.0, 0.0, 0.0), (-math.pi / 2, 0.0, 0.2435), (0.0, 0.4318, -0.0934), (math.pi / 2, -0.0203, 0.4331),
+       (-math.pi / 2, 0.0, 0.0), (math.pi / 2, 0.0, 0.0)]
+
+
+def puma_tool(q):
+    """Frame 6 origin (the wrist centre, where the grip is) in the base frame, for rows of q [n, 6]."""
+    n = q.shape[0]
+    T = np.tile(np.eye(4), (n, 1, 1))
+    for i, (al, a, d) in enumerate(_DH):
+        ca, sa = math.cos(al), math.sin(al)
+        c, s = np.cos(q[:, i]), np.sin(q[:, i])
+        A = np.zeros((n, 4, 4))
+        A[:, 0, 0], A[:, 0, 1], A[:, 0, 3] = c, -s, a
+        A[:, 1, 0], A[:, 1, 1], A[:, 1, 2], A[:, 1, 3] = s * ca, c * ca, -sa, -sa * d
+        A[:, 2, 0], A[:, 2, 1], A[:, 2, 2], A[:, 2, 3] = s * sa, c * sa, ca, ca * d
+        A[:, 3, 3] = 1.0
+        T = T @ A
+    return T[:, :3, 3]
+
+
+def add_derived(cols):
+    """The tool position from the plant's joint angles (plant.tool_{x,y,z}_m) and its motion from
+    the first row (plant.tool_d{x,y,z}_m)."""
+    qn = [f"plant.puma_q{i}_rad" for i in range(1, 7)]
+    if all(k in cols for k in qn) and len(cols[qn[0]]):
+        p = puma_tool(np.stack([cols[k] for k in qn], axis=1))
+        for j, ax in enumerate("xyz"):
+            cols[f"plant.tool_{ax}_m"] = p[:, j]
+            cols[f"plant.tool_d{ax}_m"] = p[:, j] - p[0, j]
+    if "plant.coil_force_n" in cols:
+        cols["plant.coil_force_up_n"] = -cols["plant.coil_force_n"]
+    if "tele.force_cmd_n" in cols:
+        cols["tele.force_cmd_up_n"] = -cols["tele.force_cmd_n"]
+        cols["tele.force_act_up_n"] = -cols["tele.force_act_n"]
+    if "tele.finger_pos_m" in cols and "tele.surface_pos_m" in cols:
+        # Into the surface along the rendered axis (walls with the solid above the surface).
+        cols["tele.penetration_m"] = cols["tele.finger_pos_m"] - cols["tele.surface_pos_m"]
+
+
+class MeasureError(Exception):
+    pass
+
+
+def _col(cols, name):
+    if name not in cols:
+        raise MeasureError(f"no column '{name}' (have: {', '.join(sorted(cols))[:300]})")
+    return cols[name]
+
+
+def _time_of(cols, name):
+    src = name.split(".")[0]
+    return _col(cols, f"{src}.time_s")
+
+
+def _select(q, cols, name):
+    """The column's values in the quantity's window t_s and its `where` filter."""
+    y = np.asarray(_col(cols, name), dtype=float)
+    mask = np.ones(len(y), dtype=bool)
+    if "t_s" in q:
+        t = _time_of(cols, name)
+        mask &= (t >= q["t_s"][0]) & (t <= q["t_s"][1])
+    w = q.get("where")
+    if w:
+        c = np.asarray(_col(cols, w["column"]), dtype=float)
+        if "min" in w:
+            mask &= c >= w["min"]
+        if "max" in w:
+            mask &= c <= w["max"]
+    return y, mask
+
+
+def json_field(obj, path):
+    for p in path.split("."):
+        if isinstance(obj, list):
+            obj = obj[int(p)]
+        elif isinstance(obj, dict) and p in obj:
+            obj = obj[p]
+        else:
+            raise MeasureError(f"no field '{path}' in the JSON output")
+    return obj
+
+
+def measure(q, runs, done):
+    m = q["measure"]
+    if m == "ratio":
+        if q["num"] not in done or q["den"] not in done:
+            raise MeasureError("ratio: num and den name quantities listed before this one")
+        return done[q["num"]] / done[q["den"]]
+    run = runs[q["run"]]
+    cols = run["cols"]
+    if m == "regex":
+        mm = re.search(q["pattern"], run["stdout"], re.M)
+        if not mm:
+            raise MeasureError(f"pattern {q['pattern']!r} not in the output")
+        return float(mm.group(1))
+    if m == "json":
+        if run["json"] is None:
+            raise MeasureError("the run printed no JSON")
+        v = json_field(run["json"], q["field"])
+        return float(v) if not isinstance(v, bool) else float(v)
+    y, mask = _select(q, cols, q["of"])
+    if not mask.any():
+        raise MeasureError(f"no rows of {q['of']} in the window")
+    if m == "mean":
+        return float(np.mean(y[mask]))
+    if m == "max":
+        return float(np.max(y[mask]))
+    if m == "min":
+        return float(np.min(y[mask]))
+    if m == "absmax":
+        return float(np.max(np.abs(y[mask])))
+    if m == "p2p":
+        return float(np.ptp(y[mask]))
+    if m == "rms":
+        return float(np.sqrt(np.mean(y[mask] ** 2)))
+    if m == "final":
+        return float(y[mask][-1])
+    if m == "value_at":
+        t = _time_of(cols, q["of"])
+        return float(np.interp(q["t_s"][0], t, y))
+    if m == "slope":
+        x = np.asarray(_col(cols, q["x"]), dtype=float)[mask]
+        if len(x) < 3 or np.ptp(x) == 0:
+            raise MeasureError("slope: fewer than 3 distinct points")
+        return float(np.polyfit(x, y[mask], 1)[0])
+    if m == "osc_p2p":
+        # The oscillation: the value minus its centred moving mean (window_s), so a slow drift
+        # is left out and a contact oscillation (tens of Hz) is not.
+        t = _time_of(cols, q["of"])
+        dt = float(np.median(np.diff(t)))
+        w = max(1, int(round(q.get("window_s", 0.05) / 2 / dt)))
+        kern = np.ones(2 * w + 1) / (2 * w + 1)
+        mean = np.convolve(y, kern, mode="same")
+        r = y - mean
+        valid = np.zeros(len(y), dtype=bool)
+        valid[w:len(y) - w] = True
+        sel = mask & valid
+        return float(np.ptp(r[sel])) if sel.any() else 0.0
+    if m == "falls":
+        # Times the value drops from above the threshold to at most it (a contact lost).
+        a = np.abs(y[mask]) > q.get("threshold", 1e-6)
+        return float(np.count_nonzero(a[:-1] & ~a[1:]))
+    if m == "first_time":
+        t = _time_of(cols, q["of"])[mask]
+        hit = np.nonzero(y[mask] >= q["level"])[0]
+        return float(t[hit[0]]) if len(hit) else float("nan")
+    raise MeasureError(f"measure '{m}' needs more than one column")
+
+
+def fmt(v):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    if v == 0:
+        return "0"
+    a = abs(v)
+    if a >= 1e5 or a < 1e-3:
+        return f"{v:.3e}"
+    s = f"{v:.4g}"
+    return s
+
+
+def verdict(q, v):
+    tol = q["tolerance"]
+    ok = True
+    parts = []
+    d = q.get("dissertation")
+    if "rel" in tol:
+        ok &= abs(v - d) <= tol["rel"] * abs(d)
+        parts.append(f"+-{fmt(100 * tol['rel'])} %")
+    if "abs" in tol:
+        ok &= abs(v - d) <= tol["abs"]
+        parts.append(f"+-{fmt(tol['abs'])} {q['unit']}".rstrip())
+    if "min" in tol:
+        ok &= v >= tol["min"]
+        parts.append(f">= {fmt(tol['min'])} {q['unit']}".rstrip())
+    if "max" in tol:
+        ok &= v <= tol["max"]
+        parts.append(f"<= {fmt(tol['max'])} {q['unit']}".rstrip())
+    if "equal" in tol:
+        ok &= v == tol["equal"]
+        parts.append(f"= {fmt(tol['equal'])} {q['unit']}".rstrip())
+    return ("PASS" if ok and not math.isnan(v) else "FAIL"), ", ".join(parts)
+
+
+def quantity(q, runs, sp, done=None):
+    """One row of the report."""
+    done = sp.setdefault("_done", {}) if done is None else done
+    row = {"name": q["name"], "unit": q.get("unit", ""), "dissertation_text": q["dissertation_text"],
+           "source": q["source"], "why": q["why"]}
+    if q["measure"] == "not_reproduced":
+        row.update(measured=None, shown="not reproduced", tolerance_text="-", verdict="n/a")
+        return row
+    try:
+        v = measure(q, runs, done) * q["scale"]
+    except (MeasureError, KeyError, ValueError, IndexError) as e:
+        row.update(measured=None, shown="error", tolerance_text="-", verdict="FAIL", why=f"{q['why']} (measure: {e})")
+        return row
+    done[q["name"]] = v / q["scale"]
+    vd, tt = verdict(q, v)
+    row.update(measured=v, shown=f"{fmt(v)} {q['unit']}".rstrip(), tolerance_text=tt, verdict=vd)
+    return row
+
+
+# ------------------------------------------------------------------------------------ analyses
+def analysis(run, outdir, tools, data):
+    """[[run]] analysis = { fn = NAME, ... }: a computation over earlier runs' logs whose result
+    is columns (an.<name>) for the quantities and the panels."""
+    a = run["analysis"]
+    fn = ANALYSES.get(a.get("fn"))
+    if fn is None:
+        raise MeasureError(f"unknown analysis {a.get('fn')!r}")
+    data["cols"].update({f"an.{k}": np.asarray(v, dtype=float) for k, v in fn(a, tools["runs"]).items()})
+    data["stdout"] = json.dumps({k: (list(map(float, v)) if np.ndim(v) else float(v))
+                                 for k, v in data["cols"].items()}, sort_keys=True)
+    return data
+
+
+ANALYSES = {}
