@@ -33,6 +33,7 @@ void PlantLog::write_header() {
   if (has(groups_, LogGroup::kPuma)) {
     for (int j = 1; j <= 6; ++j) std::fprintf(f_, ",puma_q%d_rad", j);
     for (int j = 1; j <= 6; ++j) std::fprintf(f_, ",puma_tau%d_nm", j);
+    std::fputs(",puma_wrist_x_m,puma_wrist_y_m,puma_wrist_z_m", f_);
   }
   if (has(groups_, LogGroup::kFt))
     std::fputs(",grip_fx_n,grip_fy_n,grip_fz_n,ft_fx_n,ft_fy_n,ft_fz_n,ft_tx_nm,ft_ty_nm,ft_tz_nm", f_);
@@ -70,6 +71,14 @@ void PlantLog::push(const Plant& p) {
     r.puma_q_rad[j] = p.puma.s.q_rad[j];
     r.puma_tau_nm[j] = tau[j];
   }
+  if (has(groups_, LogGroup::kPuma)) {  // the wrist centre (the grip), base frame: forward kinematics
+    V3 w{};
+    double R[9], Jv[18];
+    p.puma.wrist(p.puma.s.q_rad, w, R, Jv);
+    r.puma_wrist_m[0] = w.x;
+    r.puma_wrist_m[1] = w.y;
+    r.puma_wrist_m[2] = w.z;
+  }
   const V3 g = p.grip_force_n();
   r.grip_force_n[0] = g.x;
   r.grip_force_n[1] = g.y;
@@ -94,6 +103,7 @@ void PlantLog::write_row(const PlantRow& r) {
   if (has(groups_, LogGroup::kPuma)) {
     for (double q : r.puma_q_rad) std::fprintf(f_, ",%.9g", q);
     for (double t : r.puma_tau_nm) std::fprintf(f_, ",%.9g", t);
+    for (double x : r.puma_wrist_m) std::fprintf(f_, ",%.9g", x);
   }
   if (has(groups_, LogGroup::kFt)) {
     for (double g : r.grip_force_n) std::fprintf(f_, ",%.9g", g);

@@ -17,7 +17,7 @@ struct PlantRow {
   double coil_cmd_a, coil_current_a, coil_force_n, coil_temp_c, coil_i2t_a2s;
   double psd_err_m[2];
   double exo_theta_rad[2], exo_omega_radps[2], exo_dac_v[2], exo_motor_a[2];
-  double puma_q_rad[6], puma_tau_nm[6];
+  double puma_q_rad[6], puma_tau_nm[6], puma_wrist_m[3];
   double grip_force_n[3], ft_truth[6];
   std::uint32_t fault_active, fault_ever;
 };

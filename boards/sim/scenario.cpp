@@ -5,10 +5,13 @@
 
 #include "boards/sim/scenario.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <string_view>
+
+#include "firmware/core/fault.hpp"
 
 namespace exo::sim {
 namespace {
@@ -80,7 +83,8 @@ class Parser {
       else if (key == "intent") ok = section_intent(v);
       else if (key == "fault") ok = section_faults(v);
       else if (key == "telemetry") ok = section_telemetry(v);
-      else ok = fail(v.source(), key, "unknown section (scenario, plant, intent, fault, telemetry)");
+      else if (key == "expect") ok = section_expect(v);
+      else ok = fail(v.source(), key, "unknown section (scenario, plant, intent, fault, telemetry, expect)");
       if (!ok) return false;
     }
     return true;
@@ -387,6 +391,127 @@ class Parser {
     return true;
   }
 
+  bool section_expect(const toml::node& n) {
+    const toml::table* t = table(n, "expect");
+    if (!t) return false;
+    Expect& x = sc_.expect;
+    x = Expect{};
+    x.present = true;
+    bool have_state = false, have_faults = false;
+    for (auto&& [k, v] : *t) {
+      const std::string f = "expect." + std::string(k.str());
+      std::string s;
+      if (k.str() == "state") {
+        if (!string(v, f, s)) return false;
+        static constexpr const char* kStates[] = {"INIT", "READY", "ACTIVE", "SAFE_STOP"};
+        unsigned i = 0;
+        while (i < std::size(kStates) && s != kStates[i]) ++i;
+        if (i == std::size(kStates)) return fail(v.source(), f, "unknown state (INIT, READY, ACTIVE, SAFE_STOP)");
+        x.state = static_cast<std::uint8_t>(i);
+        have_state = true;
+      } else if (k.str() == "faults") {
+        const toml::array* a = v.as_array();
+        if (!a) return fail(v.source(), f, "expected an array of fault names ([] for none)");
+        for (std::size_t i = 0; i < a->size(); ++i) {
+          const std::string fi = f + "[" + std::to_string(i) + "]";
+          if (!string(*a->get(i), fi, s)) return false;
+          unsigned j = 0;
+          while (j < static_cast<unsigned>(Fault::kCount) && s != to_string(static_cast<Fault>(j))) ++j;
+          if (j == static_cast<unsigned>(Fault::kCount))
+            return fail(a->get(i)->source(), fi, "unknown fault (the names of firmware/core/fault.hpp, e.g. \"PSD out of range\")");
+          x.fault_bits |= 1u << j;
+        }
+        have_faults = true;
+      } else if (k.str() == "image_args") {
+        const toml::array* a = v.as_array();
+        if (!a) return fail(v.source(), f, "expected an array of strings");
+        for (std::size_t i = 0; i < a->size(); ++i)
+          if (!string(*a->get(i), f + "[" + std::to_string(i) + "]", s)) return false;
+      } else if (k.str() == "figure") {
+        const toml::array* a = v.as_array();
+        if (!a) return fail(v.source(), f, "expected [[expect.figure]] entries");
+        for (std::size_t i = 0; i < a->size(); ++i)
+          if (!figure(*a->get(i), f + "[" + std::to_string(i) + "]")) return false;
+      } else {
+        return fail(v.source(), f, "unknown field (state, faults, image_args, figure)");
+      }
+    }
+    if (!have_state) return fail(n.source(), "expect.state", "missing");
+    if (!have_faults) return fail(n.source(), "expect.faults", "missing (faults = [] when none may latch)");
+    return true;
+  }
+
+  bool figure(const toml::node& e, const std::string& fi) {
+    const toml::table* t = table(e, fi);
+    if (!t) return false;
+    Expect& x = sc_.expect;
+    if (x.figure_count == Expect::kMaxFigures) return fail(e.source(), fi, "too many figures (16)");
+    ExpectFigure g{};
+    bool have_log = false, have_col = false, have_stat = false, have_value = false, have_tol = false;
+    bool have_bound = false;
+    double value = 0, tol = 0;
+    for (auto&& [k, v] : *t) {
+      const std::string fk = fi + "." + std::string(k.str());
+      std::string s;
+      double d = 0;
+      const std::string_view key = k.str();
+      if (key == "log") {
+        if (!string(v, fk, s)) return false;
+        if (s == "telemetry") g.log = ExpectLog::kTelemetry;
+        else if (s == "plant") g.log = ExpectLog::kPlant;
+        else return fail(v.source(), fk, "unknown log (telemetry, plant)");
+        have_log = true;
+      } else if (key == "column") {
+        if (!string(v, fk, s)) return false;
+        if (s.empty() || s.size() >= g.column.size()) return fail(v.source(), fk, "expected a column name of 1..39 characters");
+        for (char c : s)
+          if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return fail(v.source(), fk, "a column name is [a-z0-9_]");
+        std::snprintf(g.column.data(), g.column.size(), "%s", s.c_str());
+        have_col = true;
+      } else if (key == "stat") {
+        if (!string(v, fk, s)) return false;
+        static constexpr const char* kStats[] = {"final", "max", "min", "absmax", "mean", "rms", "std", "p2p", "first_time", "contacts"};
+        unsigned j = 0;
+        while (j < std::size(kStats) && s != kStats[j]) ++j;
+        if (j == std::size(kStats)) return fail(v.source(), fk, "unknown stat (final, max, min, absmax, mean, rms, std, p2p, first_time, contacts)");
+        g.stat = static_cast<ExpectStat>(j);
+        have_stat = true;
+      } else if (key == "what" || key == "source") {
+        if (!string(v, fk, s)) return false;
+      } else {
+        if (!number(v, fk, d)) return false;
+        if (!std::isfinite(d)) return fail(v.source(), fk, "must be finite");
+        if (key == "from_s") g.from_s = d;
+        else if (key == "to_s") g.to_s = d;
+        else if (key == "threshold") {
+          if (d < 0) return fail(v.source(), fk, "must be >= 0");
+          g.threshold = d;
+        } else if (key == "value") value = d, have_value = true;
+        else if (key == "tol") {
+          if (d < 0) return fail(v.source(), fk, "must be >= 0");
+          tol = d, have_tol = true;
+        } else if (key == "at_least") g.at_least = d, have_bound = true;
+        else if (key == "at_most") g.at_most = d, have_bound = true;
+        else if (key == "dissertation") g.dissertation = d, g.has_dissertation = true;
+        else
+          return fail(v.source(), fk,
+                      "unknown field (what, log, column, stat, from_s, to_s, threshold, value, tol, at_least, at_most, "
+                      "dissertation, source)");
+      }
+    }
+    if (!have_log) return fail(e.source(), fi + ".log", "missing");
+    if (!have_col) return fail(e.source(), fi + ".column", "missing");
+    if (!have_stat) return fail(e.source(), fi + ".stat", "missing");
+    if (have_value != have_tol) return fail(e.source(), fi + (have_value ? ".tol" : ".value"), "value and tol go together");
+    if (have_value && have_bound) return fail(e.source(), fi + ".value", "give value and tol, or at_least / at_most");
+    if (!have_value && !have_bound) return fail(e.source(), fi + ".value", "missing (value and tol, or at_least / at_most)");
+    if (have_value) g.at_least = value - tol, g.at_most = value + tol;
+    if (g.at_least > g.at_most) return fail(e.source(), fi + ".at_least", "must be <= at_most");
+    if (!(g.from_s < g.to_s)) return fail(e.source(), fi + ".to_s", "must be > from_s");
+    x.figures[x.figure_count++] = g;
+    return true;
+  }
+
   const char* src_;
   Plant& plant_;
   Scenario& sc_;
@@ -420,7 +545,18 @@ bool load_scenario(const char* path, Plant& plant, Scenario& sc, ScenarioError& 
   std::size_t n;
   while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
   std::fclose(f);
-  return parse_scenario(text.data(), text.size(), path, plant, sc, err);
+  if (!parse_scenario(text.data(), text.size(), path, plant, sc, err)) return false;
+  // The scene path is relative to the scenario's folder.
+  const char* slash = std::strrchr(path, '/');
+  if (sc.scene[0] != '\0' && sc.scene[0] != '/' && slash) {
+    const std::string joined = std::string(path, static_cast<std::size_t>(slash - path + 1)) + sc.scene.data();
+    if (joined.size() >= sc.scene.size()) {
+      std::snprintf(err.message.data(), err.message.size(), "%s: scenario.scene: path too long with the file's folder", path);
+      return false;
+    }
+    std::snprintf(sc.scene.data(), sc.scene.size(), "%s", joined.c_str());
+  }
+  return true;
 }
 
 }  // namespace exo::sim

@@ -103,6 +103,18 @@ int main(int argc, char** argv) {
   std::printf("exohaptics: board %s, %s clock, state %s, faults 0x%08x, allocations after start %llu\n", board::kName,
               opt.lockstep ? "virtual (lockstep)" : "real-time", app::to_string(a.supervisor.state()),
               a.supervisor.faults().bits, static_cast<unsigned long long>(alloc_guard::after_arm_count()));
+  // The latched faults by name (firmware/core/fault.hpp), one line, for the reader and for the
+  // scenarios' [expect] runner.
+  if (a.supervisor.faults().any()) {
+    std::fputs("exohaptics: latched:", stdout);
+    const char* sep = " ";
+    for (unsigned i = 0; i < static_cast<unsigned>(Fault::kCount); ++i)
+      if (a.supervisor.faults().has(static_cast<Fault>(i))) {
+        std::printf("%s%s", sep, to_string(static_cast<Fault>(i)));
+        sep = "; ";
+      }
+    std::fputs("\n", stdout);
+  }
   app::print_app_counters(a, stdout);
   if (opt.puma_circle_mode >= 0) {
     std::printf("puma circle: RMS tracking error %.3f mm, max %.3f mm over %llu control periods from %.1f s into the "

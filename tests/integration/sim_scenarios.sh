@@ -1,8 +1,7 @@
 #!/bin/bash
 # The sim-board image end to end: one scenario run twice gives bit-identical telemetry and plant
-# logs; another seed changes them; every fault scenario shows its injection time in the plant
-# log; the scripted operator starts the run and the wall is felt; a broken scenario is refused with
-# file, line and field.
+# logs; another seed changes them; the scripted operator starts the run; a broken scenario is
+# refused with file, line and field.
 set -u
 cd "$EXO_ROOT"
 img="$EXO_BUILD/exohaptics"
@@ -25,22 +24,10 @@ check "another seed, another plant log" '! cmp -s "$tmp/a.pl.csv" "$tmp/c.pl.csv
 check "telemetry: header with units and 300 rows" '[ "$(head -1 "$tmp/a.tl.csv" | cut -d, -f1-3)" = "tick,time_s,finger_pos_m" ] && [ "$(wc -l < "$tmp/a.tl.csv")" = 301 ]'
 check "plant log: 100 Hz rows over 3 s" '[ "$(wc -l < "$tmp/a.pl.csv")" = 301 ]'
 check "no allocation after start" 'grep -q "allocations after start 0" "$tmp/a.out"'
-# The scenario's scripted operator starts the run (start_s = 0): ACTIVE from the first row; in
-# the Fig. 5-6 scenario the finger pushes the stiff wall over 6 N: force_act_n (column 7).
+# The scenario's scripted operator starts the run (start_s = 0): ACTIVE from the first row.
 st=$(awk -F, 'NR == 2 { print $(NF-1) }' "$tmp/a.tl.csv")
 check "ACTIVE from the start (state $st)" '[ "$st" = 2 ]'
-run f scenarios/haptics_wall_fig56.toml
-fmax=$(awk -F, 'NR > 1 { f = $7 < 0 ? -$7 : $7; if (f > m) m = f } END { print m + 0 }' "$tmp/f.tl.csv")
-check "the wall is felt through the image (peak $fmax N, over 6 N)" 'awk "BEGIN { exit !($fmax > 6.0) }"'
-
-for sc in scenarios/fault_*.toml; do
-  n=$(basename "$sc" .toml)
-  run "$n" "$sc"; r=$?
-  # fault_active_bits is the second-to-last column: the first row where it is non-zero.
-  t=$(awk -F, 'NR > 1 && $(NF-1) != 0 { print $1; exit }' "$tmp/$n.pl.csv")
-  check "$n runs" '[ $r = 0 ]'
-  check "$n injected at 1.000000 s (log says '$t')" '[ "$t" = 1.000000 ]'
-done
+# What each shipped scenario shows (the wall felt, each fault injected at 1 s): scenarios_expect.py.
 
 printf '[plant.coil]\nturns = "many"\n' > "$tmp/bad.toml"
 "$img" --lockstep --duration 1 --scenario "$tmp/bad.toml" >"$tmp/bad.out" 2>&1; r=$?

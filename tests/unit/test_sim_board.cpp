@@ -89,6 +89,17 @@ TEST(SimScenario, ErrorsNameFileLineAndField) {
       {"[scenario]\nstart_s = -0.5\n", "t.toml:2:11: scenario.start_s: must be between 0 and 1e6 s"},
       {"[telemetry]\ngroups = [\"finger\", \"lasers\"]\n", "telemetry.groups[1]: unknown group"},
       {"[scenario\nname = 1\n", "t.toml:1:"},
+      {"[expect]\nfaults = []\n", "t.toml:1:1: expect.state: missing"},
+      {"[expect]\nstate = \"ACTIVE\"\n", "expect.faults: missing"},
+      {"[expect]\nstate = \"RUNNING\"\nfaults = []\n", "t.toml:2:9: expect.state: unknown state"},
+      {"[expect]\nstate = \"SAFE_STOP\"\nfaults = [\"meltdown\"]\n", "t.toml:3:11: expect.faults[0]: unknown fault"},
+      {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"telemetry\"\ncolumn = \"force_act_n\"\nstat = \"median\"\n",
+       "t.toml:7:8: expect.figure[0].stat: unknown stat"},
+      {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"telemetry\"\ncolumn = \"force_act_n\"\nstat = \"max\"\nvalue = 7\n",
+       "expect.figure[0].tol: value and tol go together"},
+      {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"plant\"\ncolumn = \"Force\"\n", "t.toml:6:10: expect.figure[0].column: a column name is [a-z0-9_]"},
+      {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"plant\"\ncolumn = \"x\"\nstat = \"max\"\nat_least = 1\nfrom_s = 2\nto_s = 1\n",
+       "expect.figure[0].to_s: must be > from_s"},
   };
   for (const auto& c : cases) {
     exo::sim::Plant plant;
@@ -137,6 +148,7 @@ TEST(SimScenario, EveryShippedScenarioLoadsAndNamesAnExistingScene) {
     exo::sim::ScenarioError err;
     ASSERT_TRUE(exo::sim::load_scenario(f, plant, sc, err)) << err.message.data();
     ASSERT_NE(sc.scene[0], '\0') << f;
+    EXPECT_TRUE(sc.expect.present) << f << ": no [expect] table";
     EXPECT_TRUE(std::ifstream(sc.scene.data()).good()) << f << " -> " << sc.scene.data();
   }
 }
@@ -165,7 +177,7 @@ TEST(SimPlatform, TheScriptedOperatorStartsOnceAtItsTime) {
 TEST(SimPlatform, DefaultsComeFromTheScenario) {
   SimRun r;
   ASSERT_TRUE(r.open("scenarios/wall_push.toml", "defaults.csv"));
-  EXPECT_STREQ(r.plat->default_scene(), "scenes/wall.toml");
+  EXPECT_STREQ(r.plat->default_scene(), "scenarios/../scenes/wall.toml");  // from the file's folder
   EXPECT_EQ(r.plat->default_duration_s(), 10.0);
   EXPECT_TRUE(r.plat->link_up());
   r.close();
