@@ -71,7 +71,7 @@ def draw(sp, runs, out):
         axes[k // cols][k % cols].set_visible(False)
     title = fig_spec.get("title", f"{sp['experiment']['figure']}: {sp['experiment']['title']}")
     import textwrap
-    fig.suptitle("\n".join(textwrap.wrap(title + " (exohaptics, sim board)", int(w * 13))), fontsize=10)
+    fig.suptitle("\n".join(textwrap.wrap(title + " (exohaptics)", int(w * 13))), fontsize=10)
     fig.tight_layout()
     eid = sp["experiment"]["id"]
     names = [f"{eid}.png", f"{eid}.svg"]

@@ -135,10 +135,12 @@ def execute(run, outdir, tools):
             data["cols"].update(measures.read_csv(tele, "tele"))
             measures.add_derived(data["cols"])
     else:
+        # {out} in an argument is the run's folder under build/experiments (files a tool writes).
+        sub = [a.replace("{out}", outdir) for a in run.get("hapticctl", run.get("tool", []))]
         if "hapticctl" in run:
-            cmd = [tools["hapticctl"], *run["hapticctl"]]
+            cmd = [tools["hapticctl"], *sub]
         elif "tool" in run:
-            cmd = [os.path.join(tools["host_build"], run["tool"][0]), *run["tool"][1:]]
+            cmd = [os.path.join(tools["host_build"], sub[0]), *sub[1:]]
         else:
             return measures.analysis(run, outdir, tools, data)
         p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)

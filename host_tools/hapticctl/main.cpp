@@ -11,6 +11,7 @@ namespace hapticctl {
 // Declarations of the sub-commands (definitions in cmd_*.cpp).
 int cmd_stability(int argc, char** argv);
 int cmd_dynamics(int argc, char** argv);
+int cmd_rootlocus(int argc, char** argv);
 int cmd_plot(int argc, char** argv);
 int cmd_push(int argc, char** argv);
 int cmd_check(int argc, char** argv);
@@ -31,6 +32,7 @@ const hapticctl::Command kCommands[] = {
     {"nmt", &hapticctl::cmd_nmt, "start|stop|preop|reset|reset-comm"},
     {"help", nullptr, "this text"},
     {"stability", hapticctl::cmd_stability, "stability limits of a scene file or a wall (--k --b) [--json]"},
+    {"rootlocus", &hapticctl::cmd_rootlocus, "root locus of a section 4.3 admittance (--model 4.19|4.20|4.24) [--csv] [--json]"},
     {"dynamics", &hapticctl::cmd_dynamics, "PUMA 560 model torques, H, C qd, G at a state"},
     {"plot", &hapticctl::cmd_plot, "CSV [--png FILE] [--panel COLS]... [--from S] [--to S]: telemetry charts as a PNG"},
 };
