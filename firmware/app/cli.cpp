@@ -1,6 +1,7 @@
 #include "firmware/app/cli.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -50,9 +51,49 @@ void print_usage(std::FILE* out, const char* prog) {
                "  --puma-circle MODE  commissioning (Fig. 2-14): when ACTIVE the PUMA tracks a 0.1 m circle at\n"
                "                      2 pi rad/s with MODE = ct | ct-full | pd | pd-gravity and reports its error\n"
                "                      at exit. THE ARM MOVES BY ITSELF: clear the workspace, nobody at the grip.\n"
+               "  --coil-test SIGNAL  commissioning (Fig. 2-2): when ACTIVE the coil renders SIGNAL instead of the\n"
+               "                      scene: sine:AMP_N:HZ or chirp:AMP_N:F0_HZ:F1_HZ:SECONDS (within the coil's\n"
+               "                      limits). THE FINGER IS PUSHED BY ITSELF.\n"
                "  --help              this text\n",
                prog, board::kName);
   board::Platform::print_usage(out);
+}
+
+// sine:AMP:HZ or chirp:AMP:F0:F1:S, every number finite and in range.
+static bool parse_coil_test(const char* s, control::ForceTestSignal& out) {
+  if (!s) return false;
+  control::ForceTestSignal t{};
+  const char* rest = nullptr;
+  int want = 0;
+  if (std::strncmp(s, "sine:", 5) == 0) {
+    t.kind = control::ForceTestSignal::Kind::kSine;
+    rest = s + 5;
+    want = 2;
+  } else if (std::strncmp(s, "chirp:", 6) == 0) {
+    t.kind = control::ForceTestSignal::Kind::kChirp;
+    rest = s + 6;
+    want = 4;
+  } else {
+    return false;
+  }
+  double v[4] = {};
+  for (int k = 0; k < want; ++k) {
+    char* end = nullptr;
+    v[k] = std::strtod(rest, &end);
+    if (end == rest || !std::isfinite(v[k])) return false;
+    if (k + 1 < want && *end != ':') return false;
+    if (k + 1 == want && *end != '\0') return false;
+    rest = end + 1;
+  }
+  t.amp_n = v[0];
+  t.f0_hz = v[1];
+  t.f1_hz = want == 4 ? v[2] : v[1];
+  t.duration_s = want == 4 ? v[3] : 1.0;
+  if (!(t.amp_n >= 0 && t.amp_n <= 9.4 && t.f0_hz > 0 && t.f0_hz <= 5000 && t.f1_hz > 0 && t.f1_hz <= 5000 &&
+        t.duration_s > 0 && t.duration_s <= 1e4))
+    return false;
+  out = t;
+  return true;
 }
 
 ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser board, void* board_ctx,
@@ -113,6 +154,11 @@ ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser bo
       for (int m = 0; m < 4; ++m)
         if (std::strcmp(next, names[m]) == 0) opt.puma_circle_mode = m;
       if (opt.puma_circle_mode < 0) return fail("--puma-circle needs ct, ct-full, pd or pd-gravity", next);
+      ++i;
+    } else if (is("--coil-test")) {
+      if (!parse_coil_test(next, opt.coil_test))
+        return fail("--coil-test needs sine:AMP_N:HZ or chirp:AMP_N:F0_HZ:F1_HZ:SECONDS (AMP 0..9.4 N, 0 < HZ <= 5000)",
+                    next);
       ++i;
     } else if (is("--link")) {
       if (!next) return fail("--link needs can:IFACE, serial:DEVICE[@BAUD] or pty", nullptr);

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "firmware/control/force_test.hpp"
 #include "firmware/exec/rt_setup.hpp"
 
 namespace exo::app {
@@ -19,6 +20,9 @@ struct Options {
   // --puma-circle MODE: the commissioning test of Fig. 2-14 (the arm tracks a 0.1 m circle at
   // 2 pi rad/s when ACTIVE, instead of following the hand). -1: off, else a CtMode value.
   int puma_circle_mode = -1;
+  // --coil-test sine:AMP_N:HZ | chirp:AMP_N:F0_HZ:F1_HZ:S: the coil's commissioning test of
+  // Fig. 2-2 (when ACTIVE the coil renders this force instead of the scene).
+  control::ForceTestSignal coil_test{};
   std::uint32_t overrun_streak = 10;
   exec::RtOptions rt{};
   bool help = false;

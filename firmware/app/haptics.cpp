@@ -174,7 +174,11 @@ void Haptics::render(bool active) {
   double f = 0.0;
   surface_pos_m_ = 0.0;
   bool surface_set = false;
-  if (active && slot.valid) {
+  if (active && force_test_.on()) {
+    if (!was_active_) force_test_t_s_ = 0.0;
+    f = force_test_.at(force_test_t_s_);
+    force_test_t_s_ += cfg_.dt_s;
+  } else if (active && slot.valid) {
     if (!was_active_) reset_dynamics(slot);
     const double x = finger_pos_m_, v = finger_vel_mps_;
     for (std::size_t i = 0; i < slot.scene.count; ++i) {

@@ -29,6 +29,7 @@
 #include "firmware/control/environments.hpp"
 #include "firmware/control/exo.hpp"
 #include "firmware/control/filters.hpp"
+#include "firmware/control/force_test.hpp"
 #include "firmware/control/passivity.hpp"
 #include "firmware/control/scene.hpp"
 
@@ -118,6 +119,10 @@ class Haptics {
   const control::AdmissionTable& admission() const { return table_; }
   // Clicks of the active scene's buttons so far (tests, telemetry).
   unsigned button_clicks() const;
+  // Commissioning (Fig. 2-2, the image's --coil-test): while ACTIVE the coil renders this signal
+  // (time from the activation) instead of the scene, without the passivity guard (the signal is
+  // not an environment); the coil command's clamps and slew limit still apply.
+  void set_force_test(const control::ForceTestSignal& sig) { force_test_ = sig; }
   // Diagnostics: run without the passivity guard (tests that show what it catches).
   void set_passivity_enabled(bool on) {
     cfg_.passivity.enabled = on;
@@ -136,6 +141,8 @@ class Haptics {
   bool pending_ = false;
   bool refusal_pending_ = false;
   bool was_active_ = false;
+  control::ForceTestSignal force_test_{};
+  double force_test_t_s_ = 0.0;
   std::uint32_t generation_ = 0;
 
   control::FilteredDifferentiator<double> finger_vel_{};

@@ -74,6 +74,8 @@ int main(int argc, char** argv) {
     a.puma.loop.controller().set_mode(static_cast<control::puma::CtMode>(opt.puma_circle_mode));
   }
 
+  if (opt.coil_test.on()) a.haptics.set_force_test(opt.coil_test);
+
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 

@@ -147,6 +147,10 @@ def measure(q, runs, done):
     if m == "value_at":
         t = _time_of(cols, q["of"])
         return float(np.interp(q["t_s"][0], t, y))
+    if m == "at_x":
+        # The column's value where the x column equals `value` (linear interpolation; x ascending).
+        x = np.asarray(_col(cols, q["x"]), dtype=float)
+        return float(np.interp(q["value"], x, y))
     if m == "slope":
         x = np.asarray(_col(cols, q["x"]), dtype=float)[mask]
         if len(x) < 3 or np.ptp(x) == 0:
@@ -244,4 +248,40 @@ def analysis(run, outdir, tools, data):
     return data
 
 
-ANALYSES = {}
+def frequency_response(a, runs):
+    """Gain and phase of a measured sine against the commanded one, one run per frequency:
+    a = { fn = "frequency_response", runs = [..], freqs_hz = [..], amp = A, column = "plant.x",
+    from_s = settle time, tau_s = the coil's L/R, dt_s = the loop's period }. The complex amplitude
+    at f is the projection onto exp(-j 2 pi f t) over the whole periods after from_s. Beside it the
+    model of a 1 kHz loop: the zero-order hold (sinc(f T), half a period of delay) times the
+    coil's first-order lag, and the -3 dB frequency of both."""
+    freqs, gains, phases = [], [], []
+    for name, f in zip(a["runs"], a["freqs_hz"]):
+        c = runs[name]["cols"]
+        t, y = np.asarray(c["plant.time_s"]), np.asarray(c[a["column"]])
+        m = t >= a["from_s"]
+        t, y = t[m], y[m]
+        n = int(np.floor((t[-1] - t[0]) * f))  # whole periods
+        m = t < t[0] + n / f
+        ph = np.exp(-2j * np.pi * f * t[m])
+        amp = 2 * np.mean(y[m] * ph) / (-1j)  # relative to amp * sin(2 pi f t)
+        freqs.append(f)
+        gains.append(20 * np.log10(abs(amp) / a["amp"]))
+        phases.append(np.degrees(np.angle(amp)))
+    fm = np.linspace(1.0, 1.0 / (2 * a["dt_s"]), 500)
+    w = 2 * np.pi * fm
+    H = np.sinc(fm * a["dt_s"]) * np.exp(-1j * np.pi * fm * a["dt_s"]) / (1 + 1j * w * a["tau_s"])
+    g = np.array(gains)
+    f3 = float("nan")
+    below = np.nonzero(g <= -3.0)[0]
+    if len(below) and below[0] > 0:
+        i = below[0]
+        f3 = float(np.interp(-3.0, [g[i], g[i - 1]], [freqs[i], freqs[i - 1]]))
+    gm = 20 * np.log10(np.abs(H))
+    return {"freq_hz": freqs, "gain_db": gains, "phase_deg": phases, "model_freq_hz": fm, "model_gain_db": gm,
+            "model_phase_deg": np.degrees(np.unwrap(np.angle(H))), "f3db_hz": [f3],
+            "model_f3db_hz": [float(np.interp(-3.0, gm[::-1], fm[::-1]))],
+            "nyquist_x_hz": [0.5 / a["dt_s"]] * 2, "nyquist_gain_y_db": [-12.0, 3.0], "nyquist_phase_y_deg": [-180.0, 0.0]}
+
+
+ANALYSES = {"frequency_response": frequency_response}

@@ -48,7 +48,9 @@ def draw(sp, runs, out):
             if kind == "scatter":
                 ax.plot(x, y, style, markersize=2.5, **kw)
             else:
-                ax.plot(x, y, style, marker=line.get("marker"), markersize=3, **kw)
+                if line.get("marker"):
+                    kw["marker"] = line["marker"]
+                ax.plot(x, y, style, markersize=3.5, **kw)
         ax.set_title(p["title"], loc="left")
         ax.set_xlabel(f"{p['x_label']} [{p['x_unit']}]" if p["x_unit"] else p["x_label"])
         ax.set_ylabel(f"{p['y_label']} [{p['y_unit']}]" if p["y_unit"] else p["y_label"])

@@ -29,7 +29,7 @@ FIGURE_KEYS = {"rows", "cols", "width_in", "height_in", "title", "panel"}
 EXPERIMENT_KEYS = {"id", "figure", "title", "source", "summary", "order"}
 TOP_KEYS = {"experiment", "run", "quantity", "figure"}
 MEASURES = {"mean", "max", "min", "absmax", "p2p", "rms", "final", "slope", "osc_p2p", "falls", "regex", "json",
-            "ratio", "value_at", "first_time", "count", "not_reproduced", "max_over_runs", "ratio_over_runs"}
+            "ratio", "value_at", "first_time", "not_reproduced", "at_x"}
 
 
 def _key_line(lines, table, index, key):

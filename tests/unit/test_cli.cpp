@@ -69,6 +69,25 @@ TEST(Cli, RejectsUnknownAndMalformedArguments) {
   EXPECT_EQ(parse({"--puma-circle", "square"}, o), ParseResult::kError);
 }
 
+// The coil's commissioning signal (Fig. 2-2): a sine or a chirp within the coil's force range.
+TEST(Cli, CoilTestSignal) {
+  Options o;
+  ASSERT_EQ(parse({"--coil-test", "sine:0.5:250"}, o), ParseResult::kOk);
+  EXPECT_EQ(o.coil_test.kind, exo::control::ForceTestSignal::Kind::kSine);
+  EXPECT_DOUBLE_EQ(o.coil_test.amp_n, 0.5);
+  EXPECT_NEAR(o.coil_test.at(0.001), 0.5, 1e-12);  // a quarter period of 250 Hz
+  Options c;
+  ASSERT_EQ(parse({"--coil-test", "chirp:1:10:490:0.5"}, c), ParseResult::kOk);
+  // f(t) = 10 + 960 t: the phase at 0.5 s is 10 * 0.5 + 480 * 0.25 = 125 cycles, then 490 Hz on.
+  EXPECT_NEAR(c.coil_test.at(0.5 + 0.25 / 490.0), 1.0, 1e-9);
+  for (const char* bad : {"sine:0.5", "sine:10:250", "sine:0.5:0", "sine:0.5:250:1", "chirp:1:10:490", "cosine:1:2",
+                          "sine:nan:5", "sine:0.5:250x"}) {
+    Options b;
+    EXPECT_EQ(parse({"--coil-test", bad}, b), ParseResult::kError) << bad;
+  }
+  EXPECT_FALSE(Options{}.coil_test.on());
+}
+
 TEST(Cli, Defaults) {
   Options o;
   ASSERT_EQ(parse({}, o), ParseResult::kOk);
