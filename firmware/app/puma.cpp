@@ -108,104 +108,66 @@ void puma_follow_scene(PumaApp& p, const control::Scene* scene, std::uint32_t ge
   p.loop.reconfigure_admittance(cfg);
 }
 
+PumaMode puma_next_mode(PumaMode current, const PumaModeInputs& in) {
+  if ((current == PumaMode::kBraked || in.power_lost) && in.state == SupervisorState::kSafeStop) return PumaMode::kBraked;
+  if (!in.arm_power_on && !in.power_seen_on && in.pose_valid) return PumaMode::kUnpowered;
+  // An out-of-range pose latches kPumaLimit this period: SAFE_STOP holds.
+  if (in.state != SupervisorState::kActive || !in.pose_in_range) return PumaMode::kHold;
+  return in.circle ? PumaMode::kCircle : PumaMode::kAdmittance;
+}
+
+namespace {
+
 // a.arm_power_enable on entry is what the previous period wrote. Power asked for, seen on, and
 // then reported off rig::kPumaPowerOffReads times in a row: the arm lost it (e-stop, amplifier
 // trip). Latched: the arm is not under control, and its reference must not run on. Power that
 // never came on (the arm switched off: an exoskeleton-only session) is not a fault; the glue
-// keeps its hold at the measured pose meanwhile (puma_control).
-void watch_arm_power(PumaApp& p, const SensorFrame& s, const ActuatorFrame& a, Supervisor& sup) {
+// keeps its hold at the measured pose meanwhile (kUnpowered). True when it latched now.
+bool watch_arm_power(PumaApp& p, const SensorFrame& s, const ActuatorFrame& a, Supervisor& sup) {
   if (!a.arm_power_enable) {
     p.power_seen_on = false;
     p.power_off_streak = 0;
-    return;
+    return false;
   }
   if (s.arm_power_on) {
     p.power_seen_on = true;
     p.power_off_streak = 0;
-    return;
+    return false;
   }
   p.power_off_reads.inc();
   if (p.power_seen_on && ++p.power_off_streak >= rig::kPumaPowerOffReads && !sup.faults().has(Fault::kPumaPowerLost)) {
     sup.latch(Fault::kPumaPowerLost);
-    p.power_lost = true;
+    return true;
   }
+  return false;
 }
 
-void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFrame& a, std::uint64_t now_ns) {
-  if (!p.configured) apply_rig_limits(p);
-  const double dt = p.have_last && now_ns > p.last_ns ? static_cast<double>(now_ns - p.last_ns) * 1e-9 : 3e-3;
-  p.last_ns = now_ns;
-  p.have_last = true;
-  watch_arm_power(p, s, a, sup);
-  if (p.power_lost) {
-    // After an e-stop the arm stays unpowered on its brakes until the operator's reset: releasing
-    // the e-stop must not energise it by itself.
-    if (sup.state() == SupervisorState::kSafeStop) {
-      p.last = cp::PumaLoopOutput{};
-      for (auto& t : a.puma_torque_nm) t = 0.0;
-      a.arm_power_enable = false;
-      p.holding = false;  // the hold restarts from the pose at the reset
-      return;
-    }
-    p.power_lost = false;  // reset: READY holds from here, with power
-  }
-  const cp::Vec6 q = joints(s);
-  if (q.allFinite()) {
-    p.tool_pos_m = cp::forward(q).p;
-    if (!p.have_start) {
-      p.tool_start_m = p.tool_pos_m;
-      p.have_start = true;
-    }
-  }
-  if (!q.allFinite() || !within_rig_limits(q)) {
-    p.limit_faults.inc();
+bool holds(PumaMode m) { return m == PumaMode::kHold || m == PumaMode::kUnpowered; }
+
+// The outputs' checks shared by the active modes.
+void watch_active_output(PumaApp& p, Supervisor& sup) {
+  if (p.last.overspeed) {
+    p.overspeed_faults.inc();
     sup.latch(Fault::kPumaLimit);
   }
-  if (!s.arm_power_on && !p.power_seen_on && q.allFinite()) {
-    // The arm has no power (yet): nothing to control. The hold follows the measured pose, so the
-    // arm is held where it is the moment its power comes on; no admittance runs meanwhile.
-    p.loop.hold_reset();
-    p.last = p.loop.hold(q, dt);
-    p.holding = true;
-    p.was_active = false;
-    write_torque(p.last, a);
-    return;
+  if (p.last.saturated) p.saturations.inc();
+}
+
+void run_circle(PumaApp& p, const cp::Vec6& q, double dt, Supervisor& sup) {
+  // Trajectory mode: no hand in the loop, joint-space tracking of the circle.
+  cp::JointRef ref;
+  if (p.circle.advance(dt, p.loop.limits(), ref) != cp::KinFault::kNone) p.kin_faults.inc();
+  p.tracking_error_m = (p.tool_pos_m - p.circle.target(p.circle.time_s()).x).norm();
+  if (p.circle.time_s() >= PumaApp::kCircleSettleS) {
+    p.circle_sq_sum_m2 += p.tracking_error_m * p.tracking_error_m;
+    p.circle_max_m = std::max(p.circle_max_m, p.tracking_error_m);
+    ++p.circle_samples;
   }
-  if (sup.state() != SupervisorState::kActive || !q.allFinite()) {
-    // READY / SAFE_STOP / INIT: hold (supervise restores this after SAFE_STOP's safe outputs).
-    if (!p.holding) p.loop.hold_reset();
-    p.last = q.allFinite() ? p.loop.hold(q, dt) : cp::PumaLoopOutput{};
-    p.holding = true;
-    p.was_active = false;
-    write_torque(p.last, a);
-    if (!q.allFinite()) a.arm_power_enable = false;  // nothing to hold against: brakes
-    return;
-  }
-  if (p.circle_mode) {
-    // Trajectory mode: no hand in the loop, joint-space tracking of the circle.
-    if (!p.was_active) p.circle.start(q);
-    p.was_active = true;
-    p.holding = false;
-    cp::JointRef ref;
-    if (p.circle.advance(dt, p.loop.limits(), ref) != cp::KinFault::kNone) p.kin_faults.inc();
-    p.tracking_error_m = (p.tool_pos_m - p.circle.target(p.circle.time_s()).x).norm();
-    if (p.circle.time_s() >= PumaApp::kCircleSettleS) {
-      p.circle_sq_sum_m2 += p.tracking_error_m * p.tracking_error_m;
-      p.circle_max_m = std::max(p.circle_max_m, p.tracking_error_m);
-      ++p.circle_samples;
-    }
-    p.last = p.loop.track(ref, q, dt);
-    if (p.last.overspeed) {
-      p.overspeed_faults.inc();
-      sup.latch(Fault::kPumaLimit);
-    }
-    if (p.last.saturated) p.saturations.inc();
-    write_torque(p.last, a);
-    return;
-  }
-  if (!p.was_active) p.loop.engage(q, s.ft);  // F/T bias taken at the engage pose
-  p.was_active = true;
-  p.holding = false;
+  p.last = p.loop.track(ref, q, dt);
+  watch_active_output(p, sup);
+}
+
+void run_admittance(PumaApp& p, const SensorFrame& s, const cp::Vec6& q, double dt, Supervisor& sup) {
   p.last = p.loop.step(q, s.ft, s.ft_valid, dt);
   if (p.last.ft_fault) {
     p.ft_faults.inc();
@@ -217,23 +179,87 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   // counted, and the loop holds the last reachable reference at rest. Not latched: the arm is
   // under control, only the hand's push is not followed (e.g. at the workspace edge).
   if (p.last.kin != cp::KinFault::kNone) p.kin_faults.inc();
-  if (p.last.overspeed) {
-    p.overspeed_faults.inc();
-    sup.latch(Fault::kPumaLimit);
+  watch_active_output(p, sup);
+}
+
+}  // namespace
+
+void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFrame& a, std::uint64_t now_ns) {
+  if (!p.configured) apply_rig_limits(p);
+  const double dt = p.have_last && now_ns > p.last_ns ? static_cast<double>(now_ns - p.last_ns) * 1e-9 : 3e-3;
+  p.last_ns = now_ns;
+  p.have_last = true;
+  PumaModeInputs in;
+  in.power_lost = watch_arm_power(p, s, a, sup);
+  const cp::Vec6 q = joints(s);
+  in.state = sup.state();
+  in.pose_valid = q.allFinite();
+  in.pose_in_range = in.pose_valid && within_rig_limits(q);
+  in.arm_power_on = s.arm_power_on;
+  in.power_seen_on = p.power_seen_on;
+  in.circle = p.circle_mode;
+  const PumaMode prev = p.mode;
+  p.mode = puma_next_mode(prev, in);
+
+  if (p.mode != PumaMode::kBraked) {
+    // The tool's position (eq. 5.1's PUMA term) and the joint range stay watched in every mode
+    // but the braked one, whose arm does not move.
+    if (in.pose_valid) {
+      p.tool_pos_m = cp::forward(q).p;
+      if (!p.have_start) {
+        p.tool_start_m = p.tool_pos_m;
+        p.have_start = true;
+      }
+    }
+    if (!in.pose_in_range) {
+      p.limit_faults.inc();
+      sup.latch(Fault::kPumaLimit);
+    }
   }
-  if (p.last.saturated) p.saturations.inc();
+  const bool entered = p.mode != prev;
+  switch (p.mode) {
+    case PumaMode::kStart: break;  // never chosen
+    case PumaMode::kBraked:
+      // After an e-stop the arm stays unpowered on its brakes until the operator's reset:
+      // releasing the e-stop must not energise it by itself. The hold restarts from the pose at
+      // the reset.
+      p.last = cp::PumaLoopOutput{};
+      for (auto& t : a.puma_torque_nm) t = 0.0;
+      a.arm_power_enable = false;
+      return;
+    case PumaMode::kUnpowered:
+      // Nothing to control: the hold follows the measured pose, so the arm is held where it is
+      // the moment its power comes on; no admittance runs meanwhile.
+      p.loop.hold_reset();
+      p.last = p.loop.hold(q, dt);
+      break;
+    case PumaMode::kHold:
+      // READY / SAFE_STOP / INIT (supervise restores this after SAFE_STOP's safe outputs).
+      if (!holds(prev)) p.loop.hold_reset();
+      p.last = in.pose_valid ? p.loop.hold(q, dt) : cp::PumaLoopOutput{};
+      write_torque(p.last, a);
+      if (!in.pose_valid) a.arm_power_enable = false;  // nothing to hold against: brakes
+      return;
+    case PumaMode::kCircle:
+      if (entered) p.circle.start(q);
+      run_circle(p, q, dt, sup);
+      break;
+    case PumaMode::kAdmittance:
+      if (entered) p.loop.engage(q, s.ft);  // F/T bias taken at the engage pose
+      run_admittance(p, s, q, dt, sup);
+      break;
+  }
   write_torque(p.last, a);
 }
 
 void puma_safe_stop(PumaApp& p, const SensorFrame& s, ActuatorFrame& a) {
   const cp::Vec6 q = joints(s);
-  if (!q.allFinite() || p.power_lost) return;  // safe outputs: zero torque, arm power off (brakes)
-  if (!p.holding) {
-    // The fault latched during this period's active step: switch to the hold now.
+  if (!q.allFinite() || p.mode == PumaMode::kBraked) return;  // safe outputs: zero torque, arm power off (brakes)
+  if (!holds(p.mode)) {
+    // The fault latched during this period's active step (or before the first): hold now.
     p.loop.hold_reset();
     p.last = p.loop.hold(q, 0.0);
-    p.holding = true;
-    p.was_active = false;
+    p.mode = PumaMode::kHold;
   }
   write_torque(p.last, a);
 }

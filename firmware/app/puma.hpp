@@ -6,6 +6,9 @@
 // The active scene's mass primitive is the admittance (puma_follow_scene): mass, damping,
 // gravity, speed limit and an optional plane wall; a scene without one leaves the base
 // configuration (configure()).
+// Modes (PumaMode): one transition function, puma_next_mode(), picks each period's mode from the
+// supervisor's state, the arm's power and the measured pose; puma_control runs the mode's entry
+// action when it changes and then its body.
 // Faults: an overspeed or a joint outside its limits latch kPumaLimit; three refused F/T readings
 // in a row latch kFtSensor; arm power that came on and then is reported off latches
 // kPumaPowerLost (power that never came on only keeps the hold at the measured pose). A kinematic fault (singularity, reach, joint limit of the target) is
@@ -23,13 +26,50 @@
 
 namespace exo::app {
 
+// What the PUMA side does this period.
+enum class PumaMode : std::uint8_t {
+  kStart = 0,   // the glue has not run yet
+  kUnpowered,   // arm power never came on: the hold follows the measured pose, nothing is controlled
+  kHold,        // INIT, READY, SAFE_STOP, or no valid pose: hold the pose captured on entry
+  kAdmittance,  // ACTIVE: the hand moves the arm through the admittance (the scene's mode)
+  kCircle,      // ACTIVE with the commissioning circle (--puma-circle): joint-space tracking
+  kBraked,      // arm power lost, in SAFE_STOP: zero torque, power off, brakes until the reset
+};
+
+constexpr const char* to_string(PumaMode m) {
+  switch (m) {
+    case PumaMode::kStart: return "start";
+    case PumaMode::kUnpowered: return "unpowered";
+    case PumaMode::kHold: return "hold";
+    case PumaMode::kAdmittance: return "admittance";
+    case PumaMode::kCircle: return "circle";
+    case PumaMode::kBraked: return "braked";
+  }
+  return "?";
+}
+
+// What the transition looks at, all of it measured or latched before the decision.
+struct PumaModeInputs {
+  SupervisorState state = SupervisorState::kInit;  // before this period's PUMA faults
+  bool power_lost = false;      // this period latched "PUMA arm power lost"
+  bool pose_valid = false;      // the joint reading is finite
+  bool pose_in_range = false;   // ... and within the rig's joint range (else kPumaLimit latches)
+  bool arm_power_on = false;    // the TRC004 reports arm power
+  bool power_seen_on = false;   // it came on since the glue asked for it
+  bool circle = false;          // the commissioning circle replaces the admittance
+};
+
+// The one transition function (pure): braked stays braked through SAFE_STOP; an arm whose power
+// never came on is only followed; anything but ACTIVE with a valid pose in range holds; ACTIVE
+// runs the circle or the admittance.
+PumaMode puma_next_mode(PumaMode current, const PumaModeInputs& in);
+
 struct PumaApp {
   control::puma::PumaLoop loop{};
+  PumaMode mode = PumaMode::kStart;
   std::uint64_t last_ns = 0;
   bool have_last = false;
   bool configured = false;    // the rig's torque and speed limits applied
-  bool holding = false;       // the last output was the hold
-  bool was_active = false;
   std::uint8_t ft_bad_streak = 0;
   control::puma::PumaLoopOutput last{};
   control::puma::Vec3 tool_pos_m = control::puma::Vec3::Zero();  // frame 6 origin, base frame
@@ -40,11 +80,10 @@ struct PumaApp {
   Counter kin_faults{}, ft_faults{}, overspeed_faults{}, limit_faults{}, saturations{};
   Counter scene_masses{}, masses_raised{}, speeds_capped{};
   // Arm power watch: the power came on since we asked for it, and TRC004 status reads in a row
-  // that say it is off since (kPumaPowerLost at the rig's count).
+  // that say it is off since (kPumaPowerLost at the rig's count; then kBraked until the reset).
   bool power_seen_on = false;
   std::uint32_t power_off_streak = 0;
   Counter power_off_reads{};
-  bool power_lost = false;  // latched kPumaPowerLost: power stays off until the reset
 
   // The admittance without a scene mass (capped by the rig's tool speed limit). New parameters
   // apply at once; walls are measured from the engage position.

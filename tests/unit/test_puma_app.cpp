@@ -13,6 +13,9 @@ namespace puma = exo::control::puma;
 using exo::Fault;
 using exo::app::ActuatorFrame;
 using exo::app::PumaApp;
+using exo::app::PumaMode;
+using exo::app::PumaModeInputs;
+using exo::app::SupervisorState;
 using exo::app::SensorFrame;
 using exo::app::Supervisor;
 using puma::Vec6;
@@ -51,12 +54,14 @@ TEST(PumaApp, ArmPowerNeverOnHoldsAndADropLatches) {
     exo::app::puma_control(p, s, sup, a, t += 3'000'000);
   }
   EXPECT_FALSE(sup.safe_stop()) << "power never on: no fault";
+  EXPECT_EQ(p.mode, PumaMode::kUnpowered);
   EXPECT_EQ(p.power_off_reads, 299u);  // counted (the first period only asks for the power)
   EXPECT_LT((p.loop.reference().q - q).norm(), 1e-12);  // the hold is where the arm is
   EXPECT_TRUE(a.arm_power_enable);                       // still asked for
   s.arm_power_on = true;  // switched on: held where it is, then the admittance engages from there
   exo::app::puma_control(p, s, sup, a, t += 3'000'000);
   EXPECT_LT((p.loop.reference().q - q).norm(), 1e-9);
+  EXPECT_EQ(p.mode, PumaMode::kAdmittance);
   for (int k = 0; k < 20; ++k) exo::app::puma_control(p, s, sup, a, t += 3'000'000);
   s.arm_power_on = false;  // the e-stop
   for (unsigned k = 0; k + 1 < exo::rig::kPumaPowerOffReads; ++k) exo::app::puma_control(p, s, sup, a, t += 3'000'000);
@@ -70,10 +75,47 @@ TEST(PumaApp, ArmPowerNeverOnHoldsAndADropLatches) {
   exo::app::puma_control(p, s, sup, a, t += 3'000'000);
   EXPECT_FALSE(a.arm_power_enable);
   EXPECT_EQ(tau(a), Vec6::Zero());
+  EXPECT_EQ(p.mode, PumaMode::kBraked);
   ASSERT_TRUE(sup.clear_and_ready());
   exo::app::puma_control(p, s, sup, a, t += 3'000'000);
+  EXPECT_EQ(p.mode, PumaMode::kHold);
   EXPECT_TRUE(a.arm_power_enable);
   EXPECT_LT((tau(a) - puma::abbrev_gravity(q)).norm(), 1e-9);  // holding where it is
+}
+
+// The transition function, rule by rule (the glue's behaviour per mode: the tests around it).
+TEST(PumaApp, TheModeTransitionFunction) {
+  PumaModeInputs active;
+  active.state = SupervisorState::kActive;
+  active.pose_valid = active.pose_in_range = active.arm_power_on = active.power_seen_on = true;
+  const auto next = [](PumaMode m, PumaModeInputs in) { return exo::app::puma_next_mode(m, in); };
+  EXPECT_EQ(next(PumaMode::kStart, active), PumaMode::kAdmittance);
+  PumaModeInputs in = active;
+  in.circle = true;
+  EXPECT_EQ(next(PumaMode::kHold, in), PumaMode::kCircle);
+  for (SupervisorState st : {SupervisorState::kInit, SupervisorState::kReady, SupervisorState::kSafeStop}) {
+    in = active;
+    in.state = st;
+    EXPECT_EQ(next(PumaMode::kAdmittance, in), PumaMode::kHold) << exo::app::to_string(st);
+  }
+  in = active;
+  in.pose_in_range = false;  // latches kPumaLimit this period
+  EXPECT_EQ(next(PumaMode::kAdmittance, in), PumaMode::kHold);
+  in.pose_valid = false;
+  EXPECT_EQ(next(PumaMode::kAdmittance, in), PumaMode::kHold);
+  in = active;
+  in.arm_power_on = in.power_seen_on = false;  // never powered: followed, even ACTIVE
+  EXPECT_EQ(next(PumaMode::kStart, in), PumaMode::kUnpowered);
+  in.power_seen_on = true;  // it was on: not "never", so ACTIVE runs (the power watch latches)
+  EXPECT_EQ(next(PumaMode::kUnpowered, in), PumaMode::kAdmittance);
+  in = active;
+  in.state = SupervisorState::kSafeStop;
+  in.power_lost = true;
+  EXPECT_EQ(next(PumaMode::kAdmittance, in), PumaMode::kBraked);
+  in.power_lost = false;
+  EXPECT_EQ(next(PumaMode::kBraked, in), PumaMode::kBraked);  // until the reset
+  in.state = SupervisorState::kReady;
+  EXPECT_EQ(next(PumaMode::kBraked, in), PumaMode::kHold);
 }
 
 TEST(PumaApp, ReadyHoldsAgainstGravity) {
