@@ -4,7 +4,8 @@
 // updating at its rate.
 // Writes the trace as CSV and the PNGs the clay file asks for.
 //
-//   claysim [--clay FILE] [--press DEPTH_M[,DEPTH_M...]] [--rate HZ] [--plain-wall] [--csv FILE] [--png FILE] [--frames DIR]
+//   claysim [--clay FILE] [--press DEPTH_M[,DEPTH_M...]] [--rate HZ] [--plain-wall] [--csv FILE] [--ticks-csv FILE]
+//           [--png FILE] [--frames DIR]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,16 +24,23 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: claysim [--clay FILE] [--press DEPTH_M[,DEPTH_M...]] [--rate HZ] [--plain-wall]\n"
-               "               [--csv FILE] [--png FILE] [--frames DIR]\n"
+               "               [--csv FILE] [--ticks-csv FILE] [--png FILE] [--frames DIR]\n"
+               "  --csv: the clay's trace at its update rate; --ticks-csv: the 1 kHz loop, every tick\n"
                "  each press takes the hand's intent DEPTH_M below the clay surface and back (1.5 s);\n"
                "  the wall is the firmware's clay law (local yielding) unless --plain-wall\n");
   return 2;
 }
 
+// The surface the wall renders this tick: the streamed one, or the firmware law's (which yields
+// locally between updates).
+double law_surface(bool plain_wall, double streamed, const exo::control::Clay<double>& law) {
+  return plain_wall ? streamed : law.surface();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string clay_file, csv, png, frames;
+  std::string clay_file, csv, ticks_csv, png, frames;
   double rate_hz = 0.0;
   bool plain_wall = false;
   std::vector<double> presses{0.003, 0.012};
@@ -54,6 +62,8 @@ int main(int argc, char** argv) {
       plain_wall = true;
     } else if (arg("--csv")) {
       csv = argv[++i];
+    } else if (arg("--ticks-csv")) {
+      ticks_csv = argv[++i];
     } else if (arg("--png")) {
       png = argv[++i];
     } else if (arg("--frames")) {
@@ -83,6 +93,10 @@ int main(int argc, char** argv) {
     fw.yield_force_n = p.yield_force_n;
     exo::control::Clay<double> law(fw);
     long ticks = 0;
+    struct TickRow {
+      double t, x, wall, force;
+    };
+    std::vector<TickRow> tick_rows;
     for (double t = 0.0; t < t_end; t = static_cast<double>(++ticks) * tick_s) {
       // Intent: a raised-cosine dip per press, from 1 cm above the surface to its depth and back.
       double intent = surface0 + 0.01;
@@ -109,6 +123,7 @@ int main(int argc, char** argv) {
       } else {
         force = law.force(x, v, tick_s);
       }
+      if (!ticks_csv.empty()) tick_rows.push_back({t, x, law_surface(plain_wall, wall, law), force});
       const double a = (kh * (intent - x) - bh * v + force) / m_kg;
       v += a * tick_s;  // semi-implicit Euler: stable for this stiff contact at 1 kHz
       x += v * tick_s;
@@ -120,6 +135,13 @@ int main(int argc, char** argv) {
       for (const auto& tp : src.model().trace())
         std::fprintf(f, "%.4f,%.6f,%.6f,%.4f,%d,%d\n", tp.t_s, tp.finger_m, tp.surface_m, tp.force_n, tp.contact,
                      tp.plastic);
+      std::fclose(f);
+    }
+    if (!ticks_csv.empty()) {
+      std::FILE* f = std::fopen(ticks_csv.c_str(), "w");
+      if (!f) throw std::runtime_error("cannot write '" + ticks_csv + "'");
+      std::fprintf(f, "time_s,finger_m,wall_m,force_n\n");
+      for (const TickRow& r : tick_rows) std::fprintf(f, "%.4f,%.7f,%.7f,%.5f\n", r.t, r.x, r.wall, r.force);
       std::fclose(f);
     }
     src.finish();

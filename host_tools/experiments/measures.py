@@ -23,6 +23,8 @@ def read_csv(path, prefix):
             cols[f"{prefix}.{name}"] = np.array([float(v) for v in vals])
         except ValueError:
             cols[f"{prefix}.{name}"] = np.array(vals, dtype=object)
+    if f"{prefix}.t_s" in cols and f"{prefix}.time_s" not in cols:
+        cols[f"{prefix}.time_s"] = cols[f"{prefix}.t_s"]
     return cols
 
 
@@ -111,10 +113,10 @@ def json_field(obj, path):
 
 def measure(q, runs, done):
     m = q["measure"]
-    if m == "ratio":
+    if m in ("ratio", "diff"):
         if q["num"] not in done or q["den"] not in done:
-            raise MeasureError("ratio: num and den name quantities listed before this one")
-        return done[q["num"]] / done[q["den"]]
+            raise MeasureError(f"{m}: num and den name quantities listed before this one")
+        return done[q["num"]] / done[q["den"]] if m == "ratio" else done[q["num"]] - done[q["den"]]
     run = runs[q["run"]]
     cols = run["cols"]
     if m == "regex":

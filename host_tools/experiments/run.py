@@ -151,10 +151,10 @@ def execute(run, outdir, tools):
                 data["json"] = json.loads(txt)
             except json.JSONDecodeError:
                 pass
-        csvs = [a for a in cmd if a.endswith(".csv")]
-        for c in csvs:
+        # Each CSV the tool wrote: its columns as <file stem>.<column>.
+        for c in (a for a in cmd if a.endswith(".csv")):
             if os.path.isfile(c):
-                data["cols"].update(measures.read_csv(c, "csv"))
+                data["cols"].update(measures.read_csv(c, os.path.splitext(os.path.basename(c))[0]))
     with open(os.path.join(outdir, run["name"] + ".out"), "w") as f:
         f.write(data["stdout"])
     return data

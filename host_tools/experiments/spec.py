@@ -29,7 +29,7 @@ FIGURE_KEYS = {"rows", "cols", "width_in", "height_in", "title", "panel"}
 EXPERIMENT_KEYS = {"id", "figure", "title", "source", "summary", "order"}
 TOP_KEYS = {"experiment", "run", "quantity", "figure"}
 MEASURES = {"mean", "max", "min", "absmax", "p2p", "rms", "final", "slope", "osc_p2p", "falls", "regex", "json",
-            "ratio", "value_at", "first_time", "not_reproduced", "at_x"}
+            "ratio", "diff", "value_at", "first_time", "not_reproduced", "at_x"}
 
 
 def _key_line(lines, table, index, key):
@@ -174,7 +174,7 @@ def load(path, root):
         if q["measure"] == "not_reproduced":
             continue
         _need(loc, q, "quantity", i, "unit", str)
-        if q["measure"] not in ("ratio",) and "run" not in q:
+        if q["measure"] not in ("ratio", "diff") and "run" not in q:
             raise loc.err("quantity", i, "run", "missing (which run it measures)")
         if "run" in q:
             rn = q["run"]
