@@ -2,8 +2,8 @@
 // regions declared in rig.hpp and nothing else.
 #include "board.hpp"
 
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/ports/x86_port_io.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::board {
 namespace {

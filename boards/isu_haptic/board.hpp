@@ -10,6 +10,8 @@
 namespace exo::board {
 
 inline constexpr const char* kName = "isu_haptic";
+// Board traits the app decides on (never the name): a person wears this rig's exoskeleton.
+inline constexpr bool kSimulatedPlant = false;
 
 class Platform {
  public:

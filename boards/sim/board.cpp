@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "boards/isu_haptic/rig.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::board {
 

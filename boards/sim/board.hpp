@@ -15,6 +15,9 @@
 namespace exo::board {
 
 inline constexpr const char* kName = "sim";
+// Board traits the app decides on (never the name): the cards drive a simulated plant, nobody
+// wears the exoskeleton.
+inline constexpr bool kSimulatedPlant = true;
 
 // The cards' connectors wired to the plant, through the rig's scale factors.
 class PlantSignals final : public sim::CardSignals {

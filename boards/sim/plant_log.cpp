@@ -1,6 +1,6 @@
 #include "boards/sim/plant_log.hpp"
 
-#include "boards/isu_haptic/rig.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::sim {
 namespace {

@@ -42,7 +42,7 @@ struct HapticsConfig {
   // as the admittance loop settles; each step kicks a stiff contact. The arm moves slowly (0.5 m/s
   // at most, section 3.2.1), so its term is low-passed: a 5 ms lag, 2.5 mm at full speed.
   double puma_filter_hz = 30.0;
-  double coil_radius_m = 0.05;    // knuckle to coil centre (boards/isu_haptic/exo_geometry.hpp)
+  double coil_radius_m = 0.05;    // knuckle to coil centre (firmware/rig/exo_geometry.hpp)
   double exo_home_rad = 1.0471975511965976;  // theta1 at the home pose (rig.hpp)
   control::CoilParams coil{};
   control::ExoTrackingParams exo{};

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/control/admission.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::app {
 
@@ -23,7 +23,7 @@ bool cap_speed(cp::AdmittanceConfig& cfg) {
   return capped;
 }
 
-// The rig's limits (boards/isu_haptic/rig.hpp) replace the model's defaults: the board is the
+// The rig's limits (firmware/rig/rig.hpp) replace the model's defaults: the rig module is the
 // one place for hardware figures.
 void apply_rig_limits(PumaApp& p) {
   cp::CtConfig cfg = p.loop.controller().config();

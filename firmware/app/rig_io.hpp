@@ -1,11 +1,10 @@
-// RigIo: binds the five card drivers to the rig's constants (boards/isu_haptic/rig.hpp, which
+// RigIo: binds the five card drivers to the rig's constants (firmware/rig/rig.hpp, which
 // the sim board shares) and converts between driver counts/volts and the SI frames of a tick.
 // The drivers hold no physics; every scale factor and limit used here comes from rig.hpp.
 #pragma once
 #include <cstdint>
 #include <cstdio>
 
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/app/signals.hpp"
 #include "firmware/core/status.hpp"
 #include "firmware/drivers/adac5532_ft/adac5532_ft.hpp"
@@ -14,6 +13,7 @@
 #include "firmware/drivers/tech80_5312b/tech80_5312b.hpp"
 #include "firmware/drivers/trc004/trc004.hpp"
 #include "firmware/ports/port_io.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::app {
 

@@ -1,12 +1,11 @@
 // The task table and the task bodies. One tick runs, in this order: read, estimate, render,
 // control, supervise, write, link; slower tasks at fixed phases (see docs/architecture.md).
-#include <string_view>
 
-#include "boards/isu_haptic/exo_geometry.hpp"
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/app/app.hpp"
 #include "firmware/app/app_counters.hpp"
 #include "firmware/core/alloc_guard.hpp"
+#include "firmware/rig/exo_geometry.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::app {
 namespace tasks {
@@ -111,7 +110,7 @@ bool init(App& app, std::FILE* err) {
   hc.coil_radius_m = rig::kExoCoilRadiusM;
   hc.exo_home_rad = rig::kExoHomeRad[0];
   // Only the simulated rig may render a scene that asks to skip admission (test scenarios).
-  hc.allow_admission_override = std::string_view(board::kName) == "sim";
+  hc.allow_admission_override = board::kSimulatedPlant;
   app.haptics.init(hc, rig::kExoGeometry);
   if (const char* scene = app.platform.default_scene(); scene && !app.haptics.load_scene_file(scene, err)) return false;
   SafetyLimits sl{};

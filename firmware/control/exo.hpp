@@ -3,7 +3,7 @@
 //
 // Joint angles: theta1 proximal, theta2 distal (motor encoders); theta3 = 1.5 theta2 (gears).
 // The link lengths a..m, the fixed angles phi1, phi2 and the link masses are not given in the
-// dissertation: the board instantiates them (boards/isu_haptic/exo_geometry.hpp, assumptions).
+// dissertation: the rig module instantiates them (firmware/rig/exo_geometry.hpp, assumptions).
 #pragma once
 #include <algorithm>
 #include <array>

@@ -64,7 +64,7 @@ inline constexpr std::array<double, kDof> kMotorCoulombPos{0.395, 0.126, 0.132, 
 inline constexpr std::array<double, kDof> kMotorCoulombNeg{-0.435, -0.071, -0.105, -16.9e-3, -14.5e-3, -10.5e-3};
 
 // Model defaults, NOT the rig's figures: the tests, the benchmarks and the host tools use them;
-// the app replaces every one of them by the board's (boards/isu_haptic/rig.hpp, the one place
+// the app replaces every one of them by the board's (firmware/rig/rig.hpp, the one place
 // for hardware figures) before the first control step (firmware/app/puma.cpp, tested by
 // test_puma_app's RunsWithTheRigsLimits). docs/dynamics.md compares the two sets.
 //

@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "host_tools/hapticctl/surface_source.hpp"
+#include "host_tools/surface/surface_source.hpp"
 
 namespace clay {
 

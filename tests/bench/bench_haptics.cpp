@@ -2,10 +2,10 @@
 // firmware's admission (table lookup) against the exact bisection, and the table's build.
 #include <benchmark/benchmark.h>
 
-#include "boards/isu_haptic/exo_geometry.hpp"
 #include "firmware/app/haptics.hpp"
 #include "firmware/control/admission.hpp"
 #include "firmware/control/stability.hpp"
+#include "firmware/rig/exo_geometry.hpp"
 
 using namespace exo;
 using namespace exo::app;

@@ -45,12 +45,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/drivers/adac5532_ft/adac5532_ft.hpp"
 #include "firmware/drivers/at_ao10/at_ao10.hpp"
 #include "firmware/drivers/at_mio16/at_mio16.hpp"
 #include "firmware/drivers/tech80_5312b/tech80_5312b.hpp"
 #include "firmware/drivers/trc004/trc004.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::test::behaviour {
 

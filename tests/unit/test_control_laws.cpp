@@ -6,12 +6,12 @@
 #include <numbers>
 #include <vector>
 
-#include "boards/isu_haptic/exo_geometry.hpp"
 #include "firmware/control/coil.hpp"
 #include "firmware/control/environments.hpp"
 #include "firmware/control/exo.hpp"
 #include "firmware/control/filters.hpp"
 #include "firmware/control/passivity.hpp"
+#include "firmware/rig/exo_geometry.hpp"
 
 using namespace exo::control;
 constexpr double kPi = std::numbers::pi;

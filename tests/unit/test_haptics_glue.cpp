@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "boards/isu_haptic/exo_geometry.hpp"
 #include "firmware/app/haptics.hpp"
 #include "firmware/app/supervisor.hpp"
+#include "firmware/rig/exo_geometry.hpp"
 
 using namespace exo;
 using namespace exo::app;

@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "firmware/app/puma.hpp"
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/control/admission.hpp"
 #include "firmware/control/puma_control.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace puma = exo::control::puma;
 using exo::Fault;

@@ -12,9 +12,9 @@
 #include <memory>
 #include <string>
 
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/app/app.hpp"
 #include "firmware/control/admission.hpp"
+#include "firmware/rig/rig.hpp"
 #include "tests/support/sim_app.hpp"
 
 using namespace exo;

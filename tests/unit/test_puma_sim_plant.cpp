@@ -7,9 +7,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "boards/isu_haptic/rig.hpp"
 #include "boards/sim/plant/plant.hpp"
 #include "firmware/control/puma_loop.hpp"
+#include "firmware/rig/rig.hpp"
 #include "tests/support/puma_circle.hpp"
 
 namespace puma = exo::control::puma;

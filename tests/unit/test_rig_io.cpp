@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/app/rig_io.hpp"
+#include "firmware/rig/rig.hpp"
 #include "tests/support/card_fakes.hpp"
 #include "tests/support/port_mock.hpp"
 

@@ -5,9 +5,9 @@
 #if __has_include("plant/plant.hpp")
 #include <cmath>
 
-#include "boards/isu_haptic/rig.hpp"
 #include "boards/sim/plant/plant.hpp"
 #include "firmware/control/puma_rne.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace {
 using namespace exo::sim;
@@ -115,7 +115,7 @@ TEST(SimRng, SameSeedSameSequenceAndUnitVariance) {
 
 // ---- exoskeleton
 // Eq. 2.2 / 2.3 written out independently here (P1, P2 of Figure 2-9) with the one geometry
-// the plant and the firmware share (boards/isu_haptic/exo_geometry.hpp).
+// the plant and the firmware share (firmware/rig/exo_geometry.hpp).
 Vec2p eq22_p1(const exo::control::ExoGeometry& g, double t1) {
   return {(g.b_m - g.c_m) * std::cos(t1) + g.e_m * std::cos(t1 - g.phi1_rad),
           g.a_m - g.d_m + (g.b_m - g.c_m) * std::sin(t1) + g.e_m * std::sin(t1 - g.phi1_rad)};

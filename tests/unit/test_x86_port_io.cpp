@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/ports/x86_port_io.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace {
 using namespace exo;

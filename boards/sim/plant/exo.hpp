@@ -6,18 +6,18 @@
 #pragma once
 #include <array>
 
-#include "boards/isu_haptic/exo_geometry.hpp"
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/control/exo.hpp"
+#include "firmware/rig/exo_geometry.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::sim {
 
 // The linkage geometry, link masses and the gravity model are the control side's
-// (firmware/control/exo.hpp with boards/isu_haptic/exo_geometry.hpp): one geometry for the plant
+// (firmware/control/exo.hpp with firmware/rig/exo_geometry.hpp): one geometry for the plant
 // and the firmware. Eq. 2.4-2.5 are a lumped model; the plant takes them as the true gravity.
 using control::ExoGeometry;
 
-// Motor and stage values follow the rig's assumed drive (boards/isu_haptic/rig.hpp) so the
+// Motor and stage values follow the rig's assumed drive (firmware/rig/rig.hpp) so the
 // firmware's torque-per-volt scale is what the plant does at stall.
 struct ExoParams {
   ExoGeometry geom = rig::kExoGeometry;

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "boards/isu_haptic/rig.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::sim {
 

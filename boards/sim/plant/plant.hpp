@@ -1,7 +1,7 @@
 // The whole plant behind the emulated cards: finger and hand, coil and amplifier, exoskeleton,
 // the two PSDs, the PUMA 560 with the hand on its grip, the wrist F/T sensor, and the faults a
 // scenario injects. SI units inside; the wiring to card channels and the scale factors are the
-// rig's (boards/isu_haptic/rig.hpp), so the firmware's conversions invert exactly what the
+// rig's (firmware/rig/rig.hpp), so the firmware's conversions invert exactly what the
 // plant produces.
 //
 // Coordinates: the finger moves on the arc about the proximal knuckle (the exoskeleton's

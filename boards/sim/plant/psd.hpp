@@ -3,8 +3,8 @@
 // leaves the sensor, plus white noise from the plant's seeded generator. The ADC emulator
 // quantises the voltage.
 #pragma once
-#include "boards/isu_haptic/rig.hpp"
 #include "boards/sim/plant/rng.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::sim {
 

@@ -11,8 +11,8 @@
 #include <array>
 #include <cmath>
 
-#include "boards/isu_haptic/rig.hpp"
 #include "firmware/control/puma_params.hpp"
+#include "firmware/rig/rig.hpp"
 
 namespace exo::sim {
 
@@ -44,7 +44,7 @@ struct PumaParams {
   double coulomb_smoothing_radps = 0.01;  // [A] joint speed below which Coulomb friction ramps linearly to 0
   // Amplifier torque limits [N m] (the peak torques of the PUMA amplifiers).
   std::array<double, 6> torque_limit_nm = control::puma::kTorqueMax_nm;
-  // Mechanical stops: the rig's joint ranges (boards/isu_haptic/rig.hpp).
+  // Mechanical stops: the rig's joint ranges (firmware/rig/rig.hpp).
   std::array<double, 6> q_min_rad = rig::kPumaJointMinRad;
   std::array<double, 6> q_max_rad = rig::kPumaJointMaxRad;
   double gravity_mps2 = control::puma::kGravity_mps2;
