@@ -22,6 +22,7 @@ struct Param {
   double* d;
   unsigned n;
   bool* b;
+  bool broadcast = false;  // an array parameter that also takes one number for every element
 };
 
 template <std::size_t N>
@@ -30,6 +31,7 @@ Param arr(const char* name, std::array<double, N>& a) {
 }
 Param num(const char* name, double& v) { return {name, &v, 1, nullptr}; }
 Param flag(const char* name, bool& v) { return {name, nullptr, 0, &v}; }
+Param axes(const char* name, std::array<double, 3>& a) { return {name, a.data(), 3, nullptr, true}; }
 
 class Parser {
  public:
@@ -167,7 +169,8 @@ class Parser {
         num("puma.coulomb_smoothing_radps", p.puma.p.coulomb_smoothing_radps), flag("puma.friction", p.puma.p.friction),
         flag("puma.motor_inertia", p.puma.p.motor_inertia), flag("puma.calibrated", sc_.puma_calibrated),
         flag("puma.arm_switch", sc_.puma_arm_switch),
-        num("hand.stiffness_npm", p.hand.stiffness_npm), num("hand.damping_nspm", p.hand.damping_nspm),
+        axes("hand.stiffness_npm", p.hand.stiffness_npm), axes("hand.damping_nspm", p.hand.damping_nspm),
+        axes("hand.mass_kg", p.hand.mass_kg),
     };
     for (auto&& [k, v] : *t) {
       const std::string key(k.str());
@@ -183,6 +186,10 @@ class Parser {
     const toml::node& where = n;
     if (!(p.p.step_s >= 1e-6 && p.p.step_s <= 1e-4)) return fail(where.source(), "plant.step_s", "must be 1e-6 .. 1e-4 s (10 kHz or more)");
     if (!(p.finger.p.mass_kg > 0) || !(p.distal.p.mass_kg > 0)) return fail(where.source(), "finger.mass_kg", "must be > 0");
+    for (unsigned i = 0; i < 3; ++i)
+      if (!(p.hand.mass_kg[i] >= 0 && p.hand.mass_kg[i] <= 10) || !(p.hand.stiffness_npm[i] >= 0) ||
+          !(p.hand.damping_nspm[i] >= 0))
+        return fail(where.source(), "hand", "mass 0 .. 10 kg, stiffness and damping >= 0");
     if (!(p.coil.p.resistance_ohm > 0) || !(p.coil.p.thermal_capacity_j_per_k > 0)) return fail(where.source(), "coil", "resistance and thermal capacity must be > 0");
     for (unsigned i = 0; i < 2; ++i)
       if (!(p.exo.p.winding_ohm[i] > 0) || !(p.exo.joint_inertia(i) > 0)) return fail(where.source(), "exo", "winding resistance and inertia must be > 0");
@@ -199,7 +206,12 @@ class Parser {
         return true;
       }
       double tmp[6];
-      if (!numbers(v, name, tmp, params[i].n)) return false;
+      if (params[i].broadcast && !v.is_array()) {
+        if (!number(v, name, tmp[0])) return false;
+        for (unsigned j = 1; j < params[i].n; ++j) tmp[j] = tmp[0];
+      } else if (!numbers(v, name, tmp, params[i].n)) {
+        return false;
+      }
       for (unsigned j = 0; j < params[i].n; ++j) params[i].d[j] = tmp[j];
       return true;
     }

@@ -51,6 +51,9 @@ void print_usage(std::FILE* out, const char* prog) {
                "  --puma-circle MODE  commissioning (Fig. 2-14): when ACTIVE the PUMA tracks a 0.1 m circle at\n"
                "                      2 pi rad/s with MODE = ct | ct-full | pd | pd-gravity and reports its error\n"
                "                      at exit. THE ARM MOVES BY ITSELF: clear the workspace, nobody at the grip.\n"
+               "  --puma-sine AXIS:AMP_M:HZ  commissioning (Fig. 3-6 to 3-9): when ACTIVE the tool oscillates\n"
+               "                      along base AXIS (x, y or z), AMP_M 0..0.2 m, HZ 0.05..20, and reports its\n"
+               "                      tracking at exit. THE ARM MOVES BY ITSELF.\n"
                "  --coil-test SIGNAL  commissioning (Fig. 2-2): when ACTIVE the coil renders SIGNAL instead of the\n"
                "                      scene: sine:AMP_N:HZ or chirp:AMP_N:F0_HZ:F1_HZ:SECONDS (within the coil's\n"
                "                      limits). THE FINGER IS PUSHED BY ITSELF.\n"
@@ -154,6 +157,17 @@ ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser bo
       for (int m = 0; m < 4; ++m)
         if (std::strcmp(next, names[m]) == 0) opt.puma_circle_mode = m;
       if (opt.puma_circle_mode < 0) return fail("--puma-circle needs ct, ct-full, pd or pd-gravity", next);
+      ++i;
+    } else if (is("--puma-sine")) {
+      char ax = 0;
+      double amp = 0, hz = 0;
+      char tail = 0;
+      if (!next || std::sscanf(next, "%c:%lf:%lf%c", &ax, &amp, &hz, &tail) != 3 || (ax != 'x' && ax != 'y' && ax != 'z') ||
+          !(amp > 0 && amp <= 0.2) || !(hz >= 0.05 && hz <= 20))
+        return fail("--puma-sine needs AXIS:AMP_M:HZ (x|y|z, 0 < AMP <= 0.2 m, 0.05 <= HZ <= 20)", next);
+      opt.puma_sine_axis = ax - 'x';
+      opt.puma_sine_amp_m = amp;
+      opt.puma_sine_hz = hz;
       ++i;
     } else if (is("--coil-test")) {
       if (!parse_coil_test(next, opt.coil_test))

@@ -23,6 +23,10 @@ struct Options {
   // --coil-test sine:AMP_N:HZ | chirp:AMP_N:F0_HZ:F1_HZ:S: the coil's commissioning test of
   // Fig. 2-2 (when ACTIVE the coil renders this force instead of the scene).
   control::ForceTestSignal coil_test{};
+  // --puma-sine AXIS:AMP_M:HZ: the hand impedance test of Fig. 3-6 to 3-9 (when ACTIVE the tool
+  // oscillates along base AXIS x|y|z, computed torque unless --puma-circle names a controller).
+  int puma_sine_axis = -1;  // -1: off
+  double puma_sine_amp_m = 0.0, puma_sine_hz = 0.0;
   std::uint32_t overrun_streak = 10;
   exec::RtOptions rt{};
   bool help = false;

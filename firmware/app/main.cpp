@@ -69,9 +69,17 @@ int main(int argc, char** argv) {
   // cli.cpp names the modes in CtMode order: ct, ct-full, pd, pd-gravity.
   static_assert(static_cast<int>(control::puma::CtMode::kJointPd) == 2 &&
                 static_cast<int>(control::puma::CtMode::kJointPdGravity) == 3);
-  if (opt.puma_circle_mode >= 0) {
+  if (opt.puma_circle_mode >= 0 || opt.puma_sine_axis >= 0) {
     a.puma.circle_mode = true;
-    a.puma.loop.controller().set_mode(static_cast<control::puma::CtMode>(opt.puma_circle_mode));
+    a.puma.loop.controller().set_mode(static_cast<control::puma::CtMode>(opt.puma_circle_mode >= 0 ? opt.puma_circle_mode : 0));
+  }
+  if (opt.puma_sine_axis >= 0) {
+    control::puma::CircleConfig c{};
+    c.shape = control::puma::CircleConfig::Shape::kLineSine;
+    c.axis = opt.puma_sine_axis;
+    c.radius_m = opt.puma_sine_amp_m;
+    c.rate_radps = 2.0 * control::puma::kPi * opt.puma_sine_hz;
+    a.puma.circle = control::puma::CircleTrajectory(c);
   }
 
   if (opt.coil_test.on()) a.haptics.set_force_test(opt.coil_test);
@@ -118,10 +126,10 @@ int main(int argc, char** argv) {
     std::fputs("\n", stdout);
   }
   app::print_app_counters(a, stdout);
-  if (opt.puma_circle_mode >= 0) {
-    std::printf("puma circle: RMS tracking error %.3f mm, max %.3f mm over %llu control periods from %.1f s into the "
+  if (opt.puma_circle_mode >= 0 || opt.puma_sine_axis >= 0) {
+    std::printf("puma %s: RMS tracking error %.3f mm, max %.3f mm over %llu control periods from %.1f s into the "
                 "circle; torque saturations %llu, kinematic faults %llu\n",
-                1e3 * a.puma.circle_rms_m(), 1e3 * a.puma.circle_max_m,
+                opt.puma_sine_axis >= 0 ? "sine" : "circle", 1e3 * a.puma.circle_rms_m(), 1e3 * a.puma.circle_max_m,
                 static_cast<unsigned long long>(a.puma.circle_samples), app::PumaApp::kCircleSettleS,
                 static_cast<unsigned long long>(a.puma.saturations.n),
                 static_cast<unsigned long long>(a.puma.kin_faults.n));

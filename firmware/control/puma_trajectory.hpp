@@ -15,6 +15,11 @@ struct CircleConfig {
   double radius_m = 0.1;
   double rate_radps = 2.0 * kPi;
   double ramp_s = 0.5;
+  // kLineSine (the hand impedance test of Fig. 3-6 to 3-9): the tool oscillates along one base
+  // axis, x = x0 + radius_m sin(phase) e_axis, with the same ramped phase.
+  enum class Shape { kCircle, kLineSine };
+  Shape shape = Shape::kCircle;
+  int axis = 0;  // 0 x, 1 y, 2 z (base frame)
 };
 
 class CircleTrajectory {
@@ -40,6 +45,14 @@ class CircleTrajectory {
     }
     const double c = std::cos(ph), s = std::sin(ph);
     CartesianTarget tgt;
+    if (cfg_.shape == CircleConfig::Shape::kLineSine) {
+      Vec3 e = Vec3::Zero();
+      e(cfg_.axis < 0 || cfg_.axis > 2 ? 0 : cfg_.axis) = 1.0;
+      tgt.x = start_.p + e * (r * s);
+      tgt.v = e * (r * c * phd);
+      tgt.a = e * (-r * s * phd * phd + r * c * phdd);
+      return tgt;
+    }
     tgt.x = start_.p + Vec3(0.0, r * c - r, r * s);
     tgt.v = Vec3(0.0, -r * s, r * c) * phd;
     tgt.a = Vec3(0.0, -r * c, -r * s) * (phd * phd) + Vec3(0.0, -r * s, r * c) * phdd;

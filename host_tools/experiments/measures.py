@@ -286,4 +286,46 @@ def frequency_response(a, runs):
             "nyquist_x_hz": [0.5 / a["dt_s"]] * 2, "nyquist_gain_y_db": [-12.0, 3.0], "nyquist_phase_y_deg": [-180.0, 0.0]}
 
 
-ANALYSES = {"frequency_response": frequency_response}
+def _phasor(t, y, f, t0):
+    """The complex amplitude of y at f over the whole periods after t0 (relative to cos)."""
+    m = t >= t0
+    t, y = t[m], y[m]
+    n = int(np.floor((t[-1] - t[0]) * f))
+    m = t < t[0] + n / f
+    return 2 * np.mean((y[m] - np.mean(y[m])) * np.exp(-2j * np.pi * f * t[m]))
+
+
+def impedance_fit(a, runs):
+    """The hand's impedance along one axis from sine runs of the PUMA (Fig. 3-6): Z(f) = -F / X
+    with X the wrist's motion and F the hand's force on the grip along the axis, both from the
+    plant log; then the least-squares mass-spring-damper Re Z = k - m w^2, Im Z = b w.
+    a = { fn = "impedance_fit", axis = "x", runs = [..], freqs_hz = [..], from_s = t0 }."""
+    ax = a["axis"]
+    f_hz, Z = [], []
+    for name, f in zip(a["runs"], a["freqs_hz"]):
+        c = runs[name]["cols"]
+        t = np.asarray(c["plant.time_s"])
+        X = _phasor(t, np.asarray(c[f"plant.puma_wrist_{ax}_m"]), f, a["from_s"])
+        F = _phasor(t, np.asarray(c[f"plant.grip_f{ax}_n"]), f, a["from_s"])
+        f_hz.append(f)
+        Z.append(-F / X)
+    w = 2 * np.pi * np.array(f_hz)
+    Z = np.array(Z)
+    # Unknowns k, m, b: rows Re Z = k - m w^2 and Im Z = b w, each row scaled by 1/|Z| so that
+    # every frequency counts alike (relative error).
+    wt = 1.0 / np.abs(Z)
+    A = np.zeros((2 * len(w), 3))
+    rhs = np.zeros(2 * len(w))
+    A[: len(w), 0], A[: len(w), 1] = wt, -w ** 2 * wt
+    A[len(w):, 2] = w * wt
+    rhs[: len(w)], rhs[len(w):] = Z.real * wt, Z.imag * wt
+    k, m, b = np.linalg.lstsq(A, rhs, rcond=None)[0]
+    fm = np.logspace(np.log10(0.3), np.log10(15.0), 300)
+    wm = 2 * np.pi * fm
+    Zm = k - m * wm ** 2 + 1j * b * wm
+    return {"freq_hz": f_hz, "w_radps": w, "mag_db": 20 * np.log10(np.abs(Z)), "phase_deg": np.degrees(np.angle(Z)),
+            "fit_w_radps": wm, "fit_mag_db": 20 * np.log10(np.abs(Zm)), "mass_kg": [m], "damping_nspm": [b],
+            "stiffness_npm": [k]}
+
+
+ANALYSES = {"frequency_response": frequency_response, "impedance_fit": impedance_fit}

@@ -88,6 +88,20 @@ TEST(Cli, CoilTestSignal) {
   EXPECT_FALSE(Options{}.coil_test.on());
 }
 
+// The hand impedance test (Fig. 3-6): the tool oscillates along one base axis.
+TEST(Cli, PumaSine) {
+  Options o;
+  ASSERT_EQ(parse({"--puma-sine", "z:0.03:6"}, o), ParseResult::kOk);
+  EXPECT_EQ(o.puma_sine_axis, 2);
+  EXPECT_DOUBLE_EQ(o.puma_sine_amp_m, 0.03);
+  EXPECT_DOUBLE_EQ(o.puma_sine_hz, 6.0);
+  for (const char* bad : {"w:0.01:3", "x:0.3:3", "x:0.01:30", "x:0:3", "x:0.01", "x:0.01:3:1", "x:0.01:3x"}) {
+    Options b;
+    EXPECT_EQ(parse({"--puma-sine", bad}, b), ParseResult::kError) << bad;
+  }
+  EXPECT_EQ(Options{}.puma_sine_axis, -1);
+}
+
 TEST(Cli, Defaults) {
   Options o;
   ASSERT_EQ(parse({}, o), ParseResult::kOk);

@@ -123,8 +123,8 @@ puma::JointRef circle_ref(double t, const Vec6& q_prev) {
 double circle_rms(puma::CtMode mode) {
   const Vec6 q0 = circle_ref(0.0, home()).q;
   Rig rig(q0);
-  rig.plant.hand.stiffness_npm = 0.0;  // free space: nobody holds the grip
-  rig.plant.hand.damping_nspm = 0.0;
+  rig.plant.hand.stiffness_npm = {};  // free space: nobody holds the grip
+  rig.plant.hand.damping_nspm = {};
   puma::PumaLoopConfig cfg;
   cfg.ct.mode = mode;
   puma::PumaLoop loop(cfg);

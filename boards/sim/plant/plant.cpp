@@ -42,6 +42,7 @@ void Plant::reset(std::uint64_t seed) {
   puma.wrist(puma.s.q_rad, pos, R, Jv);
   grip_start_ = pos;
   grip_force_ = V3{};
+  grip_vel_prev_ = V3{};
   ft_truth_ = {};
   active = ActiveFaults{};
   injected_ever = 0;
@@ -130,9 +131,14 @@ void Plant::step() {
     vel.z += Jv[12 + i] * puma.s.qd_radps[i];
   }
   const auto want = hand_intent.value(t_s_);
-  grip_force_ = V3{hand.stiffness_npm * (grip_start_.x + want[0] - pos.x) - hand.damping_nspm * vel.x,
-                   hand.stiffness_npm * (grip_start_.y + want[1] - pos.y) - hand.damping_nspm * vel.y,
-                   hand.stiffness_npm * (grip_start_.z + want[2] - pos.z) - hand.damping_nspm * vel.z};
+  const auto& h = hand;
+  grip_force_ = V3{h.stiffness_npm[0] * (grip_start_.x + want[0] - pos.x) - h.damping_nspm[0] * vel.x -
+                       h.mass_kg[0] * (vel.x - grip_vel_prev_.x) / dt,
+                   h.stiffness_npm[1] * (grip_start_.y + want[1] - pos.y) - h.damping_nspm[1] * vel.y -
+                       h.mass_kg[1] * (vel.y - grip_vel_prev_.y) / dt,
+                   h.stiffness_npm[2] * (grip_start_.z + want[2] - pos.z) - h.damping_nspm[2] * vel.z -
+                       h.mass_kg[2] * (vel.z - grip_vel_prev_.z) / dt};
+  grip_vel_prev_ = vel;
   // The sensor sits between the wrist and the grip: it measures the hand's force in frame 6.
   ft_truth_ = {R[0] * grip_force_.x + R[3] * grip_force_.y + R[6] * grip_force_.z,
                R[1] * grip_force_.x + R[4] * grip_force_.y + R[7] * grip_force_.z,

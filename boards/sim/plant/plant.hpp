@@ -60,9 +60,16 @@ struct ActiveFaults {
   bool has(InjectedFault f) const { return (bits >> static_cast<unsigned>(f)) & 1u; }
 };
 
+// The operator's hand on the grip, per base axis x, y, z: F = K (p0 + intent - p) - B v - M a,
+// a mass-spring-damper (Kazerooni and Her's arm impedance, section 3.1). A scenario may give each
+// field as one number (every axis) or [x, y, z].
 struct HandParams {
-  double stiffness_npm = 300.0;  // [A] arm stiffness at the grip (Tsuji et al.: a few hundred N/m)
-  double damping_nspm = 15.0;    // [A]
+  std::array<double, 3> stiffness_npm{300.0, 300.0, 300.0};  // [A] (Tsuji et al.: a few hundred N/m)
+  std::array<double, 3> damping_nspm{15.0, 15.0, 15.0};      // [A]
+  // [A] 0: a massless hand (every scenario before the impedance identification of Fig. 3-6).
+  // The hand's inertia force uses the grip's acceleration over the previous plant step (0.1 ms
+  // late; stable while the mass stays well below the arm's own at the tool).
+  std::array<double, 3> mass_kg{0.0, 0.0, 0.0};
 };
 
 struct PlantParams {
@@ -144,6 +151,7 @@ class Plant {
   bool arm_power_ = false;
   V3 grip_start_{};
   V3 grip_force_{};
+  V3 grip_vel_prev_{};  // the grip's velocity one step ago: the hand's acceleration
   std::array<double, 6> ft_truth_{};
   std::array<double, 6> ft_frozen_{};
   Vec6 applied_tau_{};
