@@ -1,5 +1,5 @@
 # exohaptics: one entry point.
-#   make [BOARD=sim|isu_haptic] [image|run|test|bench|fuzz|flash|dyngen|experiments|clean|deps]
+#   make [BOARD=sim|isu_haptic] [image|run|test|bench|fuzz|flash|dyngen|eds|experiments|clean|deps]
 # `make` alone is `make BOARD=sim image`. Objects go to build/<board>/ (build/<board>-san/ with
 # SANITIZE=1); host tools to build/host/. Everything is -j safe.
 
@@ -102,7 +102,7 @@ DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev
             python3 python3-sympy python3-can python3-serial python3-matplotlib python3-numpy cmake
 DEPS_STAMP := $(BUILD)/.deps-ok
 
-.PHONY: all image run test test-build bench fuzz flash dyngen clean deps host help sizes \
+.PHONY: all image run test test-build bench fuzz flash dyngen eds clean deps host help sizes \
         image-relink check-generated experiments experiments-doc
 .DEFAULT_GOAL := image
 .SECONDARY:
@@ -254,6 +254,14 @@ experiments: $(IMAGE) $(HAPTICCTL) $(CLAYSIM) | $(DEPS_STAMP)
 experiments-doc: $(IMAGE) $(HAPTICCTL) $(CLAYSIM) | $(DEPS_STAMP)
 	@$(EXPERIMENTS_RUN) --write-doc docs/experiments.md
 
+# The EDS (CiA 306) of this board, and the committed generated files (the rig's EDS in docs/,
+# docs/link.md's object table), all from firmware/link/od_table.hpp.
+eds: $(HAPTICCTL)
+	@mkdir -p $(B)
+	$(HAPTICCTL) eds --board $(BOARD) > $(B)/exohaptics.eds
+	@echo "eds: $(B)/exohaptics.eds"
+	$(Q)$(PYTHON) host_tools/hapticctl/od_docs.py --hapticctl $(HAPTICCTL) --write
+
 # ---------------------------------------------------------------------------- benchmarks
 # Host code first: it uses firmware/control and firmware/link (static libraries resolve left to right).
 $(B)/bench/%: $(B)/obj/tests/bench/%.o $(GUARD_OBJ) $(HOST_LIB) $(FW_LIB)
@@ -266,7 +274,8 @@ bench: $(BENCH_BINS) $(IMAGE)
 # ---------------------------------------------------------------------------- fuzzing (clang, libFuzzer)
 FB := $(BUILD)/fuzz
 FUZZ_BINS := $(patsubst tests/fuzz/%.cpp,$(FB)/%,$(FUZZ_SRCS))
-FUZZ_FW_SRCS := $(sort $(wildcard firmware/core/*.cpp firmware/link/*.cpp))
+# The link pieces and what they use (the scene upload runs control::validate).
+FUZZ_FW_SRCS := $(sort $(wildcard firmware/core/*.cpp firmware/link/*.cpp) firmware/control/scene.cpp)
 FUZZ_FLAGS := -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -I. -isystem /usr/include/eigen3
 $(FB)/%: tests/fuzz/%.cpp $(FUZZ_FW_SRCS) | $(DEPS_STAMP)
 	@mkdir -p $(@D)

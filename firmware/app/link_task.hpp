@@ -1,17 +1,19 @@
-// The link task: the glue between the transports (firmware/link) and the application.
-// Per tick it decodes at most kMaxFramesPerTick received frames, answers NMT, SDO and the
-// surface stream, watches the host heartbeat and the stream's age, sends EMCY for every newly
-// latched fault, the heartbeat, and telemetry at its divider. It never blocks: every poll is
-// one non-blocking system call at most, and a flood only fills the budget (counted).
+// The link task: the glue between the transports and protocol pieces (firmware/link) and the
+// application. Per tick it decodes at most kMaxFramesPerTick received frames, answers NMT
+// (link/nmt_slave), SDO (link/sdo_server over the object table, link/od_access), the surface
+// stream (link/surface_stream), watches the host heartbeat and the stream's age, sends EMCY
+// (link/emcy_reporter), the 1-byte heartbeat, the status TPDO on change and telemetry at its
+// divider. It never blocks: every poll is one non-blocking system call at most, and a flood
+// only fills the budget (counted).
 //
 // Clocks: the divider counts ticks; the host-facing timers (heartbeats, staleness, SDO
 // timeout) run on now_ns, the wall clock (CLOCK_MONOTONIC), because the host lives in wall
 // time. In real time both clocks agree; in lockstep the ticks run faster than the wall, so a
 // lockstep image still keeps the host's timing (see docs/link.md, "Clocks").
 //
-// Scenes: a complete upload is CRC-checked, decoded, range-checked (control::validate) and
-// offered to the haptics glue (offer_scene: admission and install at the next tick boundary);
-// the SDO answer carries the verdict. Until then the old scene keeps running.
+// Scenes: a complete upload goes to link/scene_upload (CRC, decode, validate, the haptics
+// glue's offer_scene: admission and install at the next tick boundary); the SDO answer carries
+// the verdict. Until then the old scene keeps running.
 #pragma once
 #include <cstdint>
 #include <cstdio>
@@ -20,12 +22,17 @@
 #include "firmware/app/telemetry.hpp"
 #include "firmware/control/scene.hpp"
 #include "firmware/exec/executive.hpp"
+#include "firmware/link/emcy_reporter.hpp"
 #include "firmware/link/link_spec.hpp"
+#include "firmware/link/nmt_slave.hpp"
+#include "firmware/link/od_access.hpp"
 #include "firmware/link/protocol.hpp"
 #include "firmware/link/scene_codec.hpp"
+#include "firmware/link/scene_upload.hpp"
 #include "firmware/link/sdo_server.hpp"
 #include "firmware/link/slcan_stream.hpp"
 #include "firmware/link/socketcan.hpp"
+#include "firmware/link/surface_stream.hpp"
 
 namespace exo::app {
 
@@ -42,10 +49,10 @@ struct HapticsLinkPort {
   void (*surface_stale)(void* ctx) = nullptr;
 };
 
-class LinkTask final : public link::ObjectDictionary {
+class LinkTask final : public link::VarStore {
  public:
   static constexpr std::size_t kMaxFramesPerTick = 16;
-  static constexpr std::uint64_t kEventEmcyMinGapNs = 100'000'000;  // per link event kind
+  static constexpr std::uint64_t kEventEmcyMinGapNs = link::EmcyReporter::kEventMinGapNs;
 
   // Before init(): the --link argument (nullptr: no link). false with a message on a bad spec.
   bool configure(const char* spec, std::FILE* err);
@@ -75,41 +82,52 @@ class LinkTask final : public link::ObjectDictionary {
 
   std::uint32_t counter(link::LinkCounter c) const { return counters_[static_cast<unsigned>(c)]; }
   std::uint32_t link_errors() const;
-  link::NmtState nmt_state() const { return nmt_; }
+  link::NmtState nmt_state() const { return nmt_.state(); }
   std::uint8_t node() const { return spec_.node; }
   std::uint16_t telemetry_divider() const { return tdiv_; }
-  std::uint32_t scene_generation() const { return scene_generation_; }
-  std::uint32_t last_verdict() const { return last_verdict_; }
-  const char* last_refusal() const { return refusal_; }
-  bool host_watch_armed() const { return hb_armed_; }
-  bool stream_stale() const { return stream_seen_ && stream_stale_; }
-  const control::Scene& last_scene() const { return scene_; }  // the last admitted scene
+  std::uint32_t scene_generation() const { return scene_.generation(); }
+  std::uint32_t last_verdict() const { return scene_.verdict(); }
+  const char* last_refusal() const { return scene_.refusal(); }
+  bool host_watch_armed() const { return nmt_.host_watch_armed(); }
+  bool stream_stale() const { return stream_.stale(); }
+  const control::Scene& last_scene() const { return scene_.scene(); }  // the last admitted scene
   const link::SdoServer& sdo() const { return sdo_; }
+  std::uint8_t error_register() const;  // 0x1001
   // The surface kept when no haptics glue is bound (tests, a board without haptics).
   double surface_pos_m() const { return surface_pos_m_; }
   std::uint16_t surface_seq() const { return surface_seq_; }
 
-  // ObjectDictionary
-  std::uint32_t read(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) override;
-  std::uint32_t write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) override;
-  const char* read_string(std::uint16_t index, std::uint8_t sub) override;
-  bool is_domain(std::uint16_t index, std::uint8_t sub) override;
-  std::uint32_t write_domain(std::uint16_t index, std::uint8_t sub, const std::uint8_t* data, std::size_t n) override;
+  // VarStore (link_od.cpp): where the object dictionary's values live.
+  std::uint32_t get(link::od::Var v, std::uint8_t arg) override;
+  std::uint32_t set(link::od::Var v, std::uint8_t arg, std::uint32_t value) override;
+  const char* get_string(link::od::Var v) override;
+  std::uint32_t write_domain(link::od::Var v, const std::uint8_t* data, std::size_t n) override;
 
  private:
   using CanFrame = link::CanFrame;
   void count(link::LinkCounter c) { counters_[static_cast<unsigned>(c)].inc(); }
   void send(const CanFrame& f);
   void send_event(link::LinkEvent e, std::uint32_t detail);
-  void handle_frame(const link::CanFrame& f);
-  void handle_nmt(const link::CanFrame& f);
+  // link_frames.cpp: one handler per kind of received frame.
+  void handle_frame(const CanFrame& f);
+  void handle_nmt(const CanFrame& f);
+  void apply_nmt(link::NmtCommand c);
+  void handle_host_heartbeat(const CanFrame& f);
+  void handle_rpdo(const CanFrame& f);
+  void handle_sdo(const CanFrame& f);
   void handle_rx_event(link::LinkEvent e);
+  // link_task.cpp: the tick's steps.
+  void account_tick(const exec::TickInfo& tick);
+  void receive_frames();
+  void run_timers();
   void enter_boot();
   void check_ready();
   void report_faults();
-  void send_heartbeat(link::NmtState s);
+  void send_status();
   void send_telemetry();
-  void reset_stream();
+  void restore_app_params();
+  void apply_spec();  // the node id and power-on parameters from spec_
+  std::uint32_t get_app(link::od::Var v, std::uint8_t arg);
 
   link::LinkSpec spec_{};
   bool configured_ = false;
@@ -122,6 +140,12 @@ class LinkTask final : public link::ObjectDictionary {
   std::uint8_t upload_[1024] = {};
   static_assert(sizeof(upload_) >= link::kSceneMaxBytes, "the upload buffer holds the largest scene");
   link::SdoServer sdo_{upload_, sizeof upload_, link::kDefaultNodeId};
+  link::TableDictionary od_{*this};
+  link::NmtSlave nmt_{};
+  link::EmcyReporter emcy_{};
+  link::SurfaceStream stream_{};
+  link::StatusPdo status_{};
+  link::SceneUpload scene_{};
   HapticsLinkPort port_{};
   AppCountersFn app_counters_ = nullptr;
   const void* app_ctx_ = nullptr;
@@ -133,35 +157,13 @@ class LinkTask final : public link::ObjectDictionary {
   std::uint64_t now_ns_ = 0;
   bool carrier_up_ = true;
 
-  link::NmtState nmt_ = link::NmtState::kPreOperational;
   std::uint16_t tdiv_ = link::kDefaultTelemetryDividerSerial;
-  std::uint16_t hb_ms_ = link::kDefaultHeartbeatMs;
-  std::uint16_t host_timeout_ms_ = link::kDefaultHostHeartbeatTimeoutMs;
   std::uint16_t stale_ms_ = link::kDefaultStaleMs;
-  std::uint64_t next_hb_ns_ = 0;
-  bool hb_armed_ = false;
-  std::uint64_t last_host_hb_ns_ = 0;
-
-  bool stream_seen_ = false, stream_stale_ = false;
-  std::uint16_t last_seq_ = 0;
-  std::uint64_t last_stream_ns_ = 0;
   double surface_pos_m_ = 0.0;
   std::uint16_t surface_seq_ = 0;
-
-  std::uint32_t reported_faults_ = 0;
-  std::uint64_t last_event_emcy_ns_[static_cast<unsigned>(link::LinkEvent::kCount)] = {};
-  bool event_emcy_sent_[static_cast<unsigned>(link::LinkEvent::kCount)] = {};
-
-  control::Scene scene_{};     // the last admitted scene
-  control::Scene incoming_{};  // decode target (static: no room on the task's stack budget)
-  std::uint32_t scene_generation_ = 0;
-  std::uint32_t scene_crc_ = 0;
-  std::uint32_t last_verdict_ = 0;
-  std::uint32_t refused_ = 0;
-  char refusal_[160] = "";
   char device_name_[40] = "";
 
-  // Timing seen from the link (od::kTiming).
+  // Timing seen from the link (0x2002).
   std::uint64_t ticks_seen_ = 0, last_slot_ = 0, missed_ = 0;
   std::uint64_t wake_max_ns_ = 0, wake_sum_ns_ = 0;
   std::uint32_t max_frames_in_tick_ = 0;

@@ -3,27 +3,36 @@
 namespace exo::link {
 
 CanFrame encode(const Heartbeat& h, std::uint8_t node) {
-  CanFrame f = make_frame(cob_id(Function::kHeartbeat, node), 8);
+  CanFrame f = make_frame(cob_id(Function::kHeartbeat, node), 1);
   f.data[0] = static_cast<std::uint8_t>(h.nmt);
-  f.data[1] = h.supervisor_state;
-  put_u16(&f.data[2], h.fault_bits);
-  f.data[4] = h.first_cause;
-  f.data[5] = h.scene_generation;
-  put_u16(&f.data[6], h.link_errors);
   return f;
 }
 
 bool decode(const CanFrame& f, Heartbeat& h) {
-  if (f.len < 1 || f.remote) return false;
-  h = Heartbeat{};
+  if (f.len != 1 || f.remote) return false;
   h.nmt = static_cast<NmtState>(f.data[0]);
-  if (f.len >= 8) {
-    h.supervisor_state = f.data[1];
-    h.fault_bits = get_u16(&f.data[2]);
-    h.first_cause = f.data[4];
-    h.scene_generation = f.data[5];
-    h.link_errors = get_u16(&f.data[6]);
-  }
+  return true;
+}
+
+CanFrame encode(const NodeStatus& s, std::uint8_t node) {
+  CanFrame f = make_frame(cob_id(Function::kStatusTpdo, node), 8);
+  f.data[0] = s.supervisor_state;
+  f.data[1] = s.nmt_state;
+  put_u16(&f.data[2], s.fault_bits);
+  f.data[4] = s.first_cause;
+  f.data[5] = s.scene_generation;
+  put_u16(&f.data[6], s.link_errors);
+  return f;
+}
+
+bool decode(const CanFrame& f, NodeStatus& s) {
+  if (f.len != 8 || f.remote) return false;
+  s.supervisor_state = f.data[0];
+  s.nmt_state = f.data[1];
+  s.fault_bits = get_u16(&f.data[2]);
+  s.first_cause = f.data[4];
+  s.scene_generation = f.data[5];
+  s.link_errors = get_u16(&f.data[6]);
   return true;
 }
 
@@ -185,6 +194,8 @@ const char* abort_text(std::uint32_t code) {
     case abort_code::kLength: return "data type does not match, length mismatch";
     case abort_code::kNoSubIndex: return "sub-index does not exist";
     case abort_code::kRange: return "value range of parameter exceeded";
+    case abort_code::kValueTooHigh: return "value of parameter written too high";
+    case abort_code::kValueTooLow: return "value of parameter written too low";
     case abort_code::kGeneral: return "general error";
     case abort_code::kDeviceState: return "not possible in the present device state";
     default: return "unknown abort code";

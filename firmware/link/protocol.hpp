@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "firmware/core/fault.hpp"
 #include "firmware/link/frame.hpp"
 
 namespace exo::link {
@@ -29,6 +30,7 @@ enum class Function : std::uint16_t {
   kRpdo4 = 0x500,
   kSdoTx = 0x580,  // server -> client (firmware answers)
   kSdoRx = 0x600,  // client -> server (host requests)
+  kStatusTpdo = 0x680,  // the node status TPDO (not in CiA 301's pre-defined set)
   kHeartbeat = 0x700,
 };
 
@@ -89,19 +91,35 @@ constexpr double from_scaled(I raw, double lsb) {
 }
 
 // ------------------------------------------------------------------------------- heartbeat
-// Firmware heartbeat (0x700+N), 8 bytes; byte 0 is the CiA 301 state, the rest is ours.
+// Heartbeat (0x700+N), 1 byte: the CiA 301 NMT state. Every heartbeat the node sends,
+// boot-up included, is 1 byte: CANopenNode's consumer (301/CO_HBconsumer.c) drops any other length.
 struct Heartbeat {
   NmtState nmt = NmtState::kBootUp;
-  std::uint8_t supervisor_state = 0;  // exo::app::SupervisorState
-  std::uint16_t fault_bits = 0;       // exo::FaultSet bits (Fault numbering, fault.hpp)
-  std::uint8_t first_cause = 0xFF;    // exo::Fault of the first latched cause, 0xFF none
-  std::uint8_t scene_generation = 0;  // counts admitted scenes (mod 256)
-  std::uint16_t link_errors = 0;      // sum of the link's error counters (saturating)
 };
 CanFrame encode(const Heartbeat& h, std::uint8_t node);
-// Host heartbeat (0x700+host): only byte 0 is read. kStopped from the host is a clean goodbye
-// that disarms the firmware's heartbeat watchdog.
-bool decode(const CanFrame& f, Heartbeat& h);  // false: too short
+// Host heartbeat (0x700+host). false: not 1 byte (CiA 301). kStopped from the host is a clean
+// goodbye that disarms the firmware's heartbeat watchdog.
+bool decode(const CanFrame& f, Heartbeat& h);
+
+// ----------------------------------------------------------------------------- status TPDO
+// What the 8-byte heartbeat used to carry, now a TPDO of its own (0x680+N, outside CiA 301's
+// pre-defined set, which has 4 TPDOs; telemetry uses them). Sent in operational when a field
+// changes (at most once per kStatusInhibitNs, CiA 301's PDO inhibit time) and on entering
+// operational; the same values are in object 0x2000.
+// 8 bytes: u8 supervisor state, u8 NMT state, u16 fault bits, u8 first cause (0xFF none),
+// u8 scene generation (mod 256), u16 link error sum (saturating).
+struct NodeStatus {
+  std::uint8_t supervisor_state = 0;  // exo::app::SupervisorState
+  std::uint8_t nmt_state = 0;
+  std::uint16_t fault_bits = 0;       // exo::FaultSet bits (Fault numbering, fault.hpp)
+  std::uint8_t first_cause = 0xFF;
+  std::uint8_t scene_generation = 0;
+  std::uint16_t link_errors = 0;
+  friend constexpr bool operator==(const NodeStatus&, const NodeStatus&) = default;
+};
+inline constexpr std::uint64_t kStatusInhibitNs = 10'000'000;
+CanFrame encode(const NodeStatus& s, std::uint8_t node);
+bool decode(const CanFrame& f, NodeStatus& s);  // false: not 8 bytes
 
 // ---------------------------------------------------------------------------------------- EMCY
 // 8 bytes: u16 error code, u8 error register (CiA 301), then ours:
@@ -169,6 +187,10 @@ constexpr const char* to_string(LinkEvent e) {
 
 inline constexpr std::uint8_t kEmcyKindLinkBase = 0x80;
 inline constexpr std::uint8_t kEmcyKindReset = 0xFF;
+// The fault numbers fit the wire: 16 fault bits in the status TPDO and TPDO3, a kind byte below
+// the link events' base in the EMCY.
+static_assert(static_cast<unsigned>(Fault::kCount) <= 16, "fault bits travel as u16 (status TPDO, TPDO3)");
+static_assert(static_cast<unsigned>(Fault::kCount) < kEmcyKindLinkBase, "an EMCY kind byte holds every fault number");
 
 struct Emcy {
   std::uint16_t code = 0;
@@ -269,7 +291,9 @@ inline constexpr std::uint32_t kReadOnly = 0x06010002;
 inline constexpr std::uint32_t kNoObject = 0x06020000;
 inline constexpr std::uint32_t kLength = 0x06070010;
 inline constexpr std::uint32_t kNoSubIndex = 0x06090011;
-inline constexpr std::uint32_t kRange = 0x06090030;
+inline constexpr std::uint32_t kRange = 0x06090030;  // value range exceeded (neither bound: an invalid value)
+inline constexpr std::uint32_t kValueTooHigh = 0x06090031;
+inline constexpr std::uint32_t kValueTooLow = 0x06090032;
 inline constexpr std::uint32_t kGeneral = 0x08000000;
 inline constexpr std::uint32_t kDeviceState = 0x08000022;
 // A scene that decoded but failed a field check: low 16 bits = the field id (scene_codec.hpp).

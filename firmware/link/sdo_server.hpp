@@ -15,7 +15,8 @@ namespace exo::link {
 // What the server reads and writes; implemented by the application glue.
 class ObjectDictionary {
  public:
-  // 0 or an abort code. size: bytes of the value (1, 2 or 4).
+  // 0 or an abort code. size: bytes of the value (1, 2 or 4); on write 0 when the client did
+  // not indicate the size (the expedited s bit clear).
   virtual std::uint32_t read(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) = 0;
   virtual std::uint32_t write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) = 0;
   // A string object (segmented upload) or nullptr.
@@ -58,6 +59,12 @@ class SdoServer {
  private:
   enum class State : std::uint8_t { kIdle, kDownload, kUpload };
   CanFrame abort(std::uint16_t index, std::uint8_t sub, std::uint32_t code);
+  // One handler per client command specifier; each returns the answer.
+  CanFrame initiate_download(const CanFrame& req, ObjectDictionary& od);
+  CanFrame download_segment(const CanFrame& req, ObjectDictionary& od);
+  CanFrame initiate_upload(const CanFrame& req, ObjectDictionary& od);
+  CanFrame upload_segment(const CanFrame& req);
+  CanFrame segment_ack(std::uint8_t toggle) const;
   std::uint32_t tx_id() const { return cob_id(Function::kSdoTx, node_); }
 
   std::uint8_t* buf_;

@@ -114,87 +114,74 @@ LineAssembler::Event LineAssembler::push(char c) {
   return Event::kNone;
 }
 
+namespace {
+constexpr const char* kOk = "\r";
+constexpr const char* kErr = "\a";
+Device::Outcome refused() {
+  Device::Outcome o;
+  o.reply = kErr;
+  o.error = true;
+  return o;
+}
+Device::Outcome ok(const char* reply = kOk) {
+  Device::Outcome o;
+  o.reply = reply;
+  return o;
+}
+}  // namespace
+
 Device::Outcome Device::handle_line(const char* line, std::size_t n) {
-  Outcome o;
-  static constexpr const char* kOk = "\r";
-  static constexpr const char* kErr = "\a";
-  auto fail = [&]() {
-    o.reply = kErr;
-    o.error = true;
-    return o;
-  };
-  if (n == 0) return o;  // nothing to answer
+  if (n == 0) return Outcome{};  // nothing to answer
   const char c = line[0];
+  if (c == 't' || c == 'T' || c == 'r' || c == 'R') return frame_line(line, n);
+  return command_line(line, n);
+}
+
+Device::Outcome Device::frame_line(const char* line, std::size_t n) {
+  Outcome o;
+  if (!open_ || listen_only_) return refused();
+  if (!parse_frame(line, n, o.f)) return refused();
+  o.frame = true;
+  o.reply = (line[0] == 't' || line[0] == 'r') ? "z\r" : "Z\r";
+  return o;
+}
+
+Device::Outcome Device::command_line(const char* line, std::size_t n) {
+  const char c = line[0];
+  std::uint32_t v = 0;
   switch (c) {
-    case 't':
-    case 'T':
-    case 'r':
-    case 'R': {
-      if (!open_ || listen_only_) return fail();
-      if (!parse_frame(line, n, o.f)) return fail();
-      o.frame = true;
-      o.reply = (c == 't' || c == 'r') ? "z\r" : "Z\r";
-      return o;
-    }
     case 'S':
-      if (n != 2 || line[1] < '0' || line[1] > '9') return fail();
+      if (n != 2 || line[1] < '0' || line[1] > '9') return refused();
       bitrate_index_ = line[1] - '0';
-      o.reply = kOk;
-      return o;
-    case 's': {
-      std::uint32_t v = 0;
-      if (n != 5 || !parse_hex(line + 1, 4, v)) return fail();
-      o.reply = kOk;
-      return o;
-    }
+      return ok();
+    case 's': return n == 5 && parse_hex(line + 1, 4, v) ? ok() : refused();
     case 'O':
     case 'L':
-      if (n != 1) return fail();
+      if (n != 1) return refused();
       open_ = true;
       listen_only_ = (c == 'L');
-      o.reply = kOk;
-      return o;
+      return ok();
     case 'C':
-      if (n != 1) return fail();
+      if (n != 1) return refused();
       open_ = false;
       listen_only_ = false;
-      o.reply = kOk;
-      return o;
+      return ok();
     case 'F':
-      if (n != 1) return fail();
+      if (n != 1) return refused();
       std::snprintf(reply_, sizeof reply_, "F%02X\r", status_flags_);
-      o.reply = reply_;
-      return o;
-    case 'V':
-      if (n != 1) return fail();
-      o.reply = "V1013\r";  // hardware 10, software 13: python-can reads two decimal pairs
-      return o;
-    case 'v':
-      if (n != 1) return fail();
-      o.reply = "v1013\r";
-      return o;
-    case 'N':
-      if (n != 1) return fail();
-      o.reply = "NEXO1\r";  // python-can takes the four characters after N
-      return o;
+      return ok(reply_);
+    case 'V': return n == 1 ? ok("V1013\r") : refused();  // hardware 10, software 13: python-can reads two decimal pairs
+    case 'v': return n == 1 ? ok("v1013\r") : refused();
+    case 'N': return n == 1 ? ok("NEXO1\r") : refused();  // python-can takes the four characters after N
     case 'Z':
-      if (n != 2 || (line[1] != '0' && line[1] != '1')) return fail();
+      if (n != 2 || (line[1] != '0' && line[1] != '1')) return refused();
       timestamps_ = line[1] == '1';
-      o.reply = kOk;
-      return o;
+      return ok();
     case 'M':
-    case 'm': {
-      std::uint32_t v = 0;
-      if (n != 9 || !parse_hex(line + 1, 8, v)) return fail();
-      o.reply = kOk;  // acceptance filters are a controller matter; this device takes all
-      return o;
-    }
-    case 'U':
-      if (n != 2 || line[1] < '0' || line[1] > '6') return fail();
-      o.reply = kOk;
-      return o;
-    default:
-      return fail();
+    case 'm':  // acceptance filters are a controller matter; this device takes all
+      return n == 9 && parse_hex(line + 1, 8, v) ? ok() : refused();
+    case 'U': return n == 2 && line[1] >= '0' && line[1] <= '6' ? ok() : refused();
+    default: return refused();
   }
 }
 

@@ -70,6 +70,9 @@ class Device {
   void close() { open_ = false; }
 
  private:
+  // handle_line's two halves: frames (t, T, r, R) and the configuration and query commands.
+  Outcome frame_line(const char* line, std::size_t n);
+  Outcome command_line(const char* line, std::size_t n);
   bool open_ = false;
   bool listen_only_ = false;
   bool timestamps_ = false;

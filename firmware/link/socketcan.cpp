@@ -95,6 +95,43 @@ Rx SocketCanTransport::receive() {
   return r;
 }
 
+Rx SocketCanTransport::error_frame(const can_frame& k) {
+  Rx r;
+  counters_.error_frames.inc();
+  r.kind = Rx::Kind::kEvent;
+  if (k.can_id & CAN_ERR_BUSOFF) {
+    if (!bus_off_) counters_.bus_off.inc();
+    bus_off_ = true;
+    tx_count_ = 0;  // stale frames are not replayed after recovery
+    r.kind = Rx::Kind::kNone;  // reported when the controller is back (RESTARTED)
+    return r;
+  }
+  if (k.can_id & CAN_ERR_RESTARTED) {
+    const bool was = bus_off_;
+    bus_off_ = false;
+    if (was) {
+      r.event = LinkEvent::kBusOff;
+      return r;
+    }
+    r.kind = Rx::Kind::kNone;
+    return r;
+  }
+  if (k.can_id & CAN_ERR_CRTL) {
+    if (k.data[1] & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)) {
+      counters_.rx_overruns.inc();
+      r.event = LinkEvent::kRxOverrun;
+      return r;
+    }
+    if (k.data[1] & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) {
+      counters_.error_passive.inc();
+      r.event = LinkEvent::kErrorPassive;
+      return r;
+    }
+  }
+  r.kind = Rx::Kind::kNone;  // warnings and TX timeouts: counted as error frames only
+  return r;
+}
+
 Rx SocketCanTransport::receive_one(bool& more) {
   more = false;
   Rx r;
@@ -115,41 +152,7 @@ Rx SocketCanTransport::receive_one(bool& more) {
     r.event = LinkEvent::kBadLength;
     return r;
   }
-  if (k.can_id & CAN_ERR_FLAG) {
-    counters_.error_frames.inc();
-    r.kind = Rx::Kind::kEvent;
-    if (k.can_id & CAN_ERR_BUSOFF) {
-      if (!bus_off_) counters_.bus_off.inc();
-      bus_off_ = true;
-      tx_count_ = 0;  // stale frames are not replayed after recovery
-      r.kind = Rx::Kind::kNone;  // reported when the controller is back (RESTARTED)
-      return r;
-    }
-    if (k.can_id & CAN_ERR_RESTARTED) {
-      const bool was = bus_off_;
-      bus_off_ = false;
-      if (was) {
-        r.event = LinkEvent::kBusOff;
-        return r;
-      }
-      r.kind = Rx::Kind::kNone;
-      return r;
-    }
-    if (k.can_id & CAN_ERR_CRTL) {
-      if (k.data[1] & (CAN_ERR_CRTL_RX_OVERFLOW | CAN_ERR_CRTL_TX_OVERFLOW)) {
-        counters_.rx_overruns.inc();
-        r.event = LinkEvent::kRxOverrun;
-        return r;
-      }
-      if (k.data[1] & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) {
-        counters_.error_passive.inc();
-        r.event = LinkEvent::kErrorPassive;
-        return r;
-      }
-    }
-    r.kind = Rx::Kind::kNone;  // warnings and TX timeouts: counted as error frames only
-    return r;
-  }
+  if (k.can_id & CAN_ERR_FLAG) return error_frame(k);
   CanFrame f;
   f.extended = (k.can_id & CAN_EFF_FLAG) != 0;
   f.remote = (k.can_id & CAN_RTR_FLAG) != 0;

@@ -9,6 +9,8 @@
 
 #include "firmware/link/transport.hpp"
 
+struct can_frame;  // <linux/can.h>, included by the .cpp only
+
 namespace exo::link {
 
 struct CanFilter {
@@ -38,6 +40,7 @@ class SocketCanTransport final : public Transport {
  private:
   bool accepts(std::uint32_t id) const;
   Rx receive_one(bool& more);
+  Rx error_frame(const ::can_frame& k);  // bus-off, restart, controller state
   bool write_one(const CanFrame& f);  // false: would block (kept queued)
 
   int fd_ = -1;

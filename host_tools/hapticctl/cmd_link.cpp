@@ -1,5 +1,4 @@
 // hapticctl status, nmt, log and stream.
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -18,9 +17,6 @@ namespace hapticctl {
 using namespace exo::link;
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 double parse_positive(const char* s, const char* what) {
   char* end = nullptr;
@@ -60,7 +56,10 @@ int cmd_status(int argc, char**) {
     if (!r.ok()) throw std::runtime_error("reading 0x" + std::to_string(i) + ": " + describe_abort(r.abort));
     return r.value;
   };
+  // The current states (0x2000:1 and :5), not the heartbeat's, which may be a period old.
   const std::uint32_t faults = rd(od::kSupervisor, 2), first = rd(od::kSupervisor, 3), latches = rd(od::kSupervisor, 4);
+  const auto nmt = static_cast<NmtState>(rd(od::kSupervisor, 5));
+  const auto sup = static_cast<std::uint8_t>(rd(od::kSupervisor, 1));
   const std::uint32_t ticks = rd(od::kTiming, 1), missed = rd(od::kTiming, 2), wmax = rd(od::kTiming, 3),
                       wmean = rd(od::kTiming, 4), fmax = rd(od::kTiming, 5);
   const std::uint32_t gen = rd(od::kSceneStatus, 3), crc = rd(od::kSceneStatus, 2), refused = rd(od::kSceneStatus, 4),
@@ -83,7 +82,7 @@ int cmd_status(int argc, char**) {
                 "\"latches\": %u, \"scene_generation\": %u, \"scene_crc\": %u, \"scenes_refused\": %u, \"last_verdict\": %u, "
                 "\"telemetry_divider\": %u, \"timing\": {\"ticks\": %u, \"missed\": %u, \"wake_max_us\": %u, "
                 "\"wake_mean_us\": %u, \"link_max_frames_per_tick\": %u}, \"counters\": {",
-                json_escape(name).c_str(), link.node(), to_string(hb.nmt), supervisor_state_name(hb.supervisor_state),
+                json_escape(name).c_str(), link.node(), to_string(nmt), supervisor_state_name(sup),
                 faults, first, latches, gen, crc, refused, verdict, tdiv, ticks, missed, wmax, wmean, fmax);
     for (unsigned i = 0; i < nc; ++i)
       std::printf("%s\"%s\": %u", i ? ", " : "", to_string(static_cast<LinkCounter>(i)), cnt[i]);
@@ -92,8 +91,8 @@ int cmd_status(int argc, char**) {
     std::printf("}}\n");
     return 0;
   }
-  std::printf("%s, node %u: NMT %s, supervisor %s\n", name.c_str(), link.node(), to_string(hb.nmt),
-              supervisor_state_name(hb.supervisor_state));
+  std::printf("%s, node %u: NMT %s, supervisor %s\n", name.c_str(), link.node(), to_string(nmt),
+              supervisor_state_name(sup));
   std::printf("faults 0x%08x (latched %u times)", faults, latches);
   for (unsigned i = 0; i < static_cast<unsigned>(exo::Fault::kCount); ++i)
     if ((faults >> i) & 1u) std::printf(" [%s]", exo::to_string(static_cast<exo::Fault>(i)));
@@ -146,10 +145,11 @@ int cmd_nmt(int argc, char** argv) {
     }
     Heartbeat hb;
     if (f.id == cob_id(Function::kHeartbeat, link.node()) && decode(f, hb) && hb.nmt == c->expect) {
+      const SdoResult r = link.sdo_read(od::kSupervisor, 1);  // the heartbeat carries only the NMT state
+      const char* sup = r.ok() ? supervisor_state_name(static_cast<std::uint8_t>(r.value)) : "?";
       if (globals().json) std::printf("{\"nmt\": \"%s\", \"ok\": true, \"state\": \"%s\", \"supervisor\": \"%s\"}\n", c->name,
-                                      to_string(hb.nmt), supervisor_state_name(hb.supervisor_state));
-      else std::printf("nmt %s: node %u %s, supervisor %s\n", c->name, link.node(), to_string(hb.nmt),
-                       supervisor_state_name(hb.supervisor_state));
+                                      to_string(hb.nmt), sup);
+      else std::printf("nmt %s: node %u %s, supervisor %s\n", c->name, link.node(), to_string(hb.nmt), sup);
       return 0;
     }
   }
@@ -211,10 +211,8 @@ int cmd_log(int argc, char** argv) {
   LinkClient link(require_link());
   TelemetrySink sink(link.node(), csv, true);
   link.set_frame_hook([&](const CanFrame& f) { sink.feed(f); });
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   const double end = duration > 0 ? LinkClient::now_s() + duration : 1e300;
-  while (!g_stop && LinkClient::now_s() < end) link.pump(std::min(0.1, end - LinkClient::now_s()));
+  while (!LinkClient::interrupted() && LinkClient::now_s() < end) link.pump(std::min(0.1, end - LinkClient::now_s()));
   std::fprintf(stderr, "log: %llu telemetry samples, %llu EMCY, firmware t %.3f..%.3f s\n",
                static_cast<unsigned long long>(sink.rows), static_cast<unsigned long long>(sink.emcys), sink.first_t, sink.last_t);
   if (sink.rows == 0) {
@@ -255,15 +253,13 @@ int cmd_stream(int argc, char** argv) {
       fb.valid = true;
     }
   });
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   const double period = 1.0 / rate;
   const double t0 = LinkClient::now_s();
   std::uint16_t seq = 0;
   std::uint64_t sent = 0;
   double next = t0;
   double pos = 0, vel = 0, pmin = 1e9, pmax = -1e9;
-  while (!g_stop) {
+  while (!LinkClient::interrupted()) {
     const double now = LinkClient::now_s();
     const double t = now - t0;
     if (duration > 0 && t >= duration) break;

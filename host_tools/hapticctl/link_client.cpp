@@ -1,6 +1,7 @@
 #include "host_tools/hapticctl/link_client.hpp"
 
 #include <poll.h>
+#include <signal.h>
 #include <time.h>
 
 #include <algorithm>
@@ -26,6 +27,22 @@ const std::string& require_link() {
   return globals().link;
 }
 
+namespace {
+volatile sig_atomic_t g_interrupted = 0;
+void on_signal(int) { g_interrupted = 1; }
+
+// No SA_RESTART: a signal ends the poll() a wait is in, so the goodbye goes out at once.
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+}  // namespace
+
+bool LinkClient::interrupted() { return g_interrupted != 0; }
+
 double LinkClient::now_s() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -33,6 +50,7 @@ double LinkClient::now_s() {
 }
 
 LinkClient::LinkClient(const std::string& spec, bool heartbeat) : heartbeat_(heartbeat) {
+  install_signal_handlers();
   char why[128];
   if (!parse_link_spec(spec.c_str(), spec_, why, sizeof why)) throw std::runtime_error("--link " + spec + ": " + why);
   if (spec_.kind == LinkSpec::Kind::kPty)
@@ -107,6 +125,7 @@ void LinkClient::flush(double timeout_s) {
 bool LinkClient::recv(CanFrame& f, double timeout_s) {
   const double end = now_s() + timeout_s;
   for (;;) {
+    if (interrupted()) throw Interrupted();
     service();
     const Rx r = t_->receive();
     if (r.kind == Rx::Kind::kFrame) {
@@ -126,8 +145,12 @@ bool LinkClient::recv(CanFrame& f, double timeout_s) {
 void LinkClient::pump(double timeout_s) {
   const double end = now_s() + timeout_s;
   CanFrame f;
-  while (now_s() < end) {
-    if (recv(f, end - now_s()) && hook_) hook_(f);
+  try {
+    while (now_s() < end) {
+      if (recv(f, end - now_s()) && hook_) hook_(f);
+    }
+  } catch (const Interrupted&) {
+    // The caller's loop checks interrupted() and ends as it would at its duration.
   }
 }
 

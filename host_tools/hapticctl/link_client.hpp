@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,13 @@ namespace hapticctl {
 
 using exo::link::CanFrame;
 
+// Thrown out of a link wait when SIGINT or SIGTERM arrived: the LinkClient's destructor then
+// says goodbye (host heartbeat "stopped"), so the firmware stops watching and the rig stays
+// in the state it was in. main() exits 130.
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+
 struct SdoResult {
   std::uint32_t abort = 0;  // 0: success
   std::uint32_t value = 0;
@@ -28,6 +36,8 @@ struct SdoResult {
 
 class LinkClient {
  public:
+  // Installs the SIGINT/SIGTERM handler (every command that produces the host heartbeat
+  // must leave with a goodbye).
   explicit LinkClient(const std::string& spec, bool heartbeat = true);
   ~LinkClient();  // a goodbye heartbeat (state stopped), then the transport is closed
   LinkClient(const LinkClient&) = delete;
@@ -37,9 +47,12 @@ class LinkClient {
   const exo::link::LinkSpec& spec() const { return spec_; }
   void send(const CanFrame& f);
   // Waits up to timeout_s for the next frame (heartbeat production continues meanwhile).
+  // Throws Interrupted after a SIGINT or SIGTERM.
   bool recv(CanFrame& f, double timeout_s);
-  // Receives until timeout_s, handing every frame to the hook.
+  // Receives until timeout_s (or a signal: it returns early), handing every frame to the hook.
   void pump(double timeout_s);
+  // A SIGINT or SIGTERM arrived since a LinkClient was made.
+  static bool interrupted();
   void set_frame_hook(std::function<void(const CanFrame&)> h) { hook_ = std::move(h); }
   void flush(double timeout_s = 1.0);
 

@@ -6,6 +6,7 @@
 
 #include "host_tools/hapticctl/cli_globals.hpp"
 #include "host_tools/hapticctl/commands.hpp"
+#include "host_tools/hapticctl/link_client.hpp"
 
 namespace hapticctl {
 // Declarations of the sub-commands (definitions in cmd_*.cpp).
@@ -19,6 +20,9 @@ int cmd_stream(int argc, char** argv);
 int cmd_log(int argc, char** argv);
 int cmd_status(int argc, char** argv);
 int cmd_nmt(int argc, char** argv);
+int cmd_sdo(int argc, char** argv);
+int cmd_eds(int argc, char** argv);
+int cmd_od_table(int argc, char** argv);
 }  // namespace hapticctl
 
 namespace {
@@ -30,6 +34,9 @@ const hapticctl::Command kCommands[] = {
     {"log", &hapticctl::cmd_log, "[--csv FILE] [--duration S]: telemetry as CSV (with units) or live lines"},
     {"status", &hapticctl::cmd_status, "state, faults, scene, timing statistics and link counters"},
     {"nmt", &hapticctl::cmd_nmt, "start|stop|preop|reset|reset-comm"},
+    {"sdo", &hapticctl::cmd_sdo, "read INDEX[:SUB] | write INDEX[:SUB] VALUE: any object (INDEX hex)"},
+    {"eds", &hapticctl::cmd_eds, "[--board NAME]: the CiA 306 EDS of the object dictionary, to stdout"},
+    {"od-table", &hapticctl::cmd_od_table, "the object table of docs/link.md (markdown), to stdout"},
     {"help", nullptr, "this text"},
     {"stability", hapticctl::cmd_stability, "stability limits of a scene file or a wall (--k --b) [--json]"},
     {"rootlocus", &hapticctl::cmd_rootlocus, "root locus of a section 4.3 admittance (--model 4.19|4.20|4.24) [--csv] [--json]"},
@@ -76,6 +83,9 @@ int main(int argc, char** argv) {
     if (c.fn && !std::strcmp(argv[i], c.name)) {
       try {
         return c.fn(argc - i, argv + i);
+      } catch (const hapticctl::Interrupted&) {
+        std::fprintf(stderr, "hapticctl %s: interrupted (goodbye sent, the rig's state unchanged)\n", c.name);
+        return 130;
       } catch (const std::exception& e) {
         std::fprintf(stderr, "hapticctl %s: %s\n", c.name, e.what());
         return 1;

@@ -17,6 +17,7 @@
 
 #include "firmware/app/link_task.hpp"
 #include "firmware/link/scene_codec.hpp"
+#include "tests/support/link_rig.hpp"
 
 using namespace exo;
 using namespace exo::link;
@@ -24,163 +25,7 @@ using exo::app::LinkTask;
 using exo::app::Supervisor;
 using exo::app::SupervisorState;
 
-namespace {
-
-constexpr std::uint64_t kMs = 1'000'000;
-
-struct CanRig {
-  int peer = -1;
-  SocketCanTransport can;
-  LinkTask link;
-  Supervisor sup;
-  app::TelemetrySample tel;
-  exec::TickInfo tick{0, 0, 0};
-  std::uint64_t now = 1'000 * kMs;
-  LinkSpec spec;
-
-  CanRig() {
-    int sv[2];
-    EXPECT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
-    peer = sv[1];
-    const CanFilter f[3] = {{0x000, 0x7FF}, {1, 0x07F}, {0x77F, 0x7FF}};
-    EXPECT_EQ(can.adopt(sv[0], f, 3), Status::kOk);
-    spec.kind = LinkSpec::Kind::kCan;
-    link.attach(can, spec);
-    sup.init_done();
-    step();  // boot-up
-    drain();
-  }
-  ~CanRig() {
-    link.close();
-    ::close(peer);
-  }
-  bool carrier = true;  // the board's Platform::link_up()
-  void step(std::uint64_t dt_ns = kMs) {
-    link.run(sup, tel, tick, now, carrier);
-    tick.slot += 1;
-    tick.deadline_ns += kMs;
-    tick.wake_ns = tick.deadline_ns;
-    now += dt_ns;
-  }
-  void put(const CanFrame& f) {
-    can_frame k{};
-    k.can_id = f.id;
-    k.can_dlc = f.len;
-    std::memcpy(k.data, f.data.data(), 8);
-    ASSERT_EQ(::write(peer, &k, sizeof k), static_cast<ssize_t>(sizeof k));
-  }
-  void put_raw(canid_t id, std::uint8_t dlc, std::initializer_list<std::uint8_t> d = {}) {
-    can_frame k{};
-    k.can_id = id;
-    k.can_dlc = dlc;
-    std::size_t i = 0;
-    for (auto b : d) k.data[i++] = b;
-    ASSERT_EQ(::write(peer, &k, sizeof k), static_cast<ssize_t>(sizeof k));
-  }
-  std::vector<CanFrame> drain() {
-    std::vector<CanFrame> out;
-    can_frame k{};
-    while (::recv(peer, &k, sizeof k, MSG_DONTWAIT) == static_cast<ssize_t>(sizeof k)) {
-      CanFrame f = make_frame(k.can_id & CAN_SFF_MASK, k.can_dlc);
-      std::memcpy(f.data.data(), k.data, 8);
-      out.push_back(f);
-    }
-    return out;
-  }
-  // The frames the firmware answers with after one more tick.
-  std::vector<CanFrame> exchange(const CanFrame& f) {
-    put(f);
-    step();
-    return drain();
-  }
-  static const CanFrame* find(const std::vector<CanFrame>& v, std::uint32_t id) {
-    for (const auto& f : v)
-      if (f.id == id) return &f;
-    return nullptr;
-  }
-  static bool has_emcy(const std::vector<CanFrame>& v, std::uint16_t code) {
-    for (const auto& f : v)
-      if (f.id == 0x081 && get_u16(f.data.data()) == code) return true;
-    return false;
-  }
-  void nmt(NmtCommand c) {
-    CanFrame f = make_frame(0, 2);
-    f.data[0] = static_cast<std::uint8_t>(c);
-    f.data[1] = 1;
-    put(f);
-    step();
-  }
-  std::uint32_t count(LinkCounter c) const { return link.counter(c); }
-  // NMT start, then one host heartbeat (operational) arms the watchdog; returns that heartbeat.
-  CanFrame start_with_host_heartbeat() {
-    nmt(NmtCommand::kStart);
-    CanFrame hb = make_frame(0x77F, 1);
-    hb.data[0] = 0x05;
-    exchange(hb);
-    return hb;
-  }
-
-  // SDO client helpers.
-  CanFrame sdo(std::uint8_t cmd, std::uint16_t idx, std::uint8_t sub, std::uint32_t v) {
-    const auto out = exchange(sdo::encode_sdo(0x601, cmd, idx, sub, v));
-    const CanFrame* r = find(out, 0x581);
-    EXPECT_NE(r, nullptr);
-    return r ? *r : CanFrame{};
-  }
-  // Returns the abort code of the last answer (0 if accepted).
-  std::uint32_t download(const std::vector<std::uint8_t>& blob, int repeat_segment = -1) {
-    CanFrame r = sdo(0x21, od::kSceneData, 1, static_cast<std::uint32_t>(blob.size()));
-    if (r.data[0] == 0x80) return get_u32(&r.data[4]);
-    std::uint8_t t = 0;
-    int seg = 0;
-    for (std::size_t off = 0; off < blob.size(); ++seg) {
-      const std::size_t n = std::min<std::size_t>(7, blob.size() - off);
-      const bool last = off + n == blob.size();
-      const std::uint8_t cmd = static_cast<std::uint8_t>(t | ((7 - n) << 1) | (last ? 1 : 0));
-      auto out = exchange(sdo::encode_segment(0x601, cmd, blob.data() + off, n));
-      if (seg == repeat_segment) out = exchange(sdo::encode_segment(0x601, cmd, blob.data() + off, n));
-      const CanFrame* a = find(out, 0x581);
-      if (!a) return 0xFFFFFFFF;
-      if (a->data[0] == 0x80) return get_u32(&a->data[4]);
-      off += n;
-      t ^= 0x10;
-    }
-    return 0;
-  }
-  std::string upload_string(std::uint16_t idx, std::uint8_t sub) {
-    CanFrame r = sdo(0x40, idx, sub, 0);
-    std::string s;
-    std::uint8_t t = 0;
-    for (int i = 0; i < 100 && r.data[0] != 0x80; ++i) {
-      r = sdo(static_cast<std::uint8_t>(0x60 | t), 0, 0, 0);
-      const unsigned n = 7u - ((r.data[0] >> 1) & 7u);
-      s.append(reinterpret_cast<const char*>(&r.data[1]), n);
-      if (r.data[0] & 1) break;
-      t ^= 0x10;
-    }
-    return s;
-  }
-};
-
-control::Scene wall_scene(double k) {
-  control::Scene s{};
-  control::set_name(s.name, "wall");
-  s.count = 1;
-  s.prims[0].kind = control::PrimitiveKind::kWall;
-  control::set_name(s.prims[0].name, "floor");
-  s.prims[0].wall.pos_m = -0.1;
-  s.prims[0].wall.k_npm = k;
-  s.prims[0].wall.b_nspm = 2.0;
-  return s;
-}
-
-std::vector<std::uint8_t> blob_of(const control::Scene& s) {
-  std::vector<std::uint8_t> b(kSceneMaxBytes);
-  b.resize(serialize_scene(s, b.data(), b.size()));
-  return b;
-}
-
-}  // namespace
+using namespace exo::test;
 
 TEST(LinkTask, BootsAndObeysNmt) {
   CanRig r;
@@ -192,8 +37,12 @@ TEST(LinkTask, BootsAndObeysNmt) {
   const auto out = r.drain();
   const CanFrame* hb = CanRig::find(out, 0x701);
   ASSERT_NE(hb, nullptr);
+  EXPECT_EQ(hb->len, 1u);        // CiA 301: the heartbeat is the state byte alone
   EXPECT_EQ(hb->data[0], 0x05);  // operational
-  EXPECT_EQ(hb->data[1], static_cast<std::uint8_t>(SupervisorState::kActive));
+  const CanFrame* st = CanRig::find(out, 0x681);  // the status TPDO carries the rest
+  ASSERT_NE(st, nullptr);
+  EXPECT_EQ(st->data[0], static_cast<std::uint8_t>(SupervisorState::kActive));
+  EXPECT_EQ(st->data[1], 0x05);
   EXPECT_NE(CanRig::find(out, 0x381), nullptr);  // telemetry flows in operational
   r.nmt(NmtCommand::kStop);
   EXPECT_EQ(r.sup.state(), SupervisorState::kReady);
@@ -496,7 +345,7 @@ TEST(LinkTaskSlcan, BadBytesAreAnsweredWithBelAndCounted) {
   run(2);
   std::string got = read_all();
   EXPECT_EQ(got.substr(0, 4), "\r\r\rt");  // empty line ignored; C, S8, O acknowledged
-  EXPECT_EQ(got.substr(3, 6), "t70180");  // then the boot-up heartbeat
+  EXPECT_EQ(got.substr(3, 7), "t701100");  // then the boot-up heartbeat: 1 byte, 0x00
   std::mt19937 rng(1);
   std::string junk;
   for (int i = 0; i < 3000; ++i) {
