@@ -328,4 +328,13 @@ def impedance_fit(a, runs):
             "stiffness_npm": [k]}
 
 
-ANALYSES = {"frequency_response": frequency_response, "impedance_fit": impedance_fit}
+def circle_reference(a, runs):
+    """The desired path of Fig. 2-14 for the panels: a = { fn = "circle_reference", radius_m = r }:
+    the circle through the start, centre r below it in y (CircleTrajectory)."""
+    ph = np.linspace(0.0, 2 * np.pi, 361)
+    r = a["radius_m"]
+    return {"dy_m": r * np.cos(ph) - r, "dz_m": r * np.sin(ph)}
+
+
+ANALYSES = {"frequency_response": frequency_response, "impedance_fit": impedance_fit,
+            "circle_reference": circle_reference}

@@ -84,9 +84,11 @@ void draw_frame(Image& img, const Box& b, const std::string& title, const std::s
   img.line(b.x0, b.y0 + b.h, b.x0 + b.w, b.y0 + b.h, kAxis);
   img.line(b.x0, b.y0, b.x0 + b.w, b.y0, kAxis);
   img.line(b.x0 + b.w, b.y0, b.x0 + b.w, b.y0 + b.h, kAxis);
-  img.text(b.x0, b.y0 - 22, title, kAxis, 2);
-  img.text(b.x0 - 8 - Image::text_width(unit), b.y0 + b.h / 2 + 8, unit, kAxis);
-  img.text(b.x0 + b.w - Image::text_width(x_unit), b.y0 + b.h + 20, x_unit, kAxis);
+  // The units go where no tick label is: the y unit in the title ("coil force [N]"), the x unit
+  // centred under the tick labels' row.
+  img.text(b.x0, b.y0 - 22, unit.empty() ? title : title + " [" + unit + "]", kAxis, 2);
+  const std::string xl = x_unit.empty() ? std::string() : "[" + x_unit + "]";
+  img.text(b.x0 + (b.w - Image::text_width(xl)) / 2, b.y0 + b.h + 20, xl, kAxis);
 }
 
 void draw_polyline(Image& img, const Box& b, std::span<const double> x, std::span<const double> y, Rgb c,
