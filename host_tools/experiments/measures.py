@@ -244,13 +244,13 @@ def analysis(run, outdir, tools, data):
     fn = ANALYSES.get(a.get("fn"))
     if fn is None:
         raise MeasureError(f"unknown analysis {a.get('fn')!r}")
-    data["cols"].update({f"an.{k}": np.asarray(v, dtype=float) for k, v in fn(a, tools["runs"]).items()})
+    data["cols"].update({f"an.{k}": np.asarray(v, dtype=float) for k, v in fn(a, tools["runs"], tools).items()})
     data["stdout"] = json.dumps({k: (list(map(float, v)) if np.ndim(v) else float(v))
                                  for k, v in data["cols"].items()}, sort_keys=True)
     return data
 
 
-def frequency_response(a, runs):
+def frequency_response(a, runs, tools):
     """Gain and phase of a measured sine against the commanded one, one run per frequency:
     a = { fn = "frequency_response", runs = [..], freqs_hz = [..], amp = A, column = "plant.x",
     from_s = settle time, tau_s = the coil's L/R, dt_s = the loop's period }. The complex amplitude
@@ -295,7 +295,7 @@ def _phasor(t, y, f, t0):
     return 2 * np.mean((y[m] - np.mean(y[m])) * np.exp(-2j * np.pi * f * t[m]))
 
 
-def impedance_fit(a, runs):
+def impedance_fit(a, runs, tools):
     """The hand's impedance along one axis from sine runs of the PUMA (Fig. 3-6): Z(f) = -F / X
     with X the wrist's motion and F the hand's force on the grip along the axis, both from the
     plant log; then the least-squares mass-spring-damper Re Z = k - m w^2, Im Z = b w.
@@ -328,7 +328,7 @@ def impedance_fit(a, runs):
             "stiffness_npm": [k]}
 
 
-def circle_reference(a, runs):
+def circle_reference(a, runs, tools):
     """The desired path of Fig. 2-14 for the panels: a = { fn = "circle_reference", radius_m = r }:
     the circle through the start, centre r below it in y (CircleTrajectory)."""
     ph = np.linspace(0.0, 2 * np.pi, 361)
@@ -336,5 +336,35 @@ def circle_reference(a, runs):
     return {"dy_m": r * np.cos(ph) - r, "dz_m": r * np.sin(ph)}
 
 
+def abbrev_accuracy(a, runs, tools):
+    """The abbreviated model's torque error along a run's joint trajectory (section 2.3.2):
+    a = { fn = "abbrev_accuracy", run = NAME, from_s, to_s, every = N }: every N-th plant-log row,
+    qd and qdd by central differences of the logged angles, `hapticctl dynamics --json` for the
+    full RNE's and the generated abbreviated model's torques. Per joint: the largest |tau| and
+    the largest error, also as % of that joint's and of the overall largest torque."""
+    import subprocess
+    c = runs[a["run"]]["cols"]
+    t = np.asarray(c["plant.time_s"])
+    q = np.stack([np.asarray(c[f"plant.puma_q{i}_rad"]) for i in range(1, 7)], axis=1)
+    qd = np.gradient(q, t, axis=0)
+    qdd = np.gradient(qd, t, axis=0)
+    rows = np.nonzero((t >= a["from_s"]) & (t <= a["to_s"]))[0][:: a.get("every", 1)]
+    full, abbr = [], []
+    for i in rows:
+        arg = lambda v: ",".join(f"{x:.9g}" for x in v)  # noqa: E731
+        out = subprocess.run([tools["hapticctl"], "dynamics", "--q", arg(q[i]), "--qd", arg(qd[i]), "--qdd", arg(qdd[i]),
+                              "--json"], capture_output=True, text=True, check=True).stdout
+        d = json.loads(out)
+        full.append(d["full"]["tau"])
+        abbr.append(d["abbrev"]["tau"])
+    full, abbr = np.array(full), np.array(abbr)
+    tmax = np.max(np.abs(full), axis=0)
+    err = np.max(np.abs(full - abbr), axis=0)
+    res = {"joint": np.arange(1, 7), "tau_max_nm": tmax, "err_max_nm": err, "err_pct_joint": 100 * err / tmax,
+           "err_pct_overall": 100 * err / np.max(tmax), "states": [len(rows)]}
+    res["err_pct_overall_max"] = [float(np.max(res["err_pct_overall"]))]
+    return res
+
+
 ANALYSES = {"frequency_response": frequency_response, "impedance_fit": impedance_fit,
-            "circle_reference": circle_reference}
+            "circle_reference": circle_reference, "abbrev_accuracy": abbrev_accuracy}
