@@ -32,6 +32,23 @@ def render(results, pictures_prefix):
            "`hapticctl`. The pictures are written to `build/experiments/` by the same run.", "",
            f"{len(results)} figures, {c['PASS']} quantities within tolerance, {c['FAIL']} outside, "
            f"{c['n/a']} not reproduced.", "",
+           "`make experiments` prints one line per figure and the summary, and exits 1 when a verdict fails",
+           "(2 for a bad experiment file, named as file:line:field). `EXPERIMENTS_ARGS='--only fig5_6'` runs",
+           "one; `--set fig5_6:press:scene.primitive.0.k_npm=2600` overrides a scenario or scene value of one",
+           "run (`integ_experiments` does this and expects Fig. 5-6 to fail).", "",
+           "An experiment file (`experiments/<id>.toml`, the id names the pictures):", "",
+           "```toml",
+           "[experiment]                 # id, figure, title, source (where in the dissertation), summary",
+           "[[run]]                      # name and one of: scenario (+ args, set, scene_set, plant_rate_hz),",
+           "                             #   hapticctl = [..], tool = [host tool, ..] ({out}: the run's folder),",
+           "                             #   analysis = { fn = .. } over earlier runs; expect_rc",
+           "[[quantity]]                 # name, run, measure (mean, max, min, absmax, p2p, rms, final, slope,",
+           "                             #   osc_p2p, falls, value_at, at_x, first_time, regex, json, ratio, diff,",
+           "                             #   not_reproduced), of / x = \"plant.<col>\", \"tele.<col>\", \"an.<col>\",",
+           "                             #   t_s = [t0, t1], where, scale, unit; dissertation (number) and",
+           "                             #   dissertation_text, source, tolerance = { rel, abs, min, max, equal }, why",
+           "[figure]                     # rows, cols, size; [[figure.panel]] title, axes with units, lines",
+           "```", "",
            "| figure | experiment | verdict | pictures |", "|---|---|---|---|"]
     for res in results:
         ex = res["spec"]["experiment"]

@@ -19,7 +19,7 @@ RUN_KEYS = {"name", "scenario", "args", "set", "scene_set", "plant_rate_hz", "ha
             "analysis"}
 QUANTITY_KEYS = {"name", "run", "measure", "of", "x", "t_s", "where", "window_s", "pattern", "field",
                  "num", "den", "unit", "scale", "dissertation", "dissertation_text", "source", "tolerance",
-                 "why", "reproduced", "threshold", "level", "value"}
+                 "why", "threshold", "level", "value"}
 TOLERANCE_KEYS = {"rel", "abs", "min", "max", "equal"}
 PANEL_KEYS = {"title", "x_label", "x_unit", "y_label", "y_unit", "line", "kind", "legend", "x_log", "y_log",
               "x_lim", "y_lim", "equal_axes", "text"}
