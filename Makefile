@@ -248,10 +248,12 @@ EXPERIMENTS_ARGS ?=
 EXPERIMENTS_RUN = $(PYTHON) host_tools/experiments/run.py --image $(IMAGE) --host-build $(HB) --out $(BUILD)/experiments \
                   --jobs $(NPROC) $(EXPERIMENTS_ARGS)
 experiments: $(IMAGE) $(HAPTICCTL) $(CLAYSIM) | $(DEPS_STAMP)
+	@$(if $(filter sim,$(BOARD)),,echo "experiments: the figures run on the sim board (BOARD=sim)"; exit 2)
 	@$(EXPERIMENTS_RUN) --check-doc docs/experiments.md
 
 # Rewrites docs/experiments.md from a fresh run (commit it with the change that moved a number).
 experiments-doc: $(IMAGE) $(HAPTICCTL) $(CLAYSIM) | $(DEPS_STAMP)
+	@$(if $(filter sim,$(BOARD)),,echo "experiments: the figures run on the sim board (BOARD=sim)"; exit 2)
 	@$(EXPERIMENTS_RUN) --write-doc docs/experiments.md
 
 # The EDS (CiA 306) of this board, and the committed generated files (the rig's EDS in docs/,

@@ -273,6 +273,10 @@ def main():
     print(f"experiments: {len(results)} figures, {counts['PASS']} quantities pass, {counts['FAIL']} fail, "
           f"{counts['n/a']} not reproduced; report {os.path.relpath(os.path.join(a.out, 'report.md'), ROOT)}")
     rc = 1 if counts["FAIL"] else 0
+    if (a.only or a.set or a.dir != os.path.join(ROOT, "experiments")) and (a.check_doc or a.write_doc):
+        # A subset or an override is not the committed report.
+        print("experiments: --only/--set/--dir: docs/experiments.md neither checked nor written")
+        return rc
     if a.check_doc:
         try:
             with open(a.check_doc) as f:
