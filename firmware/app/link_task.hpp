@@ -137,7 +137,7 @@ class LinkTask final : public link::VarStore {
   bool was_ready_ = false;
   bool booted_ = false;
 
-  std::uint8_t upload_[1024] = {};
+  std::uint8_t upload_[link::kSceneMaxBytes] = {};
   static_assert(sizeof(upload_) >= link::kSceneMaxBytes, "the upload buffer holds the largest scene");
   link::SdoServer sdo_{upload_, sizeof upload_, link::kDefaultNodeId};
   link::TableDictionary od_{*this};

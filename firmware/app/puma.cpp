@@ -54,7 +54,20 @@ void PumaApp::configure(const cp::AdmittanceConfig& cfg) {
 cp::AdmittanceConfig admittance_for_mass(const control::MassParams& m, const cp::AdmittanceConfig& b, bool* mass_raised,
                                          bool* speed_capped) {
   cp::AdmittanceConfig cfg = b;
-  cfg.mode = cp::AdmittanceMode::kAcceleration;
+  switch (m.mode) {
+    case control::MassMode::kVelocity: cfg.mode = cp::AdmittanceMode::kVelocity; break;
+    case control::MassMode::kPosition: cfg.mode = cp::AdmittanceMode::kPosition; break;
+    case control::MassMode::kDualLoop: cfg.mode = cp::AdmittanceMode::kPositionDualLoop; break;
+    case control::MassMode::kAcceleration:
+    case control::MassMode::kCount: cfg.mode = cp::AdmittanceMode::kAcceleration; break;
+  }
+  // validate() bounded these; non-finite values keep the base's.
+  if (std::isfinite(m.rate_b_nspm) && m.rate_b_nspm >= control::SceneLimits::kMinRateDampingNspm)
+    cfg.damping_n_s_per_m = cp::Vec3::Constant(m.rate_b_nspm);
+  if (std::isfinite(m.k_npm) && m.k_npm >= control::SceneLimits::kMinPositionStiffnessNpm)
+    cfg.stiffness_n_per_m = cp::Vec3::Constant(m.k_npm);
+  if (std::isfinite(m.force_divider) && m.force_divider >= 1.0 && m.force_divider <= control::SceneLimits::kMaxForceDivider)
+    cfg.force_divider = static_cast<int>(m.force_divider);
   // validate() and admission bounded every field; this is the last line for a scene that skipped
   // admission (test scenarios): a lighter mass would ask for accelerations the arm cannot follow.
   const bool light = !(m.mass_kg >= control::kMinAdmittanceMassKg);

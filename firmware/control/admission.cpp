@@ -53,10 +53,29 @@ double AdmissionTable::k_max(double b) const {
   return std::min(k_[i], k_[std::min(i + 1, kPoints - 1)]);
 }
 
+PumaModeLimit puma_mode_limit(const MassParams& m, const PumaArmModel& arm, double margin) {
+  PumaModeLimit l{};
+  const double mu = arm.user_mass_kg / margin;
+  switch (m.mode) {
+    case MassMode::kVelocity:
+      l = {arm.kv_per_s / m.rate_b_nspm, "rate_b_nspm", m.rate_b_nspm, arm.kv_per_s * mu};
+      break;
+    case MassMode::kPosition:
+    case MassMode::kDualLoop:
+      l = {arm.kp_per_s2 / m.k_npm, "k_npm", m.k_npm, arm.kp_per_s2 * mu};
+      break;
+    case MassMode::kAcceleration:
+    case MassMode::kCount:
+      l = {1.0 / m.mass_kg, "mass_kg", m.mass_kg, mu};
+      break;
+  }
+  return l;
+}
+
 namespace {
 
 template <class LimitFn>
-SceneError admit_with(const Scene& s, double margin, double min_mass, LimitFn limit,
+SceneError admit_with(const Scene& s, double margin, const PumaArmModel& arm, LimitFn limit,
                       std::array<PrimitiveVerdict, kMaxPrimitives>* out) {
   SceneError e = validate(s);
   if (!e.ok()) return e;
@@ -64,10 +83,14 @@ SceneError admit_with(const Scene& s, double margin, double min_mass, LimitFn li
     const Primitive& p = s.prims[i];
     PrimitiveVerdict v{};
     if (p.kind == PrimitiveKind::kMass) {
-      v.ok = p.mass.mass_kg >= min_mass;
-      if (!v.ok && e.ok())
-        set_error(e, Status::kOutOfRange, i, p.name.data(), "mass_kg", p.mass.mass_kg, min_mass,
-                  "admittance mass below the PUMA's minimum");
+      const PumaModeLimit l = puma_mode_limit(p.mass, arm, margin);
+      v.ok = l.value >= l.min_value;
+      if (!v.ok && e.ok()) {
+        char why[192];  // set_error keeps what fits
+        std::snprintf(why, sizeof why, "%s mode: loop gain %.2f over %.0f%% (user arm %.3g kg)", to_string(p.mass.mode),
+                      l.gain_per_kg * arm.user_mass_kg, margin * 100.0, arm.user_mass_kg);
+        set_error(e, Status::kOutOfRange, i, p.name.data(), l.field, l.value, l.min_value, why);
+      }
     } else {
       const PrimitiveLoad l = primitive_load(p);
       v.checked = true;
@@ -92,7 +115,7 @@ SceneError admit_with(const Scene& s, double margin, double min_mass, LimitFn li
 
 SceneError admit_exact(const Scene& s, const AdmissionConfig& cfg, std::array<PrimitiveVerdict, kMaxPrimitives>* out) {
   return admit_with(
-      s, cfg.margin, cfg.min_mass_kg,
+      s, cfg.margin, cfg.arm,
       [&](double b, PrimitiveVerdict& v) {
         const StabilityResult r = stability_limits(cfg.user, cfg.loop, b);
         v.k_max_npm = r.k_max_npm;
@@ -110,7 +133,7 @@ SceneError admit(const Scene& s, const AdmissionTable& t, std::array<PrimitiveVe
   }
   const AdmissionConfig& cfg = t.config();
   return admit_with(
-      s, cfg.margin, cfg.min_mass_kg,
+      s, cfg.margin, cfg.arm,
       [&](double b, PrimitiveVerdict& v) {
         v.k_max_npm = t.k_max(b);
         v.eq434_npm = eq434_limit(cfg.user, cfg.loop, b);

@@ -8,9 +8,7 @@
 //     (the drop at x3 lowers the force: it stores no energy and is not a stiffness);
 //   yoyo: the coupling k_npm, b_nspm, checked as a wall (the finger never feels more than the
 //     coupling spring: the yo-yo mass only softens it);
-//   mass: rendered by the PUMA in admittance mode, not by the coil: its mass must be at least
-//     kMinAdmittanceMassKg (dissertation section 3.2.1: a 2 kg mass already drove the joints into
-//     saturation and limit cycles; 5 kg was stable).
+//   mass: rendered by the PUMA in one of its admittance modes, not by the coil (PumaArmModel).
 //
 // K_max(B) is tabulated once at init (no heap; the bisection costs ~0.3 ms per point, far over a
 // task budget) on a grid of B; admission reads the smaller of the two neighbouring grid limits.
@@ -32,13 +30,42 @@ inline constexpr FingerModel kWorstUser{0.02, 2.5, 0.0};
 // read_exo .. control_haptics in tasks.cpp).
 inline constexpr LoopModel kLoopAsImplemented{1e-3, 5.0, 0.25e-3};
 inline constexpr double kAdmissionMargin = 0.8;
+// The floor an admission-overriding test scene's mass is raised to (firmware/app/puma.cpp).
 inline constexpr double kMinAdmittanceMassKg = 2.0;
+
+// The PUMA's admittance modes (dissertation section 3.2). The arm runs computed torque with the
+// outer PD of eq. 3.2 (kp, kv: puma_control.hpp's CtConfig defaults, a test holds them equal), so
+// each mode passes the hand's force straight through to a commanded acceleration with a gain G:
+//   acceleration (eq. 3.6)       a = F / M        G = 1 / M
+//   velocity (eq. 3.9-3.10)      a = Kv F / B     G = Kv / B   (the velocity reference's error)
+//   position, dual_loop (3.13)   a = Kp F / K     G = Kp / K   (the position reference's error)
+// The user's hand and forearm move with the grip as a mass m_u [A]; the F/T reading that sets a
+// period's target carries that mass's reaction to the previous period's acceleration, so G m_u
+// is a loop gain per control period with a pole at -G m_u: the mode is stable only while G m_u < 1,
+// and admission asks G m_u <= margin. With m_u = 2 kg this is the dissertation's mass limit (a
+// 2 kg mass drove the arm into limit cycles, Fig. 3-11; 5 kg was stable, Fig. 3-10), and it says
+// why rate control needs "a large virtual damping" (section 3.2.2) and position control a stiff K.
+struct PumaArmModel {
+  double user_mass_kg = 2.0;  // [A] hand and forearm moving with a firm grip (Tsuji et al., Fig. 3-4)
+  double kp_per_s2 = 900.0;   // CtConfig::kp_per_s2
+  double kv_per_s = 60.0;     // CtConfig::kv_per_s
+};
+
+// The feedthrough gain G of a mass primitive's mode [1/kg], its field, and the field's limit
+// (at the margin): M >= m_u / margin, B >= Kv m_u / margin, K >= Kp m_u / margin.
+struct PumaModeLimit {
+  double gain_per_kg = 0.0;
+  const char* field = "mass_kg";
+  double value = 0.0;
+  double min_value = 0.0;
+};
+PumaModeLimit puma_mode_limit(const MassParams& m, const PumaArmModel& arm, double margin);
 
 struct AdmissionConfig {
   FingerModel user = kWorstUser;
   LoopModel loop = kLoopAsImplemented;
   double margin = kAdmissionMargin;
-  double min_mass_kg = kMinAdmittanceMassKg;
+  PumaArmModel arm{};
 };
 
 // The stiffness and damping a primitive presents to the finger (see the table above).

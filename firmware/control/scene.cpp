@@ -105,6 +105,15 @@ void check(Checker& c, const Primitive& p) {
       if (p.mass.inertia_kgm2 != 0.0) c.range("inertia_kgm2", p.mass.inertia_kgm2, L::kMinInertiaKgm2, L::kMaxInertiaKgm2);
       c.range("angular_b_nms", p.mass.angular_b_nms, 0.0, L::kMaxAngularDampingNms);
       c.range("max_angular_speed_radps", p.mass.max_angular_speed_radps, 0.0, L::kMaxAngularSpeedRadps);
+      if (!c.failed() && static_cast<std::uint8_t>(p.mass.mode) >= static_cast<std::uint8_t>(MassMode::kCount))
+        set_error(c.e, Status::kOutOfRange, c.index, c.prim, "mode", static_cast<double>(p.mass.mode),
+                  static_cast<double>(MassMode::kCount) - 1, "unknown admittance mode");
+      c.range("rate_b_nspm", p.mass.rate_b_nspm, L::kMinRateDampingNspm, L::kMaxRateDampingNspm);
+      c.range("k_npm", p.mass.k_npm, L::kMinPositionStiffnessNpm, L::kMaxPositionStiffnessNpm);
+      c.range("force_divider", p.mass.force_divider, 1.0, L::kMaxForceDivider);
+      if (!c.failed() && p.mass.force_divider != std::floor(p.mass.force_divider))
+        set_error(c.e, Status::kOutOfRange, c.index, c.prim, "force_divider", p.mass.force_divider,
+                  std::floor(p.mass.force_divider), "must be a whole number of position updates");
       if (!c.failed() && p.mass.has_wall()) {
         const double n = std::sqrt(p.mass.wall_nx * p.mass.wall_nx + p.mass.wall_ny * p.mass.wall_ny +
                                    p.mass.wall_nz * p.mass.wall_nz);

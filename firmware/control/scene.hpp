@@ -79,6 +79,26 @@ struct YoyoParams {
   double gravity_mps2 = 0.0;  // along the rendered axis, e.g. -9.81
 };
 
+// The PUMA's admittance mode (section 3.2), chosen by the scene's mass primitive.
+//   acceleration: the virtual mass below (eq. 3.4-3.8);
+//   velocity: rate control, x' = F / rate_b_nspm, a = 0 (eq. 3.9, Fig. 3-14);
+//   position: each control period the target is the measured position plus F / k_npm,
+//     v = a = 0 (eq. 3.11-3.13, Fig. 3-15, 3-16);
+//   dual_loop: position, the force sampled on every force_divider-th position update only
+//     (Fig. 3-17(b), 3-18).
+enum class MassMode : std::uint8_t { kAcceleration = 0, kVelocity = 1, kPosition = 2, kDualLoop = 3, kCount = 4 };
+
+constexpr const char* to_string(MassMode m) {
+  switch (m) {
+    case MassMode::kAcceleration: return "acceleration";
+    case MassMode::kVelocity: return "velocity";
+    case MassMode::kPosition: return "position";
+    case MassMode::kDualLoop: return "dual_loop";
+    case MassMode::kCount: break;
+  }
+  return "?";
+}
+
 // Virtual mass for the PUMA's admittance mode (section 3.2.1, eq. 3.6-3.8): x'' = (F_h - B x')/M
 // + g, speed limited (the dissertation restricts z to 0.5 m/s).
 struct MassParams {
@@ -100,6 +120,12 @@ struct MassParams {
   double inertia_kgm2 = 0.0;
   double angular_b_nms = 0.0;
   double max_angular_speed_radps = 1.0;
+  // The mode and its parameters (the other modes' are ignored); mass_kg, the walls and the
+  // rotation act in the acceleration mode only, max_speed_mps in every mode.
+  MassMode mode = MassMode::kAcceleration;
+  double rate_b_nspm = 200.0;   // velocity: B of eq. 3.9
+  double k_npm = 1e5;           // position, dual_loop: K of eq. 3.11 (1000 N/cm, Fig. 3-15)
+  double force_divider = 3.0;   // dual_loop: position updates per force sample (an integer)
 };
 
 // Dynamic wall for the virtual clay (section 5.3.3): a spring-damper around a surface position
@@ -166,6 +192,11 @@ struct SceneLimits {
   static constexpr double kMaxAngularSpeedRadps = 4.0;
   static constexpr double kMaxDepthM = 0.05;         // button strokes
   static constexpr double kMaxStaleS = 5.0;
+  static constexpr double kMinRateDampingNspm = 10.0;     // the PUMA's rate control (eq. 3.9)
+  static constexpr double kMaxRateDampingNspm = 20000.0;
+  static constexpr double kMinPositionStiffnessNpm = 100.0;  // the PUMA's position modes (eq. 3.11)
+  static constexpr double kMaxPositionStiffnessNpm = 1e7;
+  static constexpr double kMaxForceDivider = 10.0;
 };
 
 // Name helpers (the name is truncated to kNameLen - 1 characters).

@@ -39,15 +39,17 @@ struct FieldRef {
   Side* side = nullptr;
   bool required = false;
   bool* flag = nullptr;
+  MassMode* mode = nullptr;
 };
 
-constexpr std::size_t kMaxFields = 12;
+constexpr std::size_t kMaxFields = 16;
 struct FieldList {
   std::array<FieldRef, kMaxFields> f{};
   std::size_t n = 0;
   void num(const char* k, double& d, bool req = false) { f[n++] = FieldRef{k, &d, nullptr, req, nullptr}; }
   void side(const char* k, Side& s) { f[n++] = FieldRef{k, nullptr, &s, false, nullptr}; }
   void flag(const char* k, bool& b) { f[n++] = FieldRef{k, nullptr, nullptr, false, &b}; }
+  void mode(const char* k, MassMode& m) { f[n++] = FieldRef{k, nullptr, nullptr, false, nullptr, &m}; }
 };
 
 FieldList fields_of(Primitive& p) {
@@ -92,6 +94,10 @@ FieldList fields_of(Primitive& p) {
       l.num("inertia_kgm2", p.mass.inertia_kgm2);
       l.num("angular_b_nms", p.mass.angular_b_nms);
       l.num("max_angular_speed_radps", p.mass.max_angular_speed_radps);
+      l.mode("mode", p.mass.mode);
+      l.num("rate_b_nspm", p.mass.rate_b_nspm);
+      l.num("k_npm", p.mass.k_npm);
+      l.num("force_divider", p.mass.force_divider);
       break;
     case PrimitiveKind::kClay:
       l.num("pos_m", p.clay.pos_m, true);
@@ -163,6 +169,15 @@ bool parse_primitive(Ctx& c, const toml::table& t, std::uint8_t index, Primitive
         return false;
       }
       *f->flag = node.as_boolean()->get();
+    } else if (f->mode) {
+      const auto* s = node.as_string();
+      std::uint8_t m = 0;
+      while (s && m < static_cast<std::uint8_t>(MassMode::kCount) && s->get() != to_string(static_cast<MassMode>(m))) ++m;
+      if (!s || m == static_cast<std::uint8_t>(MassMode::kCount)) {
+        fail(c, node.source(), p.name.data(), f->key, "must be \"acceleration\", \"velocity\", \"position\" or \"dual_loop\"");
+        return false;
+      }
+      *f->mode = static_cast<MassMode>(m);
     } else {
       const auto* s = node.as_string();
       if (!s || (s->get() != "below" && s->get() != "above")) {

@@ -11,7 +11,7 @@ namespace {
 using control::Primitive;
 using control::PrimitiveKind;
 
-enum class FieldType : std::uint8_t { kF64, kSide, kBool };
+enum class FieldType : std::uint8_t { kF64, kSide, kBool, kMode };
 
 struct Field {
   const char* name;
@@ -19,6 +19,7 @@ struct Field {
   double* (*f64)(Primitive&);
   control::Side* (*side)(Primitive&);
   bool* (*flag)(Primitive&) = nullptr;
+  control::MassMode* (*mode)(Primitive&) = nullptr;
 };
 
 #define EXO_F64(block, member) \
@@ -27,6 +28,8 @@ struct Field {
   Field { "side", FieldType::kSide, nullptr, [](Primitive& p) -> control::Side* { return &p.block.side; }, nullptr }
 #define EXO_BOOL(block, member) \
   Field { #member, FieldType::kBool, nullptr, nullptr, [](Primitive& p) -> bool* { return &p.block.member; } }
+#define EXO_MODE(block) \
+  Field { "mode", FieldType::kMode, nullptr, nullptr, nullptr, [](Primitive& p) -> control::MassMode* { return &p.block.mode; } }
 
 // The wire order of each kind's fields. Append-only per kind (the version number changes otherwise).
 const Field kWall[] = {EXO_F64(wall, pos_m), EXO_SIDE(wall), EXO_F64(wall, k_npm), EXO_F64(wall, b_nspm),
@@ -41,12 +44,17 @@ const Field kMass[] = {EXO_F64(mass, mass_kg), EXO_F64(mass, b_nspm), EXO_F64(ma
                        EXO_F64(mass, max_speed_mps), EXO_F64(mass, wall_nx), EXO_F64(mass, wall_ny),
                        EXO_F64(mass, wall_nz), EXO_F64(mass, wall_offset_m), EXO_F64(mass, wall_k_npm),
                        EXO_F64(mass, inertia_kgm2), EXO_F64(mass, angular_b_nms),
-                       EXO_F64(mass, max_angular_speed_radps)};
+                       EXO_F64(mass, max_angular_speed_radps), EXO_MODE(mass), EXO_F64(mass, rate_b_nspm),
+                       EXO_F64(mass, k_npm), EXO_F64(mass, force_divider)};
 const Field kClay[] = {EXO_F64(clay, pos_m),         EXO_SIDE(clay),           EXO_F64(clay, k_npm),
                        EXO_F64(clay, b_nspm),        EXO_F64(clay, yield_force_n), EXO_F64(clay, stale_hold_s),
                        EXO_F64(clay, stale_fade_s)};
+static_assert(sizeof kMass / sizeof kMass[0] <= kSceneMaxFields && sizeof kButton / sizeof kButton[0] <= kSceneMaxFields,
+              "kSceneMaxBytes must cover the longest kind");
 #undef EXO_F64
 #undef EXO_SIDE
+#undef EXO_BOOL
+#undef EXO_MODE
 
 struct Table {
   const Field* f;
@@ -115,6 +123,7 @@ std::size_t serialize_scene(const control::Scene& s, std::uint8_t* out, std::siz
     for (std::size_t i = 0; i < t.n; ++i) {
       if (t.f[i].type == FieldType::kF64) w.f64(*t.f[i].f64(p));
       else if (t.f[i].type == FieldType::kBool) w.u8(*t.f[i].flag(p) ? 1 : 0);
+      else if (t.f[i].type == FieldType::kMode) w.u8(static_cast<std::uint8_t>(*t.f[i].mode(p)));
       else w.u8(static_cast<std::uint8_t>(static_cast<std::int8_t>(*t.f[i].side(p))));
     }
   }
@@ -170,6 +179,11 @@ bool deserialize_scene(const std::uint8_t* p, std::size_t n, control::Scene& out
         const std::uint8_t b = r.u8();
         if (b > 1) return fail(SceneCodecError::Kind::kField, k, fno);
         *t.f[i].flag(pr) = b == 1;
+      } else if (t.f[i].type == FieldType::kMode) {
+        if (!r.has(1)) return fail(SceneCodecError::Kind::kTruncated, k, fno);
+        const std::uint8_t m = r.u8();
+        if (m >= static_cast<std::uint8_t>(control::MassMode::kCount)) return fail(SceneCodecError::Kind::kField, k, fno);
+        *t.f[i].mode(pr) = static_cast<control::MassMode>(m);
       } else {
         if (!r.has(1)) return fail(SceneCodecError::Kind::kTruncated, k, fno);
         const std::int8_t sv = static_cast<std::int8_t>(r.u8());

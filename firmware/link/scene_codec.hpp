@@ -16,9 +16,9 @@
 namespace exo::link {
 
 inline constexpr std::uint32_t kSceneMagic = 0x43535845;  // "EXSC"
-inline constexpr std::uint16_t kSceneVersion = 4;  // 2: wall.streamed; 3: the mass's wall; 4: its rotation
+inline constexpr std::uint16_t kSceneVersion = 5;  // 2: wall.streamed; 3: the mass's wall; 4: its rotation; 5: its mode
 inline constexpr std::size_t kSceneHeaderBytes = 8;
-inline constexpr std::size_t kSceneMaxFields = 10;
+inline constexpr std::size_t kSceneMaxFields = 16;  // the longest kind (mass: 15 f64 and its mode), checked in scene_codec.cpp
 inline constexpr std::size_t kScenePrimBytes = 1 + control::kNameLen + kSceneMaxFields * 8;
 inline constexpr std::size_t kSceneMaxBytes =
     kSceneHeaderBytes + control::kNameLen + 2 + control::kMaxPrimitives * kScenePrimBytes + 4;

@@ -183,7 +183,9 @@ int cmd_stability(int argc, char** argv) {
                     v[i].k_npm, v[i].b_nspm, v[i].k_max_npm, v[i].k_allowed_npm, v[i].eq434_npm,
                     v[i].colgate_brown_npm);
       } else if (p.kind == PrimitiveKind::kMass) {
-        std::printf(", \"mass_kg\": %.6g, \"min_mass_kg\": %.6g", p.mass.mass_kg, cfg.min_mass_kg);
+        const PumaModeLimit l = puma_mode_limit(p.mass, cfg.arm, cfg.margin);
+        std::printf(", \"mode\": \"%s\", \"field\": \"%s\", \"value\": %.6g, \"min_value\": %.6g", to_string(p.mass.mode),
+                    l.field, l.value, l.min_value);
       }
       std::printf("}");
     }
@@ -207,8 +209,9 @@ int cmd_stability(int argc, char** argv) {
                     v[i].k_npm, v[i].b_nspm, v[i].k_max_npm, v[i].k_allowed_npm, v[i].eq434_npm,
                     v[i].colgate_brown_npm, v[i].ok ? "ok" : "OVER LIMIT");
       } else {
-        std::printf("%-16s %-7s  mass %.3g kg (PUMA admittance, minimum %.3g kg)  %s\n", p.name.data(),
-                    to_string(p.kind), p.mass.mass_kg, cfg.min_mass_kg, v[i].ok ? "ok" : "BELOW MINIMUM");
+        const PumaModeLimit l = puma_mode_limit(p.mass, cfg.arm, cfg.margin);
+        std::printf("%-16s %-7s  PUMA %s admittance: %s %.4g, minimum %.4g  %s\n", p.name.data(), to_string(p.kind),
+                    to_string(p.mass.mode), l.field, l.value, l.min_value, v[i].ok ? "ok" : "BELOW MINIMUM");
       }
     }
     if (e.ok()) {

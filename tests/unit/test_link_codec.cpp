@@ -9,6 +9,7 @@
 #include "firmware/link/crc32.hpp"
 #include "firmware/link/link_spec.hpp"
 #include "firmware/link/protocol.hpp"
+#include "firmware/link/scene_codec.hpp"
 #include "firmware/link/slcan.hpp"
 
 using namespace exo::link;
@@ -248,4 +249,42 @@ TEST(Bandwidth, DefaultDividersStayUnderHalfLoad) {
   const double can_tel_hz = tick_hz / kDefaultTelemetryDividerCan;
   const double bits = can_tel_hz * kTelemetryFrameCount * 135 + hb_hz * 135 + hb_hz * 65 + 1000.0 * 135;  // 1 kHz stream
   EXPECT_LT(bits / 1e6, 0.5) << bits;
+}
+
+// The mass's mode and its parameters travel (scene version 5); a mode byte out of MassMode is a
+// field error naming the primitive and the field; eight masses fit the largest blob.
+TEST(SceneCodec, MassModeTravelsAndABadModeIsAFieldError) {
+  using exo::control::MassMode;
+  exo::control::Scene s{};
+  exo::control::set_name(s.name, "modes");
+  s.count = 8;
+  for (unsigned i = 0; i < 8; ++i) {
+    exo::control::Primitive& p = s.prims[i];
+    p.kind = exo::control::PrimitiveKind::kMass;
+    exo::control::set_name(p.name, ("m" + std::to_string(i)).c_str());
+    p.mass.mode = static_cast<MassMode>(i % 4);
+    p.mass.k_npm = 5e4 + i;
+    p.mass.rate_b_nspm = 300.0 + i;
+    p.mass.force_divider = 3.0;
+  }
+  std::uint8_t blob[kSceneMaxBytes];
+  const std::size_t n = serialize_scene(s, blob, sizeof blob);
+  ASSERT_GT(n, 0u);
+  exo::control::Scene back{};
+  SceneCodecError err;
+  ASSERT_TRUE(deserialize_scene(blob, n, back, err));
+  for (unsigned i = 0; i < 8; ++i) {
+    EXPECT_EQ(back.prims[i].mass.mode, s.prims[i].mass.mode);
+    EXPECT_EQ(back.prims[i].mass.k_npm, s.prims[i].mass.k_npm);
+    EXPECT_EQ(back.prims[i].mass.rate_b_nspm, s.prims[i].mass.rate_b_nspm);
+    EXPECT_EQ(back.prims[i].mass.force_divider, 3.0);
+  }
+  s.count = 1;
+  s.prims[0].mass.mode = static_cast<MassMode>(7);
+  const std::size_t m = serialize_scene(s, blob, sizeof blob);
+  ASSERT_GT(m, 0u);
+  EXPECT_FALSE(deserialize_scene(blob, m, back, err));
+  EXPECT_EQ(err.kind, SceneCodecError::Kind::kField);
+  EXPECT_EQ(err.prim, 0u);
+  EXPECT_EQ(err.field, field_number(exo::control::PrimitiveKind::kMass, "mode"));
 }

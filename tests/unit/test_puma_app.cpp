@@ -340,6 +340,35 @@ TEST(PumaApp, SceneMassBecomesTheAdmittance) {
   EXPECT_EQ(cfg.wall_count, 0);
 }
 
+// The scene's mode picks the admittance law and its parameter; the admission's arm model uses the
+// controller's own outer-loop gains.
+TEST(PumaApp, SceneModeSelectsTheAdmittanceLaw) {
+  exo::control::MassParams m{};
+  const puma::AdmittanceConfig base{};
+  m.mode = exo::control::MassMode::kVelocity;
+  m.rate_b_nspm = 400.0;
+  puma::AdmittanceConfig cfg = exo::app::admittance_for_mass(m, base, nullptr, nullptr);
+  EXPECT_EQ(cfg.mode, puma::AdmittanceMode::kVelocity);
+  EXPECT_EQ(cfg.damping_n_s_per_m, puma::Vec3::Constant(400.0));
+  m.mode = exo::control::MassMode::kPosition;
+  m.k_npm = 2e4;
+  cfg = exo::app::admittance_for_mass(m, base, nullptr, nullptr);
+  EXPECT_EQ(cfg.mode, puma::AdmittanceMode::kPosition);
+  EXPECT_EQ(cfg.stiffness_n_per_m, puma::Vec3::Constant(2e4));
+  m.mode = exo::control::MassMode::kDualLoop;
+  m.force_divider = 4.0;
+  cfg = exo::app::admittance_for_mass(m, base, nullptr, nullptr);
+  EXPECT_EQ(cfg.mode, puma::AdmittanceMode::kPositionDualLoop);
+  EXPECT_EQ(cfg.force_divider, 4);
+  m.mode = exo::control::MassMode::kAcceleration;
+  EXPECT_EQ(exo::app::admittance_for_mass(m, base, nullptr, nullptr).mode, puma::AdmittanceMode::kAcceleration);
+  const exo::control::PumaArmModel arm{};
+  const puma::CtConfig ct{};
+  EXPECT_EQ(arm.kp_per_s2, ct.kp_per_s2[0]);
+  EXPECT_EQ(arm.kv_per_s, ct.kv_per_s[0]);
+  EXPECT_TRUE((ct.kp_per_s2.array() == arm.kp_per_s2).all() && (ct.kv_per_s.array() == arm.kv_per_s).all());
+}
+
 // The scene's rotation fields (eq. 3.5): inertia > 0 turns the rotational admittance on with the
 // scene's damping, its angular speed capped by the rig's; inertia 0 holds the orientation.
 TEST(PumaApp, SceneInertiaTurnsTheRotationalAdmittanceOn) {

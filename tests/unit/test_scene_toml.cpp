@@ -93,6 +93,37 @@ TEST(SceneToml, MassRotation) {
   EXPECT_STREQ(validate(s).field.data(), "max_angular_speed_radps");
 }
 
+// The PUMA's admittance modes (section 3.2): parsed; a bad mode, a divider that is not a whole
+// number and stiffness or damping out of range are refused naming file, line and field.
+TEST(SceneToml, MassModes) {
+  Scene s;
+  SceneParseError e;
+  ASSERT_TRUE(parse_scene_toml("name='d'\n[[primitive]]\nname='m'\nkind='mass'\nmass_kg=5\nmode='dual_loop'\n"
+                               "k_npm=5e4\nforce_divider=3\nrate_b_nspm=300\n",
+                               "d.toml", s, e))
+      << e.message.data();
+  const MassParams& m = s.prims[0].mass;
+  EXPECT_EQ(m.mode, MassMode::kDualLoop);
+  EXPECT_EQ(m.k_npm, 5e4);
+  EXPECT_EQ(m.force_divider, 3.0);
+  EXPECT_EQ(m.rate_b_nspm, 300.0);
+  EXPECT_TRUE(validate(s).ok());
+  EXPECT_FALSE(parse_scene_toml("name='d'\n[[primitive]]\nname='m'\nkind='mass'\nmode='impedance'\n", "d.toml", s, e));
+  EXPECT_NE(std::string(e.message.data()).find("d.toml:5:6: m.mode: must be \"acceleration\""), std::string::npos)
+      << e.message.data();
+  struct Bad {
+    const char* field_text;
+    const char* message;
+  } bad[] = {{"force_divider=2.5", "d.toml:6:15: m.force_divider: must be a whole number"},
+             {"k_npm=50", "d.toml:6:7: m.k_npm: below its minimum"},
+             {"rate_b_nspm=1e6", "d.toml:6:13: m.rate_b_nspm: above its maximum"}};
+  for (const Bad& b : bad) {
+    const std::string text = std::string("name='d'\n[[primitive]]\nname='m'\nkind='mass'\nmass_kg=5\n") + b.field_text + "\n";
+    EXPECT_FALSE(parse_scene_toml(text, "d.toml", s, e)) << b.field_text;
+    EXPECT_NE(std::string(e.message.data()).find(b.message), std::string::npos) << e.message.data();
+  }
+}
+
 TEST(SceneToml, IntegersAreNumbers) {
   Scene s;
   SceneParseError e;

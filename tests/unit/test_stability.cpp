@@ -231,3 +231,48 @@ TEST(Admission, ButtonSlopeYoyoCouplingAndMass) {
   s.prims[2].mass.mass_kg = 5.0;
   EXPECT_TRUE(admit_exact(s, AdmissionConfig{}, &v).ok());
 }
+
+// The PUMA's modes against the arm model (admission.hpp): the force-to-acceleration feedthrough G
+// times the user's arm mass (2 kg) must stay within the margin: M >= 2.5 kg, B >= Kv 2.5 kg =
+// 150 N s/m, K >= Kp 2.5 kg = 2250 N/m. Fig. 3-11's 2 kg is refused, Fig. 3-10's 5 kg admitted;
+// the dissertation's position stiffnesses (1000, 500, 200 N/cm) are all over the model's minimum.
+TEST(Admission, PumaModesAgainstTheArmModel) {
+  Scene s;
+  set_name(s.name, "p");
+  s.count = 1;
+  set_name(s.prims[0].name, "m");
+  s.prims[0].kind = PrimitiveKind::kMass;
+  MassParams& m = s.prims[0].mass;
+  const AdmissionConfig cfg{};
+  struct Case {
+    MassMode mode;
+    double mass_kg, rate_b_nspm, k_npm;
+    bool ok;
+    const char* field;
+    double min_value;
+  } cases[] = {
+      {MassMode::kAcceleration, 2.0, 200, 1e5, false, "mass_kg", 2.5},
+      {MassMode::kAcceleration, 5.0, 200, 1e5, true, "mass_kg", 2.5},
+      {MassMode::kVelocity, 2.0, 100, 1e5, false, "rate_b_nspm", 150.0},
+      {MassMode::kVelocity, 2.0, 200, 1e5, true, "rate_b_nspm", 150.0},
+      {MassMode::kPosition, 2.0, 200, 1e5, true, "k_npm", 2250.0},
+      {MassMode::kPosition, 2.0, 200, 2e4, true, "k_npm", 2250.0},
+      {MassMode::kPosition, 2.0, 200, 2000, false, "k_npm", 2250.0},
+      {MassMode::kDualLoop, 2.0, 200, 5e4, true, "k_npm", 2250.0},
+  };
+  for (const Case& c : cases) {
+    m.mode = c.mode;
+    m.mass_kg = c.mass_kg;
+    m.rate_b_nspm = c.rate_b_nspm;
+    m.k_npm = c.k_npm;
+    const PumaModeLimit l = puma_mode_limit(m, cfg.arm, cfg.margin);
+    EXPECT_STREQ(l.field, c.field);
+    EXPECT_NEAR(l.min_value, c.min_value, 1e-9) << to_string(c.mode);
+    const SceneError e = admit_exact(s, cfg, nullptr);
+    EXPECT_EQ(e.ok(), c.ok) << to_string(c.mode) << " " << e.reason.data();
+    if (!c.ok) {
+      EXPECT_STREQ(e.field.data(), c.field);
+      EXPECT_NEAR(e.limit, c.min_value, 1e-9);
+    }
+  }
+}
