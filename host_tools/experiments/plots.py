@@ -51,6 +51,9 @@ def draw(sp, runs, out):
                 if line.get("marker"):
                     kw["marker"] = line["marker"]
                 ax.plot(x, y, style, markersize=3.5, **kw)
+        for j, v in enumerate(p.get("hline", [])):
+            # A reference level of the dissertation (a wall, a weight, a limit).
+            ax.axhline(v, color="k", linestyle=":", linewidth=1.0, label=p.get("hline_label") if j == 0 else None)
         ax.set_title(p["title"], loc="left")
         ax.set_xlabel(f"{p['x_label']} [{p['x_unit']}]" if p["x_unit"] else p["x_label"])
         ax.set_ylabel(f"{p['y_label']} [{p['y_unit']}]" if p["y_unit"] else p["y_label"])
@@ -67,7 +70,7 @@ def draw(sp, runs, out):
         if p.get("text"):
             ax.text(0.02, 0.95, p["text"], transform=ax.transAxes, va="top", fontsize=7.5,
                     bbox={"boxstyle": "round", "fc": "white", "alpha": 0.8, "lw": 0.5})
-        if p.get("legend", True) and any(line.get("label") for line in p.get("line", [])):
+        if p.get("legend", True) and (any(line.get("label") for line in p.get("line", [])) or p.get("hline_label")):
             ax.legend(loc="best", frameon=True)
     for k in range(len(panels), rows * cols):
         axes[k // cols][k % cols].set_visible(False)

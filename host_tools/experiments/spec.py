@@ -22,7 +22,7 @@ QUANTITY_KEYS = {"name", "run", "measure", "of", "x", "t_s", "where", "window_s"
                  "why", "threshold", "level", "value"}
 TOLERANCE_KEYS = {"rel", "abs", "min", "max", "equal"}
 PANEL_KEYS = {"title", "x_label", "x_unit", "y_label", "y_unit", "line", "kind", "legend", "x_log", "y_log",
-              "x_lim", "y_lim", "equal_axes", "text"}
+              "x_lim", "y_lim", "equal_axes", "text", "hline", "hline_label"}
 LINE_KEYS = {"run", "x", "y", "label", "style", "x_scale", "y_scale", "t_s", "marker", "y_offset", "x_offset",
              "color"}
 FIGURE_KEYS = {"rows", "cols", "width_in", "height_in", "title", "panel"}
