@@ -323,7 +323,7 @@ def impedance_fit(a, runs, tools):
     fm = np.logspace(np.log10(0.3), np.log10(15.0), 300)
     wm = 2 * np.pi * fm
     Zm = k - m * wm ** 2 + 1j * b * wm
-    return {"freq_hz": f_hz, "w_radps": w, "mag_db": 20 * np.log10(np.abs(Z)), "phase_deg": np.degrees(np.angle(Z)),
+    return {"freq_hz": f_hz, "w_radps": w, "log10_w": np.log10(w), "mag_db": 20 * np.log10(np.abs(Z)), "phase_deg": np.degrees(np.angle(Z)),
             "fit_w_radps": wm, "fit_mag_db": 20 * np.log10(np.abs(Zm)), "mass_kg": [m], "damping_nspm": [b],
             "stiffness_npm": [k]}
 
