@@ -243,7 +243,7 @@ def analysis(run, outdir, tools, data):
     a = run["analysis"]
     fn = ANALYSES.get(a.get("fn"))
     if fn is None:
-        raise MeasureError(f"unknown analysis {a.get('fn')!r}")
+        raise MeasureError(f"unknown analysis {a.get('fn')!r} (known: {', '.join(sorted(ANALYSES))})")
     data["cols"].update({f"an.{k}": np.asarray(v, dtype=float) for k, v in fn(a, tools["runs"], tools).items()})
     data["stdout"] = json.dumps({k: (list(map(float, v)) if np.ndim(v) else float(v))
                                  for k, v in data["cols"].items()}, sort_keys=True)

@@ -173,6 +173,17 @@ def apply_overrides(sp, overrides):
 
 
 def run_experiment(job):
+    """One experiment in a worker; an unexpected error becomes a failed row (the others go on)."""
+    try:
+        return _run_experiment(job)
+    except Exception as e:  # noqa: BLE001 - reported as the experiment's verdict
+        sp = specmod.load(job[0], ROOT)
+        row = {"name": "the experiment ran", "unit": "", "measured": None, "shown": "error", "dissertation_text": "-",
+               "source": "-", "tolerance_text": "-", "verdict": "FAIL", "why": f"{type(e).__name__}: {e}"}
+        return {"spec": {k: v for k, v in sp.items() if k in ("experiment", "_path")}, "rows": [row], "pictures": []}
+
+
+def _run_experiment(job):
     path, tools, out, plots, overrides = job
     sp = specmod.load(path, ROOT)
     apply_overrides(sp, overrides)
@@ -194,8 +205,13 @@ def run_experiment(job):
                          "verdict": "FAIL", "why": "the run must finish: " + d["stdout"].strip()[-300:]})
     pictures = []
     if plots and sp.get("figure", {}).get("panel"):
-        import plots as plotmod
-        pictures = plotmod.draw(sp, runs, out)
+        try:
+            import plots as plotmod
+            pictures = plotmod.draw(sp, runs, out)
+        except Exception as e:  # noqa: BLE001 - a figure that cannot be drawn fails, the numbers stand
+            rows.append({"name": "the figure was drawn", "unit": "", "measured": None, "shown": "error",
+                         "dissertation_text": "-", "source": "-", "tolerance_text": "-", "verdict": "FAIL",
+                         "why": f"matplotlib: {type(e).__name__}: {e}"})
     else:
         pictures = [f"{eid}.png", f"{eid}.svg"] if sp.get("figure", {}).get("panel") else []
     return {"spec": {k: v for k, v in sp.items() if k in ("experiment", "_path")}, "rows": rows, "pictures": pictures}

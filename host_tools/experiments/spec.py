@@ -152,6 +152,11 @@ def load(path, root):
                 raise loc.err("run", i, key, "expected an array of strings")
         if "tool" in r and not (isinstance(r["tool"], list) and r["tool"] and all(isinstance(a, str) for a in r["tool"])):
             raise loc.err("run", i, "tool", "expected an array of strings: the host tool under the host build, its arguments")
+        if "analysis" in r:
+            from measures import ANALYSES
+            an = r["analysis"]
+            if not isinstance(an, dict) or an.get("fn") not in ANALYSES:
+                raise loc.err("run", i, "analysis", f"expected {{ fn = NAME, .. }} with NAME one of {', '.join(sorted(ANALYSES))}")
         for key in ("set", "scene_set"):
             if key in r and not isinstance(r[key], dict):
                 raise loc.err("run", i, key, "expected a table of dotted keys")
