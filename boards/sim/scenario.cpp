@@ -482,10 +482,11 @@ class Parser {
         have_col = true;
       } else if (key == "stat") {
         if (!string(v, fk, s)) return false;
-        static constexpr const char* kStats[] = {"final", "max", "min", "absmax", "mean", "rms", "std", "p2p", "first_time", "contacts"};
+        static constexpr const char* kStats[] = {"final", "max", "min", "absmax", "mean", "rms", "std",
+                                                 "p2p", "first_time", "contacts", "t_max", "t_min"};
         unsigned j = 0;
         while (j < std::size(kStats) && s != kStats[j]) ++j;
-        if (j == std::size(kStats)) return fail(v.source(), fk, "unknown stat (final, max, min, absmax, mean, rms, std, p2p, first_time, contacts)");
+        if (j == std::size(kStats)) return fail(v.source(), fk, "unknown stat (final, max, min, absmax, mean, rms, std, p2p, first_time, contacts, t_max, t_min)");
         g.stat = static_cast<ExpectStat>(j);
         have_stat = true;
       } else if (key == "what" || key == "source") {
@@ -505,10 +506,17 @@ class Parser {
         } else if (key == "at_least") g.at_least = d, have_bound = true;
         else if (key == "at_most") g.at_most = d, have_bound = true;
         else if (key == "dissertation") g.dissertation = d, g.has_dissertation = true;
+        else if (key == "scale") {
+          if (d == 0.0) return fail(v.source(), fk, "must not be 0");
+          g.scale = d;
+        } else if (key == "derivative") {
+          if (!(d == 0.0 || d == 1.0 || d == 2.0)) return fail(v.source(), fk, "must be 0, 1 or 2");
+          g.derivative = static_cast<std::uint8_t>(d);
+        }
         else
           return fail(v.source(), fk,
-                      "unknown field (what, log, column, stat, from_s, to_s, threshold, value, tol, at_least, at_most, "
-                      "dissertation, source)");
+                      "unknown field (what, log, column, stat, from_s, to_s, threshold, scale, derivative, value, tol, "
+                      "at_least, at_most, dissertation, source)");
       }
     }
     if (!have_log) return fail(e.source(), fi + ".log", "missing");

@@ -18,7 +18,7 @@ inline constexpr std::uint32_t kAllLogGroups = (1u << static_cast<unsigned>(LogG
 // tests/integration/scenarios_expect.py). Parsed and checked here so that a wrong expectation is
 // refused with file:line:field like every other field; the image itself does not act on it.
 enum class ExpectStat : std::uint8_t {
-  kFinal = 0, kMax, kMin, kAbsMax, kMean, kRms, kStd, kP2p, kFirstTime, kContacts, kCount
+  kFinal = 0, kMax, kMin, kAbsMax, kMean, kRms, kStd, kP2p, kFirstTime, kContacts, kTMax, kTMin, kCount
 };
 enum class ExpectLog : std::uint8_t { kTelemetry = 0, kPlant = 1 };
 
@@ -28,6 +28,8 @@ struct ExpectFigure {
   ExpectStat stat = ExpectStat::kFinal;
   double from_s = 0.0, to_s = 1e9;      // the window [from_s, to_s]
   double threshold = 0.0;               // first_time, contacts: |x| > threshold
+  double scale = 1.0;                   // x = scale * the column ...
+  std::uint8_t derivative = 0;          // ... differentiated this many times in time (0..2)
   double at_least = -1e300, at_most = 1e300;  // value +- tol is stored as these bounds
   double dissertation = 0.0;            // the dissertation's figure for it (0: none given)
   bool has_dissertation = false;

@@ -59,6 +59,16 @@ def read_log(path):
     return head, cols
 
 
+def differentiate(t, x, order):
+    """Central differences, order times (the plant log's truth is smooth enough at 1 kHz)."""
+    for _ in range(order):
+        if len(x) < 3:
+            return [], []
+        x = [(x[i + 1] - x[i - 1]) / (t[i + 1] - t[i - 1]) for i in range(1, len(x) - 1)]
+        t = t[1:-1]
+    return t, x
+
+
 def stat(kind, t, x, threshold):
     if not x:
         return None
@@ -68,6 +78,10 @@ def stat(kind, t, x, threshold):
         return max(x)
     if kind == "min":
         return min(x)
+    if kind == "t_max":
+        return t[x.index(max(x))]
+    if kind == "t_min":
+        return t[x.index(min(x))]
     if kind == "absmax":
         return max(abs(v) for v in x)
     mean = sum(x) / len(x)
@@ -139,7 +153,9 @@ with tempfile.TemporaryDirectory() as tmp:
             lo, hi = (fig["value"] - fig["tol"], fig["value"] + fig["tol"]) if "value" in fig else \
                 (fig.get("at_least", -math.inf), fig.get("at_most", math.inf))
             t0, t1 = fig.get("from_s", -math.inf), fig.get("to_s", math.inf)
-            sel = [(t, x) for t, x in zip(cols[log]["time_s"], cols[log][col]) if t0 <= t <= t1]
+            tt, xx = differentiate(cols[log]["time_s"], [fig.get("scale", 1.0) * x for x in cols[log][col]],
+                                   fig.get("derivative", 0))
+            sel = [(t, x) for t, x in zip(tt, xx) if t0 <= t <= t1]
             v = stat(kind, [s[0] for s in sel], [s[1] for s in sel], fig.get("threshold", 0.0))
             diss = f"; dissertation {fig['dissertation']:g}" if "dissertation" in fig else ""
             src = f", {fig['source']}" if "source" in fig else ""
@@ -147,7 +163,10 @@ with tempfile.TemporaryDirectory() as tmp:
             what = fig.get("what", f"{kind} {col}")
             shown = "none" if v is None else f"{v:.6g}"
             ok = v is not None and lo <= v <= hi
-            line = f"{name}: {what}: {kind} {col}{span} = {shown} (within {lo:.6g} .. {hi:.6g}{diss}{src})"
+            of = {0: col, 1: f"d/dt {col}", 2: f"d2/dt2 {col}"}.get(fig.get("derivative", 0), col)
+            if fig.get("scale", 1.0) != 1.0:
+                of = f"{fig['scale']:g} x {of}"
+            line = f"{name}: {what}: {kind} {of}{span} = {shown} (within {lo:.6g} .. {hi:.6g}{diss}{src})"
             if pending and not ok:
                 print("pend " + line)
             else:

@@ -100,6 +100,8 @@ TEST(SimScenario, ErrorsNameFileLineAndField) {
       {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"plant\"\ncolumn = \"Force\"\n", "t.toml:6:10: expect.figure[0].column: a column name is [a-z0-9_]"},
       {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"plant\"\ncolumn = \"x\"\nstat = \"max\"\nat_least = 1\nfrom_s = 2\nto_s = 1\n",
        "expect.figure[0].to_s: must be > from_s"},
+      {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"plant\"\ncolumn = \"x\"\nstat = \"max\"\nderivative = 3\n",
+       "t.toml:8:14: expect.figure[0].derivative: must be 0, 1 or 2"},
   };
   for (const auto& c : cases) {
     exo::sim::Plant plant;

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <string>
 #include <vector>
 
 #include "firmware/control/admission.hpp"
 #include "firmware/control/environments.hpp"
 #include "firmware/control/filters.hpp"
+#include "firmware/control/scene_toml.hpp"
 #include "firmware/control/stability.hpp"
 
 using namespace exo::control;
@@ -275,4 +277,32 @@ TEST(Admission, PumaModesAgainstTheArmModel) {
       EXPECT_NEAR(e.limit, c.min_value, 1e-9);
     }
   }
+}
+
+// The shipped Fig. 3-10 / 3-11 scenes: the 5 kg mass is admitted, the 2 kg one refused at its
+// field with the arm model's 2.5 kg (its override twin is what scenarios/puma_fig311_2kg.toml runs).
+TEST(Admission, TheFigureThreeElevenMassIsRefused) {
+  const auto load = [](const char* path, Scene& s) {
+    std::FILE* f = std::fopen(path, "rb");
+    if (!f) return false;
+    std::string text;
+    char buf[512];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
+    std::fclose(f);
+    SceneParseError e;
+    return parse_scene_toml(text, path, s, e);
+  };
+  Scene five, two, two_override;
+  ASSERT_TRUE(load("scenarios/scenes/fig310_mass5.toml", five));
+  ASSERT_TRUE(load("scenarios/scenes/fig311_mass2.toml", two));
+  ASSERT_TRUE(load("scenarios/scenes/fig311_mass2_override.toml", two_override));
+  EXPECT_TRUE(admit_exact(five, AdmissionConfig{}, nullptr).ok());
+  const SceneError e = admit_exact(two, AdmissionConfig{}, nullptr);
+  EXPECT_FALSE(e.ok());
+  EXPECT_STREQ(e.field.data(), "mass_kg");
+  EXPECT_DOUBLE_EQ(e.value, 2.0);
+  EXPECT_DOUBLE_EQ(e.limit, 2.5);
+  EXPECT_FALSE(two.admission_override);
+  EXPECT_TRUE(two_override.admission_override);
+  EXPECT_EQ(two_override.prims[0].mass.mass_kg, 2.0);
 }
