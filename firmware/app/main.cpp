@@ -127,10 +127,13 @@ int main(int argc, char** argv) {
   }
   app::print_app_counters(a, stdout);
   if (opt.puma_circle_mode >= 0 || opt.puma_sine_axis >= 0) {
+    // When the trajectory started, on the run's clock (the reference is a function of the time
+    // since then: the experiments draw it beside the measured path).
+    const double start_s = static_cast<double>(ex.counters().ticks_run) * 1e-9 * static_cast<double>(cfg.period_ns) - a.puma.circle.time_s();
     std::printf("puma %s: RMS tracking error %.3f mm, max %.3f mm over %llu control periods from %.1f s into the "
-                "circle; torque saturations %llu, kinematic faults %llu\n",
+                "trajectory (started at %.3f s); torque saturations %llu, kinematic faults %llu\n",
                 opt.puma_sine_axis >= 0 ? "sine" : "circle", 1e3 * a.puma.circle_rms_m(), 1e3 * a.puma.circle_max_m,
-                static_cast<unsigned long long>(a.puma.circle_samples), app::PumaApp::kCircleSettleS,
+                static_cast<unsigned long long>(a.puma.circle_samples), app::PumaApp::kCircleSettleS, start_s,
                 static_cast<unsigned long long>(a.puma.saturations.n),
                 static_cast<unsigned long long>(a.puma.kin_faults.n));
   }

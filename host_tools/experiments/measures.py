@@ -366,5 +366,29 @@ def abbrev_accuracy(a, runs, tools):
     return res
 
 
-ANALYSES = {"frequency_response": frequency_response, "impedance_fit": impedance_fit,
+def sine_reference(a, runs, tools):
+    """The desired motion of a --puma-sine run and how the tool followed it (Fig. 3-7, 3-8):
+    a = { fn = "sine_reference", run = NAME, axis = "x", amp_m = A, freq_hz = F, ramp_s = 0.5,
+    from_s = t0 }. The reference is the image's (CircleTrajectory's ramped phase) from the start
+    time the image prints at exit; beside it the actual amplitude over the commanded one and the
+    actual motion's delay at F (from the phase of the two at F over whole periods after t0)."""
+    r = runs[a["run"]]
+    mm = re.search(r"started at ([0-9.]+) s", r["stdout"])
+    if not mm:
+        raise MeasureError("the run printed no start time")
+    t0 = float(mm.group(1))
+    c = r["cols"]
+    t = np.asarray(c["plant.time_s"])
+    act = np.asarray(c[f"plant.tool_d{a['axis']}_m"])
+    w, T = 2 * np.pi * a["freq_hz"], a.get("ramp_s", 0.5)
+    tt = np.clip(t - t0, 0.0, None)
+    ph = np.where(tt < T, 0.5 * w * tt ** 2 / T, w * (tt - 0.5 * T))
+    des = a["amp_m"] * np.sin(ph)
+    pa, pd = _phasor(t, act, a["freq_hz"], a["from_s"]), _phasor(t, des, a["freq_hz"], a["from_s"])
+    lag = -np.angle(pa / pd)
+    return {"time_s": t, "desired_m": des, "actual_m": act, "amplitude_ratio": [abs(pa) / abs(pd)],
+            "delay_ms": [1e3 * lag / w], "start_s": [t0]}
+
+
+ANALYSES = {"sine_reference": sine_reference, "frequency_response": frequency_response, "impedance_fit": impedance_fit,
             "circle_reference": circle_reference, "abbrev_accuracy": abbrev_accuracy}
