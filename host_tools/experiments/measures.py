@@ -129,6 +129,8 @@ def measure(q, runs, done):
             raise MeasureError("the run printed no JSON")
         v = json_field(run["json"], q["field"])
         return float(v) if not isinstance(v, bool) else float(v)
+    if m == "expect_figure":
+        return _expect_figure(q["expect_figure"], cols)
     y, mask = _select(q, cols, q["of"])
     if not mask.any():
         raise MeasureError(f"no rows of {q['of']} in the window")
@@ -180,6 +182,32 @@ def measure(q, runs, done):
         hit = np.nonzero(y[mask] >= q["level"])[0]
         return float(t[hit[0]]) if len(hit) else float("nan")
     raise MeasureError(f"measure '{m}' needs more than one column")
+
+
+def _expect_figure(fig, cols):
+    """One [[expect.figure]] of a scenario (docs/sim.md) on the run's logs."""
+    src = {"plant": "plant", "telemetry": "tele"}[fig["log"]]
+    t = np.asarray(_col(cols, f"{src}.time_s"), dtype=float)
+    x = fig.get("scale", 1.0) * np.asarray(_col(cols, f"{src}.{fig['column']}"), dtype=float)
+    for _ in range(fig.get("derivative", 0)):
+        x = (x[2:] - x[:-2]) / (t[2:] - t[:-2])
+        t = t[1:-1]
+    m = (t >= fig.get("from_s", -np.inf)) & (t <= fig.get("to_s", np.inf))
+    t, x = t[m], x[m]
+    if not len(x):
+        raise MeasureError("no rows in the window")
+    k, th = fig["stat"], fig.get("threshold", 0.0)
+    simple = {"final": lambda: x[-1], "max": lambda: x.max(), "min": lambda: x.min(), "absmax": lambda: np.abs(x).max(),
+              "mean": lambda: x.mean(), "rms": lambda: np.sqrt(np.mean(x ** 2)), "std": lambda: x.std(),
+              "p2p": lambda: np.ptp(x), "t_max": lambda: t[np.argmax(x)], "t_min": lambda: t[np.argmin(x)]}
+    if k in simple:
+        return float(simple[k]())
+    above = np.abs(x) > th
+    if k == "first_time":
+        return float(t[np.argmax(above)]) if above.any() else float("nan")
+    if k == "contacts":
+        return float(np.count_nonzero(above & ~np.concatenate(([False], above[:-1]))))
+    raise MeasureError(f"unknown [expect] stat '{k}'")
 
 
 def fmt(v):

@@ -16,10 +16,10 @@ class SpecError(Exception):
 
 
 RUN_KEYS = {"name", "scenario", "args", "set", "scene_set", "plant_rate_hz", "hapticctl", "tool", "expect_rc",
-            "analysis"}
+            "analysis", "expect"}
 QUANTITY_KEYS = {"name", "run", "measure", "of", "x", "t_s", "where", "window_s", "pattern", "field",
                  "num", "den", "unit", "scale", "dissertation", "dissertation_text", "source", "tolerance",
-                 "why", "threshold", "level", "value"}
+                 "why", "threshold", "level", "value", "expect_figure"}
 TOLERANCE_KEYS = {"rel", "abs", "min", "max", "equal"}
 PANEL_KEYS = {"title", "x_label", "x_unit", "y_label", "y_unit", "line", "kind", "legend", "x_log", "y_log",
               "x_lim", "y_lim", "equal_axes", "text", "hline", "hline_label"}
@@ -29,7 +29,7 @@ FIGURE_KEYS = {"rows", "cols", "width_in", "height_in", "title", "panel"}
 EXPERIMENT_KEYS = {"id", "figure", "title", "source", "summary", "order"}
 TOP_KEYS = {"experiment", "run", "quantity", "figure"}
 MEASURES = {"mean", "max", "min", "absmax", "p2p", "rms", "final", "slope", "osc_p2p", "falls", "regex", "json",
-            "ratio", "diff", "value_at", "first_time", "not_reproduced", "at_x"}
+            "ratio", "diff", "value_at", "expect_figure", "first_time", "not_reproduced", "at_x"}
 
 
 def _key_line(lines, table, index, key):
@@ -99,6 +99,49 @@ def _window(loc, q, i, key="t_s"):
             raise loc.err("quantity", i, key, "expected [t0, t1] with t0 <= t1 (seconds)")
 
 
+_UNITS = (("_nspm", "N s/m"), ("_npm", "N/m"), ("_nm", "N m"), ("_mps", "m/s"), ("_radps", "rad/s"), ("_rad", "rad"),
+          ("_n", "N"), ("_m", "m"), ("_s", "s"), ("_a", "A"), ("_j", "J"), ("_v", "V"))
+
+
+def _diss_text(diss, tol):
+    if not isinstance(diss, (int, float)):
+        return "(no number in the dissertation)"
+    if tol.get("min", -1e300) <= diss <= tol.get("max", 1e300):
+        return f"{diss:g}"
+    # The verdict is the scenario's bound; say so where the dissertation's number lies outside it.
+    return f"{diss:g} (outside the scenario's bounds: the run differs, docs/sim.md says how)"
+
+
+def _expect_quantities(run, root, quantities):
+    """The scenario's [[expect.figure]] entries (docs/sim.md) as this experiment's quantities: the
+    scenario says what the run must show, with the dissertation's number beside; its image_args
+    join the run's arguments."""
+    with open(os.path.join(root, run["scenario"]), "rb") as f:
+        exp = tomllib.load(f).get("expect", {})
+    if not run["args"]:
+        run["args"] = list(exp.get("image_args", []))
+    for k, fig in enumerate(exp.get("figure", [])):
+        col = fig["column"]
+        unit = next((u for suf, u in _UNITS if col.endswith(suf)), "")
+        d = fig.get("derivative", 0)
+        if d and unit:
+            unit = f"{unit}/s" if d == 1 else f"{unit}/s^2"
+        if fig.get("scale", 1.0) != 1.0 or fig["stat"] in ("contacts",):
+            unit = ""
+        if fig["stat"] in ("t_max", "t_min", "first_time"):
+            unit = "s"
+        tol = {"min": fig["value"] - fig["tol"], "max": fig["value"] + fig["tol"]} if "value" in fig else \
+            {k2: fig[k1] for k1, k2 in (("at_least", "min"), ("at_most", "max")) if k1 in fig}
+        diss = fig.get("dissertation")
+        quantities.append({
+            "name": f"{run['name']}: {fig.get('what', fig['stat'] + ' ' + col)}", "run": run["name"],
+            "measure": "expect_figure", "expect_figure": fig, "unit": unit, "scale": 1.0,
+            "dissertation_text": _diss_text(diss, tol),
+            "source": fig.get("source", "-"), "tolerance": tol,
+            "why": f"the bounds of {run['scenario']}'s [expect] figure {k} (tests/integration/scenarios_expect.py "
+                   "enforces the same)"})
+
+
 def load(path, root):
     """Parses and checks one experiment file; returns the dict with defaults filled in."""
     with open(path, "rb") as f:
@@ -164,6 +207,10 @@ def load(path, root):
             raise loc.err("run", i, "plant_rate_hz", "expected a rate in (0, 1e6] Hz")
         r.setdefault("args", [])
         r.setdefault("expect_rc", 0)
+        if r.get("expect"):
+            if "scenario" not in r:
+                raise loc.err("run", i, "expect", "only a scenario run has the scenario's [expect]")
+            _expect_quantities(r, root, spec.setdefault("quantity", []))
     quants = spec.get("quantity", [])
     if not quants:
         raise SpecError(f"{rel}:1: quantity: an experiment measures at least one [[quantity]]")
