@@ -99,7 +99,7 @@ FUZZ_SECONDS ?= 10
 # ---------------------------------------------------------------------------- packages
 DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev libbenchmark-dev \
             libeigen3-dev liborocos-kdl-dev libtomlplusplus-dev libpng-dev \
-            python3 python3-sympy python3-can python3-serial python3-matplotlib python3-numpy cmake
+            python3 python3-sympy python3-can python3-serial can-utils python3-matplotlib python3-numpy cmake
 DEPS_STAMP := $(BUILD)/.deps-ok
 
 .PHONY: all image run test test-build bench fuzz flash dyngen eds clean deps host help sizes \

@@ -117,10 +117,16 @@ void LinkTask::handle_rpdo(const CanFrame& f) {
 void LinkTask::handle_sdo(const CanFrame& f) {
   if (f.len != 8) count(LinkCounter::kBadLengths);  // the server answers with an abort
   CanFrame resp;
-  if (sdo_.handle(f, now_ns_, od_, resp)) {
-    if (resp.data[0] == link::sdo::kCsAbort) count(LinkCounter::kSdoAborts);
-    send(resp);
+  if (!sdo_.handle(f, now_ns_, od_, resp)) return;
+  if (resp.data[0] == link::sdo::kCsAbort) {
+    count(LinkCounter::kSdoAborts);
+    if (sdo_abort_tokens_ == 0) {  // a flood of bad requests: not every one is answered
+      sdo_aborts_suppressed_.inc();
+      return;
+    }
+    --sdo_abort_tokens_;
   }
+  send(resp);
 }
 
 void LinkTask::handle_rx_event(LinkEvent e) {

@@ -150,7 +150,12 @@ void LinkTask::account_tick(const exec::TickInfo& tick) {
 
 void LinkTask::receive_frames() {
   std::uint32_t n = 0;
+  const std::uint64_t start = clock_();
   for (; n < kMaxFramesPerTick; ++n) {
+    if (n > 0 && clock_() - start > kRxBudgetNs) {  // the rest waits for the next tick
+      count(LinkCounter::kTimeBudgetExhausted);
+      break;
+    }
     const link::Rx r = t_->receive();
     if (r.kind == link::Rx::Kind::kNone) break;
     if (!carrier_up_) {  // the line is down: this never reached us
@@ -170,6 +175,20 @@ void LinkTask::receive_frames() {
   }
   if (n == kMaxFramesPerTick) count(LinkCounter::kBudgetExhausted);
   if (n > max_frames_in_tick_) max_frames_in_tick_ = n;
+}
+
+void LinkTask::refill_answer_budgets() {
+  if (sdo_abort_tokens_ < kSdoAbortBurst) ++sdo_abort_tokens_;
+  if (t_ == &slcan_) slcan_.refill_error_replies(1, link::SlcanStreamTransport::kBelBurst);
+}
+
+void LinkTask::mirror_transport_counters() {
+  // The transport counts what it dropped, sent or did not answer; mirror it.
+  const link::TransportCounters& tc = t_->counters();
+  counters_[static_cast<unsigned>(LinkCounter::kTxDropped)].n = tc.tx_dropped;
+  counters_[static_cast<unsigned>(LinkCounter::kTxFrames)].n = tc.tx_frames;
+  const std::uint32_t s = tc.replies_suppressed, a = sdo_aborts_suppressed_;
+  counters_[static_cast<unsigned>(LinkCounter::kAnswersSuppressed)].n = s > UINT32_MAX - a ? UINT32_MAX : s + a;
 }
 
 void LinkTask::run_timers() {
@@ -200,6 +219,7 @@ void LinkTask::run(Supervisor& sup, const TelemetrySample& tel, const exec::Tick
   account_tick(tick);
   if (!t_) return;
   check_ready();
+  refill_answer_budgets();
   receive_frames();
   check_ready();
   run_timers();
@@ -208,10 +228,7 @@ void LinkTask::run(Supervisor& sup, const TelemetrySample& tel, const exec::Tick
   send_status();
   if (nmt_.state() == NmtState::kOperational && tdiv_ > 0 && tick.slot % tdiv_ == 0) send_telemetry();
   t_->flush();
-  // The transport counts what it dropped or failed to write; mirror it.
-  const link::TransportCounters& tc = t_->counters();
-  counters_[static_cast<unsigned>(LinkCounter::kTxDropped)].n = tc.tx_dropped;
-  counters_[static_cast<unsigned>(LinkCounter::kTxFrames)].n = tc.tx_frames;
+  mirror_transport_counters();
 }
 
 void LinkTask::send_status() {

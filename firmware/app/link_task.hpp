@@ -4,7 +4,10 @@
 // stream (link/surface_stream), watches the host heartbeat and the stream's age, sends EMCY
 // (link/emcy_reporter), the 1-byte heartbeat, the status TPDO on change and telemetry at its
 // divider. It never blocks: every poll is one non-blocking system call at most, and a flood
-// only fills the budget (counted).
+// only fills the budget, in frames (kMaxFramesPerTick) and in time (kRxBudgetNs), both counted;
+// the answers to bad input are rate-limited (BEL on SLCAN, SDO aborts: a burst, then one per
+// tick; the EMCYs of link events one per kind per 100 ms), so a flood of any kind of input
+// cannot turn into a flood of work or of answers.
 //
 // Clocks: the divider counts ticks; the host-facing timers (heartbeats, staleness, SDO
 // timeout) run on now_ns, the wall clock (CLOCK_MONOTONIC), because the host lives in wall
@@ -53,6 +56,13 @@ class LinkTask final : public link::VarStore {
  public:
   static constexpr std::size_t kMaxFramesPerTick = 16;
   static constexpr std::uint64_t kEventEmcyMinGapNs = link::EmcyReporter::kEventMinGapNs;
+  // Receiving stops when this much time went by in the tick's receive loop (measured on the
+  // task's clock): 40 us of the link task's 50 us budget (tasks.cpp), the rest for the timers,
+  // heartbeat, status and telemetry frames. A handled frame costs about 1-3 us.
+  static constexpr std::uint64_t kRxBudgetNs = 40'000;
+  static constexpr unsigned kSdoAbortBurst = 64;  // then one abort per tick
+  using Clock = std::uint64_t (*)();
+  void set_clock(Clock c) { clock_ = c; }  // tests: the receive loop's time budget
 
   // Before init(): the --link argument (nullptr: no link). false with a message on a bad spec.
   bool configure(const char* spec, std::FILE* err);
@@ -119,6 +129,8 @@ class LinkTask final : public link::VarStore {
   // link_task.cpp: the tick's steps.
   void account_tick(const exec::TickInfo& tick);
   void receive_frames();
+  void refill_answer_budgets();
+  void mirror_transport_counters();
   void run_timers();
   void enter_boot();
   void check_ready();
@@ -167,6 +179,9 @@ class LinkTask final : public link::VarStore {
   std::uint64_t ticks_seen_ = 0, last_slot_ = 0, missed_ = 0;
   std::uint64_t wake_max_ns_ = 0, wake_sum_ns_ = 0;
   std::uint32_t max_frames_in_tick_ = 0;
+  Clock clock_ = &LinkTask::wall_now_ns;
+  unsigned sdo_abort_tokens_ = kSdoAbortBurst;
+  Counter sdo_aborts_suppressed_{};
 
   Counter counters_[static_cast<unsigned>(link::LinkCounter::kCount)] = {};
 };

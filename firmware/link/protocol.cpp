@@ -278,6 +278,8 @@ const char* to_string(LinkCounter c) {
     case LinkCounter::kPdoNotOperational: return "pdo_not_operational";
     case LinkCounter::kSdoTimeouts: return "sdo_timeouts";
     case LinkCounter::kCarrierLostFrames: return "carrier_lost_frames";
+    case LinkCounter::kTimeBudgetExhausted: return "time_budget_exhausted";
+    case LinkCounter::kAnswersSuppressed: return "answers_suppressed";
     case LinkCounter::kCount: break;
   }
   return "?";

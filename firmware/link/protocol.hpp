@@ -358,6 +358,8 @@ enum class LinkCounter : std::uint8_t {
   kPdoNotOperational,  // a surface sample outside NMT operational (CiA 301: ignored)
   kSdoTimeouts,
   kCarrierLostFrames,  // frames lost while the board reports the line down (received and discarded, or not sent)
+  kTimeBudgetExhausted,  // ticks whose receiving stopped at the time budget (kLinkRxBudgetNs)
+  kAnswersSuppressed,    // answers to bad input not sent by their rate limit (BEL, SDO aborts)
   kCount,
 };
 const char* to_string(LinkCounter c);

@@ -172,6 +172,15 @@ void SlcanStreamTransport::flush() {
   }
 }
 
+void SlcanStreamTransport::answer_bel() {
+  if (bel_tokens_ == 0) {
+    counters_.replies_suppressed.inc();
+    return;
+  }
+  --bel_tokens_;
+  if (queue_bytes("\a", 1) != Status::kOk) counters_.tx_dropped.inc();
+}
+
 Rx SlcanStreamTransport::process_line() {
   Rx r;
   const char* line = asm_.line();
@@ -192,7 +201,8 @@ Rx SlcanStreamTransport::process_line() {
     return r;
   }
   const slcan::Device::Outcome o = dev_.handle_line(line, n);
-  if (o.reply[0] != '\0' && queue_bytes(o.reply, std::strlen(o.reply)) != Status::kOk) counters_.tx_dropped.inc();
+  if (o.error) answer_bel();
+  else if (o.reply[0] != '\0' && queue_bytes(o.reply, std::strlen(o.reply)) != Status::kOk) counters_.tx_dropped.inc();
   if (o.frame) {
     counters_.rx_frames.inc();
     r.kind = Rx::Kind::kFrame;
@@ -232,7 +242,7 @@ Rx SlcanStreamTransport::receive() {
     } else if (e == slcan::LineAssembler::Event::kOverlong) {
       counters_.overlong_lines.inc();
       counters_.malformed_lines.inc();
-      if (role_ == Role::kDevice && queue_bytes("\a", 1) != Status::kOk) counters_.tx_dropped.inc();
+      if (role_ == Role::kDevice) answer_bel();
       r.kind = Rx::Kind::kEvent;
       r.event = LinkEvent::kMalformedLine;
       return r;

@@ -40,11 +40,17 @@ class SlcanStreamTransport final : public Transport {
   Status send_command(const char* cmd);
   void set_timestamp_source(std::uint32_t ms) { ts_ms_ = ms; }
   void set_status_flags(std::uint8_t f) { dev_.set_status_flags(f); }
+  // Device role: the BEL answers to bad lines are rate-limited (a token bucket the caller
+  // refills once per tick): a flood of junk costs at most `burst`, then `per_refill` per tick.
+  void refill_error_replies(unsigned per_refill, unsigned burst) {
+    bel_tokens_ = bel_tokens_ + per_refill > burst ? burst : bel_tokens_ + per_refill;
+  }
   const slcan::Device& device() const { return dev_; }
 
  private:
   Status queue_bytes(const char* p, std::size_t n);  // all or nothing
   Rx process_line();
+  void answer_bel();  // one BEL, if the rate limit allows
 
   Role role_;
   int fd_ = -1;
@@ -56,6 +62,10 @@ class SlcanStreamTransport final : public Transport {
   char tx_[kTxBuffer] = {};
   std::size_t tx_head_ = 0, tx_count_ = 0;
   std::uint32_t ts_ms_ = 0;
+  unsigned bel_tokens_ = kBelBurst;
+
+ public:
+  static constexpr unsigned kBelBurst = 256;  // a human's mistakes and a short burst: all answered
 };
 
 }  // namespace exo::link

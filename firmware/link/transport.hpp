@@ -26,6 +26,7 @@ struct TransportCounters {
   Counter rx_frames, tx_frames, tx_dropped, rx_bytes, tx_bytes, read_errors, write_errors;
   Counter malformed_lines, overlong_lines, error_frames, bus_off, error_passive, rx_overruns;
   Counter bell_replies;  // host side: the device answered BEL
+  Counter replies_suppressed;  // device side: BEL answers not sent by their rate limit
 };
 
 class Transport {

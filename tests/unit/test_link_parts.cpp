@@ -37,8 +37,8 @@ struct Store final : VarStore {
 }  // namespace
 
 TEST(OdTable, LookupNamesAndCounts) {
-  ASSERT_NE(od::find(0x2001, 20), nullptr);
-  EXPECT_EQ(od::find(0x2001, 21), nullptr);
+  ASSERT_NE(od::find(0x2001, od::kLinkCounterCount), nullptr);
+  EXPECT_EQ(od::find(0x2001, od::kLinkCounterCount + 1), nullptr);
   EXPECT_EQ(od::find(0x1234, 0), nullptr);
   EXPECT_NE(od::object_of(0x1018), nullptr);
   char b[64];

@@ -279,6 +279,40 @@ TEST(LinkTask, AFloodIsBoundedPerTick) {
   EXPECT_EQ(r.count(LinkCounter::kRxFrames), 40u);  // the rest over the next ticks
 }
 
+// The receive loop stops at its time budget as well as its frame budget: with a clock that
+// advances 15 us per reading, three frames fit the 40 us.
+TEST(LinkTask, ReceivingStopsAtTheTimeBudget) {
+  CanRig r;
+  static std::uint64_t fake_ns = 0;
+  r.link.set_clock([] { return fake_ns += 15'000; });
+  for (int i = 0; i < 10; ++i) r.put(make_frame(0x77F, 1));
+  const std::uint32_t before = r.count(LinkCounter::kRxFrames);
+  r.step();
+  EXPECT_EQ(r.count(LinkCounter::kRxFrames) - before, 3u);
+  EXPECT_EQ(r.count(LinkCounter::kTimeBudgetExhausted), 1u);
+  EXPECT_EQ(r.count(LinkCounter::kBudgetExhausted), 0u);
+  for (int i = 0; i < 5; ++i) r.step();
+  EXPECT_EQ(r.count(LinkCounter::kRxFrames) - before, 10u);  // the rest on the next ticks
+}
+
+// A flood of bad SDO requests: every one counted, the aborts answering them a burst of 64 and
+// then one per tick, the rest counted as suppressed.
+TEST(LinkTask, AbortsToAFloodOfBadSdoRequestsAreRateLimited) {
+  CanRig r;
+  CanFrame q = sdo::encode_sdo(0x601, 0x40, 0x1234, 0, 0);  // no such object
+  unsigned answered = 0;
+  for (int t = 0; t < 20; ++t) {
+    for (int i = 0; i < 16; ++i) r.put(q);
+    r.step();
+    for (const CanFrame& f : r.drain()) answered += f.id == 0x581;
+  }
+  EXPECT_EQ(r.count(LinkCounter::kSdoAborts), 320u);
+  EXPECT_EQ(answered, LinkTask::kSdoAbortBurst + 19u);  // the burst, then one per later tick
+  EXPECT_EQ(r.count(LinkCounter::kAnswersSuppressed), 320u - answered);
+  for (int i = 0; i < 100; ++i) r.step();  // the budget refills: a real client is answered again
+  EXPECT_EQ(get_u32(&r.sdo(0x40, 0x1234, 0, 0).data[4]), sdo::abort_code::kNoObject);
+}
+
 TEST(LinkTask, ErrorFramesAndBusOff) {
   CanRig r;
   r.put_raw(CAN_ERR_FLAG | CAN_ERR_CRTL, 8, {0, CAN_ERR_CRTL_RX_PASSIVE});
@@ -362,6 +396,21 @@ TEST(LinkTaskSlcan, BadBytesAreAnsweredWithBelAndCounted) {
   EXPECT_GE(link->counter(LinkCounter::kMalformedLines), 140u);  // ~151 lines, a few may be valid commands
   EXPECT_EQ(bels, link->counter(LinkCounter::kMalformedLines));  // each one answered BEL
   EXPECT_EQ(t->counters().overlong_lines, 1u);
+  // A flood of bad lines: the BELs stop after their burst (then one per tick), each line counted.
+  std::string flood;
+  for (int i = 0; i < 2000; ++i) flood += "xyz\r";
+  const std::uint32_t bad0 = link->counter(LinkCounter::kMalformedLines);
+  for (std::size_t off = 0; off < flood.size(); off += 2000) {
+    ASSERT_EQ(::write(sv[1], flood.data() + off, 2000), 2000);
+    run(1);
+  }
+  run(200);
+  got = read_all();
+  const auto bels2 = static_cast<std::uint32_t>(std::count(got.begin(), got.end(), '\a'));
+  EXPECT_EQ(link->counter(LinkCounter::kMalformedLines) - bad0, 2000u);
+  EXPECT_LT(bels2, 2000u);
+  EXPECT_LE(bels2, SlcanStreamTransport::kBelBurst + 204u);  // burst + one per tick
+  EXPECT_EQ(link->counter(LinkCounter::kAnswersSuppressed), 2000u - bels2);
   // Still working: NMT start over SLCAN.
   const std::string start = "t00020101\r";
   ASSERT_EQ(::write(sv[1], start.data(), start.size()), static_cast<ssize_t>(start.size()));
