@@ -1,5 +1,6 @@
-// The link task's tick and its transport (the frame handlers: link_frames.cpp; the object
-// dictionary's values: link_od.cpp).
+// The link task's tick: receiving within its budgets, the timers, EMCY and heartbeat (the
+// transport's setup: link_transport.cpp; the frame handlers: link_frames.cpp; the TPDOs:
+// link_tpdo.cpp; the object dictionary's values: link_od.cpp).
 #include "firmware/app/link_task.hpp"
 
 #include <time.h>
@@ -16,80 +17,6 @@ std::uint64_t LinkTask::wall_now_ns() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000u + static_cast<std::uint64_t>(ts.tv_nsec);
-}
-
-void LinkTask::apply_spec() {
-  sdo_.set_node(spec_.node);
-  od_.set_node(spec_.node);
-  link::CommParams p;
-  p.host = spec_.host;
-  nmt_.configure(spec_.node, p);
-  restore_app_params();
-  configured_ = true;
-}
-
-bool LinkTask::configure(const char* spec, std::FILE* err) {
-  configured_ = false;
-  if (!spec) return true;
-  char why[128];
-  if (!link::parse_link_spec(spec, spec_, why, sizeof why)) {
-    std::fprintf(err, "exohaptics: --link %s: %s\n", spec, why);
-    return false;
-  }
-  apply_spec();
-  return true;
-}
-
-bool LinkTask::open(std::FILE* out, std::FILE* err) {
-  if (!configured_) return true;  // no link requested
-  Status st = Status::kOk;
-  switch (spec_.kind) {
-    case link::LinkSpec::Kind::kPty: {
-      char path[96];
-      st = slcan_.open_pty(path, sizeof path);
-      if (st == Status::kOk) {
-        std::fprintf(out, "exohaptics: link pty %s (node %u, SLCAN)\n", path, spec_.node);
-        std::fflush(out);
-        t_ = &slcan_;
-      }
-      break;
-    }
-    case link::LinkSpec::Kind::kSerial:
-      st = slcan_.open_serial(spec_.path, spec_.baud);
-      if (st == Status::kOk) t_ = &slcan_;
-      break;
-    case link::LinkSpec::Kind::kCan: {
-      // This node's ids (any function code), NMT, and the host's heartbeat.
-      const link::CanFilter f[3] = {{0x000, 0x7FF}, {spec_.node, 0x07F},
-                                    {link::cob_id(Function::kHeartbeat, spec_.host), 0x7FF}};
-      st = can_.open(spec_.path, f, 3);
-      if (st == Status::kOk) t_ = &can_;
-      break;
-    }
-    case link::LinkSpec::Kind::kNone: return true;
-  }
-  if (st != Status::kOk) {
-    std::fprintf(err, "exohaptics: link %s: %s%s\n", spec_.path[0] ? spec_.path : "pty", to_string(st),
-                 st == Status::kUnsupported ? " (this kernel has no SocketCAN: EAFNOSUPPORT)" : "");
-    return false;
-  }
-  return true;
-}
-
-void LinkTask::attach(link::Transport& t, const link::LinkSpec& spec) {
-  spec_ = spec;
-  apply_spec();
-  t_ = &t;
-}
-
-void LinkTask::close() {
-  if (!t_) return;
-  if (t_->ready()) {
-    send(link::encode(link::Heartbeat{NmtState::kStopped}, spec_.node));
-    t_->flush();
-  }
-  t_->close();
-  t_ = nullptr;
 }
 
 void LinkTask::send(const CanFrame& f) {
@@ -229,39 +156,6 @@ void LinkTask::run(Supervisor& sup, const TelemetrySample& tel, const exec::Tick
   if (nmt_.state() == NmtState::kOperational && tdiv_ > 0 && tick.slot % tdiv_ == 0) send_telemetry();
   t_->flush();
   mirror_transport_counters();
-}
-
-void LinkTask::send_status() {
-  link::NodeStatus s;
-  s.supervisor_state = static_cast<std::uint8_t>(sup_->state());
-  s.nmt_state = static_cast<std::uint8_t>(nmt_.state());
-  s.fault_bits = static_cast<std::uint16_t>(sup_->faults().bits & 0xFFFFu);
-  s.first_cause = sup_->first_cause() == Fault::kCount ? 0xFF : static_cast<std::uint8_t>(sup_->first_cause());
-  s.scene_generation = static_cast<std::uint8_t>(scene_.generation() & 0xFFu);
-  const std::uint32_t e = link_errors();
-  s.link_errors = static_cast<std::uint16_t>(e > 0xFFFFu ? 0xFFFFu : e);
-  if (status_.due(s, nmt_.state() == NmtState::kOperational, now_ns_)) send(link::encode(s, spec_.node));
-}
-
-void LinkTask::send_telemetry() {
-  link::TelemetryFrames t;
-  t.tick = static_cast<std::uint32_t>(tel_->tick & 0xFFFFFFFFu);
-  t.finger_pos_m = tel_->finger_pos_m;
-  t.surface_pos_m = tel_->surface_pos_m;
-  t.finger_vel_mps = tel_->finger_vel_mps;
-  t.force_cmd_n = tel_->force_cmd_n;
-  t.force_act_n = tel_->force_act_n;
-  t.coil_current_act_a = tel_->coil_current_act_a;
-  t.coil_current_cmd_a = tel_->coil_current_cmd_a;
-  t.passivity_energy_j = tel_->passivity_energy_j;
-  t.passivity_damping_nspm = tel_->passivity_damping_nspm;
-  t.surface_seq = tel_->surface_seq;  // the sample the surface was rendered from, not the newest
-  t.supervisor_state = static_cast<std::uint8_t>(sup_->state());
-  t.nmt_state = static_cast<std::uint8_t>(nmt_.state());
-  t.fault_bits = static_cast<std::uint16_t>(sup_->faults().bits & 0xFFFFu);
-  CanFrame fr[link::kTelemetryFrameCount];
-  link::encode(t, spec_.node, fr);
-  for (const CanFrame& f : fr) send(f);
 }
 
 }  // namespace exo::app

@@ -40,6 +40,9 @@ struct CanRig {
     EXPECT_EQ(can.adopt(sv[0], f, 3), Status::kOk);
     spec.kind = LinkSpec::Kind::kCan;
     link.attach(can, spec);
+    // A frozen clock for the receive loop's time budget: the frame counts the tests assert do
+    // not depend on how loaded the machine is (LinkTask.ReceivingStopsAtTheTimeBudget sets its own).
+    link.set_clock([] { return std::uint64_t{0}; });
     sup.init_done();
     step();  // boot-up
     drain();

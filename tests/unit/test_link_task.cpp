@@ -353,6 +353,7 @@ TEST(LinkTaskSlcan, BadBytesAreAnsweredWithBelAndCounted) {
   LinkSpec spec;
   spec.kind = LinkSpec::Kind::kPty;
   link->attach(*t, spec);
+  link->set_clock([] { return std::uint64_t{0}; });  // frame counts independent of the load
   Supervisor sup;
   sup.init_done();
   app::TelemetrySample tel;
