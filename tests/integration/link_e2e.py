@@ -75,6 +75,24 @@ try:
           len(app) == 25 and app.get("scenes_installed") == 1 and app.get("scenes_refused", 0) >= 1
           and app.get("surface_updates", 0) > 0, p.stdout)
 
+    # hapticctl sdo on any object, names and sizes from the object table.
+    rc, out = hctl("sdo", "read", "1018:2")
+    check("sdo read 1018:2: the product code with its name", rc == 0 and "Product code = 2" in out, out)
+    rc, out = hctl("sdo", "write", "1017", "50")
+    rc2, out2 = hctl("sdo", "read", "0x1017")
+    check("sdo write 1017 50, read back (ms)", rc == 0 and rc2 == 0 and "= 50 (0x32) ms" in out2, out + out2)
+    rc, out = hctl("sdo", "write", "1017", "5")
+    check("sdo write 1017 5: refused, value too low", rc == 1 and "0x06090032" in out, out)
+    rc, out = hctl("sdo", "write", "1000", "1")
+    check("sdo write 1000: read-only", rc == 1 and "0x06010002" in out, out)
+    rc, out = hctl("sdo", "read", "1234")
+    check("sdo read 1234: no object", rc == 1 and "0x06020000" in out, out)
+    rc, out = hctl("sdo", "read", "1008")
+    check("sdo read 1008: the device name", rc == 0 and '"exohaptics sim"' in out, out)
+    hctl("sdo", "write", "1017", "100")
+    rc, out = hctl("status")
+    check("status names the current NMT state", rc == 0 and "NMT operational, supervisor ACTIVE" in out, out)
+
     # Bad bytes straight onto the line (no other client is connected now).
     fd = os.open(pty_path, os.O_RDWR | os.O_NOCTTY)
     import termios, tty

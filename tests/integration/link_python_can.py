@@ -49,12 +49,16 @@ class HeartbeatConsumer:
         self.state = msg.data[0]
 
 
+waited = []  # the frames wait_state() read
+
+
 def wait_state(bus, hbc, want, period_s=0.1):
     """Seconds until the consumer sees state WANT (None after two periods)."""
     t0 = time.time()
     while time.time() - t0 < 2 * period_s + 0.1:
         msg = bus.recv(0.01)
         if msg is not None:
+            waited.append(msg)
             hbc.feed(msg)
             if hbc.state == want:
                 return time.time() - t0
@@ -146,7 +150,11 @@ try:
     bus.send(can.Message(arbitration_id=0x000, data=[0x01, 0x05], is_extended_id=False))  # NMT start node 5
     dt = wait_state(bus, hbc, 0x05)
     check("operational seen within one period (%s s)" % dt, dt is not None and dt <= 0.15)
-    frames = collect(bus, 1.0)
+    frames = waited + collect(bus, 1.0)
+    st = [f for f in frames if f.arbitration_id == 0x685]
+    check("the status TPDO 0x685 on entering operational: ACTIVE, operational, no fault (%d sent)" % len(st),
+          len(st) >= 1 and st[0].dlc == 8 and st[0].data[0] == 2 and st[0].data[1] == 0x05 and st[0].data[2:4] == b"\0\0"
+          and st[0].data[4] == 0xFF, [bytes(f.data).hex() for f in st])
     ids = {f.arbitration_id for f in frames}
     check("telemetry TPDO1..4 arrive", {0x185, 0x285, 0x385, 0x485} <= ids, sorted(hex(i) for i in ids))
     tp3 = [f for f in frames if f.arbitration_id == 0x385]
