@@ -499,14 +499,20 @@ class Parser {
         else if (key == "threshold") {
           if (d < 0) return fail(v.source(), fk, "must be >= 0");
           g.threshold = d;
-        } else if (key == "value") value = d, have_value = true;
-        else if (key == "tol") {
+        } else if (key == "value") {
+          value = d;
+          have_value = true;
+        } else if (key == "tol") {
           if (d < 0) return fail(v.source(), fk, "must be >= 0");
-          tol = d, have_tol = true;
-        } else if (key == "at_least") g.at_least = d, have_bound = true;
-        else if (key == "at_most") g.at_most = d, have_bound = true;
-        else if (key == "dissertation") g.dissertation = d, g.has_dissertation = true;
-        else if (key == "scale") {
+          tol = d;
+          have_tol = true;
+        } else if (key == "at_least" || key == "at_most") {
+          (key == "at_least" ? g.at_least : g.at_most) = d;
+          have_bound = true;
+        } else if (key == "dissertation") {
+          g.dissertation = d;
+          g.has_dissertation = true;
+        } else if (key == "scale") {
           if (d == 0.0) return fail(v.source(), fk, "must not be 0");
           g.scale = d;
         } else if (key == "derivative") {
@@ -525,7 +531,10 @@ class Parser {
     if (have_value != have_tol) return fail(e.source(), fi + (have_value ? ".tol" : ".value"), "value and tol go together");
     if (have_value && have_bound) return fail(e.source(), fi + ".value", "give value and tol, or at_least / at_most");
     if (!have_value && !have_bound) return fail(e.source(), fi + ".value", "missing (value and tol, or at_least / at_most)");
-    if (have_value) g.at_least = value - tol, g.at_most = value + tol;
+    if (have_value) {
+      g.at_least = value - tol;
+      g.at_most = value + tol;
+    }
     if (g.at_least > g.at_most) return fail(e.source(), fi + ".at_least", "must be <= at_most");
     if (!(g.from_s < g.to_s)) return fail(e.source(), fi + ".to_s", "must be > from_s");
     x.figures[x.figure_count++] = g;
