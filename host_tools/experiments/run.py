@@ -275,8 +275,9 @@ def main():
             n = sum(1 for r in res["rows"] if r["verdict"] != "n/a")
             ok = sum(1 for r in res["rows"] if r["verdict"] == "PASS")
             na = len(res["rows"]) - n
-            print(f"{v:<5} {ex['id']:<{width}}  {ex['figure']:<14} {ok}/{n} quantities within tolerance"
-                  + (f", {na} not reproduced" if na else "") + (f"; FAILED: {'; '.join(fails)}" if fails else ""), flush=True)
+            parts = ([f"{ok}/{n} quantities within tolerance"] if n else []) + ([f"{na} not reproduced"] if na else [])
+            print(f"{v:<5} {ex['id']:<{width}}  {ex['figure']:<14} {', '.join(parts)}"
+                  + (f"; FAILED: {'; '.join(fails)}" if fails else ""), flush=True)
     results.sort(key=lambda r: (r["spec"]["experiment"]["order"], r["spec"]["experiment"]["id"]))
     text = report.render(results, pictures_prefix="")
     with open(os.path.join(a.out, "report.md"), "w") as f:
