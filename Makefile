@@ -1,7 +1,8 @@
 # exohaptics: one entry point.
 #   make [BOARD=sim|isu_haptic] [image|run|test|bench|fuzz|flash|dyngen|eds|experiments|clean|deps]
 # `make` alone is `make BOARD=sim image`. Objects go to build/<board>/ (build/<board>-san/ with
-# SANITIZE=1); host tools to build/host/. Everything is -j safe.
+# SANITIZE=1), the board-independent firmware's to build/common/, host tools to build/host/.
+# Everything is -j safe.
 
 # Parallel by default: a `make` without -j uses every core (and says so once). An explicit -jN
 # or MAKEFLAGS wins.
@@ -25,6 +26,9 @@ endif
 SANSUFFIX := $(if $(filter 1,$(SANITIZE)),-san,)
 B   := $(BUILD)/$(BOARD)$(SANSUFFIX)
 HB  := $(BUILD)/host$(SANSUFFIX)
+# The firmware below the app includes no board (tests/support/layer_check.py): compiled once, for
+# every board and the host tools.
+CB  := $(BUILD)/common$(SANSUFFIX)
 
 include boards/$(BOARD)/board.mk
 
@@ -65,7 +69,8 @@ BOARD_SRCS  := $(sort $(wildcard boards/$(BOARD)/*.cpp boards/$(BOARD)/*/*.cpp))
 APP_SRCS    := $(sort $(filter-out firmware/app/main.cpp,$(wildcard firmware/app/*.cpp)))
 MAIN_SRC    := firmware/app/main.cpp
 
-FW_OBJS    := $(patsubst %.cpp,$(B)/obj/%.o,$(FW_LIB_SRCS) $(BOARD_SRCS) $(APP_SRCS))
+FW_COMMON_OBJS := $(patsubst %.cpp,$(CB)/obj/%.o,$(FW_LIB_SRCS))
+FW_OBJS    := $(FW_COMMON_OBJS) $(patsubst %.cpp,$(B)/obj/%.o,$(BOARD_SRCS) $(APP_SRCS))
 MAIN_OBJ   := $(B)/obj/firmware/app/main.o
 FW_LIB     := $(B)/libexohaptics.a
 IMAGE      := $(B)/exohaptics
@@ -75,7 +80,7 @@ IMAGE      := $(B)/exohaptics
 HOST_SRCS      := $(sort $(filter-out %/main.cpp,$(wildcard host_tools/*/*.cpp)))
 HOST_OBJS      := $(patsubst %.cpp,$(HB)/obj/%.o,$(HOST_SRCS))
 HOST_FW_SRCS   := $(sort $(foreach d,firmware/core firmware/control firmware/link,$(wildcard $(d)/*.cpp)))
-HOST_FW_OBJS   := $(patsubst %.cpp,$(HB)/obj/%.o,$(HOST_FW_SRCS))
+HOST_FW_OBJS   := $(patsubst %.cpp,$(CB)/obj/%.o,$(HOST_FW_SRCS))
 HOST_LIB       := $(HB)/libhost.a
 HOST_FW_LIB    := $(HB)/libfw_shared.a
 HAPTICCTL      := $(HB)/hapticctl
@@ -87,8 +92,8 @@ TEST_SUP_SRCS:= $(sort $(wildcard tests/support/*.cpp))
 TEST_BINS    := $(patsubst tests/unit/%.cpp,$(B)/tests/%,$(TEST_SRCS))
 TEST_SUP_OBJS:= $(patsubst %.cpp,$(B)/obj/%.o,$(TEST_SUP_SRCS))
 # The allocation guard defines the __wrap_ symbols: linked as an object, never left in an archive.
-GUARD_OBJ    := $(B)/obj/firmware/core/alloc_guard.o
-HGUARD_OBJ   := $(HB)/obj/firmware/core/alloc_guard.o
+GUARD_OBJ    := $(CB)/obj/firmware/core/alloc_guard.o
+HGUARD_OBJ   := $(GUARD_OBJ)
 TEST_LDLIBS  := -lgmock -lgtest -lgtest_main -lpthread -lorocos-kdl -lpng -lm
 INTEG_TESTS  := $(sort $(wildcard tests/integration/*.sh tests/integration/*.py))
 BENCH_SRCS   := $(sort $(wildcard tests/bench/*.cpp))
@@ -129,10 +134,17 @@ $(DEPS_STAMP): Makefile
 
 # ---------------------------------------------------------------------------- compile rules
 # Firmware and board code: no exceptions/RTTI, strict conversions in ports, drivers and core.
+# Below the app no board is on the include path: one object for every board and the host tools.
+$(CB)/obj/firmware/%.o: firmware/%.cpp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
+	$(Q)$(CXX) $(CPPFLAGS) $(FW_CXXFLAGS) $(if $(filter firmware/core/% firmware/ports/% firmware/drivers/%,$<),$(WARN_STRICT)) -c $< -o $@
+
+# The app: the composition root, compiled per board (it includes board.hpp).
 $(B)/obj/firmware/%.o: firmware/%.cpp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
-	$(Q)$(CXX) $(CPPFLAGS) $(BOARD_INC) $(FW_CXXFLAGS) $(if $(filter firmware/core/% firmware/ports/% firmware/drivers/%,$<),$(WARN_STRICT)) -c $< -o $@
+	$(Q)$(CXX) $(CPPFLAGS) $(BOARD_INC) $(FW_CXXFLAGS) -c $< -o $@
 
 $(B)/obj/boards/%.o: boards/%.cpp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
@@ -143,11 +155,6 @@ $(B)/obj/tests/%.o: tests/%.cpp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(BOARD_INC) $(HOST_CXXFLAGS) -c $< -o $@
-
-$(HB)/obj/firmware/%.o: firmware/%.cpp | $(DEPS_STAMP)
-	@mkdir -p $(@D)
-	@$(if $(filter 1,$(V)),,echo "  CXX   $< (host)")
-	$(Q)$(CXX) $(CPPFLAGS) $(FW_CXXFLAGS) -c $< -o $@
 
 $(HB)/obj/host_tools/%.o: host_tools/%.cpp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
@@ -222,10 +229,11 @@ $(B)/tests/CTestTestfile.cmake: $(TEST_BINS) $(INTEG_TESTS) Makefile
 	     echo "set_tests_properties(integ_$$n PROPERTIES $${ser}TIMEOUT 600 ENVIRONMENT \"EXO_ROOT=$(CURDIR);EXO_BUILD=$(CURDIR)/$(B);EXO_HOST_BUILD=$(CURDIR)/$(HB);EXO_BOARD=$(BOARD);EXO_PYTHON=$(PYTHON);EXO_ISU_BUILD=$(CURDIR)/$(BUILD)/isu_haptic$(SANSUFFIX);EXO_SANITIZE=$(SANITIZE)\")"; \
 	   done; } > $@
 
-# The tests also install and relink the rig's image: build it first (its own build folder).
+# The tests also install and relink the rig's image: build it first (its own build folder). The
+# shared objects and this board's image first, so the two makes never write the same file.
 OTHER_IMAGE := $(BUILD)/isu_haptic$(SANSUFFIX)/exohaptics
 .PHONY: other-image
-other-image: | $(DEPS_STAMP)
+other-image: $(FW_COMMON_OBJS) $(IMAGE) | $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory BOARD=isu_haptic SANITIZE=$(SANITIZE) image
 
 test-build: $(TEST_BINS) $(BENCH_BINS) $(IMAGE) $(HAPTICCTL) $(CLAYSIM) $(B)/tests/CTestTestfile.cmake other-image
