@@ -1,5 +1,5 @@
 # exohaptics: one entry point.
-#   make [BOARD=sim|isu_haptic] [image|run|test|bench|fuzz|flash|dyngen|eds|experiments|clean|deps]
+#   make [BOARD=sim|isu_haptic] [image|run|test|bench|latency|fuzz|flash|dyngen|eds|experiments|clean|deps]
 # `make` alone is `make BOARD=sim image`. Objects go to build/<board>/ (build/<board>-san/ with
 # SANITIZE=1), the board-independent firmware's to build/common/, host tools to build/host/.
 # Everything is -j safe.
@@ -104,10 +104,10 @@ FUZZ_SECONDS ?= 10
 # ---------------------------------------------------------------------------- packages
 DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev libbenchmark-dev \
             libeigen3-dev liborocos-kdl-dev libtomlplusplus-dev libpng-dev \
-            python3 python3-sympy python3-can python3-serial can-utils python3-matplotlib python3-numpy cmake
+            python3 python3-sympy python3-can python3-serial can-utils python3-matplotlib python3-numpy cmake rt-tests
 DEPS_STAMP := $(BUILD)/.deps-ok
 
-.PHONY: all image run test test-build bench fuzz flash dyngen eds clean deps host help sizes \
+.PHONY: all image run test test-build bench latency fuzz flash dyngen eds clean deps host help sizes \
         image-relink check-generated experiments experiments-doc
 .DEFAULT_GOAL := image
 .SECONDARY:
@@ -280,6 +280,13 @@ $(B)/bench/%: $(B)/obj/tests/bench/%.o $(GUARD_OBJ) $(HOST_LIB) $(FW_LIB)
 
 bench: $(BENCH_BINS) $(IMAGE)
 	@set -e; for b in $(BENCH_BINS); do echo "== $$b"; $$b --benchmark_min_time=0.2 $(BENCH_ARGS); done
+	@$(PYTHON) tests/bench/summary.py --image $(IMAGE) --bench-puma $(B)/bench/bench_puma
+
+# The image's wake latency against cyclictest's, back to back on the same clock settings
+# (tests/bench/latency.py; LATENCY_ARGS e.g. --seconds 30 --cpu 1).
+LATENCY_ARGS ?=
+latency: $(IMAGE) | $(DEPS_STAMP)
+	@$(PYTHON) tests/bench/latency.py --image $(IMAGE) $(LATENCY_ARGS)
 
 # ---------------------------------------------------------------------------- fuzzing (clang, libFuzzer)
 FB := $(BUILD)/fuzz
