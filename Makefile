@@ -1,5 +1,5 @@
 # exohaptics: one entry point.
-#   make [BOARD=sim|isu_haptic] [image|run|test|bench|latency|fuzz|flash|dyngen|eds|experiments|clean|deps]
+#   make [BOARD=sim|isu_haptic] [image|run|test|bench|latency|fuzz|flash|dyngen|eds|frames|experiments|clean|deps]
 # `make` alone is `make BOARD=sim image`. Objects go to build/<board>/ (build/<board>-san/ with
 # SANITIZE=1), the board-independent firmware's to build/common/, host tools to build/host/.
 # Everything is -j safe.
@@ -107,7 +107,7 @@ DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev
             python3 python3-sympy python3-can python3-serial can-utils python3-matplotlib python3-numpy cmake rt-tests
 DEPS_STAMP := $(BUILD)/.deps-ok
 
-.PHONY: all image run test test-build bench latency fuzz flash dyngen eds clean deps host help sizes \
+.PHONY: all image run test test-build bench latency fuzz flash dyngen eds frames clean deps host help sizes \
         image-relink check-generated experiments experiments-doc
 .DEFAULT_GOAL := image
 .SECONDARY:
@@ -247,6 +247,10 @@ check-generated:
 
 dyngen:
 	$(PYTHON) host_tools/dyngen/puma_dyngen.py --out firmware/control/puma_abbrev_dynamics.hpp
+
+# docs/frames.png: the kinematic chain at the working pose (checked fresh by integ_frames_fresh).
+frames:
+	$(PYTHON) host_tools/frames/draw_frames.py --out docs/frames.png
 
 # ---------------------------------------------------------------------------- experiments
 # The dissertation figure by figure (experiments/*.toml, docs/experiments.md): every scenario

@@ -24,7 +24,8 @@ bool PlantLog::open(const char* path, std::uint32_t groups, std::FILE* err) {
 void PlantLog::write_header() {
   std::fputs("time_s", f_);
   if (has(groups_, LogGroup::kFinger))
-    std::fputs(",finger_pos_m,finger_vel_mps,finger_intent_m_or_n,distal_pos_m", f_);
+    std::fputs(",finger_pos_m,finger_vel_mps,finger_intent_m_or_n,distal_pos_m,finger_axis_m,finger_world_x_m,"
+               "finger_world_y_m,finger_world_z_m", f_);
   if (has(groups_, LogGroup::kCoil))
     std::fputs(",coil_current_cmd_a,coil_current_a,coil_force_n,coil_temp_c,coil_i2t_a2s", f_);
   if (has(groups_, LogGroup::kPsd)) std::fputs(",psd1_err_m,psd2_err_m", f_);
@@ -53,6 +54,11 @@ void PlantLog::push(const Plant& p) {
   r.finger_vel_mps = p.finger.s.vel_mps;
   r.finger_intent = p.finger_intent.value(p.time_s())[0];
   r.distal_pos_m = p.distal.s.pos_m;
+  r.finger_axis_m = p.finger_axis_m();
+  const V3 fw = p.finger_world_m();
+  r.finger_world_m[0] = fw.x;
+  r.finger_world_m[1] = fw.y;
+  r.finger_world_m[2] = fw.z;
   r.coil_cmd_a = p.coil_current_cmd_a();
   r.coil_current_a = p.coil.s.current_a;
   r.coil_force_n = p.coil_force_n();
@@ -93,7 +99,8 @@ void PlantLog::push(const Plant& p) {
 void PlantLog::write_row(const PlantRow& r) {
   std::fprintf(f_, "%.6f", r.t_s);
   if (has(groups_, LogGroup::kFinger))
-    std::fprintf(f_, ",%.9g,%.9g,%.9g,%.9g", r.finger_pos_m, r.finger_vel_mps, r.finger_intent, r.distal_pos_m);
+    std::fprintf(f_, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", r.finger_pos_m, r.finger_vel_mps, r.finger_intent,
+                 r.distal_pos_m, r.finger_axis_m, r.finger_world_m[0], r.finger_world_m[1], r.finger_world_m[2]);
   if (has(groups_, LogGroup::kCoil))
     std::fprintf(f_, ",%.9g,%.9g,%.9g,%.9g,%.9g", r.coil_cmd_a, r.coil_current_a, r.coil_force_n, r.coil_temp_c, r.coil_i2t_a2s);
   if (has(groups_, LogGroup::kPsd)) std::fprintf(f_, ",%.9g,%.9g", r.psd_err_m[0], r.psd_err_m[1]);

@@ -14,6 +14,7 @@ namespace exo::sim {
 struct PlantRow {
   double t_s;
   double finger_pos_m, finger_vel_mps, finger_intent, distal_pos_m;
+  double finger_axis_m, finger_world_m[3];  // the chain's truth (Plant::finger_axis_m, finger_world_m)
   double coil_cmd_a, coil_current_a, coil_force_n, coil_temp_c, coil_i2t_a2s;
   double psd_err_m[2];
   double exo_theta_rad[2], exo_omega_radps[2], exo_dac_v[2], exo_motor_a[2];

@@ -29,7 +29,9 @@ struct App {
   Haptics haptics;        // finger estimate, scene rendering, coil and exoskeleton control
   SafetyMonitor safety;   // the supervisor's per-tick monitors
   PumaApp puma;           // PUMA admittance + computed torque (firmware/app/puma.hpp)
-  double puma_axis_m = 0.0;  // the PUMA's motion along the rendered axis (eq. 5.1; PUMA glue)
+  // A PUMA reading arrived this tick (read_puma) and its flange pose, for eq. 5.1 (estimate).
+  bool puma_fresh = false;
+  FlangePose flange{};
 
   exec::TickInfo tick{};
   double time_s = 0.0;  // scheduling-clock time since start

@@ -21,7 +21,6 @@ void Haptics::init(const HapticsConfig& cfg, const control::ExoGeometry& geometr
   cfg_.passivity.dt_s = cfg.dt_s;
   table_.build(cfg_.admission);
   finger_vel_.configure(cfg.finger_filter_hz, cfg.dt_s);
-  puma_lp_.configure(cfg.puma_filter_hz, cfg.dt_s);
   coil_.configure(cfg_.coil);
   coil_.reset();
   tracker_.configure(cfg_.exo);
@@ -146,21 +145,79 @@ void Haptics::set_surface(double pos_m, double vel_mps, std::uint16_t seq, std::
 
 void Haptics::surface_stale() { counters_.surface_stale.inc(); }
 
-void Haptics::estimate(const SensorFrame& s, double puma_axis_m) {
-  // Eq. 5.1 on the rendered axis: the PUMA's motion along it since the haptics became active
-  // (the scene's frame is fixed then), the yoke's arc position, the PSD's coil-to-yoke error.
-  // A step no arm can make in one tick (the PUMA's first reading, a glitch) moves the reference
-  // with it instead of rendering a phantom penetration; counted.
-  const bool jump = std::isfinite(puma_axis_m) && std::fabs(puma_axis_m - puma_last_m_) > kPumaJumpM;
-  if (jump) counters_.puma_rereferenced.inc();
-  if (!was_active_ || jump || !std::isfinite(puma_ref_m_)) {
-    puma_ref_m_ = puma_axis_m - (puma_last_m_ - puma_ref_m_) * (was_active_ && jump ? 1.0 : 0.0);
-    if (!was_active_) puma_lp_.reset(0.0);
+namespace {
+using V3 = std::array<double, 3>;
+V3 rot(const std::array<double, 9>& R, const V3& v) {
+  return {R[0] * v[0] + R[1] * v[1] + R[2] * v[2], R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
+          R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
+}
+double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+}  // namespace
+
+// The yoke's home point in frame 6 (knuckle + R_6E r x_E) and the home tangent (R_6E y_E).
+void Haptics::set_frame(const FlangePose& f) {
+  const std::array<double, 9>& E = cfg_.mount_rot_6e;
+  const V3 t_home = rot(f.rot, V3{E[1], E[4], E[7]});
+  const double n = std::sqrt(dot(t_home, t_home));
+  axis_ = n > 0.0 ? V3{t_home[0] / n, t_home[1] / n, t_home[2] / n} : V3{0.0, 0.0, 1.0};
+  const double r = cfg_.coil_radius_m;
+  const V3 c6{cfg_.knuckle_in_6_m[0] + r * E[0], cfg_.knuckle_in_6_m[1] + r * E[3], cfg_.knuckle_in_6_m[2] + r * E[6]};
+  const V3 c = rot(f.rot, c6);
+  y0_m_ = dot(axis_, V3{f.p_m[0] + c[0], f.p_m[1] + c[1], f.p_m[2] + c[2]});
+  have_frame_ = true;
+}
+
+void Haptics::estimate(const SensorFrame& s, const FlangePose* flange) {
+  const std::array<double, 9>& E = cfg_.mount_rot_6e;
+  const double r = cfg_.coil_radius_m;
+  const bool fresh = flange && std::isfinite(flange->p_m[0] + flange->p_m[1] + flange->p_m[2]);
+  if (fresh && !have_frame_) set_frame(*flange);
+  ++puma_ticks_;
+  if (fresh) {
+    flange_ = *flange;
+    // The flange's contribution: the yoke's home point carried along the axis.
+    const V3 c6{cfg_.knuckle_in_6_m[0] + r * E[0], cfg_.knuckle_in_6_m[1] + r * E[3], cfg_.knuckle_in_6_m[2] + r * E[6]};
+    const V3 c = rot(flange_.rot, c6);
+    const double meas =
+        dot(axis_, V3{flange_.p_m[0] + c[0], flange_.p_m[1] + c[1], flange_.p_m[2] + c[2]}) - y0_m_ - puma_offset_m_;
+    const double dt_read = cfg_.dt_s * static_cast<double>(puma_ticks_);
+    const double predicted = puma_hat_m_ + puma_rate_mps_ * cfg_.dt_s;
+    if (!estimate_primed_) {
+      puma_hat_m_ = meas;
+      puma_rate_mps_ = 0.0;
+    } else if (std::fabs(meas - predicted) > kPumaJumpM) {
+      // A step no arm makes between two readings (a glitch): the reference moves with it instead
+      // of rendering a phantom penetration; counted.
+      counters_.puma_rereferenced.inc();
+      puma_offset_m_ += meas - predicted;
+      puma_hat_m_ = predicted;
+    } else {
+      const double res = meas - predicted;
+      puma_hat_m_ = predicted + cfg_.puma_track_alpha * res;
+      puma_rate_mps_ += cfg_.puma_track_beta * res / dt_read;
+    }
+    puma_ticks_ = 0;
+  } else {
+    puma_hat_m_ += puma_rate_mps_ * cfg_.dt_s;
   }
-  if (std::isfinite(puma_axis_m)) puma_last_m_ = puma_axis_m;
-  const double y_puma = puma_lp_.update(std::isfinite(puma_axis_m) ? puma_axis_m - puma_ref_m_ : 0.0);
-  const double y_exo = cfg_.coil_radius_m * (s.exo_theta_rad[0] - cfg_.exo_home_rad);
-  finger_pos_m_ = control::finger_position(y_puma, y_exo, s.psd_err_m[0]);
+  // The linkage and the PSD through the flange's orientation (the last reading's).
+  const double a = s.exo_theta_rad[0] - cfg_.exo_home_rad;
+  if (have_frame_) {
+    const double ca = std::cos(a), sa = std::sin(a);
+    // R_6E r ((cos a, sin a, 0) - (1, 0, 0)) and R_6E (-sin a, cos a, 0)
+    const V3 d6{r * ((ca - 1.0) * E[0] + sa * E[1]), r * ((ca - 1.0) * E[3] + sa * E[4]),
+                r * ((ca - 1.0) * E[6] + sa * E[7])};
+    const V3 t6{-sa * E[0] + ca * E[1], -sa * E[3] + ca * E[4], -sa * E[6] + ca * E[7]};
+    y_puma_m_ = puma_hat_m_;
+    y_exo_m_ = dot(axis_, rot(flange_.rot, d6));
+    e_psd_m_ = dot(axis_, rot(flange_.rot, t6)) * s.psd_err_m[0];
+  } else {
+    // No PUMA reading yet: the arc alone (the finger's coordinate relative to the hand).
+    y_puma_m_ = 0.0;
+    y_exo_m_ = r * a;
+    e_psd_m_ = s.psd_err_m[0];
+  }
+  finger_pos_m_ = control::finger_position(y_puma_m_, y_exo_m_, e_psd_m_);
   if (!estimate_primed_) {
     finger_vel_.reset(finger_pos_m_);
     estimate_primed_ = true;
@@ -262,6 +319,9 @@ unsigned Haptics::button_clicks() const {
 
 void Haptics::fill_telemetry(TelemetrySample& t) const {
   t.finger_pos_m = finger_pos_m_;
+  t.y_puma_m = y_puma_m_;
+  t.y_exo_m = y_exo_m_;
+  t.e_psd_m = e_psd_m_;
   t.finger_vel_mps = finger_vel_mps_;
   t.surface_pos_m = surface_pos_m_;
   t.surface_seq = rendered_seq_;

@@ -1,8 +1,9 @@
 // The haptics glue the app owns: the estimate / render / control_haptics task bodies and the
 // scene slot.
 //
-// estimate: finger position along the rendered axis (eq. 5.1: PUMA + exoskeleton + PSD error) and
-//   its velocity (backward difference + 5 Hz Tustin, the estimate the stability analysis models).
+// estimate: finger position along the rendered axis (eq. 5.1: PUMA + exoskeleton + PSD error, in
+//   the world frame) and its velocity (backward difference + 5 Hz Tustin, the estimate the
+//   stability analysis models).
 // render: the active scene's force on the finger (sum of its coil primitives), then the passivity
 //   guard; the mass primitive is not rendered here: the PUMA glue makes it the arm's admittance
 //   (puma_follow_scene, firmware/app/puma.hpp).
@@ -13,9 +14,15 @@
 // installed at the next tick boundary (tick_boundary(), from on_tick_start); until then the old
 // scene runs. A refused scene never touches either slot.
 //
-// The rendered axis is the coil's arc about the proximal knuckle (the exoskeleton's virtual
-// pivot, section 2.2.2), as arc length at the coil radius, positive in the flexion-up direction:
-// near the home pose it is the dissertation's vertical y (Fig. 5-5).
+// The rendered axis is a line fixed in the world (the PUMA's base frame): by default the finger's
+// flexion-up direction (the tangent of the coil's arc about the proximal knuckle, section 2.2.2)
+// at the home pose when the PUMA is first read, measured from the coil's home position then;
+// at the working pose it is the dissertation's vertical y (Fig. 5-5). Eq. 5.1 in that frame:
+//   y_puma = a . (p6 + R6 c_home) - y0      the flange carrying the yoke's home point
+//   y_exo  = a . R6 (c(theta1) - c_home)    the linkage: the yoke on its arc about the knuckle
+//   e_PSD  = (a . R6 t(theta1)) e           the measured coil-to-yoke error, along the arc
+// with (p6, R6) the measured forward kinematics of the flange, c the yoke's position in frame 6
+// (the mounting transform, HapticsConfig) and t the arc's tangent. docs/control.md draws it.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -35,15 +42,27 @@
 
 namespace exo::app {
 
+// The flange pose from the PUMA's measured joints (forward kinematics), base frame.
+struct FlangePose {
+  std::array<double, 3> p_m{};
+  std::array<double, 9> rot{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major R6
+};
+
 struct HapticsConfig {
   double dt_s = 1e-3;
   double finger_filter_hz = 5.0;  // finger velocity estimate [D 2.2.4]; the admission models it
-  // The PUMA term of eq. 5.1 changes every third tick in encoder-count steps (~30 um at the tool)
-  // as the admittance loop settles; each step kicks a stiff contact. The arm moves slowly (0.5 m/s
-  // at most, section 3.2.1), so its term is low-passed: a 5 ms lag, 2.5 mm at full speed.
-  double puma_filter_hz = 30.0;
+  // The PUMA term of eq. 5.1 is read every third tick, in encoder-count steps (~30 um at the tool);
+  // each step would kick a stiff contact, and a low-pass lags (5 ms at 30 Hz: 1 mm at 0.2 m/s).
+  // An alpha-beta tracker runs it at every tick instead: it predicts with the term's velocity and
+  // corrects by these gains at each reading, so a constant speed is followed without lag.
+  double puma_track_alpha = 0.25;
+  double puma_track_beta = 0.03;
   double coil_radius_m = 0.05;    // knuckle to coil centre (firmware/rig/exo_geometry.hpp)
   double exo_home_rad = 1.0471975511965976;  // theta1 at the home pose (rig.hpp)
+  // The exoskeleton's mounting on the flange (rig.hpp): the knuckle in frame 6, and R_6E (x_E
+  // along the finger at home, y_E its flexion-up direction, z_E the flexion axis).
+  std::array<double, 3> knuckle_in_6_m{};
+  std::array<double, 9> mount_rot_6e{1, 0, 0, 0, 1, 0, 0, 0, 1};
   control::CoilParams coil{};
   control::ExoTrackingParams exo{};
   control::PassivityParams passivity{};
@@ -79,9 +98,9 @@ class Haptics {
   void init(const HapticsConfig& cfg, const control::ExoGeometry& geometry);
 
   // Task bodies. active: the supervisor is ACTIVE (otherwise outputs rest and states reset).
-  // puma_axis_m: the PUMA tool's position along the rendered axis (absolute; the glue uses its
-  // motion since activation).
-  void estimate(const SensorFrame& s, double puma_axis_m);
+  // flange: the flange pose of a PUMA reading that arrived this tick (nullptr: none; the PUMA
+  // term runs on its tracker's prediction). The first one fixes the default world frame.
+  void estimate(const SensorFrame& s, const FlangePose* flange);
   void render(bool active);
   // track: the exoskeleton follows the finger (READY and ACTIVE); active: the coil renders.
   void control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track);
@@ -113,6 +132,12 @@ class Haptics {
   void fill_telemetry(TelemetrySample& t) const;
   const HapticsCounters& counters() const { return counters_; }
   double finger_pos_m() const { return finger_pos_m_; }
+  // Eq. 5.1's terms (telemetry): y_puma + y_exo + e_psd = finger_pos_m.
+  double y_puma_m() const { return y_puma_m_; }
+  double y_exo_m() const { return y_exo_m_; }
+  double e_psd_m() const { return e_psd_m_; }
+  bool world_frame_set() const { return have_frame_; }
+  const std::array<double, 3>& axis() const { return axis_; }
   double finger_vel_mps() const { return finger_vel_mps_; }
   double force_cmd_n() const { return force_n_; }
   double coil_current_cmd_a() const { return coil_.current(); }
@@ -145,15 +170,23 @@ class Haptics {
   double force_test_t_s_ = 0.0;
   std::uint32_t generation_ = 0;
 
+  void set_frame(const FlangePose& f);
   control::FilteredDifferentiator<double> finger_vel_{};
-  control::TustinLowpass<double> puma_lp_{};
   control::CoilCommand<double> coil_{};
   control::ExoTracker<double> tracker_{};
   control::PassivityGuard<double> guard_{};
   bool estimate_primed_ = false;
-  static constexpr double kPumaJumpM = 0.01;  // 10 m/s over one tick: not a motion
-  double puma_ref_m_ = 0.0;   // the PUMA's axis position when the haptics became active
-  double puma_last_m_ = 0.0;
+  static constexpr double kPumaJumpM = 0.01;  // 10 mm between two readings (3.3 m/s): not a motion
+  // The world frame: the rendered axis a (unit, base frame) and y0, the origin's coordinate on it.
+  bool have_frame_ = false;
+  std::array<double, 3> axis_{0.0, 0.0, 1.0};
+  double y0_m_ = 0.0;
+  double puma_offset_m_ = 0.0;  // jumps taken out of the PUMA term (re-referenced readings)
+  FlangePose flange_{};         // the last reading's
+  // The PUMA term's alpha-beta tracker, and the ticks since its last reading.
+  double puma_hat_m_ = 0.0, puma_rate_mps_ = 0.0;
+  unsigned puma_ticks_ = 0;
+  double y_puma_m_ = 0.0, y_exo_m_ = 0.0, e_psd_m_ = 0.0;
   double finger_pos_m_ = 0.0;
   double finger_vel_mps_ = 0.0;
   double force_n_ = 0.0;      // after the guard, before the coil clamps

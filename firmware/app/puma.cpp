@@ -215,15 +215,9 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   p.mode = puma_next_mode(prev, in);
 
   if (p.mode != PumaMode::kBraked) {
-    // The tool's position (eq. 5.1's PUMA term) and the joint range stay watched in every mode
-    // but the braked one, whose arm does not move.
-    if (in.pose_valid) {
-      p.tool_pos_m = cp::forward(q).p;
-      if (!p.have_start) {
-        p.tool_start_m = p.tool_pos_m;
-        p.have_start = true;
-      }
-    }
+    // The tool's position and the joint range stay watched in every mode but the braked one,
+    // whose arm does not move.
+    if (in.pose_valid) p.tool_pos_m = cp::forward(q).p;
     if (!in.pose_in_range) {
       p.limit_faults.inc();
       sup.latch(Fault::kPumaLimit);

@@ -73,10 +73,6 @@ struct PumaApp {
   std::uint8_t ft_bad_streak = 0;
   control::puma::PumaLoopOutput last{};
   control::puma::Vec3 tool_pos_m = control::puma::Vec3::Zero();  // frame 6 origin, base frame
-  control::puma::Vec3 tool_start_m = control::puma::Vec3::Zero();  // ... at the first valid reading
-  bool have_start = false;
-  // The tool's motion since start along base z: the PUMA term of eq. 5.1 (App::puma_axis_m).
-  double axis_motion_m() const { return have_start ? tool_pos_m.z() - tool_start_m.z() : 0.0; }
   Counter kin_faults{}, ft_faults{}, overspeed_faults{}, limit_faults{}, saturations{};
   Counter scene_masses{}, masses_raised{}, speeds_capped{};
   // Arm power watch: the power came on since we asked for it, and TRC004 status reads in a row

@@ -3,6 +3,7 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/app_counters.hpp"
+#include "firmware/control/puma_kinematics.hpp"
 #include "firmware/core/alloc_guard.hpp"
 #include "firmware/rig/exo_geometry.hpp"
 #include "firmware/rig/rig.hpp"
@@ -17,9 +18,27 @@ void read_exo(App& app) {
 void read_puma(App& app) {
   app.rig.read_puma(app.sensors);
   app.rig.read_ft(app.sensors);
+  app.puma_fresh = true;
 }
 bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorState::kActive; }
-void estimate(App& app) { app.haptics.estimate(app.sensors, app.puma_axis_m); }
+// Eq. 5.1 takes the flange pose of a PUMA reading the tick it arrives (forward kinematics of the
+// measured joints); the other ticks run on the PUMA term's prediction.
+void estimate(App& app) {
+  const FlangePose* flange = nullptr;
+  if (app.puma_fresh) {
+    app.puma_fresh = false;
+    const control::puma::Vec6 q = Eigen::Map<const control::puma::Vec6>(app.sensors.puma_q_rad.data());
+    if (q.allFinite()) {
+      const control::puma::Pose pose = control::puma::forward(q);
+      for (int i = 0; i < 3; ++i) {
+        app.flange.p_m[static_cast<unsigned>(i)] = pose.p[i];
+        for (int j = 0; j < 3; ++j) app.flange.rot[static_cast<unsigned>(3 * i + j)] = pose.R(i, j);
+      }
+      flange = &app.flange;
+    }
+  }
+  app.haptics.estimate(app.sensors, flange);
+}
 void render(App& app) { app.haptics.render(haptics_on(app)); }
 // The exoskeleton tracks the finger in READY too; only ACTIVE renders forces.
 bool tracking_on(const App& app) {
@@ -32,7 +51,6 @@ void control_puma(App& app) {
   puma_follow_scene(app.puma, app.haptics.has_scene() ? &app.haptics.active_scene() : nullptr,
                     app.haptics.scene_generation());  // the scene's mass is the PUMA's admittance
   puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
-  app.puma_axis_m = app.puma.axis_motion_m();  // the PUMA's motion along the vertical axis (eq. 5.1)
 }
 
 void supervise(App& app) {
@@ -109,6 +127,8 @@ bool init(App& app, std::FILE* err) {
   hc.exo.torque_limit_nm = rig::kExoTorqueLimitNm;
   hc.coil_radius_m = rig::kExoCoilRadiusM;
   hc.exo_home_rad = rig::kExoHomeRad[0];
+  hc.knuckle_in_6_m = rig::kExoKnuckleInFrame6M;
+  hc.mount_rot_6e = rig::kExoMountRot6E;
   // Only the simulated rig may render a scene that asks to skip admission (test scenarios).
   hc.allow_admission_override = board::kSimulatedPlant;
   app.haptics.init(hc, rig::kExoGeometry);

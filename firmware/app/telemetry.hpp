@@ -10,6 +10,7 @@ struct TelemetrySample {
   double time_s = 0.0;
   double finger_pos_m = 0.0;        // along the rendered axis (dissertation eq. 5.1)
   double finger_vel_mps = 0.0;
+  double y_puma_m = 0.0, y_exo_m = 0.0, e_psd_m = 0.0;  // eq. 5.1's terms (their sum: finger_pos_m)
   double surface_pos_m = 0.0;       // the active scene's surface (wall / streamed clay)
   std::uint16_t surface_seq = 0;    // the stream sample surface_pos_m was rendered from
   double force_cmd_n = 0.0;         // commanded coil force

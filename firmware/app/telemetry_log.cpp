@@ -22,7 +22,7 @@ void TelemetryLog::write_header(std::FILE* f) {
   for (int j = 1; j <= 6; ++j) std::fprintf(f, ",puma_q%d_rad", j);
   for (int j = 1; j <= 6; ++j) std::fprintf(f, ",puma_tau%d_nm", j);
   std::fputs(",ft_fx_n,ft_fy_n,ft_fz_n,ft_tx_nm,ft_ty_nm,ft_tz_nm,passivity_energy_j,passivity_damping_nspm,"
-             "supervisor_state,fault_bits\n",
+             "supervisor_state,fault_bits,y_puma_m,y_exo_m,e_psd_m\n",
              f);
 }
 
@@ -34,8 +34,9 @@ void TelemetryLog::write_row(std::FILE* f, const TelemetrySample& s) {
   for (double q : s.puma_q_rad) std::fprintf(f, ",%.9g", q);
   for (double t : s.puma_torque_nm) std::fprintf(f, ",%.9g", t);
   for (double v : s.ft) std::fprintf(f, ",%.9g", v);
-  std::fprintf(f, ",%.9g,%.9g,%u,%u\n", s.passivity_energy_j, s.passivity_damping_nspm,
-               static_cast<unsigned>(s.supervisor_state), static_cast<unsigned>(s.fault_bits));
+  std::fprintf(f, ",%.9g,%.9g,%u,%u,%.9g,%.9g,%.9g\n", s.passivity_energy_j, s.passivity_damping_nspm,
+               static_cast<unsigned>(s.supervisor_state), static_cast<unsigned>(s.fault_bits), s.y_puma_m, s.y_exo_m,
+               s.e_psd_m);
 }
 
 void TelemetryLog::push(const TelemetrySample& s) {

@@ -34,14 +34,14 @@ Vec6 abbrev_torque(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
 Vec6 abbrev_gravity(const Vec6& q) {
   const Trig t(q);
   double g[6];
-  abbrev::gravity(abbrev::harmonics(t.s, t.c), g);
+  abbrev::gravity(abbrev::trig_terms(t.s, t.c), g);
   return Eigen::Map<Vec6>(g);
 }
 
 Mat6 abbrev_mass_matrix(const Vec6& q) {
   const Trig t(q);
   double H[6][6];
-  abbrev::mass_matrix(abbrev::harmonics(t.s, t.c), H);
+  abbrev::mass_matrix(abbrev::trig_terms(t.s, t.c), H);
   Mat6 m;
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j) m(i, j) = H[i][j];
@@ -52,7 +52,7 @@ Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd) {
   const Trig t(q);
   double a[6], c[6];
   to_array(qd, a);
-  abbrev::coriolis(abbrev::harmonics(t.s, t.c), a, c);
+  abbrev::coriolis(abbrev::trig_terms(t.s, t.c), a, c);
   return Eigen::Map<Vec6>(c);
 }
 

@@ -43,6 +43,48 @@ inline constexpr std::array<std::array<double, 3>, kDof> kCom_m{{
     {0.0, 0.0, 0.0},
     {0.0, 0.0, 0.06},
 }};
+// The payload: the exoskeleton the PUMA carries on its flange, 1.3 kg (section 2.2: "The whole
+// Exoskeleton system is relatively small in size (1.3Kg)"). The dissertation gives no centre of
+// mass or inertia: [A] centre of mass on the flange axis z6, 80 mm beyond the wrist centre (the
+// flange is 56 mm out, the exoskeleton's base plate just beyond it); inertia of a 1.3 kg box of
+// 120 x 120 x 80 mm about its centre, axes along frame 6. On z6 with axes along frame 6, it keeps
+// link 6's inertia diagonal when merged (arm_inertials). Its kinematic mounting (where the
+// knuckle and the finger's flexion plane are) is the rig's: firmware/rig/rig.hpp.
+struct LinkInertial {
+  double mass_kg;
+  std::array<double, 3> com_m;         // link frame
+  std::array<double, 3> inertia_kgm2;  // principal, about the centre of mass, link-frame axes
+};
+inline constexpr LinkInertial kExoPayload{1.3, {0.0, 0.0, 0.08}, {0.0023, 0.0023, 0.0031}};
+
+// Every link's inertial parameters, link 6 with the payload merged into it or bare.
+struct ArmInertials {
+  std::array<double, kDof> mass_kg;
+  std::array<std::array<double, 3>, kDof> com_m;
+  std::array<std::array<double, 3>, kDof> inertia_kgm2;
+};
+constexpr ArmInertials arm_inertials(bool payload) {
+  ArmInertials a{kMass_kg, kCom_m, kInertia_kgm2};
+  if (!payload) return a;
+  const LinkInertial& p = kExoPayload;
+  const double m6 = kMass_kg[5], m = m6 + p.mass_kg;
+  const auto& c6 = kCom_m[5];
+  std::array<double, 3> c{};
+  for (unsigned k = 0; k < 3; ++k) c[k] = (m6 * c6[k] + p.mass_kg * p.com_m[k]) / m;
+  // Parallel axis about the merged centre; both centres on z6, so only x and y gain a term.
+  const double d6 = c6[2] - c[2], dp = p.com_m[2] - c[2];
+  const double shift = m6 * d6 * d6 + p.mass_kg * dp * dp;
+  a.mass_kg[5] = m;
+  a.com_m[5] = c;
+  a.inertia_kgm2[5] = {kInertia_kgm2[5][0] + p.inertia_kgm2[0] + shift, kInertia_kgm2[5][1] + p.inertia_kgm2[1] + shift,
+                       kInertia_kgm2[5][2] + p.inertia_kgm2[2]};
+  return a;
+}
+static_assert(kCom_m[5][0] == 0.0 && kCom_m[5][1] == 0.0 && kExoPayload.com_m[0] == 0.0 && kExoPayload.com_m[1] == 0.0,
+              "arm_inertials merges centres on z6 only");
+inline constexpr ArmInertials kBareArm = arm_inertials(false);
+inline constexpr ArmInertials kLoadedArm = arm_inertials(true);  // the rig: the arm with the exoskeleton
+
 // Craig's trick: gravity as an upward base acceleration (base z up).
 inline constexpr double kGravity_mps2 = 9.81;
 

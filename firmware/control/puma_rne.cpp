@@ -18,19 +18,20 @@ Vec6 rne(const Vec6& q, const Vec6& qd, const Vec6& qdd, const RneOptions& opt) 
   Vec3 P[kDof];
   Vec3 w[kDof], wd[kDof], vd[kDof], F[kDof], N[kDof];
   Vec3 w_prev = Vec3::Zero(), wd_prev = Vec3::Zero(), vd_prev = opt.base_accel_mps2;
+  const ArmInertials& arm = opt.payload ? kLoadedArm : kBareArm;
   for (int i = 0; i < kDof; ++i) {
     link_transform(i + 1, q[i], R[i], P[i]);
     const Mat3 Rt = R[i].transpose();
     w[i] = Rt * w_prev + qd[i] * z;
     wd[i] = Rt * wd_prev + (Rt * w_prev).cross(qd[i] * z) + qdd[i] * z;
     vd[i] = Rt * (wd_prev.cross(P[i]) + w_prev.cross(w_prev.cross(P[i])) + vd_prev);
-    const Vec3 pc(kCom_m[static_cast<unsigned>(i)][0], kCom_m[static_cast<unsigned>(i)][1],
-                  kCom_m[static_cast<unsigned>(i)][2]);
+    const auto& c = arm.com_m[static_cast<unsigned>(i)];
+    const Vec3 pc(c[0], c[1], c[2]);
     const Vec3 vdc = wd[i].cross(pc) + w[i].cross(w[i].cross(pc)) + vd[i];
-    const auto& In = kInertia_kgm2[static_cast<unsigned>(i)];
+    const auto& In = arm.inertia_kgm2[static_cast<unsigned>(i)];
     const Vec3 Iw(In[0] * w[i].x(), In[1] * w[i].y(), In[2] * w[i].z());
     const Vec3 Iwd(In[0] * wd[i].x(), In[1] * wd[i].y(), In[2] * wd[i].z());
-    F[i] = kMass_kg[static_cast<unsigned>(i)] * vdc;
+    F[i] = arm.mass_kg[static_cast<unsigned>(i)] * vdc;
     N[i] = Iwd + w[i].cross(Iw);
     w_prev = w[i];
     wd_prev = wd[i];
@@ -40,8 +41,8 @@ Vec6 rne(const Vec6& q, const Vec6& qd, const Vec6& qdd, const RneOptions& opt) 
   Vec3 f = -opt.tool_force_n, n = -opt.tool_moment_nm;
   Vec6 tau;
   for (int i = kDof - 1; i >= 0; --i) {
-    const Vec3 pc(kCom_m[static_cast<unsigned>(i)][0], kCom_m[static_cast<unsigned>(i)][1],
-                  kCom_m[static_cast<unsigned>(i)][2]);
+    const auto& c = arm.com_m[static_cast<unsigned>(i)];
+    const Vec3 pc(c[0], c[1], c[2]);
     Vec3 f_out = f, n_out = n, p_next = Vec3::Zero();
     if (i < kDof - 1) {
       f_out = R[i + 1] * f;
@@ -58,10 +59,11 @@ Vec6 rne(const Vec6& q, const Vec6& qd, const Vec6& qdd, const RneOptions& opt) 
   return tau;
 }
 
-Mat6 mass_matrix(const Vec6& q, bool motor_inertia) {
+Mat6 mass_matrix(const Vec6& q, bool motor_inertia, bool payload) {
   RneOptions opt;
   opt.base_accel_mps2 = Vec3::Zero();
   opt.motor_inertia = motor_inertia;
+  opt.payload = payload;
   Mat6 H;
   for (int j = 0; j < kDof; ++j) H.col(j) = rne(q, Vec6::Zero(), Vec6::Unit(j), opt);
   return H;
@@ -69,16 +71,21 @@ Mat6 mass_matrix(const Vec6& q, bool motor_inertia) {
 
 Vec6 bias(const Vec6& q, const Vec6& qd, const RneOptions& opt) { return rne(q, qd, Vec6::Zero(), opt); }
 
-Vec6 gravity(const Vec6& q) { return rne(q, Vec6::Zero(), Vec6::Zero()); }
+Vec6 gravity(const Vec6& q, bool payload) {
+  RneOptions opt;
+  opt.payload = payload;
+  return rne(q, Vec6::Zero(), Vec6::Zero(), opt);
+}
 
-Vec6 coriolis(const Vec6& q, const Vec6& qd) {
+Vec6 coriolis(const Vec6& q, const Vec6& qd, bool payload) {
   RneOptions opt;
   opt.base_accel_mps2 = Vec3::Zero();
+  opt.payload = payload;
   return rne(q, qd, Vec6::Zero(), opt);
 }
 
 bool forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, Vec6& qdd, const RneOptions& opt) {
-  const Mat6 H = mass_matrix(q, opt.motor_inertia);
+  const Mat6 H = mass_matrix(q, opt.motor_inertia, opt.payload);
   const Eigen::LLT<Mat6> llt(H);
   if (llt.info() != Eigen::Success) return false;
   const Vec6 x = llt.solve(tau - bias(q, qd, opt));

@@ -17,6 +17,9 @@ struct RneOptions {
   Vec3 base_accel_mps2{0.0, 0.0, kGravity_mps2};
   // Adds the reflected rotor inertia Jm G^2 qdd_i to each joint torque.
   bool motor_inertia = true;
+  // The exoskeleton on the flange (kExoPayload merged into link 6): the rig's arm. false: the
+  // bare arm, comparable with published PUMA 560 models.
+  bool payload = true;
   // Wrench the environment (the hand) applies to the tool (frame 6 origin), in frame 6.
   Vec3 tool_force_n = Vec3::Zero();
   Vec3 tool_moment_nm = Vec3::Zero();
@@ -26,13 +29,13 @@ struct RneOptions {
 Vec6 rne(const Vec6& q, const Vec6& qd, const Vec6& qdd, const RneOptions& opt = {});
 
 // H(q): column j is the RNE torque for qdd = e_j with qd = 0 and no gravity.
-Mat6 mass_matrix(const Vec6& q, bool motor_inertia = true);
+Mat6 mass_matrix(const Vec6& q, bool motor_inertia = true, bool payload = true);
 // C(q, qd) qd + G(q) (- J^T F_tool): the RNE torque with qdd = 0.
 Vec6 bias(const Vec6& q, const Vec6& qd, const RneOptions& opt = {});
 // G(q) alone.
-Vec6 gravity(const Vec6& q);
+Vec6 gravity(const Vec6& q, bool payload = true);
 // Coriolis/centripetal torque C(q, qd) qd alone.
-Vec6 coriolis(const Vec6& q, const Vec6& qd);
+Vec6 coriolis(const Vec6& q, const Vec6& qd, bool payload = true);
 
 // Forward dynamics: qdd = H^-1 (tau - bias). Returns false (qdd untouched) if H is not
 // positive definite (cannot happen with motor inertia; guards a corrupted state).

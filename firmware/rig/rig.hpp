@@ -92,6 +92,22 @@ inline constexpr std::array<double, 2> kExoJointMinRad{-30.0 * kDeg, -90.0 * kDe
 inline constexpr std::array<double, 2> kExoJointMaxRad{90.0 * kDeg, 10.0 * kDeg};  // [A]
 inline constexpr std::array<double, 2> kExoVelocityLimitRadS{6.0, 6.0};             // [A]
 
+// The exoskeleton on the PUMA (Fig. 2-13): its base is bolted to the tool flange, the palm holds
+// the grip on the wrist F/T sensor at the frame-6 origin, the index finger lies in the linkage.
+// The exoskeleton frame E has its origin at the virtual pivot (the proximal knuckle); at the home
+// pose the coil centre is at kExoCoilRadiusM along x_E and flexes up along y_E (about z_E). The
+// mounting transform, frame E in frame 6 [A] (the dissertation gives no drawing): the knuckle
+// 80 mm along the finger and 30 mm above the grip, the flexion plane the flange's x6-z6 plane,
+// tilted 0.6 rad about y6, so that at the haptics working pose (q2 + q3 + q5 = 0.6 rad, q1 = q4
+// = q6 = 0) the finger points along base x and flexes along base z, the dissertation's vertical
+// y. The exoskeleton's mass and centre of mass, the PUMA's payload, are in
+// firmware/control/puma_params.hpp (kExoPayload).
+inline constexpr std::array<double, 3> kExoKnuckleInFrame6M{0.05, 0.0, 0.07};  // [A]
+// Row-major R_6E: columns x_E = (cos 0.6, 0, sin 0.6), y_E = (-sin 0.6, 0, cos 0.6), z_E = -y6.
+inline constexpr std::array<double, 9> kExoMountRot6E{0.8253356149096783, -0.5646424733950354, 0.0,
+                                                      0.0, 0.0, -1.0,
+                                                      0.5646424733950354, 0.8253356149096783, 0.0};  // [A]
+
 // Motor drive: DAC volts -> LM12 stage (voltage gain 2 [A]) -> motor (2 ohm, 0.023 N m/A [A])
 // -> gear: stall torque per DAC volt at the joint = 2 / 2 * 0.023 * 20 = 0.46 N m/V [A].
 inline constexpr std::array<double, 2> kExoNmPerVolt{0.46, 0.46};   // [A]

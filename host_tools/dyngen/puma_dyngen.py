@@ -4,19 +4,22 @@
 1. Craig's recursive Newton-Euler (modified DH) is run symbolically over exact rationals: every
    quantity is a polynomial in c_i = cos q_i, s_i = sin q_i, qd_i and qdd_i (SymPy's sparse
    polynomial ring over QQ, so the expansion is exact and the output byte-for-byte reproducible).
-2. Each joint torque is rewritten in the harmonic basis, the equivalent of Maple's
-   combine(..., trig): a sum of  coefficient * {1, qdd_j, qd_j qd_k} * cos/sin(k . q)  with k an
-   integer vector. Products like s2*c3 become (sin(q2+q3) + sin(q2-q3))/2.
+2. Each joint torque is rewritten in the product basis: a sum of coefficient * {1, qdd_j,
+   qd_j qd_k} * a product of powers of c1, s1, c2, s2, c23, s23, c4 .. s6 (q2 + q3 as one angle,
+   Armstrong's S23/C23), with s^2 = 1 - c^2 applied until no sine is squared: a unique form.
+   (Expanding products into harmonics first, as Maple's combine(..., trig) does, splits a product
+   term into pieces that each fall under the threshold and are deleted.)
 3. The abbreviation rule: every coefficient whose magnitude is below 0.01 is set to zero (the
    dissertation's uniform "zero tolerance"). The coefficient is the one multiplying qdd_j (an
    element of H), qd_j qd_k (j <= k, so twice the Christoffel symbol for j != k) or 1 (gravity,
    g = 9.81 folded in).
 4. Reflected rotor inertia Jm G^2 (Armstrong's model) is added to the diagonal of H before the
-   rule is applied; --no-motor-inertia shows what the rule does without it.
-5. C++ is emitted, templated on the scalar: the harmonics are built from the six (sin, cos)
-   pairs by angle addition, then H (upper triangle), C(q, qd) qd and G are sums of products.
+   rule is applied; --no-motor-inertia shows what the rule does without it. The exoskeleton's
+   1.3 kg is merged into link 6 (the rig's arm); --no-payload gives the bare arm.
+5. C++ is emitted, templated on the scalar: c23, s23 by angle addition, then H (upper triangle),
+   C(q, qd) qd and G, each sum factored over the variables (multivariate Horner).
 
-Usage: puma_dyngen.py --out FILE [--stats] [--no-motor-inertia] [--tolerance 0.01]
+Usage: puma_dyngen.py --out FILE [--stats] [--no-motor-inertia] [--no-payload] [--tolerance 0.01]
 """
 
 import argparse
@@ -59,6 +62,24 @@ COM = [
     (F("0"), F("0"), F("0")),
     (F("0"), F("0"), F("0.06")),
 ]
+# The payload: the exoskeleton on the flange (puma_params.hpp kExoPayload [A]), merged into link 6
+# (both centres on z6, so the merged inertia stays diagonal). --no-payload: the bare arm.
+PAYLOAD_MASS = F("1.3")
+PAYLOAD_COM_Z = F("0.08")
+PAYLOAD_INERTIA = (F("0.0023"), F("0.0023"), F("0.0031"))
+
+
+def with_payload(mass, com, inertia):
+    m6, c6 = mass[5], com[5][2]
+    m = m6 + PAYLOAD_MASS
+    c = (m6 * c6 + PAYLOAD_MASS * PAYLOAD_COM_Z) / m
+    shift = m6 * (c6 - c) ** 2 + PAYLOAD_MASS * (PAYLOAD_COM_Z - c) ** 2
+    i6 = inertia[5]
+    return (mass[:5] + [m], com[:5] + [(F(0), F(0), c)],
+            inertia[:5] + [(i6[0] + PAYLOAD_INERTIA[0] + shift, i6[1] + PAYLOAD_INERTIA[1] + shift,
+                            i6[2] + PAYLOAD_INERTIA[2])])
+
+
 GRAVITY = F("9.81")
 MOTOR_J = [F("291e-6"), F("409e-6"), F("299e-6"), F("35e-6"), F("35e-6"), F("35e-6")]
 GEAR = [F("-62.6111"), F("107.815"), F("-53.7063"), F("76.0364"), F("71.923"), F("76.686")]
@@ -143,49 +164,61 @@ def rne_symbolic(motor_inertia):
     return tau
 
 
-# ----------------------------------------------------------------------------- harmonic basis
-def canon(kind, k):
-    """cos(k.q) / sin(k.q) with the first nonzero entry of k positive; returns (sign, kind, k)."""
-    for x in k:
-        if x != 0:
-            if x > 0:
-                return 1, kind, k
-            neg = tuple(-y for y in k)
-            return (1, kind, neg) if kind == "c" else (-1, kind, neg)
-    return (1, "c", k) if kind == "c" else (0, "s", k)
+# ----------------------------------------------------------------------------- product basis
+# The trigonometric variables: (cos, sin) of q1, q2, q2 + q3 (one angle, as Armstrong writes S23,
+# C23: joints 2 and 3 have parallel axes), q4, q5, q6. A term is coefficient * {1, qdd_j, qd_j qd_k}
+# * a product of powers of these, reduced so that no sine appears squared (s^2 = 1 - c^2): a unique
+# form, so the rule below sees each product term whole.
+TRIG = ["c1", "s1", "c2", "s2", "c23", "s23", "c4", "s4", "c5", "s5", "c6", "s6"]
+NT = len(TRIG)
 
 
-def trig_mul(t1, t2):
-    """Product of two harmonic sums {(kind, k): coef}."""
+def _unit(i):
+    return tuple(1 if j == i else 0 for j in range(NT))
+
+
+def tmul(a, b):
     out = {}
-    for (ka, a), ca in t1.items():
-        for (kb, b), cb in t2.items():
-            s = tuple(x + y for x, y in zip(a, b))
-            d = tuple(x - y for x, y in zip(a, b))
-            c = ca * cb / 2
-            if ka == "c" and kb == "c":
-                terms = [("c", d, c), ("c", s, c)]
-            elif ka == "s" and kb == "s":
-                terms = [("c", d, c), ("c", s, -c)]
-            elif ka == "s" and kb == "c":
-                terms = [("s", s, c), ("s", d, c)]
-            else:  # cos a sin b
-                terms = [("s", s, c), ("s", d, -c)]
-            for kind, k, cc in terms:
-                sign, kind, k = canon(kind, k)
-                if sign == 0:
-                    continue
-                key = (kind, k)
-                out[key] = out.get(key, 0) + sign * cc
+    for ea, ca in a.items():
+        for eb, cb in b.items():
+            e = tuple(x + y for x, y in zip(ea, eb))
+            out[e] = out.get(e, 0) + ca * cb
     return {k: v for k, v in out.items() if v != 0}
 
 
-UNIT = {}
-for _j in range(N):
-    e = tuple(1 if i == _j else 0 for i in range(N))
-    UNIT[("c", _j)] = {("c", e): Fraction(1)}
-    UNIT[("s", _j)] = {("s", e): Fraction(1)}
-ONE = {("c", (0,) * N): Fraction(1)}
+T_ONE = {(0,) * NT: Fraction(1)}
+# q3 = (q2 + q3) - q2: c3 = c23 c2 + s23 s2, s3 = s23 c2 - c23 s2.
+def _pair(i, j):
+    return tuple(a + b for a, b in zip(_unit(i), _unit(j)))
+
+
+T_C3 = {_pair(4, 2): Fraction(1), _pair(5, 3): Fraction(1)}
+T_S3 = {_pair(5, 2): Fraction(1), _pair(4, 3): Fraction(-1)}
+# ring index of c_i / s_i -> TRIG index (joint 3 goes through T_C3 / T_S3)
+C_IDX = {0: 0, 1: 2, 3: 6, 4: 8, 5: 10}
+S_IDX = {0: 1, 1: 3, 3: 7, 4: 9, 5: 11}
+
+
+def reduce_sines(poly):
+    """s^2 -> 1 - c^2 for each (c, s) pair, until every sine has degree <= 1."""
+    out = {}
+    todo = list(poly.items())
+    while todo:
+        e, c = todo.pop()
+        for pair in range(0, NT, 2):
+            if e[pair + 1] >= 2:
+                e1 = list(e)
+                e1[pair + 1] -= 2
+                e2 = list(e1)
+                e2[pair] += 2
+                todo.append((tuple(e1), c))
+                todo.append((tuple(e2), -c))
+                break
+        else:
+            out[e] = out.get(e, 0) + c
+    return {k: v for k, v in out.items() if v != 0}
+
+
 _trig_cache = {}
 
 
@@ -193,24 +226,25 @@ def trig_of(cexp, sexp):
     key = (cexp, sexp)
     if key in _trig_cache:
         return _trig_cache[key]
-    t = ONE
+    t = T_ONE
     for j in range(N):
         for _ in range(cexp[j]):
-            t = trig_mul(t, UNIT[("c", j)])
+            t = tmul(t, T_C3 if j == 2 else {_unit(C_IDX[j]): Fraction(1)})
         for _ in range(sexp[j]):
-            t = trig_mul(t, UNIT[("s", j)])
+            t = tmul(t, T_S3 if j == 2 else {_unit(S_IDX[j]): Fraction(1)})
+    t = reduce_sines(t)
     _trig_cache[key] = t
     return t
 
 
-def to_harmonics(poly):
-    """{(rate monomial, kind, k): Fraction}; rate monomial = exponents of (qd1..6, qdd1..6)."""
+def to_products(poly):
+    """{(rate monomial, trig exponents): Fraction}; rate monomial = exponents of (qd1..6, qdd1..6)."""
     out = {}
     for mono, coef in poly.terms():
         cexp, sexp, rate = mono[0:N], mono[N:2 * N], mono[2 * N:]
         cf = Fraction(int(coef.numerator), int(coef.denominator))
-        for (kind, k), tc in trig_of(cexp, sexp).items():
-            key = (rate, kind, k)
+        for e, tc in trig_of(cexp, sexp).items():
+            key = (rate, e)
             out[key] = out.get(key, 0) + cf * tc
     return {k: v for k, v in out.items() if v != 0}
 
@@ -230,7 +264,7 @@ def classify(rate):
 
 def derive(motor_inertia):
     taus = rne_symbolic(motor_inertia)
-    return [to_harmonics(t) for t in taus]
+    return [to_products(t) for t in taus]
 
 
 def abbreviate(model, tol):
@@ -240,7 +274,7 @@ def abbreviate(model, tol):
 def count(model):
     counts = {"H": 0, "C": 0, "G": 0}
     for tau in model:
-        for (rate, _kind, _k) in tau:
+        for (rate, _e) in tau:
             counts[classify(rate)[0]] += 1
     counts["total"] = sum(counts.values())
     return counts
@@ -251,98 +285,65 @@ def fmt(x):
     return repr(float(x))
 
 
-def harmonic_name(kind, k):
-    if sum(abs(v) for v in k) == 0:
-        return None
-    parts = []
-    for i, v in enumerate(k):
-        if v:
-            parts.append(("m" if v < 0 else "") + (str(abs(v)) if abs(v) != 1 else "") + f"q{i + 1}")
-    return kind + "_" + "_".join(parts)
+# The single variables from the arrays s[i] = sin q_{i+1}, c[i] = cos q_{i+1} (c23, s23 by angle addition).
+VAR_EXPR = {"c1": "c[0]", "s1": "s[0]", "c2": "c[1]", "s2": "s[1]", "c4": "c[3]", "s4": "s[3]",
+            "c5": "c[4]", "s5": "s[4]", "c6": "c[5]", "s6": "s[5]"}
 
 
-def emit_trig_table(needed):
-    """Lines computing every needed canonical (cos, sin) harmonic by angle addition."""
-    have = set()
-    lines = []
-
-    def ref(kind, k):
-        sign, kind2, kc = canon(kind, k)
-        name = harmonic_name(kind2, kc)
-        return ("-" if sign < 0 else "") + name
-
-    def ensure(k):
-        if k in have:
-            return
-        nz = [i for i, v in enumerate(k) if v != 0]
-        if len(nz) == 1 and abs(k[nz[0]]) == 1:
-            j = nz[0]
-            lines.append(f"  const T {harmonic_name('c', k)} = c[{j}];")
-            lines.append(f"  const T {harmonic_name('s', k)} = s[{j}];")
-            have.add(k)
-            return
-        j = nz[-1]
-        step = 1 if k[j] > 0 else -1
-        parent = list(k)
-        parent[j] -= step
-        parent = tuple(parent)
-        _, _, pc = canon("c", parent)
-        ensure(pc)
-        cp, sp = ref("c", parent), ref("s", parent)
-        # cos(p + b) = cp cb - sp sb ; sin(p + b) = sp cb + cp sb with b = step * q_j
-        if step > 0:
-            lines.append(f"  const T {harmonic_name('c', k)} = {cp} * c[{j}] - {sp} * s[{j}];".replace("- -", "+ "))
-            lines.append(f"  const T {harmonic_name('s', k)} = {sp} * c[{j}] + {cp} * s[{j}];".replace("+ -", "- "))
-        else:
-            lines.append(f"  const T {harmonic_name('c', k)} = {cp} * c[{j}] + {sp} * s[{j}];".replace("+ -", "- "))
-            lines.append(f"  const T {harmonic_name('s', k)} = {sp} * c[{j}] - {cp} * s[{j}];".replace("- -", "+ "))
-        have.add(k)
-
-    for k in sorted(needed, key=lambda k: (sum(abs(v) for v in k), k)):
-        ensure(k)
-    return lines, have
+def var_name(i):
+    nm = TRIG[i]
+    return nm if nm in ("c23", "s23") else VAR_EXPR[nm]
 
 
-def fix_leading(expr):
-    return expr.replace("(-", "(-").replace("- -", "+ ").replace("+ -", "- ")
+def factored(terms):
+    """terms: list of (trig exponents, coef) -> (C++ expression, multiplications). Multivariate
+    Horner: the variable in most terms is factored out, recursively (fewer multiplications, and
+    no table of products)."""
+    terms = sorted(terms, key=lambda t: (sum(t[0]), t[0]))
+    if not terms:
+        return "T(0)", 0
+    counts = [sum(1 for e, _ in terms if e[i]) for i in range(NT)]
+    best = max(range(NT), key=lambda i: (counts[i], -i))
+    if counts[best] <= 1:
+        parts, mul = [], 0
+        for e, coef in terms:
+            f = [var_name(i) for i, v in enumerate(e) for _ in range(v)]
+            parts.append(" * ".join([f"K<T>({fmt(coef)})"] + f))
+            mul += len(f)
+        return " + ".join(parts), mul
+    inner = [(tuple(v - (1 if i == best else 0) for i, v in enumerate(e)), c) for e, c in terms if e[best]]
+    rest = [(e, c) for e, c in terms if not e[best]]
+    ie, im = factored(inner)
+    expr = f"{var_name(best)} * ({ie})"
+    mul = im + 1
+    if rest:
+        re_, rm = factored(rest)
+        expr = f"{expr} + {re_}"
+        mul += rm
+    return expr, mul
 
 
-def sum_expr(terms):
-    """terms: sorted list of ((kind, k), coef) -> a C++ sum."""
-    parts = []
-    for (kind, k), coef in terms:
-        name = harmonic_name(kind, k)
-        cst = f"K<T>({fmt(coef)})"
-        parts.append(cst if name is None else f"{cst} * {name}")
-    if not parts:
-        return "T(0)"
-    return " +\n      ".join(parts)
+def sum_expr(terms, ref=None):
+    return factored(terms)[0]
 
 
-def emit_cpp(model, tol, motor_inertia, stats_full, stats_abbr, ops):
-    needed = set()
-    for tau in model:
-        for (rate, kind, k) in tau:
-            if any(k):
-                needed.add(k)
-    trig_lines, have = emit_trig_table(needed)
-    used_trig = len(have)
-
+def emit_cpp(model, tol, motor_inertia, payload, stats_full, stats_abbr, ops):
+    ref = None
     H = {}
     Cq = {}
     G = {}
     for i, tau in enumerate(model):
-        for (rate, kind, k), v in tau.items():
+        for (rate, e), v in tau.items():
             cls = classify(rate)
             if cls[0] == "H":
-                H.setdefault((i, cls[1]), []).append(((kind, k), v))
+                H.setdefault((i, cls[1]), []).append((e, v))
             elif cls[0] == "C":
-                Cq.setdefault(i, {}).setdefault((cls[1], cls[2]), []).append(((kind, k), v))
+                Cq.setdefault(i, {}).setdefault((cls[1], cls[2]), []).append((e, v))
             else:
-                G.setdefault(i, []).append(((kind, k), v))
+                G.setdefault(i, []).append((e, v))
 
     def key_sort(lst):
-        return sorted(lst, key=lambda t: (t[0][0], t[0][1]))
+        return sorted(lst, key=lambda t: (sum(t[0]), t[0]))
 
     out = []
     w = out.append
@@ -350,13 +351,14 @@ def emit_cpp(model, tol, motor_inertia, stats_full, stats_abbr, ops):
     w("// this file differs from the generator's output (`make check-generated`).")
     w("//")
     w("// Abbreviated closed-form dynamics of the PUMA 560 (dissertation appendix parameters, Craig's")
-    w("// modified DH), tau = H(q) qdd + C(q, qd) qd + G(q), harmonic basis, every coefficient with")
+    w("// modified DH), tau = H(q) qdd + C(q, qd) qd + G(q), product basis (products of powers of")
+    w("// cos/sin of q1, q2, q2+q3, q4, q5, q6, no sine squared), every coefficient with")
     w(f"// |c| < {fmt(tol)} set to zero. Reflected rotor inertia on the diagonal of H: "
-      f"{'yes' if motor_inertia else 'no'}.")
-    w(f"// Terms (coefficient x harmonic) before -> after the rule: H {stats_full['H']} -> {stats_abbr['H']}, "
+      f"{'yes' if motor_inertia else 'no'}. Exoskeleton payload on link 6: {'yes' if payload else 'no'}.")
+    w(f"// Terms (coefficient x product) before -> after the rule: H {stats_full['H']} -> {stats_abbr['H']}, "
       f"C {stats_full['C']} -> {stats_abbr['C']}, G {stats_full['G']} -> {stats_abbr['G']}, "
       f"total {stats_full['total']} -> {stats_abbr['total']}.")
-    w(f"// Harmonics evaluated: {used_trig} (cos, sin) pairs. Multiplications: {ops['mul']}, additions: {ops['add']}.")
+    w(f"// Sums factored over cos/sin (multivariate Horner). Multiplications: {ops['mul']}, additions: {ops['add']}.")
     w("// Templated on the scalar T: needs T + T, T - T, T * T, unary -, and K<T>(double) (puma_scalar.hpp).")
     w("#pragma once")
     w("#include \"firmware/control/puma_scalar.hpp\"")
@@ -373,84 +375,75 @@ def emit_cpp(model, tol, motor_inertia, stats_full, stats_abbr, ops):
         "{" + ", ".join(fmt(x) for x in r) + "}" for r in COM) + "};")
     w(f"inline constexpr double kGenTolerance = {fmt(tol)};")
     w(f"inline constexpr bool kGenMotorInertia = {'true' if motor_inertia else 'false'};")
+    w(f"inline constexpr bool kGenPayload = {'true' if payload else 'false'};")
     w(f"inline constexpr int kTermsBefore = {stats_full['total']};")
     w(f"inline constexpr int kTermsAfter = {stats_abbr['total']};")
     w("")
-    w("// The (cos, sin) harmonics of the joint angles, from s[i] = sin q_i, c[i] = cos q_i.")
+    w("// The joint angles' sines and cosines, and those of q2 + q3, from s[i] = sin q_i, c[i] = cos q_i.")
     w("template <class T>")
-    w("struct Harmonics {")
-    names = []
-    for k in sorted(have, key=lambda k: (sum(abs(v) for v in k), k)):
-        names += [harmonic_name("c", k), harmonic_name("s", k)]
-    for nm in names:
-        w(f"  T {nm};")
+    w("struct TrigTerms {")
+    w("  T s[6];")
+    w("  T c[6];")
+    w("  T c23;")
+    w("  T s23;")
     w("};")
     w("")
     w("template <class T>")
-    w("inline Harmonics<T> harmonics(const T (&s)[6], const T (&c)[6]) {")
-    w("  (void)s;")
-    w("  (void)c;")
-    body = [ln for ln in trig_lines]
-    for ln in body:
-        w(ln)
-    w("  return Harmonics<T>{" + ", ".join(names) + "};")
+    w("inline TrigTerms<T> trig_terms(const T (&s)[6], const T (&c)[6]) {")
+    w("  return TrigTerms<T>{{s[0], s[1], s[2], s[3], s[4], s[5]}, {c[0], c[1], c[2], c[3], c[4], c[5]},")
+    w("                      c[1] * c[2] - s[1] * s[2], s[1] * c[2] + c[1] * s[2]};")
     w("}")
     w("")
 
-    def unpack(used):
-        for nm in names:
-            if nm in used:
+    def unpack(exprs):
+        text = " ".join(exprs)
+        if any(f"c[{i}]" in text for i in range(6)):
+            w("  const auto& c = h.c;")
+        if any(f"s[{i}]" in text for i in range(6)):
+            w("  const auto& s = h.s;")
+        toks = set(text.replace("(", " ").replace(")", " ").replace("*", " ").replace("+", " ").split())
+        for nm in ("c23", "s23"):
+            if nm in toks:
                 w(f"  const T& {nm} = h.{nm};")
 
-    def used_names(exprs):
-        s = set()
-        for e in exprs:
-            for nm in names:
-                if nm in e.replace("(", " ").replace(")", " ").replace(";", " ").split():
-                    s.add(nm)
-        return s
-
-    # Gravity
-    g_exprs = [sum_expr(key_sort(G.get(i, []))) for i in range(N)]
+    g_exprs = [sum_expr(key_sort(G.get(i, [])), ref) for i in range(N)]
     w("// G(q) [N m].")
     w("template <class T>")
-    w("inline void gravity(const Harmonics<T>& h, T (&g)[6]) {")
+    w("inline void gravity(const TrigTerms<T>& h, T (&g)[6]) {")
     w("  (void)h;")
-    unpack(used_names(g_exprs))
+    unpack(g_exprs)
     for i in range(N):
         w(f"  g[{i}] = {g_exprs[i]};")
     w("}")
     w("")
-    # Mass matrix (upper triangle, mirrored)
     h_exprs = {}
     for i in range(N):
         for j in range(i, N):
             # H is symmetric; the RNE gives both (i, j) and (j, i) identically.
-            h_exprs[(i, j)] = sum_expr(key_sort(H.get((i, j), [])))
+            h_exprs[(i, j)] = sum_expr(key_sort(H.get((i, j), [])), ref)
     w("// H(q) [kg m^2], symmetric.")
     w("template <class T>")
-    w("inline void mass_matrix(const Harmonics<T>& h, T (&H)[6][6]) {")
+    w("inline void mass_matrix(const TrigTerms<T>& h, T (&H)[6][6]) {")
     w("  (void)h;")
-    unpack(used_names(h_exprs.values()))
+    unpack(list(h_exprs.values()))
     for (i, j), e in sorted(h_exprs.items()):
         w(f"  H[{i}][{j}] = {e};")
         if i != j:
             w(f"  H[{j}][{i}] = H[{i}][{j}];")
     w("}")
     w("")
-    # Coriolis
     c_parts = {}
     for i in range(N):
         parts = []
         for (j, k), terms in sorted(Cq.get(i, {}).items()):
-            parts.append(f"(qd[{j}] * qd[{k}]) * ({sum_expr(key_sort(terms))})")
+            parts.append(f"(qd[{j}] * qd[{k}]) * ({sum_expr(key_sort(terms), ref)})")
         c_parts[i] = " +\n      ".join(parts) if parts else "T(0)"
     w("// C(q, qd) qd [N m].")
     w("template <class T>")
-    w("inline void coriolis(const Harmonics<T>& h, const T (&qd)[6], T (&cqd)[6]) {")
+    w("inline void coriolis(const TrigTerms<T>& h, const T (&qd)[6], T (&cqd)[6]) {")
     w("  (void)h;")
     w("  (void)qd;")
-    unpack(used_names(c_parts.values()))
+    unpack(list(c_parts.values()))
     for i in range(N):
         w(f"  cqd[{i}] = {c_parts[i]};")
     w("}")
@@ -458,7 +451,7 @@ def emit_cpp(model, tol, motor_inertia, stats_full, stats_abbr, ops):
     w("// tau = H qdd + C qd + G [N m].")
     w("template <class T>")
     w("inline void torque(const T (&s)[6], const T (&c)[6], const T (&qd)[6], const T (&qdd)[6], T (&tau)[6]) {")
-    w("  const Harmonics<T> h = harmonics(s, c);")
+    w("  const TrigTerms<T> h = trig_terms(s, c);")
     w("  T H[6][6];")
     w("  T cqd[6];")
     w("  T g[6];")
@@ -477,29 +470,24 @@ def emit_cpp(model, tol, motor_inertia, stats_full, stats_abbr, ops):
 
 
 def op_counts(model):
-    """Multiplications/additions of the emitted evaluation (trig table + sums + H qdd)."""
-    needed = set()
-    mul = add = 0
-    for tau in model:
-        for (rate, kind, k) in tau:
-            if any(k):
-                needed.add(k)
-    _, have = emit_trig_table(needed)
-    singles = sum(1 for k in have if sum(abs(v) for v in k) == 1)
-    mul += 4 * (len(have) - singles)
-    add += 2 * (len(have) - singles)
-    cgroups = set()
+    """Multiplications/additions of the emitted evaluation (c23, s23, the factored sums, H qdd)."""
+    mul, add = 4, 2
+    H, Cq, G = {}, {}, {}
     for i, tau in enumerate(model):
-        for (rate, kind, k), v in tau.items():
+        for (rate, e), v in tau.items():
             cls = classify(rate)
-            if cls[0] == "H" and cls[1] < i:
-                continue  # mirrored
-            mul += 0 if not any(k) else 1
-            add += 1
-            if cls[0] == "C":
-                cgroups.add((i, cls[1], cls[2]))
-    mul += 2 * len(cgroups) + 36
-    add += 36
+            if cls[0] == "H":
+                if cls[1] >= i:
+                    H.setdefault((i, cls[1]), []).append((e, v))
+            elif cls[0] == "C":
+                Cq.setdefault((i, cls[1], cls[2]), []).append((e, v))
+            else:
+                G.setdefault(i, []).append((e, v))
+    for group in list(H.values()) + list(G.values()) + list(Cq.values()):
+        mul += factored(group)[1]
+        add += len(group) - 1
+    mul += 2 * len(Cq) + 36
+    add += len(Cq) + 36
     return {"mul": mul, "add": add}
 
 
@@ -508,24 +496,29 @@ def main():
     ap.add_argument("--out", help="header to write")
     ap.add_argument("--tolerance", type=str, default="0.01")
     ap.add_argument("--no-motor-inertia", action="store_true")
+    ap.add_argument("--no-payload", action="store_true", help="the bare arm, without the exoskeleton on link 6")
     ap.add_argument("--stats", action="store_true", help="print term counts to stderr")
     args = ap.parse_args()
     t0 = time.time()
     tol = Fraction(args.tolerance)
     motor = not args.no_motor_inertia
+    payload = not args.no_payload
+    global MASS, COM, INERTIA
+    if payload:
+        MASS, COM, INERTIA = with_payload(MASS, COM, INERTIA)
     full = derive(motor)
     abbr = abbreviate(full, tol)
     sf, sa = count(full), count(abbr)
-    text = emit_cpp(abbr, tol, motor, sf, sa, op_counts(abbr))
+    text = emit_cpp(abbr, tol, motor, payload, sf, sa, op_counts(abbr))
     if args.stats:
-        print(f"motor inertia {motor}, tolerance {float(tol)}: terms before {sf}, after {sa}; "
+        print(f"payload {payload}, motor inertia {motor}, tolerance {float(tol)}: terms before {sf}, after {sa}; "
               f"ops {op_counts(abbr)}; full-model ops {op_counts(full)}; "
               f"{time.time() - t0:.1f} s", file=sys.stderr)
         for i, tau in enumerate(full):
-            hs = [(rate, kind, k) for (rate, kind, k) in tau if classify(rate) == ("H", i)]
+            hs = [(rate, e) for (rate, e) in tau if classify(rate) == ("H", i)]
             kept = [x for x in hs if x in abbr[i]]
             print(f"  H{i + 1}{i + 1}: {len(hs)} terms, {len(kept)} kept, constant part "
-                  f"{float(tau.get(((0,) * 6 + tuple(1 if j == i else 0 for j in range(6)), 'c', (0,) * 6), 0)):.6g}",
+                  f"{float(tau.get(((0,) * 6 + tuple(1 if j == i else 0 for j in range(6)), (0,) * NT), 0)):.6g}",
                   file=sys.stderr)
     if args.out:
         with open(args.out, "w", encoding="utf-8", newline="\n") as f:

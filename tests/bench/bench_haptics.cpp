@@ -36,7 +36,7 @@ void BM_HapticsTick(benchmark::State& st) {
   for (auto _ : st) {
     x = x > 0.004 ? -0.001 : x + 1e-5;
     s.psd_err_m[0] = x;
-    h.estimate(s, 0.0);
+    h.estimate(s, nullptr);
     h.render(true);
     h.control(s, a, true, true);
     benchmark::DoNotOptimize(a.coil_current_a);

@@ -24,6 +24,25 @@ for i in range(6):
 # the full model's joint 2 carries gravity: tens of N m
 if abs(full["G"][1]) < 10:
     fail.append(f"G2 = {full['G'][1]} implausibly small")
+# --bare-arm: the same arm without the 1.3 kg exoskeleton. At q2 = q3 = 0 with q5 = 0 the payload
+# sits on z6 at x = a2 + d4-ish reach: its joint-2 gravity torque is m g times the horizontal
+# distance from joint 2's axis to the payload's centre of mass (computed from the geometry here).
+import math
+qs = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+loaded = json.loads(subprocess.run([tool, "dynamics", "--q", fmt(qs), "--json"], check=True, capture_output=True,
+                                   text=True).stdout)
+bare = json.loads(subprocess.run([tool, "dynamics", "--q", fmt(qs), "--bare-arm", "--json"], check=True,
+                                 capture_output=True, text=True).stdout)
+if bare.get("payload") is not False or loaded.get("payload") is not True or "abbrev" in bare:
+    fail.append("--bare-arm: payload flags or abbreviated model wrong")
+# At q = 0 frame 6's z axis is base z (up) and the wrist centre is a2 = 0.4318 m out along base x
+# from joint 2's axis (a3 = -0.0203 m moves it back): the payload's centre (on z6) is at
+# horizontal distance 0.4318 - 0.0203 from joint 2's axis; joint 2's axis is horizontal (y), so
+# the torque difference is m g x up to sign.
+want = 1.3 * 9.81 * (0.4318 - 0.0203)
+got = loaded["full"]["G"][1] - bare["full"]["G"][1]
+if abs(abs(got) - want) > 1e-6:
+    fail.append(f"payload's joint-2 gravity torque {got} N m, want |{want}|")
 text = subprocess.run([tool, "dynamics", "--q", fmt(q)], check=True, capture_output=True, text=True).stdout
 if "tau full RNE" not in text:
     fail.append("text output lacks the full RNE line")

@@ -25,9 +25,7 @@ if os.environ.get("EXO_BOARD", "sim") != "sim":
 
 # Scenarios whose [expect] is written as they must end but which do not yet; each entry is the
 # scenario's name and the issue that makes it hold. Nothing else is skipped.
-PENDING = {
-    "wall_push": "issue 12: the exoskeleton rides the PUMA in the plant (today SAFE_STOP, PSD out of range)",
-}
+PENDING = {}
 
 scenario_dir = os.path.join(root, "scenarios")
 files = sorted(os.path.join(scenario_dir, f) for f in os.listdir(scenario_dir) if f.endswith(".toml"))

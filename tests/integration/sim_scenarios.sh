@@ -25,7 +25,7 @@ check "telemetry: header with units and 300 rows" '[ "$(head -1 "$tmp/a.tl.csv" 
 check "plant log: 100 Hz rows over 3 s" '[ "$(wc -l < "$tmp/a.pl.csv")" = 301 ]'
 check "no allocation after start" 'grep -q "allocations after start 0" "$tmp/a.out"'
 # The scenario's scripted operator starts the run (start_s = 0): ACTIVE from the first row.
-st=$(awk -F, 'NR == 2 { print $(NF-1) }' "$tmp/a.tl.csv")
+st=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "supervisor_state") c = i } NR == 2 { print $c }' "$tmp/a.tl.csv")
 check "ACTIVE from the start (state $st)" '[ "$st" = 2 ]'
 # What each shipped scenario shows (the wall felt, each fault injected at 1 s): scenarios_expect.py.
 

@@ -38,7 +38,7 @@ struct Rig {
   void tick(double x, bool active = true, bool track = true) {
     h.tick_boundary();
     s.psd_err_m[0] = x;
-    h.estimate(s, 0.0);
+    h.estimate(s, nullptr);
     h.render(active);
     h.control(s, a, active, track);
   }

@@ -39,7 +39,7 @@ struct SimApp {
       auto& pl = a->platform.plant();
       if (std::getenv("EXO_HAPTICS_TRACE") && k % 50 == 0)
         std::printf("t %.3f puma %.7f finger %.5f psd %.5f %.5f coil %.3f cmd %.3f state %s cause %s theta %.4f\n", k * 1e-3,
-                    a->puma_axis_m, a->platform.plant().finger.s.pos_m, a->sensors.psd_err_m[0], a->sensors.psd_err_m[1],
+                    a->haptics.y_puma_m(), a->platform.plant().finger.s.pos_m, a->sensors.psd_err_m[0], a->sensors.psd_err_m[1],
                     a->platform.plant().coil_force_n(), a->haptics.force_cmd_n(), to_string(a->supervisor.state()),
                     to_string(a->supervisor.first_cause()), a->sensors.exo_theta_rad[0]);
       // The finger in the world along the rendered axis: the plant's finger (exoskeleton frame)

@@ -39,6 +39,8 @@ struct ErrorStats {
   Vec6 max_err = Vec6::Zero(), max_tau = Vec6::Zero();
   double pct(int i) const { return 100.0 * max_err[i] / max_tau[i]; }
   double pct_of_overall(int i) const { return 100.0 * max_err[i] / max_tau.maxCoeff(); }
+  // The metric: max |tau_abbrev - tau_full| over samples and joints / max |tau_full|.
+  double overall_pct() const { return 100.0 * max_err.maxCoeff() / max_tau.maxCoeff(); }
   void add(const Vec6& full, const Vec6& abbr) {
     max_err = max_err.cwiseMax((full - abbr).cwiseAbs());
     max_tau = max_tau.cwiseMax(full.cwiseAbs());
@@ -111,16 +113,19 @@ std::vector<Point> random_trajectories(int n_traj, unsigned seed) {
 TEST(PumaAbbrev, GeneratedFromTheSameParameters) {
   for (int i = 0; i < 6; ++i) {
     const unsigned u = static_cast<unsigned>(i);
-    EXPECT_EQ(puma::abbrev::kGenMass_kg[i], puma::kMass_kg[u]);
+    // Generated with the exoskeleton on link 6 (the rig's arm); Python's exact merge and the
+    // constexpr double one agree to rounding.
+    EXPECT_NEAR(puma::abbrev::kGenMass_kg[i], puma::kLoadedArm.mass_kg[u], 1e-15);
     EXPECT_NEAR(puma::abbrev::kGenDh[i][0] * puma::kPi / 2, puma::kDh[u].alpha_rad, 1e-15);
     EXPECT_EQ(puma::abbrev::kGenDh[i][1], puma::kDh[u].a_m);
     EXPECT_EQ(puma::abbrev::kGenDh[i][2], puma::kDh[u].d_m);
     for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(puma::abbrev::kGenInertia_kgm2[i][k], puma::kInertia_kgm2[u][static_cast<unsigned>(k)]);
-      EXPECT_EQ(puma::abbrev::kGenCom_m[i][k], puma::kCom_m[u][static_cast<unsigned>(k)]);
+      EXPECT_NEAR(puma::abbrev::kGenInertia_kgm2[i][k], puma::kLoadedArm.inertia_kgm2[u][static_cast<unsigned>(k)], 1e-17);
+      EXPECT_NEAR(puma::abbrev::kGenCom_m[i][k], puma::kLoadedArm.com_m[u][static_cast<unsigned>(k)], 1e-17);
     }
   }
   EXPECT_TRUE(puma::abbrev::kGenMotorInertia);
+  EXPECT_TRUE(puma::abbrev::kGenPayload);
   EXPECT_EQ(puma::abbrev::kGenTolerance, 0.01);
 }
 
@@ -147,7 +152,7 @@ TEST(PumaAbbrev, MassMatrixStaysPositiveDefinite) {
       s[i] = std::sin(q);
       c[i] = std::cos(q);
     }
-    puma::abbrev::mass_matrix(puma::abbrev::harmonics(s, c), H);
+    puma::abbrev::mass_matrix(puma::abbrev::trig_terms(s, c), H);
     puma::Mat6 Hm;
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) Hm(i, j) = H[i][j];
@@ -167,10 +172,16 @@ TEST(PumaAbbrev, CircleTrajectoryError) {
   for (int i = 0; i < 6; ++i) std::printf("  j%d max |qd| %.3f rad/s, max |qdd| %.3f rad/s^2\n", i + 1, max_qd[i], max_qdd[i]);
   // Armstrong's criterion: every joint's error under 1 % of the largest torque.
   for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct_of_overall(i), 1.0) << "joint " << i + 1;
+  // The yardstick (max error over samples and joints / max torque): 0.15 %; measured
+  // 0.070 % in the product basis with rotor inertia and the payload (the harmonic basis gave
+  // 0.445 % on the bare arm, docs/dynamics.md).
+  std::printf("  overall: %.3f %%\n", st.overall_pct());
+  EXPECT_LT(st.overall_pct(), 0.15);
   // Relative to each joint's own largest torque the wrist misses 1 %: its torques are about
   // 1 N m and the absolute 0.01 rule deletes coupling terms of up to 0.01 kg m^2 (see
-  // docs/dynamics.md). The measured figures, asserted so a change shows.
-  const double bound[6] = {0.2, 0.2, 1.7, 6.6, 11.5, 0.05};
+  // docs/dynamics.md). With the payload on link 6 its couplings grow and joint 6 carries some of
+  // them too. The measured figures, asserted so a change shows.
+  const double bound[6] = {0.22, 0.05, 0.27, 2.4, 1.25, 1.7};
   for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct(i), bound[i]) << "joint " << i + 1;
 }
 
@@ -179,7 +190,9 @@ TEST(PumaAbbrev, RandomTrajectoryError) {
   for (const Point& p : random_trajectories(20, 13)) st.add(puma::rne(p.q, p.qd, p.qdd), abbrev_torque(p));
   st.print("random joint trajectories (|qd| <= 1 rad/s, |qdd| <= 5 rad/s^2)");
   for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct_of_overall(i), 1.0) << "joint " << i + 1;
-  const double bound[6] = {1.1, 0.3, 0.65, 9.5, 15.0, 0.05};
+  std::printf("  overall: %.3f %%\n", st.overall_pct());
+  EXPECT_LT(st.overall_pct(), 0.15);  // measured 0.122 %
+  const double bound[6] = {0.35, 0.14, 0.47, 2.6, 1.15, 2.5};
   for (int i = 0; i < 6; ++i) EXPECT_LT(st.pct(i), bound[i]) << "joint " << i + 1;
 }
 

@@ -217,29 +217,6 @@ TEST(PumaApp, UnreachableTargetIsCountedAndHeld) {
   EXPECT_GT(m.arm_sigma_min_m, 0.5 * puma::kArmSigmaMin_m);  // stopped at the edge, not past it
 }
 
-// Eq. 5.1's y_puma is the arm's motion, not its absolute height: 0 at the first reading whatever
-// the arm's height, then exactly the change of the frame 6 origin's z. (The haptics glue takes it
-// relative to the activation.)
-TEST(PumaApp, RenderedAxisIsTheMotionNotTheHeight) {
-  static PumaApp p;
-  Supervisor sup;
-  sup.init_done();
-  ActuatorFrame a;
-  std::uint64_t t = 0;
-  exo::app::puma_control(p, at(home()), sup, a, t += 3'000'000);
-  const double z0 = puma::forward(home()).p.z();
-  ASSERT_GT(std::fabs(z0), 0.1);  // the absolute height would put the finger far off the scene
-  EXPECT_EQ(p.axis_motion_m(), 0.0);
-  ASSERT_TRUE(sup.activate());  // the first ACTIVE call engages: still 0
-  exo::app::puma_control(p, at(home()), sup, a, t += 3'000'000);
-  EXPECT_EQ(p.axis_motion_m(), 0.0);
-  Vec6 q = home();
-  q[1] -= 0.01;  // the shoulder lifts the arm a little
-  exo::app::puma_control(p, at(q), sup, a, t += 3'000'000);
-  EXPECT_NEAR(p.axis_motion_m(), puma::forward(q).p.z() - z0, 1e-12);
-  EXPECT_GT(std::fabs(p.axis_motion_m()), 1e-3);
-}
-
 // The board is the one place for the PUMA's figures: after the first control step the app runs
 // with the rig's torque, speed and joint limits, not the control law's defaults.
 TEST(PumaApp, RunsWithTheRigsLimits) {

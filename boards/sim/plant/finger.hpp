@@ -26,6 +26,12 @@ class Finger {
   FingerParams p{};
   FingerState s{};
 
+  // The hand's (muscles') force on the finger in the current state: its reaction pushes the palm.
+  double muscle_force_n(double intent, bool force_mode, double intent_vel = 0.0) const {
+    return force_mode ? intent - p.damping_nspm * s.vel_mps
+                      : p.stiffness_npm * (intent - s.pos_m) + p.damping_nspm * (intent_vel - s.vel_mps);
+  }
+
   // One step of length dt with the inputs held (classical RK4: the system is linear, so this
   // is accurate to O(dt^5) per step and the analytic tests can use tight tolerances).
   void step(double dt, double coil_force_n, double intent, bool force_mode, double intent_vel = 0.0) {

@@ -23,7 +23,57 @@ const char* to_string(InjectedFault f) {
 namespace {
 constexpr double kTwoPi = 6.283185307179586;
 std::int64_t round_i64(double x) { return static_cast<std::int64_t>(std::llround(x)); }
+V3 add(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 scale(double k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }
+double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+V3 rot(const double R[9], V3 v) {
+  return {R[0] * v.x + R[1] * v.y + R[2] * v.z, R[3] * v.x + R[4] * v.y + R[5] * v.z,
+          R[6] * v.x + R[7] * v.y + R[8] * v.z};
+}
+V3 rot_t(const double R[9], V3 v) {
+  return {R[0] * v.x + R[3] * v.y + R[6] * v.z, R[1] * v.x + R[4] * v.y + R[7] * v.z,
+          R[2] * v.x + R[5] * v.y + R[8] * v.z};
+}
+// Velocity of a point p fixed to link 6: column i of Jv + Jw x (p - p6), times qd.
+V3 point_velocity(const double Jv[18], const double Jw[18], V3 r, const Vec6& qd) {
+  V3 v{};
+  for (unsigned i = 0; i < 6; ++i) {
+    const V3 w{Jw[i], Jw[6 + i], Jw[12 + i]};
+    v = add(v, scale(qd[i], add(V3{Jv[i], Jv[6 + i], Jv[12 + i]}, cross(w, r))));
+  }
+  return v;
+}
+// Adds J_p^T f to tau for a force f (base frame) at the point p6 + r fixed to link 6.
+void add_point_force(const double Jv[18], const double Jw[18], V3 r, V3 f, Vec6& tau) {
+  for (unsigned i = 0; i < 6; ++i) {
+    const V3 w{Jw[i], Jw[6 + i], Jw[12 + i]};
+    tau[i] += dot(add(V3{Jv[i], Jv[6 + i], Jv[12 + i]}, cross(w, r)), f);
+  }
+}
 }  // namespace
+
+void Plant::chain_point(const V3& p6, const double R6[9], double arc_m, V3& point, V3& tangent) const {
+  const double r = p.coil_radius_m;
+  const double a = arc_m / r;
+  const double ca = std::cos(a), sa = std::sin(a);
+  const double* E = p.mount.rot_6e.data();
+  const V3 in_e{r * ca, r * sa, 0.0};
+  point = add(p6, rot(R6, add(p.mount.knuckle_in_6_m, rot(E, in_e))));
+  tangent = rot(R6, rot(E, V3{-sa, ca, 0.0}));
+}
+
+void Plant::update_chain() {
+  V3 p6;
+  double R[9], Jv[18];
+  puma.wrist(puma.s.q_rad, p6, R, Jv);
+  V3 t;
+  chain_point(p6, R, finger.s.pos_m, finger_w_, t);
+  chain_point(p6, R, p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), yoke_w_, t);
+}
+
+double Plant::finger_axis_m() const { return dot(axis_w_, sub(finger_w_, origin_w_)); }
 
 void Plant::reset(std::uint64_t seed) {
   rng.reseed(seed);
@@ -41,6 +91,10 @@ void Plant::reset(std::uint64_t seed) {
   double R[9], Jv[18];
   puma.wrist(puma.s.q_rad, pos, R, Jv);
   grip_start_ = pos;
+  chain_point(pos, R, 0.0, origin_w_, axis_w_);  // the rendered axis: home tangent at the start pose
+  have_base_vel_ = false;
+  base_vel_prev_ = V3{};
+  update_chain();
   grip_force_ = V3{};
   grip_vel_prev_ = V3{};
   ft_truth_ = {};
@@ -112,44 +166,64 @@ void Plant::step() {
     }
     tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
   }
+  // The chain at the start of the step: the flange, the coil and the yoke in the base frame.
+  V3 p6;
+  double R[9], Jv[18], Jw[18];
+  puma.wrist(puma.s.q_rad, p6, R, Jv, Jw);
+  const Vec6& qd = puma.s.qd_radps;
+  V3 coil_w, coil_t, yoke_w, yoke_t;
+  chain_point(p6, R, finger.s.pos_m, coil_w, coil_t);
+  chain_point(p6, R, p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), yoke_w, yoke_t);
+  const V3 knuckle_r = rot(R, p.mount.knuckle_in_6_m);  // knuckle - p6
+  // The finger's coordinate is relative to the hand: the hand's acceleration under the coil,
+  // along the arc, is an inertial force -m a on it (the point fixed to the hand, by difference).
+  const V3 base_vel = point_velocity(Jv, Jw, sub(coil_w, p6), qd);
+  const double base_acc = have_base_vel_ ? dot(sub(base_vel, base_vel_prev_), coil_t) / dt : 0.0;
+  base_vel_prev_ = base_vel;
+  have_base_vel_ = true;
+
   const double f_int = finger_intent.value(t_s_)[0];
   const bool f_mode = finger_intent.force_mode(t_s_);
-  finger.step(dt, coil_force_n_ + tremor_n_, f_int, f_mode);
+  // The muscles' push (tremor included) at the start of the step; its reaction is on the palm.
+  const double muscle_n = finger.muscle_force_n(f_int, f_mode) + tremor_n_;
+  finger.step(dt, coil_force_n_ + tremor_n_ - finger.p.mass_kg * base_acc, f_int, f_mode);
   distal.step(dt, 0.0, distal_intent.value(t_s_)[0], distal_intent.force_mode(t_s_));
 
   // Exoskeleton: its motors, gravity, and the coil force's reaction on the yoke.
   exo.step(dt, exo_v_, {-coil_force_n_ * p.coil_radius_m, 0.0});
 
   // PUMA with the hand pulling the grip toward its intended position through the arm impedance.
-  V3 pos;
-  double R[9], Jv[18];
-  puma.wrist(puma.s.q_rad, pos, R, Jv);
   V3 vel{};
   for (unsigned i = 0; i < 6; ++i) {
-    vel.x += Jv[i] * puma.s.qd_radps[i];
-    vel.y += Jv[6 + i] * puma.s.qd_radps[i];
-    vel.z += Jv[12 + i] * puma.s.qd_radps[i];
+    vel.x += Jv[i] * qd[i];
+    vel.y += Jv[6 + i] * qd[i];
+    vel.z += Jv[12 + i] * qd[i];
   }
   const auto want = hand_intent.value(t_s_);
   const auto& h = hand;
-  grip_force_ = V3{h.stiffness_npm[0] * (grip_start_.x + want[0] - pos.x) - h.damping_nspm[0] * vel.x -
+  grip_force_ = V3{h.stiffness_npm[0] * (grip_start_.x + want[0] - p6.x) - h.damping_nspm[0] * vel.x -
                        h.mass_kg[0] * (vel.x - grip_vel_prev_.x) / dt,
-                   h.stiffness_npm[1] * (grip_start_.y + want[1] - pos.y) - h.damping_nspm[1] * vel.y -
+                   h.stiffness_npm[1] * (grip_start_.y + want[1] - p6.y) - h.damping_nspm[1] * vel.y -
                        h.mass_kg[1] * (vel.y - grip_vel_prev_.y) / dt,
-                   h.stiffness_npm[2] * (grip_start_.z + want[2] - pos.z) - h.damping_nspm[2] * vel.z -
+                   h.stiffness_npm[2] * (grip_start_.z + want[2] - p6.z) - h.damping_nspm[2] * vel.z -
                        h.mass_kg[2] * (vel.z - grip_vel_prev_.z) / dt};
   grip_vel_prev_ = vel;
-  // The sensor sits between the wrist and the grip: it measures the hand's force in frame 6.
-  ft_truth_ = {R[0] * grip_force_.x + R[3] * grip_force_.y + R[6] * grip_force_.z,
-               R[1] * grip_force_.x + R[4] * grip_force_.y + R[7] * grip_force_.z,
-               R[2] * grip_force_.x + R[5] * grip_force_.y + R[8] * grip_force_.z,
-               0.0, 0.0, 0.0};
+  // The palm on the grip carries the arm's pull and the muscles' reaction (at the knuckle): the
+  // sensor between the flange and the grip measures both, in frame 6, moments about its origin.
+  const V3 palm_f = scale(-muscle_n, coil_t);
+  const V3 ft_f = rot_t(R, add(grip_force_, palm_f));
+  const V3 ft_m = rot_t(R, cross(knuckle_r, palm_f));
+  ft_truth_ = {ft_f.x, ft_f.y, ft_f.z, ft_m.x, ft_m.y, ft_m.z};
   Vec6 tau{};
   const Vec6 tau_amp = puma.applied_torque_nm(arm_power_ ? puma_tau_cmd_ : Vec6{});
   for (unsigned i = 0; i < 6; ++i)
     tau[i] = tau_amp[i] + Jv[i] * grip_force_.x + Jv[6 + i] * grip_force_.y + Jv[12 + i] * grip_force_.z;
+  add_point_force(Jv, Jw, knuckle_r, palm_f, tau);
+  // The coil's reaction on the magnets reaches the flange through the linkage.
+  add_point_force(Jv, Jw, sub(yoke_w, p6), scale(-coil_force_n_, coil_t), tau);
   puma.step(dt, tau, V3{}, !arm_power_);
   applied_tau_ = tau_amp;
+  update_chain();
 
   ++steps_;
   t_s_ = static_cast<double>(steps_) * dt;  // no drift from summing dt

@@ -9,6 +9,18 @@
 // pose. The yoke sits on the same arc at radius coil_radius_m, so the proximal PSD sees
 // finger_pos_m - coil_radius_m * (theta1 - 60 deg). The distal joint is the same with the distal
 // finger segment and theta2. The coil force acts along the arc; its reaction acts on the yoke.
+//
+// One kinematic chain (Fig. 2-13): world <- PUMA joints <- frame 6 (flange; the F/T sensor and
+// the grip at its origin) <- the exoskeleton's base (ExoMount, [A] in rig.hpp) <- its linkage and
+// the magnets. The hand is one body with the grip: the palm holds it, so the knuckle (the finger's
+// base) moves with frame 6 and the finger flexes on top (finger_pos_m is relative to the hand).
+// Forces on the arm: the user's arm pulls the grip (HandParams); the finger's muscles push the
+// finger and their reaction pushes the palm, so the F/T sensor measures it; the coil pushes the
+// finger and its reaction reaches the flange through the linkage (not through the sensor). The
+// exoskeleton's 1.3 kg is link 6's payload (puma_params.hpp). In the finger's equation the hand's
+// acceleration along the arc enters as the inertial force -m a. Neglected: the linkage's own
+// inertia reaction on the flange (4e-4 kg m^2) and the change of the exoskeleton's gravity
+// torques with the flange's orientation (eq. 2.4-2.5 assume the home orientation).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -72,6 +84,13 @@ struct HandParams {
   std::array<double, 3> mass_kg{0.0, 0.0, 0.0};
 };
 
+// The exoskeleton's frame E in frame 6: origin at the knuckle, x_E along the finger at home,
+// y_E the flexion-up direction at home, z_E the flexion axis (rig.hpp).
+struct ExoMount {
+  V3 knuckle_in_6_m{rig::kExoKnuckleInFrame6M[0], rig::kExoKnuckleInFrame6M[1], rig::kExoKnuckleInFrame6M[2]};
+  std::array<double, 9> rot_6e = rig::kExoMountRot6E;  // row-major
+};
+
 struct PlantParams {
   double step_s = 1e-4;             // 10 kHz
   double coil_radius_m = rig::kExoCoilRadiusM;  // knuckle to coil centre: the arc of finger_pos_m
@@ -82,6 +101,7 @@ struct PlantParams {
   // (8-12 Hz tremor of a few tens of um at the fingertip) [A].
   double tremor_force_n = 0.003;    // rms
   double tremor_hz = 10.0;          // low-pass corner
+  ExoMount mount{};
 };
 
 class Plant {
@@ -134,6 +154,17 @@ class Plant {
   V3 grip_force_n() const { return grip_force_; }
   std::array<double, 6> ft_truth() const { return ft_truth_; }
   Vec6 puma_torque_applied_nm() const { return applied_tau_; }
+  // The chain's truth in the base frame (as of the last step): the coil centre, the yoke centre,
+  // and the finger along the rendered axis: the arc's home tangent at the start pose, measured
+  // from the coil's home position then (the firmware's default scene frame, docs/control.md).
+  V3 finger_world_m() const { return finger_w_; }
+  V3 yoke_world_m() const { return yoke_w_; }
+  V3 axis_world() const { return axis_w_; }
+  V3 axis_origin_world_m() const { return origin_w_; }
+  double finger_axis_m() const;
+  // The point at arc length arc_m (from home, at the coil radius) of the exoskeleton frame in the
+  // base frame for the flange pose (p6, R6), and the arc's unit tangent there.
+  void chain_point(const V3& p6, const double R6[9], double arc_m, V3& point, V3& tangent) const;
 
   double ao_volts(unsigned channel) const { return channel < ao_v_.size() ? ao_v_[channel] : 0.0; }
 
@@ -156,6 +187,10 @@ class Plant {
   std::array<double, 6> ft_frozen_{};
   Vec6 applied_tau_{};
   std::array<double, 6> ft_reading_live();
+  void update_chain();  // finger_w_, yoke_w_ from the current state
+  V3 finger_w_{}, yoke_w_{}, axis_w_{0, 0, 1}, origin_w_{};
+  V3 base_vel_prev_{};  // velocity of the hand-fixed point under the coil (the finger's inertial force)
+  bool have_base_vel_ = false;
 };
 
 }  // namespace exo::sim

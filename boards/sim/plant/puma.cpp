@@ -223,7 +223,7 @@ Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau) cons
   return qdd;
 }
 
-void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18]) const {
+void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18], double* Jw) const {
   const Chain& c = chain_for(q);
   M3 Rc{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
   V3 o{};
@@ -241,6 +241,11 @@ void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18]) const {
     Jv[0 * 6 + i] = col.x;
     Jv[1 * 6 + i] = col.y;
     Jv[2 * 6 + i] = col.z;
+    if (Jw) {
+      Jw[0 * 6 + i] = axes[i].x;
+      Jw[1 * 6 + i] = axes[i].y;
+      Jw[2 * 6 + i] = axes[i].z;
+    }
   }
 }
 

@@ -33,9 +33,10 @@ struct PumaChain {
 // the plant and the controller's model); a scenario may override them per run.
 struct PumaParams {
   std::array<double, 6> alpha_rad{}, a_m{}, d_m{};
-  std::array<double, 6> mass_kg = control::puma::kMass_kg;
-  std::array<std::array<double, 3>, 6> com_m = control::puma::kCom_m;
-  std::array<std::array<double, 3>, 6> inertia_kgm2 = control::puma::kInertia_kgm2;
+  // The arm carries the exoskeleton: link 6 with the payload merged (puma_params.hpp).
+  std::array<double, 6> mass_kg = control::puma::kLoadedArm.mass_kg;
+  std::array<std::array<double, 3>, 6> com_m = control::puma::kLoadedArm.com_m;
+  std::array<std::array<double, 3>, 6> inertia_kgm2 = control::puma::kLoadedArm.inertia_kgm2;
   std::array<double, 6> rotor_inertia_kgm2 = control::puma::kMotorInertia_kgm2;
   std::array<double, 6> gear_ratio = control::puma::kGearRatio;
   std::array<double, 6> viscous_motor_nms = control::puma::kMotorViscous;
@@ -92,8 +93,10 @@ class Puma {
   Vec6 friction_nm(const Vec6& qd) const;
 
   // Frame-6 origin (the wrist centre, where the grip and F/T sensor are) in the base frame,
-  // frame 6's rotation (row-major 3x3), and the linear Jacobian (3x6, row-major).
-  void wrist(const Vec6& q, V3& pos, double R[9], double Jv[18]) const;
+  // frame 6's rotation (row-major 3x3), the linear Jacobian (3x6, row-major) and, when Jw is
+  // given, the angular one (3x6: the joint axes in the base frame). A point p fixed to link 6
+  // moves with Jv + Jw x (p - pos), column by column.
+  void wrist(const Vec6& q, V3& pos, double R[9], double Jv[18], double* Jw = nullptr) const;
   // Potential + kinetic energy [J] (the kinetic part includes the rotors).
   double energy_j(const Vec6& q, const Vec6& qd) const;
 
