@@ -1,5 +1,6 @@
 // The clay on the sim board, in process: the real image composition (App, its task table, the
-// drivers over the emulated cards, the plant) runs scenarios/clay_dent.toml in lockstep, and the
+// drivers over the emulated cards, the plant) runs scenarios/clay_dent.toml in lockstep (the hand carries
+// the arm 20 cm across to the clay first, then the finger presses), and the
 // clay source closes the loop as `hapticctl stream clay` does over the link: every 10 ms it reads
 // the telemetry (finger position, velocity, actual coil force) and hands back the surface.
 #include <gtest/gtest.h>
@@ -36,7 +37,7 @@ TEST(ClaySim, GentlePressSpringsBackFirmPressLeavesTheExpectedDent) {
   const double g = p.axis_sign;  // +1: clay below its surface, -1: above (scenes/clay.toml)
   std::vector<Row> rows;
   std::uint16_t seq = 0;
-  for (std::uint64_t k = 0; k < 9000; ++k) {
+  for (std::uint64_t k = 0; k < 12000; ++k) {
     exo::test::run_tick(*a, k, k == 0);
     if (k % 10 == 9) {  // 100 Hz, after the telemetry task has filled its sample
       const TelemetrySample& tl = a->telemetry;
@@ -55,9 +56,9 @@ TEST(ClaySim, GentlePressSpringsBackFirmPressLeavesTheExpectedDent) {
   const auto sd = [&](const Row& r) { return g * (s0 - r.surface_m); };
   double gentle_depth = 0, firm_depth = 0, after_gentle = 0;
   for (const Row& r : rows) {
-    if (r.t_s < 3.5) gentle_depth = std::max(gentle_depth, fd(r));
-    if (r.t_s >= 3.5) firm_depth = std::max(firm_depth, fd(r));
-    if (r.t_s < 3.5) after_gentle = std::max(after_gentle, std::fabs(sd(r)));
+    if (r.t_s < 6.5) gentle_depth = std::max(gentle_depth, fd(r));
+    if (r.t_s >= 6.5) firm_depth = std::max(firm_depth, fd(r));
+    if (r.t_s < 6.5) after_gentle = std::max(after_gentle, std::fabs(sd(r)));
   }
   const double fy_k = p.yield_force_n / p.stiffness_n_per_m;
   std::printf("clay sim: gentle press %.2f mm in, firm %.2f mm in, dent %.2f mm (expected %.2f)\n",
