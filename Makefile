@@ -108,7 +108,7 @@ DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev
 DEPS_STAMP := $(BUILD)/.deps-ok
 
 .PHONY: all image run test test-build bench latency fuzz flash dyngen eds frames clean deps host help sizes \
-        image-relink check-generated experiments experiments-doc
+        image-relink check-generated experiments experiments-doc safety-doc
 .DEFAULT_GOAL := image
 .SECONDARY:
 all: image host
@@ -244,6 +244,10 @@ test: test-build
 
 check-generated:
 	@$(PYTHON) host_tools/dyngen/check_fresh.py
+
+# docs/safety.md's generated tables (the fault table, the fault matrix's measured detection times).
+safety-doc: $(B)/tests/test_fault_matrix
+	EXO_REGEN_DOCS=1 $(B)/tests/test_fault_matrix --gtest_brief=1
 
 dyngen:
 	$(PYTHON) host_tools/dyngen/puma_dyngen.py --out firmware/control/puma_abbrev_dynamics.hpp

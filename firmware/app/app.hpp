@@ -32,6 +32,7 @@ struct App {
   // A PUMA reading arrived this tick (read_puma) and its flange pose, for eq. 5.1 (estimate).
   bool puma_fresh = false;
   FlangePose flange{};
+  std::uint32_t overrun_streak_limit = 10;  // --overrun-streak, read by init()
 
   exec::TickInfo tick{};
   double time_s = 0.0;  // scheduling-clock time since start
@@ -41,12 +42,13 @@ struct App {
 
 // Brings the drivers up and reaches READY. Returns false (with a message) if the rig is unusable.
 bool init(App& app, std::FILE* err);
-// Forces safe outputs now (used on exit and by the overrun-streak fault hook).
+// Forces safe outputs now (used on exit and when an overrun report latches a fault).
 void force_safe_outputs(App& app);
 
 // Executive hooks.
 void on_tick_start(App& app, const exec::TickInfo& info);
-void on_overrun_fault(App& app);
+// Every overrun the executive reports: the supervisor decides (overrun streak, stall).
+void on_overrun(App& app, const exec::OverrunReport& r);
 // After each tick's tasks: background writing (telemetry log, the board's own logs).
 void on_idle(App& app, std::uint64_t ns_left);
 

@@ -127,7 +127,7 @@ void LinkTask::run_timers() {
   }
   if (nmt_.host_lost(now_ns_)) {
     count(LinkCounter::kHeartbeatLost);
-    sup_->latch(Fault::kHeartbeatLost);  // EMCY 0x8130 follows from report_faults()
+    sup_->report(Fault::kHeartbeatLost);  // EMCY 0x8130 follows from report_faults()
   }
   if (stream_.went_stale(now_ns_, stale_ms_)) {
     count(LinkCounter::kStaleStreams);

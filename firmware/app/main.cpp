@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
     }
   }
 
+  a.overrun_streak_limit = opt.overrun_streak;
   if (!app::init(a, stderr)) {
     app::force_safe_outputs(a);
     a.platform.close();
@@ -91,9 +92,8 @@ int main(int argc, char** argv) {
   static exec::VirtualClock virtual_clock;
   Clock& sched = opt.lockstep ? static_cast<Clock&>(virtual_clock) : static_cast<Clock&>(rt_clock);
   exec::ExecConfig cfg;
-  cfg.overrun_streak_limit = opt.overrun_streak;
   static exec::Executive<app::App, app::kTaskCount> ex(app::kTaskTable, sched, rt_clock, cfg,
-                                                        {&app::on_tick_start, &app::on_overrun_fault, &app::on_idle});
+                                                        {&app::on_tick_start, &app::on_overrun, &app::on_idle});
 
   const std::uint64_t ticks = opt.duration_s > 0
                                   ? static_cast<std::uint64_t>(opt.duration_s * 1e9 / static_cast<double>(cfg.period_ns) + 0.5)

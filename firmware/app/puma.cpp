@@ -148,8 +148,8 @@ bool watch_arm_power(PumaApp& p, const SensorFrame& s, const ActuatorFrame& a, S
     return false;
   }
   p.power_off_reads.inc();
-  if (p.power_seen_on && ++p.power_off_streak >= rig::kPumaPowerOffReads && !sup.faults().has(Fault::kPumaPowerLost)) {
-    sup.latch(Fault::kPumaPowerLost);
+  if (p.power_seen_on && ++p.power_off_streak >= rig::kPumaPowerOffReads) {
+    sup.report(Fault::kPumaPowerLost);
     return true;
   }
   return false;
@@ -161,7 +161,7 @@ bool holds(PumaMode m) { return m == PumaMode::kHold || m == PumaMode::kUnpowere
 void watch_active_output(PumaApp& p, Supervisor& sup) {
   if (p.last.overspeed) {
     p.overspeed_faults.inc();
-    sup.latch(Fault::kPumaLimit);
+    sup.report(Fault::kPumaLimit);
   }
   if (p.last.saturated) p.saturations.inc();
 }
@@ -184,7 +184,7 @@ void run_admittance(PumaApp& p, const SensorFrame& s, const cp::Vec6& q, double 
   p.last = p.loop.step(q, s.ft, s.ft_valid, dt);
   if (p.last.ft_fault) {
     p.ft_faults.inc();
-    if (++p.ft_bad_streak >= 3) sup.latch(Fault::kFtSensor);
+    if (++p.ft_bad_streak >= 3) sup.report(Fault::kFtSensor);
   } else {
     p.ft_bad_streak = 0;
   }
@@ -203,7 +203,8 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   p.last_ns = now_ns;
   p.have_last = true;
   PumaModeInputs in;
-  in.power_lost = watch_arm_power(p, s, a, sup);
+  // Braked: the power was lost now, or a latched cause's fault-table row brakes the PUMA.
+  in.power_lost = watch_arm_power(p, s, a, sup) || sup.puma_braked();
   const cp::Vec6 q = joints(s);
   in.state = sup.state();
   in.pose_valid = q.allFinite();
@@ -220,7 +221,7 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
     if (in.pose_valid) p.tool_pos_m = cp::forward(q).p;
     if (!in.pose_in_range) {
       p.limit_faults.inc();
-      sup.latch(Fault::kPumaLimit);
+      sup.report(Fault::kPumaLimit);
     }
   }
   const bool entered = p.mode != prev;
@@ -259,9 +260,9 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   write_torque(p.last, a);
 }
 
-void puma_safe_stop(PumaApp& p, const SensorFrame& s, ActuatorFrame& a) {
+void puma_safe_stop(PumaApp& p, const SensorFrame& s, const Supervisor& sup, ActuatorFrame& a) {
   const cp::Vec6 q = joints(s);
-  if (!q.allFinite() || p.mode == PumaMode::kBraked) return;  // safe outputs: zero torque, arm power off (brakes)
+  if (!q.allFinite() || p.mode == PumaMode::kBraked || sup.puma_braked()) return;  // safe outputs: zero torque, arm power off (brakes)
   if (!holds(p.mode)) {
     // The fault latched during this period's active step (or before the first): hold now.
     p.loop.hold_reset();

@@ -11,7 +11,8 @@
 // action when it changes and then its body.
 // Faults: an overspeed or a joint outside its limits latch kPumaLimit; three refused F/T readings
 // in a row latch kFtSensor; arm power that came on and then is reported off latches
-// kPumaPowerLost (power that never came on only keeps the hold at the measured pose). A kinematic fault (singularity, reach, joint limit of the target) is
+// kPumaPowerLost (power that never came on only keeps the hold at the measured pose). The glue
+// reports these to the supervisor and keeps no latch of its own. A kinematic fault (singularity, reach, joint limit of the target) is
 // counted and the arm holds its last reachable reference.
 #pragma once
 #include <cmath>
@@ -118,6 +119,7 @@ void puma_follow_scene(PumaApp& p, const control::Scene* scene, std::uint32_t ge
 void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFrame& a, std::uint64_t now_ns);
 // Called by supervise after it replaced the outputs with the safe ones: puts the PUMA's hold
 // torque back (a zero torque would let the arm fall).
-void puma_safe_stop(PumaApp& p, const SensorFrame& s, ActuatorFrame& a);
+// Braked instead (zero torque, arm power off) while a latched cause's fault-table row says so.
+void puma_safe_stop(PumaApp& p, const SensorFrame& s, const Supervisor& sup, ActuatorFrame& a);
 
 }  // namespace exo::app

@@ -10,10 +10,10 @@ namespace exo::app {
 template <class Exec>
 void print_stats(const Exec& ex, double wall_s, std::FILE* out) {
   const auto& c = ex.counters();
-  std::fprintf(out, "timing: %llu ticks run, %llu missed, %llu overruns (max streak %u)%s, %.3f s wall\n",
+  std::fprintf(out, "timing: %llu ticks run, %llu missed, %llu overruns (max streak %u, latest %.3f ms late), %.3f s wall\n",
                static_cast<unsigned long long>(c.ticks_run), static_cast<unsigned long long>(c.missed_ticks),
                static_cast<unsigned long long>(c.overruns), c.max_overrun_streak,
-               c.fault_latched ? ", OVERRUN FAULT LATCHED" : "", wall_s);
+               static_cast<double>(c.max_late_ns) * 1e-6, wall_s);
   std::fprintf(out, "%-16s %6s %5s %9s %9s %9s %9s %8s %7s\n", "task", "period", "phase", "runs", "min_us",
                "mean_us", "max_us", "budget", "over");
   for (std::size_t i = 0; i < Exec::size(); ++i) {
@@ -36,10 +36,10 @@ void write_stats_json(const Exec& ex, double wall_s, const char* board, bool loc
   std::fprintf(out,
                "{\n  \"board\": \"%s\",\n  \"clock\": \"%s\",\n  \"period_ns\": %llu,\n  \"wall_s\": %.6f,\n"
                "  \"ticks_run\": %llu,\n  \"missed_ticks\": %llu,\n  \"overruns\": %llu,\n"
-               "  \"max_overrun_streak\": %u,\n  \"overrun_fault\": %s,\n  \"tasks\": [\n",
+               "  \"max_overrun_streak\": %u,\n  \"max_late_us\": %.3f,\n  \"tasks\": [\n",
                board, lockstep ? "virtual" : "realtime", static_cast<unsigned long long>(ex.config().period_ns), wall_s,
                static_cast<unsigned long long>(c.ticks_run), static_cast<unsigned long long>(c.missed_ticks),
-               static_cast<unsigned long long>(c.overruns), c.max_overrun_streak, c.fault_latched ? "true" : "false");
+               static_cast<unsigned long long>(c.overruns), c.max_overrun_streak, static_cast<double>(c.max_late_ns) * 1e-3);
   auto stats = [&](const exec::TimingStats& s) {
     std::fprintf(out, "\"count\": %llu, \"min_us\": %.3f, \"mean_us\": %.3f, \"max_us\": %.3f, \"p99_us\": %u",
                  static_cast<unsigned long long>(s.count), static_cast<double>(s.min_or_zero()) * 1e-3,

@@ -4,11 +4,9 @@
 
 namespace exo::app {
 
-Fault SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool active) {
-  Fault cause = Fault::kCount;
-  auto pick = [&cause](Fault f) {
-    if (cause == Fault::kCount) cause = f;
-  };
+void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool active, Supervisor& sup) {
+  follow_clears(sup);
+  auto pick = [&sup](Fault f) { sup.report(f); };
   if (s.read_errors > 0) {
     read_error_ticks_.inc();
     if (++driver_streak_ >= lim_.driver_error_streak) pick(Fault::kDriverError);
@@ -28,7 +26,13 @@ Fault SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool 
     oc_streak_ = 0;
   }
   if (!thermal_.update(i, lim_.dt_s)) pick(Fault::kCoilI2t);
-  return cause;
+}
+
+void SafetyMonitor::on_overrun(std::uint32_t streak, std::uint64_t late_ns, Supervisor& sup) {
+  if (late_ns > lim_.stall_ns) sup.report(Fault::kStall);
+  // The executive's streak does not know about clears: one that started before the reset and
+  // goes on after it latches again, as a new streak would.
+  if (streak >= lim_.overrun_streak) sup.report(Fault::kOverrunStreak);
 }
 
 }  // namespace exo::app

@@ -42,39 +42,59 @@ class Supervisor {
   void deactivate() {
     if (state_ == SupervisorState::kActive) state_ = SupervisorState::kReady;
   }
-  // Latches SAFE_STOP with the cause; further causes are recorded too.
-  void latch(Fault f) {
+  // Every detector reports here; the supervisor alone latches. A cause not latched yet latches
+  // SAFE_STOP (further causes are recorded too); one already latched is only counted. After the
+  // clear, the same cause reported again latches again.
+  void report(Fault f) {
+    reports_.inc();
+    if (faults_.has(f)) return;
     if (state_ != SupervisorState::kSafeStop) first_cause_ = f;
     faults_.set(f);
     state_ = SupervisorState::kSafeStop;
     latch_count_.inc();
   }
-  // The explicit command that leaves SAFE_STOP.
+  // The explicit command that leaves SAFE_STOP (NMT reset node). The detectors' streaks restart
+  // (SafetyMonitor watches clear_count()).
   bool clear_and_ready() {
     if (state_ != SupervisorState::kSafeStop) return false;
     faults_.clear();
+    first_cause_ = Fault::kCount;
     state_ = SupervisorState::kReady;
+    clear_count_.inc();
     return true;
   }
+  std::uint32_t clear_count() const { return clear_count_; }
+  // SAFE_STOP with a cause whose table row brakes the PUMA (it cannot be held: no power, joint
+  // response not trusted); otherwise SAFE_STOP holds it.
+  bool puma_braked() const {
+    if (state_ != SupervisorState::kSafeStop) return false;
+    for (const FaultInfo& f : kFaultTable)
+      if (faults_.has(f.fault) && f.puma == PumaStop::kBrake) return true;
+    return false;
+  }
+  std::uint32_t reports() const { return reports_; }
   std::uint32_t latch_count() const { return latch_count_; }
 
  private:
   SupervisorState state_ = SupervisorState::kInit;
   FaultSet faults_{};
   Fault first_cause_ = Fault::kCount;
-  Counter latch_count_{};
+  Counter latch_count_{}, clear_count_{}, reports_{};
 };
 
-// The supervisor's monitors over one tick's sensors and commands (supervise task). Causes it
-// finds (others are latched where they are detected: the overrun streak by the executive hook,
-// the heartbeat by the link task, the allocation guard and the haptics glue's refusals and
-// passivity guard in supervise):
+// The supervisor's monitors over one tick's sensors and commands (supervise task) and over the
+// executive's overrun reports. They report to the Supervisor; the causes other detectors report
+// (the heartbeat by the link task, the PUMA's by its glue, the allocation guard, the haptics
+// glue's refusals and passivity guard) are listed with their budgets in firmware/core/fault.hpp.
 //   driver error    read_errors > 0 in driver_error_streak consecutive ticks (single errors counted);
 //   PSD out of range the coil's PSD saturated for psd_out_streak consecutive ACTIVE ticks (the
 //                   coil current is already zero from the first such tick: haptics.cpp);
-//   coil over-current |measured| > overcurrent_a for overcurrent_streak ticks;
+//   coil over-current |measured| > overcurrent_a for overcurrent_streak ticks (either sign);
 //   coil I^2 t      the thermal integral of the coil current (measured if the board has a monitor,
-//                   else commanded) over its limit.
+//                   else commanded) over its limit;
+//   overrun streak  overrun_streak overruns in a row (the executive reports each one);
+//   stall           one tick that ended more than stall_ns after its slot's end (a stopped or
+//                   starved process: SIGSTOP, a long page fault), however short the streak.
 struct SafetyLimits {
   std::uint32_t driver_error_streak = 3;
   std::uint32_t psd_out_streak = 20;
@@ -83,6 +103,10 @@ struct SafetyLimits {
   bool has_current_monitor = true;
   control::CoilThermalParams thermal{};
   double dt_s = 1e-3;
+  std::uint32_t overrun_streak = 10;
+  // 5 periods: the coil loop's 1 ms hold becomes 6 ms, a finger at 0.1 m/s moves 0.6 mm into a
+  // wall unrendered (docs/safety.md); well above the RT clock's wake latency (< 100 us p99).
+  std::uint64_t stall_ns = 5'000'000;
 };
 
 class SafetyMonitor {
@@ -91,19 +115,28 @@ class SafetyMonitor {
     lim_ = l;
     thermal_ = control::CoilThermal(l.thermal);
   }
-  // Returns the cause to latch, or Fault::kCount when all is well.
-  Fault check(const SensorFrame& s, const ActuatorFrame& cmd, bool active);
-  // After SAFE_STOP is cleared: streaks restart (the thermal state cools on its own).
-  void reset_streaks() { driver_streak_ = psd_streak_ = oc_streak_ = 0; }
+  const SafetyLimits& limits() const { return lim_; }
+  // Reports every cause it finds this tick to sup.
+  void check(const SensorFrame& s, const ActuatorFrame& cmd, bool active, Supervisor& sup);
+  // The executive's report of one overrun: the streak so far and how late the tick ended.
+  void on_overrun(std::uint32_t streak, std::uint64_t late_ns, Supervisor& sup);
 
   std::uint32_t read_error_ticks() const { return read_error_ticks_; }
   std::uint32_t psd_out_ticks() const { return psd_out_ticks_; }
   double thermal_a2s() const { return thermal_.accumulated_a2s(); }
 
  private:
+  // After SAFE_STOP was cleared the streaks restart, so a recurring fault is detected afresh
+  // within its budget (the thermal state cools on its own).
+  void follow_clears(const Supervisor& sup) {
+    if (sup.clear_count() == clears_seen_) return;
+    clears_seen_ = sup.clear_count();
+    driver_streak_ = psd_streak_ = oc_streak_ = 0;
+  }
   SafetyLimits lim_{};
   control::CoilThermal thermal_{};
   std::uint32_t driver_streak_ = 0, psd_streak_ = 0, oc_streak_ = 0;
+  std::uint32_t clears_seen_ = 0;
   Counter read_error_ticks_{}, psd_out_ticks_{};
 };
 

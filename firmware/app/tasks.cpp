@@ -54,20 +54,16 @@ void control_puma(App& app) {
 }
 
 void supervise(App& app) {
-  if (alloc_guard::after_arm_count() > 0 && !app.supervisor.faults().has(Fault::kAllocAfterStart)) {
-    app.supervisor.latch(Fault::kAllocAfterStart);
-  }
-  const Fault f = app.safety.check(app.sensors, app.actuators, haptics_on(app));
-  if (f != Fault::kCount) app.supervisor.latch(f);
+  if (alloc_guard::after_arm_count() > 0) app.supervisor.report(Fault::kAllocAfterStart);
+  app.safety.check(app.sensors, app.actuators, haptics_on(app), app.supervisor);
   // A refused upload is answered (SDO abort) and counted; the running scene keeps running. Only
   // a refusal that leaves ACTIVE without any scene to render is a fault.
   if (app.haptics.take_refusal() && haptics_on(app) && !app.haptics.has_scene())
-    app.supervisor.latch(Fault::kSceneRefused);
-  if (app.haptics.passivity_tripped() && !app.supervisor.faults().has(Fault::kPassivityGuard))
-    app.supervisor.latch(Fault::kPassivityGuard);
+    app.supervisor.report(Fault::kSceneRefused);
+  if (app.haptics.passivity_tripped()) app.supervisor.report(Fault::kPassivityGuard);
   if (app.supervisor.safe_stop()) {
     app.actuators = ActuatorFrame::safe();
-    puma_safe_stop(app.puma, app.sensors, app.actuators);  // the PUMA holds, it is not dropped
+    puma_safe_stop(app.puma, app.sensors, app.supervisor, app.actuators);  // the PUMA holds, it is not dropped
   }
 }
 
@@ -135,6 +131,7 @@ bool init(App& app, std::FILE* err) {
   if (const char* scene = app.platform.default_scene(); scene && !app.haptics.load_scene_file(scene, err)) return false;
   SafetyLimits sl{};
   sl.has_current_monitor = rig::kHasCoilMonitor;
+  sl.overrun_streak = app.overrun_streak_limit;
   app.safety.configure(sl);
   app.link.bind(HapticsLinkPort{
       &app.haptics,
@@ -179,9 +176,16 @@ void on_idle(App& app, std::uint64_t ns_left) {
   app.platform.idle(ns_left);
 }
 
-void on_overrun_fault(App& app) {
-  app.supervisor.latch(Fault::kOverrunStreak);
-  force_safe_outputs(app);
+void on_overrun(App& app, const exec::OverrunReport& r) {
+  const std::uint32_t latched = app.supervisor.latch_count();
+  app.safety.on_overrun(r.streak, r.late_ns, app.supervisor);
+  if (app.supervisor.latch_count() == latched) return;
+  // Safe outputs now, between ticks: coil and exoskeleton off, the PUMA held at its last pose
+  // with its hold torque (or braked where the cause says so), never let go under gravity.
+  app.actuators = ActuatorFrame::safe();
+  puma_safe_stop(app.puma, app.sensors, app.supervisor, app.actuators);
+  tasks::write_exo(app);
+  tasks::write_puma(app);
 }
 
 }  // namespace exo::app

@@ -4,9 +4,10 @@
 // run every due task in table order (the table puts reads first and writes last), and time
 // each task on the meter clock. Overrun policy: a tick that ends after the next deadline is an
 // overrun; the next tick then runs at once, slots whose time has wholly passed are counted as
-// missed and skipped (never replayed in a burst); a streak of overruns latches a fault and
-// calls the fault hook, which forces safe outputs. The executive keeps ticking after that so the
-// link can still report.
+// missed and skipped (never replayed in a burst). Every overrun is reported to the overrun hook
+// (the streak so far, how late the tick ended, the slots skipped); the executive keeps no fault
+// state: the supervisor decides what latches (firmware/core/fault.hpp) and forces safe outputs.
+// The executive keeps ticking after that so the link can still report.
 #pragma once
 #include <array>
 #include <csignal>
@@ -21,7 +22,13 @@ namespace exo::exec {
 
 struct ExecConfig {
   std::uint64_t period_ns = 1'000'000;  // 1 kHz base tick
-  std::uint32_t overrun_streak_limit = 10;
+};
+
+// One overrun, as reported to the hook.
+struct OverrunReport {
+  std::uint32_t streak;   // overruns in a row, this one included
+  std::uint64_t late_ns;  // how long after its slot's end the tick ended
+  std::uint64_t missed;   // whole slots skipped because of it
 };
 
 struct TickInfo {
@@ -33,7 +40,7 @@ struct TickInfo {
 template <class Ctx>
 struct Hooks {
   void (*tick_start)(Ctx&, const TickInfo&) = nullptr;
-  void (*overrun_fault)(Ctx&) = nullptr;
+  void (*overrun)(Ctx&, const OverrunReport&) = nullptr;
   // After the tick's tasks, with the time left before the next deadline (0 if late): for
   // bounded background work such as draining the telemetry log ring. Not timed as a task.
   void (*idle)(Ctx&, std::uint64_t ns_left) = nullptr;
@@ -45,7 +52,7 @@ struct ExecCounters {
   std::uint64_t overruns = 0;
   std::uint32_t overrun_streak = 0;
   std::uint32_t max_overrun_streak = 0;
-  bool fault_latched = false;
+  std::uint64_t max_late_ns = 0;  // the latest any tick ended after its slot
 };
 
 template <class Ctx, std::size_t N>
@@ -95,10 +102,8 @@ class Executive {
       counters_.missed_ticks += missed;
       slot_ += 1 + missed;
       next_deadline_ = following + missed * cfg_.period_ns;  // already past: runs at once
-      if (counters_.overrun_streak >= cfg_.overrun_streak_limit && !counters_.fault_latched) {
-        counters_.fault_latched = true;
-        if (hooks_.overrun_fault) hooks_.overrun_fault(ctx);
-      }
+      if (end - following > counters_.max_late_ns) counters_.max_late_ns = end - following;
+      if (hooks_.overrun) hooks_.overrun(ctx, OverrunReport{counters_.overrun_streak, end - following, missed});
     } else {
       counters_.overrun_streak = 0;
       slot_ += 1;
@@ -119,10 +124,6 @@ class Executive {
   const Task<Ctx>& task(std::size_t i) const { return table_[i]; }
   static constexpr std::size_t size() { return N; }
   const ExecConfig& config() const { return cfg_; }
-  void clear_fault() {
-    counters_.fault_latched = false;
-    counters_.overrun_streak = 0;
-  }
 
  private:
   const Table& table_;

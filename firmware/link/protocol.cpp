@@ -1,6 +1,24 @@
 #include "firmware/link/protocol.hpp"
 
+#include "firmware/core/fault.hpp"
+
 namespace exo::link {
+
+// The fault table against the wire: every fault bit fits the status TPDO's and the telemetry's
+// 16-bit fault fields and the EMCY's two detail bytes; a fault number is an EMCY kind below the
+// link events' range; the table's CiA 301 codes and register bits are the link's.
+static_assert(static_cast<unsigned>(Fault::kCount) <= 8 * sizeof(NodeStatus::fault_bits), "fault bits exceed the status TPDO");
+static_assert(static_cast<unsigned>(Fault::kCount) <= 8 * sizeof(TelemetryFrames::fault_bits), "fault bits exceed the TPDO");
+static_assert(static_cast<unsigned>(Fault::kCount) <= 16, "fault bits exceed the EMCY detail bytes 5-6");
+static_assert(static_cast<unsigned>(Fault::kCount) < kEmcyKindLinkBase, "fault numbers overlap the link events' EMCY kinds");
+static_assert(cia301::kOutputOverCurrent == emcy_code::kOutputOverCurrent && cia301::kVoltage == emcy_code::kVoltage &&
+              cia301::kDeviceTemperature == emcy_code::kDeviceTemperature && cia301::kHardware == emcy_code::kHardware &&
+              cia301::kSoftware == emcy_code::kSoftware && cia301::kDataSet == emcy_code::kDataSet &&
+              cia301::kHeartbeatLost == emcy_code::kHeartbeatLost && cia301::kDeviceSpecific == emcy_code::kDeviceSpecific);
+static_assert(cia301::kRegGeneric == error_register::kGeneric && cia301::kRegCurrent == error_register::kCurrent &&
+              cia301::kRegVoltage == error_register::kVoltage && cia301::kRegTemperature == error_register::kTemperature &&
+              cia301::kRegCommunication == error_register::kCommunication &&
+              cia301::kRegManufacturer == error_register::kManufacturer);
 
 CanFrame encode(const Heartbeat& h, std::uint8_t node) {
   CanFrame f = make_frame(cob_id(Function::kHeartbeat, node), 1);
@@ -57,23 +75,10 @@ bool decode(const CanFrame& f, Emcy& e) {
 }
 
 EmcyClass emcy_class_for_fault(std::uint8_t fault_number) {
-  using namespace error_register;
-  // Numbering: firmware/core/fault.hpp (append-only).
-  switch (fault_number) {
-    case 0: return {emcy_code::kSoftware, kGeneric};                         // overrun streak
-    case 1: return {emcy_code::kHardware, kGeneric};                         // driver error
-    case 2: return {emcy_code::kDeviceSpecific, kGeneric | kManufacturer};   // PSD out of range
-    case 3: return {emcy_code::kOutputOverCurrent, kGeneric | kCurrent};     // coil over-current
-    case 4: return {emcy_code::kDeviceTemperature, kGeneric | kTemperature}; // coil I2t
-    case 5: return {emcy_code::kHeartbeatLost, kGeneric | kCommunication};   // host heartbeat lost
-    case 6: return {emcy_code::kDataSet, kGeneric};                          // scene refused
-    case 7: return {emcy_code::kSoftware, kGeneric};                         // allocation after start
-    case 8: return {emcy_code::kDeviceSpecific, kGeneric | kManufacturer};   // passivity guard
-    case 9: return {emcy_code::kDeviceSpecific, kGeneric | kManufacturer};   // PUMA limit
-    case 10: return {emcy_code::kHardware, kGeneric};                        // F/T sensor
-    case 11: return {emcy_code::kVoltage, kGeneric | kVoltage};               // PUMA arm power lost
-    default: return {emcy_code::kGeneric, kGeneric};
-  }
+  // The fault table (firmware/core/fault.hpp) is the one source of every fault's EMCY class.
+  if (fault_number >= static_cast<unsigned>(Fault::kCount)) return {emcy_code::kGeneric, error_register::kGeneric};
+  const FaultInfo& f = fault_info(static_cast<Fault>(fault_number));
+  return {f.emcy_code, f.error_register};
 }
 
 EmcyClass emcy_class_for_link_event(LinkEvent e) {

@@ -91,7 +91,7 @@ void BM_Sim10sImageLockstep(benchmark::State& st) {
     }
     exo::exec::VirtualClock clk;
     exo::exec::Executive<exo::app::App, exo::app::kTaskCount> ex(exo::app::kTaskTable, clk, clk, exo::exec::ExecConfig{},
-                                                                 {&exo::app::on_tick_start, &exo::app::on_overrun_fault,
+                                                                 {&exo::app::on_tick_start, &exo::app::on_overrun,
                                                                   &exo::app::on_idle});
     ex.start();
     st.ResumeTiming();

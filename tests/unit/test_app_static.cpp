@@ -17,7 +17,7 @@ struct Rig {
   app::App a;
   exec::VirtualClock clk;
   exec::Executive<app::App, app::kTaskCount> ex{app::kTaskTable, clk, clk, exec::ExecConfig{},
-                                                 {&app::on_tick_start, &app::on_overrun_fault}};
+                                                 {&app::on_tick_start, &app::on_overrun}};
   bool up() {
     if (a.platform.open(stderr) != Status::kOk) return false;
     return app::init(a, stderr);

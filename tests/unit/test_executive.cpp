@@ -1,4 +1,5 @@
-// The cyclic executive on the virtual clock: order, periods, phases, overruns, the latched fault.
+// The cyclic executive on the virtual clock: order, periods, phases, overruns and their reports
+// (the executive latches nothing: the supervisor does, test_fault_matrix.cpp).
 #include <gtest/gtest.h>
 
 #include <string>
@@ -18,7 +19,7 @@ struct Ctx {
   std::vector<std::string> log;  // tests may allocate; the firmware may not
   VirtualClock* clock = nullptr;
   std::uint64_t work_ns = 0;     // how long the "slow" task takes on the virtual clock
-  int faults = 0;
+  std::vector<exo::exec::OverrunReport> overruns;
   std::vector<std::uint64_t> slots;
 };
 
@@ -28,7 +29,7 @@ void c3(Ctx& c) { c.log.push_back("c3"); }
 void d10(Ctx& c) { c.log.push_back("d10"); }
 void e100(Ctx& c) { c.log.push_back("e100"); }
 void slow(Ctx& c) { c.clock->advance_ns(c.work_ns); }
-void on_fault(Ctx& c) { ++c.faults; }
+void on_overrun(Ctx& c, const exo::exec::OverrunReport& r) { c.overruns.push_back(r); }
 void on_tick(Ctx& c, const exo::exec::TickInfo& t) { c.slots.push_back(t.slot); }
 
 constexpr Task<Ctx> kTable[] = {
@@ -57,25 +58,31 @@ TEST(Executive, RunsTasksInTableOrderAtTheirPeriodsAndPhases) {
   EXPECT_EQ(clk.now_ns(), 299u * 1'000'000u);  // the last tick started at 299 ms
 }
 
-TEST(Executive, CountsOverrunsSkipsMissedSlotsWithoutBurstAndLatchesAfterStreak) {
+TEST(Executive, CountsOverrunsSkipsMissedSlotsWithoutBurstAndReportsEachOverrun) {
   constexpr Task<Ctx> table[] = {{"slow", &slow, 1, 0, 500}};
   VirtualClock clk;
   Ctx ctx;
   ctx.clock = &clk;
-  ExecConfig cfg;
-  cfg.overrun_streak_limit = 3;
-  Executive<Ctx, 1> ex(table, clk, clk, cfg, {&on_tick, &on_fault});
+  Executive<Ctx, 1> ex(table, clk, clk, ExecConfig{}, {&on_tick, &on_overrun});
   ex.start();
   ctx.work_ns = 2'500'000;  // 2.5 periods of work per tick
   ex.run_one(ctx);  // slot 0: 0 -> 2.5 ms; slot 1 wholly passed (missed), slot 2 runs at once
   EXPECT_EQ(ex.counters().overruns, 1u);
   EXPECT_EQ(ex.counters().missed_ticks, 1u);
   ex.run_one(ctx);  // slot 2: 2.5 -> 5.0 ms; slots 3, 4 missed
-  ex.run_one(ctx);  // slot 5: 5.0 -> 7.5 ms; slot 6 missed; third overrun in a row latches
+  ex.run_one(ctx);  // slot 5: 5.0 -> 7.5 ms; slot 6 missed
   EXPECT_EQ(ex.counters().overruns, 3u);
   EXPECT_EQ(ex.counters().missed_ticks, 4u);
-  EXPECT_TRUE(ex.counters().fault_latched);
-  EXPECT_EQ(ctx.faults, 1);
+  // Each overrun reported with its streak, lateness after its slot's end and skipped slots.
+  ASSERT_EQ(ctx.overruns.size(), 3u);
+  EXPECT_EQ(ctx.overruns[0].streak, 1u);
+  EXPECT_EQ(ctx.overruns[0].late_ns, 1'500'000u);  // slot 0 ended at 2.5 ms, due by 1.0 ms
+  EXPECT_EQ(ctx.overruns[0].missed, 1u);
+  EXPECT_EQ(ctx.overruns[1].streak, 2u);
+  EXPECT_EQ(ctx.overruns[1].late_ns, 2'000'000u);  // slot 2 ended at 5.0 ms, due by 3.0 ms
+  EXPECT_EQ(ctx.overruns[1].missed, 2u);
+  EXPECT_EQ(ctx.overruns[2].streak, 3u);
+  EXPECT_EQ(ex.counters().max_late_ns, 2'000'000u);
   EXPECT_EQ(ex.wake_latency().max_ns, 500'000u);  // slot 2 was due at 2.0 ms, started at 2.5 ms
 
   ctx.work_ns = 0;
@@ -88,9 +95,27 @@ TEST(Executive, CountsOverrunsSkipsMissedSlotsWithoutBurstAndLatchesAfterStreak)
   EXPECT_EQ((std::vector<std::uint64_t>{0, 2, 5, 7, 8}), ctx.slots);
   EXPECT_EQ(ex.counters().ticks_run, 5u);
 
-  ctx.work_ns = 2'500'000;  // a second streak after the latch does not call the hook again
+  ctx.work_ns = 2'500'000;  // a second streak is reported from 1 again: the executive keeps no latch
   for (int i = 0; i < 5; ++i) ex.run_one(ctx);
-  EXPECT_EQ(ctx.faults, 1);
+  ASSERT_EQ(ctx.overruns.size(), 8u);
+  EXPECT_EQ(ctx.overruns[3].streak, 1u);
+  EXPECT_EQ(ctx.overruns[7].streak, 5u);
+}
+
+TEST(Executive, ASingleLongTickIsOneOverrunAsLateAsItWas) {
+  constexpr Task<Ctx> table[] = {{"slow", &slow, 1, 0, 500}};
+  VirtualClock clk;
+  Ctx ctx;
+  ctx.clock = &clk;
+  Executive<Ctx, 1> ex(table, clk, clk, ExecConfig{}, {&on_tick, &on_overrun});
+  ex.start();
+  ex.run_one(ctx);
+  ctx.work_ns = 10'000'000;  // one 10 ms tick (a stall)
+  ex.run_one(ctx);           // slot 1: 1 -> 11 ms, due by 2 ms
+  ASSERT_EQ(ctx.overruns.size(), 1u);
+  EXPECT_EQ(ctx.overruns[0].streak, 1u);
+  EXPECT_EQ(ctx.overruns[0].late_ns, 9'000'000u);
+  EXPECT_EQ(ctx.overruns[0].missed, 9u);
 }
 
 TEST(Executive, CountsTasksOverTheirBudget) {

@@ -145,6 +145,14 @@ TEST(HapticsGlue, ClaySurfaceFromTheLink) {
   EXPECT_NEAR(r.h.force_cmd_n(), 3.0, 1e-6);
 }
 
+// The monitor's verdict for one tick: the cause a fresh supervisor latched (kCount: none).
+Fault checked(SafetyMonitor& m, const SensorFrame& s, const ActuatorFrame& a, bool active) {
+  Supervisor sup;
+  sup.init_done();
+  m.check(s, a, active, sup);
+  return sup.first_cause();
+}
+
 TEST(Safety, EveryMonitoredCause) {
   SafetyLimits l;
   SafetyMonitor m;
@@ -152,38 +160,56 @@ TEST(Safety, EveryMonitoredCause) {
   SensorFrame s;
   ActuatorFrame a;
   s.read_errors = 1;
-  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
-  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
-  EXPECT_EQ(m.check(s, a, true), Fault::kDriverError);
+  EXPECT_EQ(checked(m, s, a, true), Fault::kCount);
+  EXPECT_EQ(checked(m, s, a, true), Fault::kCount);
+  EXPECT_EQ(checked(m, s, a, true), Fault::kDriverError);
   s.read_errors = 0;
-  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
+  EXPECT_EQ(checked(m, s, a, true), Fault::kCount);
   s.psd_saturated[0] = true;
-  for (int i = 0; i < 19; ++i) ASSERT_EQ(m.check(s, a, true), Fault::kCount);
-  EXPECT_EQ(m.check(s, a, true), Fault::kPsdOutOfRange);
+  for (int i = 0; i < 19; ++i) ASSERT_EQ(checked(m, s, a, true), Fault::kCount);
+  EXPECT_EQ(checked(m, s, a, true), Fault::kPsdOutOfRange);
   s.psd_saturated[0] = false;
-  s.coil_current_a = 6.0;
-  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
-  EXPECT_EQ(m.check(s, a, true), Fault::kCount);
-  EXPECT_EQ(m.check(s, a, true), Fault::kCoilOverCurrent);
   SafetyMonitor t;
   t.configure(l);
   s.coil_current_a = 4.9;  // under the over-current limit, over the thermal rating
   Fault f = Fault::kCount;
   int n = 0;
   while (f == Fault::kCount && n < 100000) {
-    f = t.check(s, a, true);
+    f = checked(t, s, a, true);
     ++n;
   }
   EXPECT_EQ(f, Fault::kCoilI2t);
   EXPECT_NEAR(n, 42000.0 / (4.9 * 4.9 - 4.0), 2);
 }
 
+// Both current directions: the force pushes either way, a shorted amplifier can drive either.
+TEST(Safety, OverCurrentEitherSignLatchesInThreeTicksAndNotAtTheLimit) {
+  for (const double amps : {6.0, -6.0}) {
+    SafetyMonitor m;
+    m.configure(SafetyLimits{});
+    SensorFrame s;
+    ActuatorFrame a;
+    s.coil_current_a = amps;
+    EXPECT_EQ(checked(m, s, a, true), Fault::kCount) << amps;
+    EXPECT_EQ(checked(m, s, a, true), Fault::kCount) << amps;
+    EXPECT_EQ(checked(m, s, a, true), Fault::kCoilOverCurrent) << amps;
+  }
+  for (const double amps : {5.45, -5.45}) {  // 1 % under the 5.5 A limit: never
+    SafetyMonitor m;
+    m.configure(SafetyLimits{});
+    SensorFrame s;
+    ActuatorFrame a;
+    s.coil_current_a = amps;
+    for (int i = 0; i < 5; ++i) EXPECT_NE(checked(m, s, a, true), Fault::kCoilOverCurrent) << amps;
+  }
+}
+
 TEST(Safety, SupervisorLatchesAndNeedsAnExplicitClear) {
   Supervisor s;
   s.init_done();
   ASSERT_TRUE(s.activate());
-  s.latch(Fault::kPsdOutOfRange);
-  s.latch(Fault::kCoilI2t);
+  s.report(Fault::kPsdOutOfRange);
+  s.report(Fault::kCoilI2t);
   EXPECT_TRUE(s.safe_stop());
   EXPECT_EQ(s.first_cause(), Fault::kPsdOutOfRange);
   EXPECT_TRUE(s.faults().has(Fault::kCoilI2t));

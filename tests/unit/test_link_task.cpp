@@ -57,7 +57,7 @@ TEST(LinkTask, BootsAndObeysNmt) {
 
 TEST(LinkTask, NmtStartRefusedInSafeStopIsCountedAndAnswered) {
   CanRig r;
-  r.sup.latch(Fault::kCoilI2t);
+  r.sup.report(Fault::kCoilI2t);
   r.step();
   auto out = r.drain();
   EXPECT_TRUE(CanRig::has_emcy(out, 0x4200));  // the latched fault, CiA 301 temperature class

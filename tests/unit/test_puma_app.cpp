@@ -144,9 +144,9 @@ TEST(PumaApp, ActiveFollowsTheHandAndSafeStopRestoresTheHold) {
   EXPECT_GT((p.loop.reference().q - home()).norm(), 1e-5);  // the target moved
   EXPECT_FALSE(sup.safe_stop());
   // SAFE_STOP: supervise writes the safe frame, then the PUMA's hold torque goes back in.
-  sup.latch(Fault::kHeartbeatLost);
+  sup.report(Fault::kHeartbeatLost);
   a = ActuatorFrame::safe();
-  exo::app::puma_safe_stop(p, s, a);
+  exo::app::puma_safe_stop(p, s, sup, a);
   EXPECT_TRUE(a.arm_power_enable);
   EXPECT_GT(tau(a).norm(), 10.0);  // holding against gravity, not zero
   exo::app::puma_control(p, s, sup, a, t += 3'000'000);
