@@ -33,6 +33,7 @@ struct App {
   bool puma_fresh = false;
   FlangePose flange{};
   std::uint32_t overrun_streak_limit = 10;  // --overrun-streak, read by init()
+  std::uint64_t stall_ns = 5'000'000;        // --stall-ms, read by init()
 
   exec::TickInfo tick{};
   double time_s = 0.0;  // scheduling-clock time since start

@@ -44,6 +44,7 @@ void print_usage(std::FILE* out, const char* prog) {
                "  --cpu N             pin to CPU N\n"
                "  --no-mlock          do not lock memory\n"
                "  --overrun-streak N  overruns in a row that latch the overrun fault (default 10)\n"
+               "  --stall-ms N        one tick ending more than N ms late latches the stall fault (default 5)\n"
                "  --link SPEC         host link: can:IFACE | serial:DEVICE[@BAUD] | pty\n"
                "  --stats             print the timing table at exit\n"
                "  --stats-json FILE   write the timing statistics as JSON\n"
@@ -141,6 +142,10 @@ ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser bo
     } else if (is("--overrun-streak")) {
       if (!parse_long(next, 1, 1000000, l)) return fail("--overrun-streak needs an integer >= 1", next);
       opt.overrun_streak = static_cast<std::uint32_t>(l);
+      ++i;
+    } else if (is("--stall-ms")) {
+      if (!parse_long(next, 1, 10000, l)) return fail("--stall-ms needs an integer number of ms, 1..10000", next);
+      opt.stall_ms = static_cast<std::uint32_t>(l);
       ++i;
     } else if (is("--stats-json")) {
       if (!next) return fail("--stats-json needs a file name", nullptr);

@@ -28,6 +28,7 @@ struct Options {
   int puma_sine_axis = -1;  // -1: off
   double puma_sine_amp_m = 0.0, puma_sine_hz = 0.0;
   std::uint32_t overrun_streak = 10;
+  std::uint32_t stall_ms = 5;  // --stall-ms: the stall fault's bound (docs/safety.md)
   exec::RtOptions rt{};
   bool help = false;
 };

@@ -132,6 +132,7 @@ bool init(App& app, std::FILE* err) {
   SafetyLimits sl{};
   sl.has_current_monitor = rig::kHasCoilMonitor;
   sl.overrun_streak = app.overrun_streak_limit;
+  sl.stall_ns = app.stall_ns;
   app.safety.configure(sl);
   app.link.bind(HapticsLinkPort{
       &app.haptics,

@@ -93,7 +93,7 @@ inline constexpr FaultInfo kFaultTable[] = {
      cia301::kHardware, cia301::kRegGeneric, PumaStop::kHold, fault_detail::kReset},
     {Fault::kPumaPowerLost, "PUMA arm power lost", "PUMA glue: arm power asked for, seen on, then reported off 3 reads in a row",
      9, cia301::kVoltage, cia301::kRegGeneric | cia301::kRegVoltage, PumaStop::kBrake, fault_detail::kResetPower},
-    {Fault::kStall, "controller stall", "executive reports each overrun; supervisor: one tick ended > 5 ms late", 1,
+    {Fault::kStall, "controller stall", "executive reports each overrun; supervisor: one tick ended > 5 ms late (--stall-ms)", 1,
      cia301::kSoftware, cia301::kRegGeneric, PumaStop::kHold, fault_detail::kReset},
 };
 

@@ -39,7 +39,7 @@ ParseResult parse(std::vector<std::string> v, Options& o) {
 TEST(Cli, ParsesEveryOption) {
   Options o;
   ASSERT_EQ(parse({"--duration", "2.5", "--lockstep", "--allow-non-rt", "--stats", "--stats-json", "s.json",
-                   "--rt-priority", "70", "--cpu", "1", "--overrun-streak", "4", "--link", "pty", "--no-mlock", "--puma-circle", "pd"},
+                   "--rt-priority", "70", "--cpu", "1", "--overrun-streak", "4", "--stall-ms", "20", "--link", "pty", "--no-mlock", "--puma-circle", "pd"},
                   o),
             ParseResult::kOk);
   EXPECT_DOUBLE_EQ(o.duration_s, 2.5);
@@ -50,6 +50,7 @@ TEST(Cli, ParsesEveryOption) {
   EXPECT_EQ(o.rt.priority, 70);
   EXPECT_EQ(o.rt.cpu, 1);
   EXPECT_EQ(o.overrun_streak, 4u);
+  EXPECT_EQ(o.stall_ms, 20u);
   EXPECT_STREQ(o.link, "pty");
   EXPECT_FALSE(o.rt.lock_memory);
   EXPECT_EQ(o.puma_circle_mode, 2);  // CtMode::kJointPd
@@ -63,6 +64,7 @@ TEST(Cli, RejectsUnknownAndMalformedArguments) {
   EXPECT_EQ(parse({"--duration", "-1"}, o), ParseResult::kError);
   EXPECT_EQ(parse({"--cpu", "1x"}, o), ParseResult::kError);
   EXPECT_EQ(parse({"--overrun-streak", "0"}, o), ParseResult::kError);
+  EXPECT_EQ(parse({"--stall-ms", "0"}, o), ParseResult::kError);
   EXPECT_EQ(parse({"--stats-json"}, o), ParseResult::kError);
   EXPECT_EQ(parse({"positional"}, o), ParseResult::kError);
   EXPECT_EQ(parse({"--puma-circle"}, o), ParseResult::kError);
