@@ -16,8 +16,8 @@ if [ -n "${CLAY_KEEP:-}" ]; then tmp=$CLAY_KEEP; mkdir -p "$tmp"; else tmp=$(mkt
 trap '[ -n "${CLAY_KEEP:-}" ] || rm -rf "$tmp"' EXIT
 . "${EXO_ROOT:-$(dirname "$0")/../..}/tests/support/check.sh"
 
-# --stall-ms 50: no real-time priority on a shared CPU (tests/support/integ.py says why).
-DEMO_OUT="$tmp" sh host_tools/demo.sh "$img" "$ctl" --stall-ms 50 >"$tmp/demo.out" 2>&1
+# --stall-ms 1000: no real-time priority on a shared CPU (tests/support/integ.py says why).
+DEMO_OUT="$tmp" sh host_tools/demo.sh "$img" "$ctl" --stall-ms 1000 >"$tmp/demo.out" 2>&1
 rc=$?
 check "the demo ran (rc=$rc)" '[ $rc = 0 ]'
 [ $rc = 0 ] || cat "$tmp/demo.out"

@@ -23,10 +23,10 @@ def start_image_on_pty(image, *args):
     plain one."""
     spec = next((a for a in args if a.startswith("pty")), "pty")
     rest = [a for a in args if a is not spec]
-    # --stall-ms 50: this image runs without real-time priority on a CPU shared with the other
-    # suites, where a tick can wake 15 ms late (measured); the rig's 5 ms bound is tested alone
+    # --stall-ms 1000: this image runs without real-time priority on a CPU shared with the other
+    # suites, where a tick was measured waking 100 ms late under load; the rig's 5 ms bound is tested alone
     # (image_stall.sh) and on the virtual clock (test_fault_matrix).
-    img = subprocess.Popen([image, "--allow-non-rt", "--stall-ms", "50", "--link", spec, *rest], stdout=subprocess.PIPE,
+    img = subprocess.Popen([image, "--allow-non-rt", "--stall-ms", "1000", "--link", spec, *rest], stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
     line = img.stdout.readline()
     m = re.search(r"link pty (\S+)", line)
