@@ -54,7 +54,7 @@ TEST(Conformance, ErrorRegisterFollowsTheLatchAndEveryEmcy) {
   std::uint32_t reg = 1;
   ASSERT_TRUE(r.read(0x1001, 0, reg));
   EXPECT_EQ(reg, 0u);
-  r.sup.latch(Fault::kCoilOverCurrent);
+  r.sup.report(Fault::kCoilOverCurrent);
   r.step();
   auto out = r.drain();
   const CanFrame* em = CanRig::find(out, 0x081);
@@ -62,7 +62,7 @@ TEST(Conformance, ErrorRegisterFollowsTheLatchAndEveryEmcy) {
   ASSERT_TRUE(r.read(0x1001, 0, reg));
   EXPECT_EQ(reg, error_register::kGeneric | error_register::kCurrent);
   EXPECT_EQ(em->data[2], reg);  // the EMCY's register byte is 0x1001
-  r.sup.latch(Fault::kCoilI2t);
+  r.sup.report(Fault::kCoilI2t);
   r.step();
   out = r.drain();
   em = CanRig::find(out, 0x081);
@@ -87,9 +87,9 @@ TEST(Conformance, PreDefinedErrorFieldListsEmcysNewestFirstAndClearsOnZero) {
   std::uint32_t v = 9;
   ASSERT_TRUE(r.read(0x1003, 0, v));
   EXPECT_EQ(v, 0u);
-  r.sup.latch(Fault::kCoilOverCurrent);
+  r.sup.report(Fault::kCoilOverCurrent);
   r.step();
-  r.sup.latch(Fault::kPumaPowerLost);
+  r.sup.report(Fault::kPumaPowerLost);
   r.step();
   ASSERT_TRUE(r.read(0x1003, 0, v));
   EXPECT_EQ(v, 2u);
@@ -214,7 +214,7 @@ TEST(Conformance, StatusTpdoOnEnteringOperationalAndOnChangeOnly) {
     for (const CanFrame& f : r.drain()) n += f.id == 0x681;
   }
   EXPECT_EQ(n, 0);  // nothing changed
-  r.sup.latch(Fault::kPassivityGuard);
+  r.sup.report(Fault::kPassivityGuard);
   r.step();
   out = r.drain();
   st = CanRig::find(out, 0x681);
