@@ -22,7 +22,11 @@ check "restart policy" '[ "$(val Restart)" = on-failure ] && [ -n "$(val Restart
 check "capabilities for port I/O and RT" 'val AmbientCapabilities | grep -q CAP_SYS_RAWIO && val AmbientCapabilities | grep -q CAP_SYS_NICE'
 check "image path matches ExecStart" 'val ExecStart | grep -q "^/opt/exohaptics/bin/exohaptics "'
 if command -v systemd-analyze >/dev/null 2>&1; then
-  check "systemd-analyze verify accepts the unit" 'systemd-analyze verify "$unit" >/dev/null 2>&1 || systemd-analyze verify "$unit" 2>&1 | grep -vq "Failed to"'
+  # Every complaint counts, but the image's path: it is installed under DESTDIR, not at /opt.
+  bad=$(systemd-analyze verify "$unit" 2>&1 | grep -v "/opt/exohaptics/bin/exohaptics is not executable" | grep -v '^$')
+  check "systemd-analyze verify: no unknown key or other complaint ($bad)" '[ -z "$bad" ]'
+else
+  echo "skip: systemd-analyze not available (systemd-analyze verify not run)"
 fi
 check "limits.d file for manual runs" 'grep -q rtprio "$tmp/root/etc/security/limits.d/99-exohaptics.conf"'
 
