@@ -4,6 +4,22 @@
 
 namespace exo::app {
 
+void SafetyMonitor::note_written(const ActuatorFrame& a) {
+  const double i = std::isfinite(a.coil_current_a) ? a.coil_current_a : 0.0;  // RigIo writes 0 for NaN
+  written_coil_a_ = std::fmax(-lim_.coil_limit_a, std::fmin(lim_.coil_limit_a, i));
+  have_written_ = true;
+}
+
+void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
+  if (!lim_.has_current_monitor || !have_written_) return;
+  const double bound = lim_.coil_mismatch_a + lim_.coil_mismatch_frac * std::fabs(written_coil_a_);
+  if (std::fabs(s.coil_current_a - written_coil_a_) > bound) {
+    if (++coil_mismatch_streak_ >= lim_.coil_mismatch_streak) sup.report(Fault::kCoilCurrent);
+  } else {
+    coil_mismatch_streak_ = 0;
+  }
+}
+
 void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool active, Supervisor& sup) {
   follow_clears(sup);
   auto pick = [&sup](Fault f) { sup.report(f); };
@@ -26,6 +42,7 @@ void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool a
     oc_streak_ = 0;
   }
   if (!thermal_.update(i, lim_.dt_s)) pick(Fault::kCoilI2t);
+  check_coil(s, sup);
 }
 
 void SafetyMonitor::on_overrun(std::uint32_t streak, std::uint64_t late_ns, Supervisor& sup) {

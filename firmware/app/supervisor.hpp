@@ -92,6 +92,8 @@ class Supervisor {
 //   coil over-current |measured| > overcurrent_a for overcurrent_streak ticks (either sign);
 //   coil I^2 t      the thermal integral of the coil current (measured if the board has a monitor,
 //                   else commanded) over its limit;
+//   coil current mismatch |measured - written command| > coil_mismatch_a + coil_mismatch_frac
+//                   |command| for coil_mismatch_streak ticks (boards with a current monitor);
 //   overrun streak  overrun_streak overruns in a row (the executive reports each one);
 //   stall           one tick that ended more than stall_ns after its slot's end (a stopped or
 //                   starved process: SIGSTOP, a long page fault), however short the streak.
@@ -107,6 +109,15 @@ struct SafetyLimits {
   // 5 periods: the coil loop's 1 ms hold becomes 6 ms, a finger at 0.1 m/s moves 0.6 mm into a
   // wall unrendered (docs/safety.md); well above the RT clock's wake latency (< 100 us p99).
   std::uint64_t stall_ns = 5'000'000;
+  // Coil current against its monitor (boards with one): the amplifier follows its command with
+  // L/R = 0.14 ms, settled to < 0.1 % by the next tick's read; the monitor's noise is 0.5 mA rms
+  // and one ADC/DAC step 2.4 mA. |monitor - written command| over coil_mismatch_a +
+  // coil_mismatch_frac |command| for coil_mismatch_streak ticks: a dead DAC, an open coil or a
+  // failed amplifier. 0.3 A is 0.56 N of force the scene did not ask for (or missing).
+  double coil_mismatch_a = 0.3;
+  double coil_mismatch_frac = 0.05;
+  std::uint32_t coil_mismatch_streak = 10;
+  double coil_limit_a = 5.0;  // RigIo clamps the written command to this
 };
 
 class SafetyMonitor {
@@ -118,6 +129,9 @@ class SafetyMonitor {
   const SafetyLimits& limits() const { return lim_; }
   // Reports every cause it finds this tick to sup.
   void check(const SensorFrame& s, const ActuatorFrame& cmd, bool active, Supervisor& sup);
+  // What was written to the DACs this tick (after SAFE_STOP's replacement): the next tick's
+  // monitor reading is compared with it.
+  void note_written(const ActuatorFrame& a);
   // The executive's report of one overrun: the streak so far and how late the tick ended.
   void on_overrun(std::uint32_t streak, std::uint64_t late_ns, Supervisor& sup);
 
@@ -131,12 +145,16 @@ class SafetyMonitor {
   void follow_clears(const Supervisor& sup) {
     if (sup.clear_count() == clears_seen_) return;
     clears_seen_ = sup.clear_count();
-    driver_streak_ = psd_streak_ = oc_streak_ = 0;
+    driver_streak_ = psd_streak_ = oc_streak_ = coil_mismatch_streak_ = 0;
   }
+  void check_coil(const SensorFrame& s, Supervisor& sup);
   SafetyLimits lim_{};
   control::CoilThermal thermal_{};
   std::uint32_t driver_streak_ = 0, psd_streak_ = 0, oc_streak_ = 0;
   std::uint32_t clears_seen_ = 0;
+  std::uint32_t coil_mismatch_streak_ = 0;
+  double written_coil_a_ = 0.0;
+  bool have_written_ = false;
   Counter read_error_ticks_{}, psd_out_ticks_{};
 };
 

@@ -65,6 +65,7 @@ void supervise(App& app) {
     app.actuators = ActuatorFrame::safe();
     puma_safe_stop(app.puma, app.sensors, app.supervisor, app.actuators);  // the PUMA holds, it is not dropped
   }
+  app.safety.note_written(app.actuators);
 }
 
 void write_exo(App& app) { app.rig.write_exo(app.actuators); }
@@ -133,6 +134,7 @@ bool init(App& app, std::FILE* err) {
   sl.has_current_monitor = rig::kHasCoilMonitor;
   sl.overrun_streak = app.overrun_streak_limit;
   sl.stall_ns = app.stall_ns;
+  sl.coil_limit_a = kCoilCurrentLimitA;
   app.safety.configure(sl);
   app.link.bind(HapticsLinkPort{
       &app.haptics,
@@ -185,6 +187,7 @@ void on_overrun(App& app, const exec::OverrunReport& r) {
   // with its hold torque (or braked where the cause says so), never let go under gravity.
   app.actuators = ActuatorFrame::safe();
   puma_safe_stop(app.puma, app.sensors, app.supervisor, app.actuators);
+  app.safety.note_written(app.actuators);
   tasks::write_exo(app);
   tasks::write_puma(app);
 }

@@ -24,7 +24,8 @@ enum class Fault : std::uint8_t {
   kFtSensor = 10,      // F/T sensor stuck or saturated
   kPumaPowerLost = 11, // arm power commanded on, the TRC004 reports it off (e-stop, amplifier trip)
   kStall = 12,         // one tick ended later than the stall bound (a stopped process, a long overrun)
-  kCount = 13,
+  kCoilCurrent = 13,   // the coil's current monitor does not follow the command (dead DAC, amplifier)
+  kCount = 14,
 };
 
 // CiA 301 emergency error codes and error-register bits used by the table (the link layer's
@@ -95,6 +96,9 @@ inline constexpr FaultInfo kFaultTable[] = {
      9, cia301::kVoltage, cia301::kRegGeneric | cia301::kRegVoltage, PumaStop::kBrake, fault_detail::kResetPower},
     {Fault::kStall, "controller stall", "executive reports each overrun; supervisor: one tick ended > 5 ms late (--stall-ms)", 1,
      cia301::kSoftware, cia301::kRegGeneric, PumaStop::kHold, fault_detail::kReset},
+    {Fault::kCoilCurrent, "coil current mismatch",
+     "safety monitor: monitored current off the written command by > 0.3 A + 5 % for 10 ticks", 11,
+     cia301::kOutputCurrent, cia301::kRegGeneric | cia301::kRegCurrent, PumaStop::kHold, fault_detail::kReset},
 };
 
 constexpr bool fault_table_in_order() {

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #if __has_include("emu/cards.hpp")
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -81,6 +83,10 @@ TEST(FaultTable, EverySensorFaultLatchesAgainAfterTheReset) {
       {Fault::kCoilOverCurrent, [](SensorFrame& s) { s.coil_current_a = -6.0; }},
       {Fault::kPsdOutOfRange, [](SensorFrame& s) { s.psd_saturated[0] = true; }},
       {Fault::kDriverError, [](SensorFrame& s) { s.read_errors = 1; }},
+      // An amplifier that does not follow: the monitor 1 A off the current the card drives, over
+      // the 0.3 A + 5 % x (at most 5 A) = 0.55 A bound whatever the command, under the 5.5 A
+      // over-current bound while the wall's command stays under 4.5 A.
+      {Fault::kCoilCurrent, [](SensorFrame& s) { s.coil_current_a += 1.0; }},
   };
   for (const SensorCase& c : cases) {
     Rig r(kScenario);
@@ -101,6 +107,24 @@ TEST(FaultTable, EverySensorFaultLatchesAgainAfterTheReset) {
     }
     EXPECT_EQ(r.a->supervisor.latch_count(), 2u) << to_string(c.cause);
   }
+}
+
+// The coil current mismatch detector's threshold against the nominal worst case: haptics_coil_limit
+// ramps the command into its 5 A saturation, and the monitor follows it within 0.3 A + 5 % on every
+// tick of the 4 s run. The run ends, as its [expect] says, with the finger through the wall (PSD out
+// of range) and no coil current mismatch, before or after that latch.
+TEST(FaultTable, CoilAtItsLimitIsNoCurrentMismatch) {
+  Rig r("scenarios/haptics_coil_limit.toml");
+  ASSERT_TRUE(r.ok);
+  r.settle_active(0);
+  double max_cmd_a = 0.0;
+  for (int i = 0; i < 4000; ++i) {
+    r.tick();
+    max_cmd_a = std::max(max_cmd_a, std::fabs(r.a->actuators.coil_current_a));
+  }
+  EXPECT_FALSE(r.a->supervisor.faults().has(Fault::kCoilCurrent));
+  EXPECT_EQ(r.a->supervisor.first_cause(), Fault::kPsdOutOfRange) << to_string(r.a->supervisor.first_cause());
+  EXPECT_GT(max_cmd_a, 4.9) << "the scenario reaches the coil's 5 A limit";
 }
 
 // The executive's overrun reports: a streak of --overrun-streak (10) latches kOverrunStreak, a
