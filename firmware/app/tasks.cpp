@@ -53,6 +53,13 @@ void control_puma(App& app) {
   puma_control(app.puma, app.sensors, app.supervisor, app.actuators, app.tick.deadline_ns);
 }
 
+// SAFE_STOP's outputs: coil and exoskeleton off, the PUMA held at its last pose with its hold
+// torque (or braked where the cause says so), never let go under gravity.
+void set_safe_outputs(App& app) {
+  app.actuators = ActuatorFrame::safe();
+  puma_safe_stop(app.puma, app.sensors, app.supervisor, app.actuators);
+}
+
 void supervise(App& app) {
   if (alloc_guard::after_arm_count() > 0) app.supervisor.report(Fault::kAllocAfterStart);
   app.safety.check(app.sensors, app.actuators, haptics_on(app), app.supervisor);
@@ -61,10 +68,7 @@ void supervise(App& app) {
   if (app.haptics.take_refusal() && haptics_on(app) && !app.haptics.has_scene())
     app.supervisor.report(Fault::kSceneRefused);
   if (app.haptics.passivity_tripped()) app.supervisor.report(Fault::kPassivityGuard);
-  if (app.supervisor.safe_stop()) {
-    app.actuators = ActuatorFrame::safe();
-    puma_safe_stop(app.puma, app.sensors, app.supervisor, app.actuators);  // the PUMA holds, it is not dropped
-  }
+  if (app.supervisor.safe_stop()) set_safe_outputs(app);
   app.safety.note_written(app.actuators);
 }
 
@@ -183,10 +187,7 @@ void on_overrun(App& app, const exec::OverrunReport& r) {
   const std::uint32_t latched = app.supervisor.latch_count();
   app.safety.on_overrun(r.streak, r.late_ns, app.supervisor);
   if (app.supervisor.latch_count() == latched) return;
-  // Safe outputs now, between ticks: coil and exoskeleton off, the PUMA held at its last pose
-  // with its hold torque (or braked where the cause says so), never let go under gravity.
-  app.actuators = ActuatorFrame::safe();
-  puma_safe_stop(app.puma, app.sensors, app.supervisor, app.actuators);
+  tasks::set_safe_outputs(app);  // now, between ticks
   app.safety.note_written(app.actuators);
   tasks::write_exo(app);
   tasks::write_puma(app);

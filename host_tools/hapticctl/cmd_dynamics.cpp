@@ -52,6 +52,15 @@ void print_vec_text(const char* name, const puma::Vec6& v) {
   std::printf("\n");
 }
 
+// One line per row, labelled "<label> row N".
+void print_mat_text(const char* label, const puma::Mat6& m) {
+  for (int i = 0; i < 6; ++i) {
+    char name[24];
+    std::snprintf(name, sizeof name, "%s row %d", label, i + 1);
+    print_vec_text(name, m.row(i).transpose());
+  }
+}
+
 std::string json_vec(const puma::Vec6& v) {
   std::string s = "[";
   char buf[40];
@@ -124,11 +133,7 @@ int cmd_dynamics(int argc, char** argv) {
     print_vec_text("tau full RNE", tau);
     print_vec_text("C qd", C);
     print_vec_text("G", G);
-    for (int i = 0; i < 6; ++i) {
-      char name[16];
-      std::snprintf(name, sizeof name, "H row %d", i + 1);
-      print_vec_text(name, H.row(i).transpose());
-    }
+    print_mat_text("H", H);
     return 0;
   }
   const puma::Vec6 tau_full = puma::rne(q, qd, qdd);
@@ -155,16 +160,8 @@ int cmd_dynamics(int argc, char** argv) {
   print_vec_text("C qd abbrev", Ca);
   print_vec_text("G", G);
   print_vec_text("G abbrev", Ga);
-  for (int i = 0; i < 6; ++i) {
-    char name[16];
-    std::snprintf(name, sizeof name, "H row %d", i + 1);
-    print_vec_text(name, H.row(i).transpose());
-  }
-  for (int i = 0; i < 6; ++i) {
-    char name[20];
-    std::snprintf(name, sizeof name, "H abbrev row %d", i + 1);
-    print_vec_text(name, Ha.row(i).transpose());
-  }
+  print_mat_text("H", H);
+  print_mat_text("H abbrev", Ha);
   return 0;
 }
 
