@@ -108,7 +108,7 @@ DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev
 DEPS_STAMP := $(BUILD)/.deps-ok
 
 .PHONY: all image run test test-build bench latency fuzz flash dyngen eds frames clean deps host help sizes \
-        image-relink check-generated experiments experiments-doc safety-doc
+        image-relink check-generated bench-sim-vs-base experiments experiments-doc safety-doc
 .DEFAULT_GOAL := image
 .SECONDARY:
 all: image host
@@ -289,6 +289,13 @@ $(B)/bench/%: $(B)/obj/tests/bench/%.o $(GUARD_OBJ) $(HOST_LIB) $(FW_LIB)
 bench: $(BENCH_BINS) $(IMAGE)
 	@set -e; for b in $(BENCH_BINS); do echo "== $$b"; $$b --benchmark_min_time=0.2 $(BENCH_ARGS); done
 	@$(PYTHON) tests/bench/summary.py --image $(IMAGE) --bench-puma $(B)/bench/bench_puma
+
+# BM_Sim10sImageLockstep here and at a base commit (default c903888, issue 15's baseline), built
+# in a temporary worktree under $(BUILD)/ and measured alternately in the same run; prints both
+# real-time factors and the ratio. SIM_VS_BASE_ARGS e.g. --base <commit> --rounds 5 --min-time 2.
+SIM_VS_BASE_ARGS ?=
+bench-sim-vs-base: | $(DEPS_STAMP)
+	@BUILD=$(BUILD) PYTHON=$(PYTHON) tests/bench/sim_vs_base.sh $(SIM_VS_BASE_ARGS)
 
 # The image's wake latency against cyclictest's, back to back on the same clock settings
 # (tests/bench/latency.py; LATENCY_ARGS e.g. --seconds 30 --cpu 1).

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# BM_Sim10sImageLockstep (tests/bench/bench_sim.cpp) at a base commit and in this tree, measured
+# in the same run on the same machine (issue 15: the sim's speed as a ratio, never an absolute
+# figure). The base is built in a temporary git worktree under the build directory (removed
+# afterwards); each binary runs from its own tree's root, with its own scenario. The runs
+# alternate (base, this, base, this, ...) so that a change of the machine's load hits both.
+# Prints each run's real-time factor by wall and by CPU time, the medians and their ratios.
+#   tests/bench/sim_vs_base.sh [--base COMMIT] [--rounds N] [--min-time S]
+# Exit 0 when both were measured (the 8x goal is reported, not enforced: the figure depends on
+# the machine's load; the ratio is what docs/sim.md records).
+set -euo pipefail
+
+base=c903888
+rounds=3
+min_time=2
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --base) base=$2; shift 2 ;;
+    --rounds) rounds=$2; shift 2 ;;
+    --min-time) min_time=$2; shift 2 ;;
+    *) echo "sim_vs_base: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+done
+
+root=$(git rev-parse --show-toplevel)
+cd "$root"
+build=${BUILD:-build}
+case "$build" in /*) ;; *) build="$root/$build" ;; esac
+python=${PYTHON:-python3}
+# The base's make must see none of this tree's make settings (an outer make's jobserver, BUILD).
+unset BUILD MAKEFLAGS MFLAGS MAKELEVEL
+jobs=$(nproc 2>/dev/null || echo 2)
+base_sha=$(git rev-parse --verify "$base^{commit}")
+wt="$build/bench-base-${base_sha:0:12}"
+
+cleanup() {
+  if [ -d "$wt" ]; then git worktree remove --force "$wt" >/dev/null 2>&1 || rm -rf "$wt"; fi
+  git worktree prune >/dev/null 2>&1 || true
+}
+trap cleanup EXIT
+
+# ccache when installed: the base's Makefile may predate it. Relative compile lines and no
+# directory in the hash let the temporary tree share the cache with this one.
+cxx=g++
+if command -v ccache >/dev/null 2>&1; then cxx="ccache g++"; export CCACHE_NOHASHDIR=1; fi
+
+echo "sim_vs_base: building ${base_sha:0:12} (base) in a temporary worktree"
+cleanup
+mkdir -p "$build"
+out_log_base="$build/sim_vs_base.base.log"
+git worktree add --detach "$wt" "$base_sha" >/dev/null 2>&1
+make -C "$wt" -j"$jobs" --no-print-directory BOARD=sim CXX="$cxx" build/sim/bench/bench_sim >"$out_log_base" 2>&1 ||
+  { tail -30 "$out_log_base" >&2; echo "sim_vs_base: the base did not build" >&2; exit 1; }
+echo "sim_vs_base: building this tree ($(git rev-parse --short HEAD)$(git diff --quiet HEAD -- . 2>/dev/null || echo ', with local changes'))"
+make -j"$jobs" --no-print-directory BOARD=sim BUILD="$build" "$build/sim/bench/bench_sim" >"$build/sim_vs_base.log" 2>&1 ||
+  { tail -30 "$build/sim_vs_base.log" >&2; echo "sim_vs_base: this tree did not build" >&2; exit 1; }
+
+out="$build/sim_vs_base"
+rm -rf "$out" && mkdir -p "$out"
+run() {  # run NAME TREE BINARY: one measurement, JSON into $out
+  (cd "$2" && "$3" --benchmark_filter='^BM_Sim10sImageLockstep' \
+     --benchmark_min_time="$min_time" --benchmark_format=json >"$out/$1.json" 2>"$out/$1.err") ||
+    { cat "$out/$1.err" >&2; echo "sim_vs_base: $1 failed" >&2; exit 1; }
+}
+for ((r = 1; r <= rounds; ++r)); do
+  run "base_$r" "$wt" "$wt/build/sim/bench/bench_sim"
+  run "head_$r" "$root" "$build/sim/bench/bench_sim"
+done
+"$python" - "$out" "$rounds" "${base_sha:0:12}" <<'PY'
+import json, statistics, sys
+out, rounds, base = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+def fig(name):
+    b = [x for x in json.load(open(f"{out}/{name}.json"))["benchmarks"] if x["name"].startswith("BM_Sim10sImageLockstep")][0]
+    scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[b["time_unit"]]
+    return 10.0 / (b["real_time"] * scale), 10.0 / (b["cpu_time"] * scale)  # 10 simulated s per iteration
+rows = {k: [fig(f"{k}_{r}") for r in range(1, rounds + 1)] for k in ("base", "head")}
+print("BM_Sim10sImageLockstep: simulated s per s (real-time factor), by wall and by CPU time")
+for k, label in (("base", f"base {base}"), ("head", "this tree")):
+    print(f"  {label:20s} " + "  ".join(f"{w:7.1f} wall {c:7.1f} cpu" for w, c in rows[k]))
+med = {k: (statistics.median(w for w, _ in v), statistics.median(c for _, c in v)) for k, v in rows.items()}
+print(f"  median base  {med['base'][0]:7.1f} wall {med['base'][1]:7.1f} cpu")
+print(f"  median head  {med['head'][0]:7.1f} wall {med['head'][1]:7.1f} cpu")
+rw, rc = med["head"][0] / med["base"][0], med["head"][1] / med["base"][1]
+print(f"  ratio head/base: {rw:.2f}x wall, {rc:.2f}x cpu (issue 15 asks >= 8x)")
+PY
