@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "board.hpp"
+#include "firmware/app/gains.hpp"
 #include "firmware/app/haptics.hpp"
 #include "firmware/app/link_task.hpp"
 #include "firmware/app/puma.hpp"
@@ -34,6 +35,7 @@ struct App {
   FlangePose flange{};
   std::uint32_t overrun_streak_limit = 10;  // --overrun-streak, read by init()
   std::uint64_t stall_ns = 5'000'000;        // --stall-ms, read by init()
+  GainOverrides gains{};                     // --gain, read by init()
 
   exec::TickInfo tick{};
   double time_s = 0.0;  // scheduling-clock time since start

@@ -58,8 +58,10 @@ void print_usage(std::FILE* out, const char* prog) {
                "  --coil-test SIGNAL  commissioning (Fig. 2-2): when ACTIVE the coil renders SIGNAL instead of the\n"
                "                      scene: sine:AMP_N:HZ or chirp:AMP_N:F0_HZ:F1_HZ:SECONDS (within the coil's\n"
                "                      limits). THE FINGER IS PUSHED BY ITSELF.\n"
-               "  --help              this text\n",
+               "  --gain NAME=VALUE   lower a controller gain for the run (0 < VALUE <= its default; repeatable):\n",
                prog, board::kName);
+  print_gains(out);
+  std::fprintf(out, "  --help              this text\n");
   board::Platform::print_usage(out);
 }
 
@@ -178,6 +180,10 @@ ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser bo
       if (!parse_coil_test(next, opt.coil_test))
         return fail("--coil-test needs sine:AMP_N:HZ or chirp:AMP_N:F0_HZ:F1_HZ:SECONDS (AMP 0..9.4 N, 0 < HZ <= 5000)",
                     next);
+      ++i;
+    } else if (is("--gain")) {
+      if (!parse_gain(next, opt.gains))
+        return fail("--gain needs NAME=VALUE with a known NAME and 0 < VALUE <= its default (see --help)", next);
       ++i;
     } else if (is("--link")) {
       if (!next) return fail("--link needs can:IFACE, serial:DEVICE[@BAUD] or pty", nullptr);

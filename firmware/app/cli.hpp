@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "firmware/app/gains.hpp"
 #include "firmware/control/force_test.hpp"
 #include "firmware/exec/rt_setup.hpp"
 
@@ -27,6 +28,8 @@ struct Options {
   // oscillates along base AXIS x|y|z, computed torque unless --puma-circle names a controller).
   int puma_sine_axis = -1;  // -1: off
   double puma_sine_amp_m = 0.0, puma_sine_hz = 0.0;
+  // --gain NAME=VALUE (repeatable): a controller gain lowered for the run (firmware/app/gains.hpp).
+  GainOverrides gains{};
   std::uint32_t overrun_streak = 10;
   std::uint32_t stall_ms = 5;  // --stall-ms: the stall fault's bound (docs/safety.md)
   exec::RtOptions rt{};

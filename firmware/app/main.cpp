@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
 
   a.overrun_streak_limit = opt.overrun_streak;
   a.stall_ns = static_cast<std::uint64_t>(opt.stall_ms) * 1'000'000u;
+  a.gains = opt.gains;
   if (!app::init(a, stderr)) {
     app::force_safe_outputs(a);
     a.platform.close();

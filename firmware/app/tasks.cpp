@@ -132,6 +132,9 @@ bool init(App& app, std::FILE* err) {
   hc.mount_rot_6e = rig::kExoMountRot6E;
   // Only the simulated rig may render a scene that asks to skip admission (test scenarios).
   hc.allow_admission_override = board::kSimulatedPlant;
+  control::puma::CtConfig ct = app.puma.loop.controller().config();
+  apply_gains(app.gains, hc.exo, ct, err);
+  app.puma.loop.controller() = control::puma::ComputedTorque(ct);
   app.haptics.init(hc, rig::kExoGeometry);
   if (const char* scene = app.platform.default_scene(); scene && !app.haptics.load_scene_file(scene, err)) return false;
   SafetyLimits sl{};

@@ -167,7 +167,10 @@ def apply_overrides(sp, overrides):
             continue
         key, val = kv
         for r in sp.get("run", []):
-            if r["name"] == rname:
+            if r["name"] == rname and key == "image_args":
+                # More image options for the run, e.g. ["--gain", "exo.kp1=200"].
+                r["args"] = list(r.get("args", [])) + ([str(v) for v in val] if isinstance(val, list) else str(val).split())
+            elif r["name"] == rname:
                 target = "scene_set" if key.startswith("scene.") else "set"
                 r.setdefault(target, {})[key[6:] if target == "scene_set" else key] = val
 
@@ -239,7 +242,8 @@ def main():
     ap.add_argument("--no-plots", action="store_true", help="measure only (the report still links the pictures)")
     ap.add_argument("--only", default="", help="comma-separated experiment ids")
     ap.add_argument("--set", action="append", default=[], help="EXPERIMENT:RUN:KEY=VALUE scenario override "
-                    "(KEY scene.<dotted> for the scene), e.g. fig5_6:press:scene.primitive.0.k_npm=4000")
+                    "(KEY scene.<dotted> for the scene; image_args=[..] appends image options), e.g. "
+                    "fig5_6:press:scene.primitive.0.k_npm=4000 or fig2_10:ramp:image_args=[\"--gain\",\"exo.kp1=200\"]")
     ap.add_argument("--check-doc", help="fail (exit 3) when this committed report differs from the generated one")
     ap.add_argument("--write-doc", help="write the report for docs/ here")
     a = ap.parse_args()

@@ -1,9 +1,12 @@
 """make experiments in the suite (docs/experiments.md): every experiment file through the image in
 lockstep and hapticctl, measured only (no pictures, to stay quick); every verdict must hold and
 the committed docs/experiments.md must be what the run generates. Then the checks of the
-framework itself: a perturbed gain flips a verdict (the wall stiffness K of eq. 4.23 rendered at
-2600 instead of 2333 N/m, +11 %, within admission: Fig. 5-6's slope leaves its tolerance and the run exits 1), and a bad
-experiment file is refused with file:line:field."""
+framework itself: a perturbed gain flips a verdict, once for a rendering gain (the wall stiffness
+K of eq. 4.23 rendered at 2600 instead of 2333 N/m, +11 %, within admission: Fig. 5-6's slope
+leaves its tolerance) and once for a firmware controller gain (the image's `--gain exo.kp1=200`
+halves the exoskeleton's PSD tracking gain: the lag e = b v / (kp r) doubles and Fig. 2-10/2-11's
+tracking lag leaves its 10 %), each run exiting 1; and a bad experiment file is refused with
+file:line:field."""
 import os, subprocess, sys, tempfile
 
 sys.path.insert(0, os.path.join(os.environ.get("EXO_ROOT", os.path.join(os.path.dirname(__file__), "../..")), "tests/support"))
@@ -34,6 +37,12 @@ with tempfile.TemporaryDirectory() as tmp:
     print(out)
     check(f"a wall rendered at 2600 N/m fails Fig. 5-6 (rc={rc})", rc == 1 and "FAIL  fig5_6" in out
           and "FAILED: wall stiffness" in out)
+
+    rc, out = run("--only", "fig2_10", "--set", 'fig2_10:ramp:image_args=["--gain","exo.kp1=200"]',
+                  out=os.path.join(tmp, "g"))
+    print(out)
+    check(f"the exoskeleton's tracking gain halved (--gain exo.kp1=200) fails Fig. 2-10's tracking lag (rc={rc})",
+          rc == 1 and "FAIL  fig2_10" in out and "FAILED: tracking lag (PSD error) at 0.1 m/s" in out)
 
     bad = os.path.join(tmp, "bad")
     os.makedirs(bad)

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "firmware/app/cli.hpp"
+#include "firmware/control/exo.hpp"
+#include "firmware/control/puma_control.hpp"
 
 namespace {
 
@@ -102,6 +104,29 @@ TEST(Cli, PumaSine) {
     EXPECT_EQ(parse({"--puma-sine", bad}, b), ParseResult::kError) << bad;
   }
   EXPECT_EQ(Options{}.puma_sine_axis, -1);
+}
+
+// --gain lowers a controller gain (never raises it: admission's arm model assumes the PUMA's
+// defaults) and init hands it to the controllers' configurations.
+TEST(Cli, GainsAreOnlyLoweredAndReachTheControllers) {
+  Options o;
+  ASSERT_EQ(parse({"--gain", "exo.kp1=200", "--gain", "puma.kv=30"}, o), ParseResult::kOk);
+  exo::control::ExoTrackingParams exo{};
+  exo::control::puma::CtConfig ct{};
+  exo::app::apply_gains(o.gains, exo, ct, nullptr);
+  EXPECT_DOUBLE_EQ(exo.kp_nm_per_m[0], 200.0);
+  EXPECT_DOUBLE_EQ(exo.kp_nm_per_m[1], exo::control::ExoTrackingParams{}.kp_nm_per_m[1]);
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_DOUBLE_EQ(ct.kv_per_s[j], 30.0);
+    EXPECT_DOUBLE_EQ(ct.kp_per_s2[j], exo::control::puma::CtConfig{}.kp_per_s2[j]);
+  }
+  for (const char* bad : {"exo.kp1=800", "puma.kp=901", "exo.kp2=0", "puma.kv=-1", "puma.kv=nan", "puma.kd=10",
+                          "exo.kp1", "exo.kp1=", "exo.kp1=10x", "=10"}) {
+    Options b;
+    EXPECT_EQ(parse({"--gain", bad}, b), ParseResult::kError) << bad;
+    EXPECT_FALSE(b.gains.any()) << bad;
+  }
+  EXPECT_FALSE(Options{}.gains.any());
 }
 
 TEST(Cli, Defaults) {
