@@ -24,8 +24,10 @@ done
 
 root=$(git rev-parse --show-toplevel)
 cd "$root"
-build=${BUILD:-build}
-case "$build" in /*) ;; *) build="$root/$build" ;; esac
+# This tree's build directory as make knows it (relative: the dependency files name their targets
+# with it) and as an absolute path for the runs below.
+build_rel=${BUILD:-build}
+case "$build_rel" in /*) build="$build_rel" ;; *) build="$root/$build_rel" ;; esac
 python=${PYTHON:-python3}
 # The base's make must see none of this tree's make settings (an outer make's jobserver, BUILD).
 unset BUILD MAKEFLAGS MFLAGS MAKELEVEL
@@ -52,7 +54,7 @@ git worktree add --detach "$wt" "$base_sha" >/dev/null 2>&1
 make -C "$wt" -j"$jobs" --no-print-directory BOARD=sim CXX="$cxx" build/sim/bench/bench_sim >"$out_log_base" 2>&1 ||
   { tail -30 "$out_log_base" >&2; echo "sim_vs_base: the base did not build" >&2; exit 1; }
 echo "sim_vs_base: building this tree ($(git rev-parse --short HEAD)$(git diff --quiet HEAD -- . 2>/dev/null || echo ', with local changes'))"
-make -j"$jobs" --no-print-directory BOARD=sim BUILD="$build" "$build/sim/bench/bench_sim" >"$build/sim_vs_base.log" 2>&1 ||
+make -j"$jobs" --no-print-directory BOARD=sim BUILD="$build_rel" "$build_rel/sim/bench/bench_sim" >"$build/sim_vs_base.log" 2>&1 ||
   { tail -30 "$build/sim_vs_base.log" >&2; echo "sim_vs_base: this tree did not build" >&2; exit 1; }
 
 out="$build/sim_vs_base"
