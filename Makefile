@@ -108,7 +108,7 @@ DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev
 DEPS_STAMP := $(BUILD)/.deps-ok
 
 .PHONY: all image run test test-build bench latency fuzz flash dyngen eds frames clean deps host help sizes \
-        image-relink check-generated bench-sim-vs-base experiments experiments-doc safety-doc
+        image-relink check-generated bench-sim-vs-base experiments experiments-doc safety-doc fuzz-long
 .DEFAULT_GOAL := image
 .SECONDARY:
 all: image host
@@ -306,19 +306,57 @@ latency: $(IMAGE) | $(DEPS_STAMP)
 # ---------------------------------------------------------------------------- fuzzing (clang, libFuzzer)
 FB := $(BUILD)/fuzz
 FUZZ_BINS := $(patsubst tests/fuzz/%.cpp,$(FB)/%,$(FUZZ_SRCS))
-# The link pieces and what they use (the scene upload runs control::validate).
-FUZZ_FW_SRCS := $(sort $(wildcard firmware/core/*.cpp firmware/link/*.cpp) firmware/control/scene.cpp)
-FUZZ_FLAGS := -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -I. -isystem /usr/include/eigen3
-$(FB)/%: tests/fuzz/%.cpp $(FUZZ_FW_SRCS) | $(DEPS_STAMP)
+# The link pieces and what they use (the scene upload runs control::validate), compiled once with
+# the fuzzers' instrumentation into one archive every target links (ccache'd when installed).
+FUZZ_FW_SRCS := $(filter-out firmware/core/alloc_guard.cpp,$(sort $(wildcard firmware/core/*.cpp firmware/link/*.cpp) firmware/control/scene.cpp))
+# What a target needs beyond them: the TOML parser; the link task (app units: the sim board's
+# header names the board).
+FUZZ_TOML_SRCS := firmware/control/scene_toml.cpp
+FUZZ_EXTRA_fuzz_scene_toml := $(FUZZ_TOML_SRCS)
+FUZZ_EXTRA_fuzz_link_rx := $(addprefix firmware/app/,link_task.cpp link_frames.cpp link_od.cpp link_tpdo.cpp link_transport.cpp)
+FUZZ_EXTRA_OBJS_fuzz_scene_toml := $(patsubst %.cpp,$(FB)/obj/%.o,$(FUZZ_EXTRA_fuzz_scene_toml))
+FUZZ_EXTRA_OBJS_fuzz_link_rx := $(patsubst %.cpp,$(FB)/obj/%.o,$(FUZZ_EXTRA_fuzz_link_rx))
+FUZZ_SAN := -fsanitize=address,undefined
+FUZZ_CXX := $(if $(CCACHE),$(CCACHE) clang++,clang++)
+FUZZ_CXXFLAGS := -std=c++20 -O1 -g $(FUZZ_SAN) -fsanitize=fuzzer-no-link -I. -Iboards/sim -isystem /usr/include/eigen3 -MMD -MP
+FUZZ_LIB := $(FB)/libfuzzfw.a
+$(FB)/obj/%.o: %.cpp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
-	$(Q)clang++ $(FUZZ_FLAGS) $< $(filter-out firmware/core/alloc_guard.cpp,$(FUZZ_FW_SRCS)) -o $@
+	@$(if $(filter 1,$(V)),,echo "  CXX   $< (fuzz)")
+	$(Q)$(FUZZ_CXX) $(FUZZ_CXXFLAGS) -c $< -o $@
+$(FUZZ_LIB): $(patsubst %.cpp,$(FB)/obj/%.o,$(FUZZ_FW_SRCS))
+	$(Q)rm -f $@ && ar rcs $@ $^
+.SECONDEXPANSION:
+$(FB)/%: $(FB)/obj/tests/fuzz/%.o $$(FUZZ_EXTRA_OBJS_$$*) $(FUZZ_LIB)
+	@echo "  LD    $@"
+	$(Q)clang++ $(FUZZ_SAN) -fsanitize=fuzzer $^ -o $@
 
-# A crash fails the target (the log is kept beside the corpus).
-fuzz: $(FUZZ_BINS)
+# Seed corpora made by the codecs from scenes/*.toml (tests/fuzz/seeds/make_seeds.cpp): valid
+# scene blobs (magic, version, CRC), SDO requests of the whole table, SLCAN sessions.
+FUZZ_SEEDS := $(FB)/seeds
+$(FB)/make_seeds: $(FB)/obj/tests/fuzz/seeds/make_seeds.o $(FB)/obj/$(FUZZ_TOML_SRCS:.cpp=.o) $(FUZZ_LIB)
+	$(Q)clang++ $(FUZZ_SAN) -fsanitize=fuzzer-no-link $^ -o $@
+$(FUZZ_SEEDS)/.stamp: $(FB)/make_seeds $(wildcard scenes/*.toml)
+	$(Q)rm -rf $(FUZZ_SEEDS) && $(FB)/make_seeds scenes $(FUZZ_SEEDS) && touch $@
+
+# A crash fails the target (the log is kept beside the corpus). The seeds are read, new inputs
+# go to build/fuzz/corpus/<target>.
+fuzz: $(FUZZ_BINS) $(FUZZ_SEEDS)/.stamp
 	@set -e; for f in $(FUZZ_BINS); do n=$$(basename $$f); echo "== fuzz $$f ($(FUZZ_SECONDS) s)"; \
-	  mkdir -p $(FB)/corpus/$$n; \
-	  if $$f -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FB)/corpus/$$n > $(FB)/$$n.log 2>&1; then \
+	  mkdir -p $(FB)/corpus/$$n $(FUZZ_SEEDS)/$$n; \
+	  if $$f -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 $(FB)/corpus/$$n $(FUZZ_SEEDS)/$$n > $(FB)/$$n.log 2>&1; then \
 	    tail -n 3 $(FB)/$$n.log; else tail -n 30 $(FB)/$$n.log; echo "fuzz: $$n FAILED (log $(FB)/$$n.log)"; exit 1; fi; done
+
+# FUZZ_RUNS inputs per target (10^7), then the scene decoder's line and region coverage over the
+# corpus (llvm-cov); the figures go to tests/fuzz/long_results.tsv and docs/safety.md.
+FUZZ_RUNS ?= 10000000
+FUZZ_COV_FLAGS := -std=c++20 -O1 -g -fsanitize=fuzzer -fprofile-instr-generate -fcoverage-mapping -I. -isystem /usr/include/eigen3
+$(FB)/cov/fuzz_frames: tests/fuzz/fuzz_frames.cpp $(FUZZ_FW_SRCS) | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(Q)clang++ $(FUZZ_COV_FLAGS) $< $(FUZZ_FW_SRCS) -o $@
+fuzz-long: $(FUZZ_BINS) $(FUZZ_SEEDS)/.stamp $(FB)/cov/fuzz_frames
+	@$(PYTHON) tests/fuzz/long.py --build $(FB) --runs $(FUZZ_RUNS) --results tests/fuzz/long_results.tsv $(FUZZ_BINS)
+	@$(PYTHON) tests/guards/safety_sections.py --write docs/safety.md
 
 # ---------------------------------------------------------------------------- run and install
 RUN_ARGS ?=

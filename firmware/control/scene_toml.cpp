@@ -196,12 +196,149 @@ bool parse_primitive(Ctx& c, const toml::table& t, std::uint8_t index, Primitive
   return true;
 }
 
+// Inputs toml++ 3.3 does not survive, found by tests/fuzz/fuzz_scene_toml: a table header whose
+// key starts with neither a bare-key character nor a quote ("[[=") trips the assertion in
+// parse_key (fixed upstream after 3.3, marzer/tomlplusplus PR 301), deeply nested brackets the
+// one in parse_value, and a non-ASCII character where the parser looks for whitespace reaches
+// TOML_UNREACHABLE in is_non_ascii_horizontal_whitespace: an abort, or with NDEBUG undefined
+// behaviour. A scene has only scalar fields, so the file is first checked, line by line, to be
+// the subset docs/scenes.md describes: blank lines, comments, table headers of keys, and
+// `key = value` with a one-line string, a number or a boolean, ASCII outside comments. Anything
+// else is refused here with its line and column, before toml++ sees it.
+bool bare_key_char(char k) {
+  return (k >= 'A' && k <= 'Z') || (k >= 'a' && k <= 'z') || (k >= '0' && k <= '9') || k == '_' || k == '-';
+}
+struct Hazard {
+  std::uint32_t line = 0, column = 0;  // line 0: none
+  const char* what = "";
+};
+class SubsetCheck {
+ public:
+  explicit SubsetCheck(std::string_view t) : t_(t) {}
+  Hazard run() {
+    while (i_ < t_.size() && !h_.line) {
+      line_start_ = i_;
+      check_line();
+      while (i_ < t_.size() && t_[i_] != '\n') ++i_;  // after a refusal: stop at the line's end
+      ++i_;
+      ++line_;
+    }
+    return h_;
+  }
+
+ private:
+  char at() const { return i_ < t_.size() ? t_[i_] : '\n'; }
+  bool fail(const char* what) {
+    if (!h_.line) h_ = {line_, static_cast<std::uint32_t>(i_ - line_start_ + 1), what};
+    return false;
+  }
+  void blank() {
+    while (at() == ' ' || at() == '\t') ++i_;
+  }
+  // The end of a line: blank, an optional comment (ASCII or not), CR LF or LF.
+  bool end() {
+    blank();
+    if (at() == '#') {
+      while (at() != '\n') ++i_;
+      return true;
+    }
+    if (at() == '\r' && i_ + 1 < t_.size() && t_[i_ + 1] == '\n') ++i_;
+    return at() == '\n' || fail("unexpected text after the value (one `key = value` per line)");
+  }
+  // A one-line basic ("...", escapes) or literal ('...') string.
+  bool string() {
+    const char q = at();
+    if (i_ + 2 < t_.size() && t_[i_ + 1] == q && t_[i_ + 2] == q) return fail("multi-line strings are not used in scene files");
+    ++i_;
+    for (;;) {
+      const char c = at();
+      if (c == '\n') return fail("unterminated string");
+      if (static_cast<unsigned char>(c) >= 0x80) return fail("scene files are ASCII outside comments");
+      ++i_;
+      if (c == q) return true;
+      if (q == '"' && c == '\\') {
+        if (at() == '\n') return fail("unterminated string");
+        ++i_;
+      }
+    }
+  }
+  bool key() {
+    if (at() == '"' || at() == '\'') return string();
+    if (!bare_key_char(at())) return fail("a key must start with a letter, digit, '_', '-' or a quote");
+    while (bare_key_char(at())) ++i_;
+    return true;
+  }
+  bool dotted_key() {
+    for (;;) {
+      blank();
+      if (!key()) return false;
+      blank();
+      if (at() != '.') return true;
+      ++i_;
+    }
+  }
+  void check_line() {
+    blank();
+    const char c = at();
+    if (c == '\n' || c == '#' || c == '\r') {
+      end();
+      return;
+    }
+    if (c == '[') {
+      ++i_;
+      const bool array = at() == '[';
+      if (array) ++i_;
+      if (!dotted_key()) return;
+      if (at() != ']' || (array && (i_ + 1 >= t_.size() || t_[i_ + 1] != ']'))) {
+        fail(array ? "expected ]] closing the table header" : "expected ] closing the table header");
+        return;
+      }
+      i_ += array ? 2 : 1;
+      end();
+      return;
+    }
+    if (!dotted_key()) return;
+    if (at() != '=') {
+      fail("expected = after the key");
+      return;
+    }
+    ++i_;
+    blank();
+    const char v = at();
+    if (v == '"' || v == '\'') {
+      if (!string()) return;
+    } else if (v == '[' || v == '{') {
+      fail("scene fields are numbers, strings or booleans (no arrays or inline tables)");
+      return;
+    } else {  // a number or a boolean: toml++ reads the token
+      const std::size_t from = i_;
+      while (bare_key_char(at()) || at() == '.' || at() == '+' || at() == ':') ++i_;
+      if (i_ == from) {
+        fail("expected a number, a string or true/false");
+        return;
+      }
+    }
+    end();
+  }
+
+  std::string_view t_;
+  std::size_t i_ = 0, line_start_ = 0;
+  std::uint32_t line_ = 1;
+  Hazard h_{};
+};
+
 }  // namespace
 
 bool parse_scene_toml(std::string_view text, std::string_view source_name, Scene& out, SceneParseError& err) {
   err = SceneParseError{};
   out = Scene{};
   Ctx c{source_name, err};
+  if (const Hazard h = SubsetCheck(text).run(); h.line != 0) {
+    toml::source_region where{};
+    where.begin = {h.line, h.column};
+    fail(c, where, "", "syntax", h.what);
+    return false;
+  }
   toml::parse_result r = toml::parse(text, source_name);
   if (!r) {
     const toml::parse_error& pe = r.error();

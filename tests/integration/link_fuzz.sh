@@ -1,6 +1,7 @@
 #!/bin/bash
-# A short libFuzzer run (3 s per target) of the SLCAN parser, the frame/scene decoders and the
-# SDO segment handling, as part of `make test`.
+# A short libFuzzer run (3 s per target) of the SLCAN parser, the frame/scene decoders, the SDO
+# segment handling, the TOML scene parser and the link task's receive path, seeded with valid
+# scene blobs and SLCAN sessions (tests/fuzz/seeds), as part of `make test`.
 set -eu
 cd "$EXO_ROOT"
 if ! command -v clang++ >/dev/null; then echo "SKIP: clang++ not installed (make deps)"; exit 0; fi

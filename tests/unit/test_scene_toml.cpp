@@ -181,3 +181,36 @@ TEST(SceneToml, TooManyPrimitives) {
   EXPECT_FALSE(parse_scene_toml(t, "f", s, e));
   EXPECT_STREQ(e.scene.field.data(), "primitive");
 }
+
+// Inputs on which toml++ 3.3 aborts (an assertion; undefined behaviour with NDEBUG), found by
+// tests/fuzz/fuzz_scene_toml: refused by the line check before the library reads them, with the
+// line and column of the offending character. The process survives each (the test runs on).
+TEST(SceneToml, InputsTheTomlLibraryDoesNotSurviveAreRefusedWithTheirPlace) {
+  struct Case {
+    const char* text;
+    std::uint32_t line, column;
+  };
+  const Case cases[] = {
+      {"name='a'\n[[=\n", 2, 3},                                   // parse_key's assertion
+      {"name='a'\n[\r\0x]]\n", 2, 2},                               // the same through a CR
+      {"name='a'\nb_nspm = [[[[{{}}}}]]]]\n", 2, 10},                // parse_value's assertion
+      {"name='a'\n[[primitive]]\nname='w'\nkind=\xc3\xa9\n", 4, 6},  // U+00E9: TOML_UNREACHABLE
+      {"name='caf\xc3\xa9'\n", 1, 10},
+      {"name='''a'''\n", 1, 6},
+  };
+  for (const Case& c : cases) {
+    Scene s;
+    SceneParseError e;
+    EXPECT_FALSE(parse_scene_toml(c.text, "bad.toml", s, e)) << c.text;
+    EXPECT_EQ(e.line, c.line) << e.message.data();
+    EXPECT_EQ(e.column, c.column) << e.message.data();
+    EXPECT_STREQ(e.scene.field.data(), "syntax") << e.message.data();
+  }
+  // Comments may hold any UTF-8, CR LF line ends are fine.
+  Scene s;
+  SceneParseError e;
+  EXPECT_TRUE(parse_scene_toml("# 5 \xc2\xb5m \xe2\x80\x94 ok\r\nname='a' # \xc3\xa9\r\n[[primitive]]\r\nname='w'\r\nkind='wall'\r\n"
+                               "pos_m=0\r\nk_npm=1000\r\n",
+                               "ok.toml", s, e))
+      << e.message.data();
+}

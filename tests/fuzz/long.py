@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""`make fuzz-long`: every fuzz target for --runs inputs (10^7), seeded from build/fuzz/seeds, then
+the scene decoder's coverage (llvm-cov over fuzz_frames' corpus). A crash, a leak or a timeout
+fails the run. Writes the figures to --results (tests/fuzz/long_results.tsv, committed; docs/safety.md's
+fuzzing section is generated from it by tests/guards/safety_sections.py)."""
+import argparse
+import concurrent.futures
+import os
+import re
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def run_target(binary, build, runs):
+    name = os.path.basename(binary)
+    corpus = os.path.join(build, "corpus", name)
+    seeds = os.path.join(build, "seeds", name)
+    os.makedirs(corpus, exist_ok=True)
+    os.makedirs(seeds, exist_ok=True)
+    log = os.path.join(build, name + ".long.log")
+    t0 = time.monotonic()
+    with open(log, "w") as out:
+        rc = subprocess.call([binary, f"-runs={runs}", "-print_final_stats=1", corpus, seeds],
+                             stdout=out, stderr=subprocess.STDOUT, cwd=build)
+    secs = time.monotonic() - t0
+    text = open(log, errors="replace").read()
+    stats = dict(re.findall(r"^stat::(\w+):\s+(\d+)", text, re.M))
+    last = re.findall(r"^#(\d+)\s+\w+\s+cov: (\d+) ft: (\d+) corp: (\d+)/", text, re.M)
+    cov, ft, corp = (last[-1][1], last[-1][2], last[-1][3]) if last else ("?", "?", "?")
+    return {"target": name, "runs": stats.get("number_of_executed_units", "0"), "cov": cov, "ft": ft,
+            "corpus": corp, "exec_per_s": stats.get("average_exec_per_sec", "0"), "seconds": f"{secs:.0f}",
+            "result": "ok" if rc == 0 else f"FAILED (exit {rc}, {log})"}
+
+
+def scene_decoder_coverage(build):
+    """Line, region and function coverage of firmware/link/scene_codec.cpp over fuzz_frames' corpus."""
+    cov_bin = os.path.join(build, "cov", "fuzz_frames")
+    raw = os.path.join(build, "cov", "frames.profraw")
+    data = os.path.join(build, "cov", "frames.profdata")
+    env = dict(os.environ, LLVM_PROFILE_FILE=raw)
+    subprocess.check_call([cov_bin, "-runs=0", os.path.join(build, "corpus", "fuzz_frames"),
+                           os.path.join(build, "seeds", "fuzz_frames")], env=env,
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=build)
+    subprocess.check_call(["llvm-profdata", "merge", "-sparse", raw, "-o", data])
+    rep = subprocess.check_output(["llvm-cov", "report", cov_bin, f"-instr-profile={data}",
+                                   os.path.join(ROOT, "firmware/link/scene_codec.cpp")], text=True)
+    total = [l for l in rep.splitlines() if l.startswith("TOTAL")][0].split()
+    # TOTAL regions missed cover% functions missed cover% lines missed cover% [branches ...]
+    regions, rmiss, _, funcs, fmiss, _, lines, lmiss = total[1:9]
+    pct = lambda n, m: f"{int(n) - int(m)}/{n} ({100.0 * (int(n) - int(m)) / int(n):.1f} %)"
+    return {"file": "firmware/link/scene_codec.cpp", "lines": pct(lines, lmiss), "regions": pct(regions, rmiss),
+            "functions": pct(funcs, fmiss)}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", required=True)
+    ap.add_argument("--runs", type=int, default=10_000_000)
+    ap.add_argument("--results", required=True)
+    ap.add_argument("--jobs", type=int, default=int(os.environ.get("FUZZ_JOBS", "2")))
+    ap.add_argument("binaries", nargs="+")
+    a = ap.parse_args()
+    build = os.path.abspath(a.build)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
+        rows = list(ex.map(lambda b: run_target(os.path.abspath(b), build, a.runs), a.binaries))
+    for r in rows:
+        print(f"fuzz-long: {r['target']}: {r['runs']} runs, cov {r['cov']} ft {r['ft']}, {r['seconds']} s: {r['result']}")
+    cov = scene_decoder_coverage(build)
+    print(f"fuzz-long: {cov['file']}: lines {cov['lines']}, regions {cov['regions']}, functions {cov['functions']}")
+    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True).stdout.strip() or "?"
+    failed = [r for r in rows if r["result"] != "ok" or int(r["runs"]) < a.runs]
+    with open(a.results, "w") as out:
+        out.write(f"# make fuzz-long at {commit}: {a.runs} inputs per target (written by tests/fuzz/long.py)\n")
+        out.write("target\truns\tcov\tft\tcorpus\texec_per_s\tseconds\tresult\n")
+        for r in rows:
+            out.write("\t".join(r[k] for k in ("target", "runs", "cov", "ft", "corpus", "exec_per_s", "seconds", "result")) + "\n")
+        out.write(f"coverage\t{cov['file']}\tlines {cov['lines']}\tregions {cov['regions']}\tfunctions {cov['functions']}\n")
+    if failed:
+        print("fuzz-long: FAILED: " + ", ".join(r["target"] for r in failed))
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
