@@ -178,6 +178,7 @@ void on_tick_start(App& app, const exec::TickInfo& info) {
   app.time_s = static_cast<double>(info.deadline_ns - app.start_ns) * 1e-9;
   app.platform.on_tick(info.wake_ns);
   // A sim scenario's scripted operator start (the rig has none: only the host starts it).
+  // Refused (false) outside READY, as an NMT start would be: a faulted run stays stopped.
   if (app.platform.operator_start_due(app.time_s)) (void)app.supervisor.activate();
 }
 

@@ -1,10 +1,11 @@
-// Error codes every layer returns instead of throwing. Callers count them.
+// Error codes every layer returns instead of throwing. Callers count them: both types are
+// [[nodiscard]], so a status dropped without a `(void)` and a reason does not compile (-Werror).
 #pragma once
 #include <cstdint>
 
 namespace exo {
 
-enum class Status : std::uint8_t {
+enum class [[nodiscard]] Status : std::uint8_t {
   kOk = 0,
   kTimeout,      // a bounded poll ran out
   kOverflow,     // a converter or FIFO reported overflow/overrun
@@ -35,7 +36,7 @@ constexpr const char* to_string(Status s) {
 
 // A value together with the status that produced it. Trivially copyable, no heap.
 template <class T>
-struct Result {
+struct [[nodiscard]] Result {
   T value{};
   Status status = Status::kOk;
   constexpr bool ok() const { return status == Status::kOk; }

@@ -110,7 +110,8 @@ Status SlcanStreamTransport::adopt(int fd) {
 void SlcanStreamTransport::close() {
   if (fd_ >= 0) {
     if (role_ == Role::kHost) {
-      send_command("C");
+      // Best effort on the way out: a full queue drops the command and counts it (send_command).
+      (void)send_command("C");
       flush();
     }
     ::close(fd_);
@@ -138,7 +139,9 @@ Status SlcanStreamTransport::send_command(const char* cmd) {
     ++n;
   }
   line[n++] = slcan::kCr;
-  return queue_bytes(line, n);
+  const Status st = queue_bytes(line, n);
+  if (st != Status::kOk) counters_.tx_dropped.inc();
+  return st;
 }
 
 Status SlcanStreamTransport::send(const CanFrame& f) {

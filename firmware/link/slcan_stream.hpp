@@ -36,7 +36,8 @@ class SlcanStreamTransport final : public Transport {
 
   // Bytes queued but not yet written.
   std::size_t tx_pending() const { return tx_count_; }
-  // Host role: queue a raw command line (without CR), e.g. "O", "S8", "V".
+  // Host role: queue a raw command line (without CR), e.g. "O", "S8", "V". kOverflow: no room,
+  // dropped and counted (tx_dropped).
   Status send_command(const char* cmd);
   void set_timestamp_source(std::uint32_t ms) { ts_ms_ = ms; }
   void set_status_flags(std::uint8_t f) { dev_.set_status_flags(f); }

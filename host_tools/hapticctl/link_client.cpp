@@ -60,9 +60,9 @@ LinkClient::LinkClient(const std::string& spec, bool heartbeat) : heartbeat_(hea
     const exo::Status st = s->open_serial(spec_.path, spec_.baud);
     if (st != exo::Status::kOk) throw std::runtime_error(std::string("cannot open ") + spec_.path + ": " + to_string(st));
     // As python-can does: close, 1 Mbit/s, open. The device acknowledges with CR (ignored).
-    s->send_command("C");
-    s->send_command("S8");
-    s->send_command("O");
+    for (const char* cmd : {"C", "S8", "O"})
+      if (s->send_command(cmd) != exo::Status::kOk)
+        throw std::runtime_error(std::string("cannot queue the SLCAN command ") + cmd + " for " + spec_.path);
     slcan_ = s.get();
     t_ = std::move(s);
   } else {
@@ -84,7 +84,7 @@ LinkClient::~LinkClient() {
   if (heartbeat_) {
     CanFrame f = make_frame(cob_id(Function::kHeartbeat, spec_.host), 1);
     f.data[0] = static_cast<std::uint8_t>(NmtState::kStopped);  // goodbye: the firmware stops watching
-    t_->send(f);
+    (void)t_->send(f);  // best effort in a destructor; a full queue is counted by the transport
   }
   flush();
   t_->close();
@@ -97,7 +97,8 @@ void LinkClient::service() {
   if (heartbeat_ && now >= next_hb_s_) {
     CanFrame f = make_frame(cob_id(Function::kHeartbeat, spec_.host), 1);
     f.data[0] = static_cast<std::uint8_t>(NmtState::kOperational);
-    t_->send(f);
+    // A dropped heartbeat is counted by the transport (tx_dropped); the next one follows a period later.
+    (void)t_->send(f);
     next_hb_s_ = now + kDefaultHeartbeatMs * 1e-3;
   }
   t_->flush();
