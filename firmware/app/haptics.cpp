@@ -288,6 +288,17 @@ void Haptics::render(bool active) {
 }
 
 void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track) {
+  // A PSD at its rail says nothing about where the coil is: the tracker keeps the last in-range
+  // error instead of chasing the rail (that drove the joint at over 12 rad/s, a step the
+  // exoskeleton-response watch latches); "PSD out of range" latches if the rail stays.
+  std::array<double, 2> psd = s.psd_err_m;
+  for (unsigned i = 0; i < 2; ++i) {
+    if (s.psd_saturated[i]) {
+      psd[i] = last_psd_m_[i];
+    } else {
+      last_psd_m_[i] = psd[i];
+    }
+  }
   if (!active) {
     // No rendering: no coil current. The exoskeleton still follows the finger while tracking
     // (READY): a yoke left to gravity falls off the coil within ~50 ms, and the first ACTIVE
@@ -295,9 +306,9 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool 
     coil_.reset();
     a.coil_current_a = 0.0;
     if (track) {
-      a.exo_torque_nm = tracker_.update(geom_, s.psd_err_m, s.exo_theta_rad, {0.0, 0.0});
+      a.exo_torque_nm = tracker_.update(geom_, psd, s.exo_theta_rad, {0.0, 0.0});
     } else {
-      tracker_.reset(s.psd_err_m, s.exo_theta_rad);
+      tracker_.reset(psd, s.exo_theta_rad);
       a.exo_torque_nm = {0.0, 0.0};
     }
     return;
@@ -306,7 +317,7 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool 
   a.coil_current_a = coil_.update(force_n_, in_field_);
   if (coil_.clamped()) counters_.force_clamped.inc();
   // The coil's reaction on the yoke, -F at the coil radius, is cancelled by the proximal motor.
-  a.exo_torque_nm = tracker_.update(geom_, s.psd_err_m, s.exo_theta_rad, {coil_.force() * cfg_.coil_radius_m, 0.0});
+  a.exo_torque_nm = tracker_.update(geom_, psd, s.exo_theta_rad, {coil_.force() * cfg_.coil_radius_m, 0.0});
 }
 
 unsigned Haptics::button_clicks() const {

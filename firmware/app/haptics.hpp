@@ -194,6 +194,7 @@ class Haptics {
   std::uint16_t stream_seq_ = 0;    // of the last set_surface
   std::uint16_t rendered_seq_ = 0;  // of the sample the last render used (telemetry)
   bool in_field_ = true;
+  std::array<double, 2> last_psd_m_{};  // the last in-range PSD errors (control() holds them at a rail)
   HapticsCounters counters_{};
 };
 

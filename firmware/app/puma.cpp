@@ -203,9 +203,12 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   p.last_ns = now_ns;
   p.have_last = true;
   PumaModeInputs in;
+  const cp::Vec6 q = joints(s);
+  // a.arm_power_enable on entry: what the previous period asked for.
+  watch_puma_response(p.response, q, s.puma_read_ns, s.arm_power_on && a.arm_power_enable && p.mode != PumaMode::kBraked,
+                      sup);
   // Braked: the power was lost now, or a latched cause's fault-table row brakes the PUMA.
   in.power_lost = watch_arm_power(p, s, a, sup) || sup.puma_braked();
-  const cp::Vec6 q = joints(s);
   in.state = sup.state();
   in.pose_valid = q.allFinite();
   in.pose_in_range = in.pose_valid && within_rig_limits(q);

@@ -11,7 +11,8 @@
 // action when it changes and then its body.
 // Faults: an overspeed or a joint outside its limits latch kPumaLimit; three refused F/T readings
 // in a row latch kFtSensor; arm power that came on and then is reported off latches
-// kPumaPowerLost (power that never came on only keeps the hold at the measured pose). The glue
+// kPumaPowerLost (power that never came on only keeps the hold at the measured pose); a joint
+// velocity change no torque can cause latches kPumaResponse (PumaResponseWatch). The glue
 // reports these to the supervisor and keeps no latch of its own. A kinematic fault (singularity, reach, joint limit of the target) is
 // counted and the arm holds its last reachable reference.
 #pragma once
@@ -65,6 +66,27 @@ struct PumaModeInputs {
 // runs the circle or the admittance.
 PumaMode puma_next_mode(PumaMode current, const PumaModeInputs& in);
 
+// PUMA response (fault 15): between two joint readings no torque within the rig's limits can
+// change a joint's velocity by more than the abbreviated model allows, 2 sum_k |M^-1|_jk
+// (tau_max,k + |g_k(q)|) over the time between the readings (the factor 2 covers the model's
+// truncation and the hand's push on the grip), plus 4 encoder counts of quantisation over each
+// interval. A larger change is an encoder jump (noise on the A/B lines, a slipped counter) or a
+// joint the model does not describe: latched, and the arm braked (its readings are not trusted).
+// Velocities are taken over the measured time between reads (SensorFrame::puma_read_ns): a late
+// tick's joints moved for longer. Watched while the arm is powered and asked to be; the history
+// restarts when it is not, after an invalid reading and after each clear.
+struct PumaResponseWatch {
+  control::puma::Vec6 q1 = control::puma::Vec6::Zero(), q2 = control::puma::Vec6::Zero();
+  std::uint64_t ns1 = 0, ns2 = 0;
+  unsigned readings = 0;  // consecutive usable readings held (0..2)
+  std::uint32_t clears_seen = 0;
+  double max_ratio = 0.0;  // the largest |dv| / bound seen (1: trips)
+  Counter jumps{};
+};
+// True when it reported the fault now.
+bool watch_puma_response(PumaResponseWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns, bool armed,
+                         Supervisor& sup);
+
 struct PumaApp {
   control::puma::PumaLoop loop{};
   PumaMode mode = PumaMode::kStart;
@@ -81,6 +103,7 @@ struct PumaApp {
   bool power_seen_on = false;
   std::uint32_t power_off_streak = 0;
   Counter power_off_reads{};
+  PumaResponseWatch response{};
 
   // The admittance without a scene mass (capped by the rig's tool speed limit). New parameters
   // apply at once; walls are measured from the engage position.

@@ -1,5 +1,6 @@
 #include "firmware/app/supervisor.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace exo::app {
@@ -20,7 +21,38 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
   }
 }
 
-void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool active, Supervisor& sup) {
+void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup) {
+  // The time since the previous reading as measured (a late or skipped tick moved the joints for
+  // longer); the nominal period where the reads carry no time.
+  const double dt = have_exo_ && s.read_ns > last_exo_ns_ && last_exo_ns_ != 0
+                        ? static_cast<double>(s.read_ns - last_exo_ns_) * 1e-9
+                        : lim_.dt_s;
+  last_exo_ns_ = s.read_ns;
+  for (unsigned j = 0; j < 2; ++j) {
+    const double speed = have_exo_ ? (s.exo_theta_rad[j] - last_exo_rad_[j]) / dt : 0.0;
+    last_exo_rad_[j] = s.exo_theta_rad[j];
+    exo_max_.step = std::fmax(exo_max_.step, std::fabs(speed) / lim_.exo_jump_radps);
+    if (std::fabs(speed) > lim_.exo_jump_radps) sup.report(Fault::kExoResponse);
+    // Away from the finger: the PSD error (finger minus yoke) and the joint's speed of opposite signs.
+    const double e = s.psd_saturated[j] ? 0.0 : s.psd_err_m[j];
+    const bool away = std::fabs(speed) > lim_.exo_runaway_radps && std::fabs(e) > lim_.exo_runaway_err_m && e * speed < 0.0;
+    if (tracking && away) {
+      exo_max_.runaway = std::max(exo_max_.runaway, ++exo_runaway_streak_[j]);
+      if (exo_runaway_streak_[j] >= lim_.exo_runaway_streak) sup.report(Fault::kExoResponse);
+    } else {
+      exo_runaway_streak_[j] = 0;
+    }
+    if (tracking && std::fabs(cmd.exo_torque_nm[j]) >= 0.99 * lim_.exo_torque_limit_nm[j]) {
+      exo_max_.saturated = std::max(exo_max_.saturated, ++exo_saturated_streak_[j]);
+      if (exo_saturated_streak_[j] >= lim_.exo_saturated_streak) sup.report(Fault::kExoResponse);
+    } else {
+      exo_saturated_streak_[j] = 0;
+    }
+  }
+  have_exo_ = true;
+}
+
+void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup) {
   follow_clears(sup);
   auto pick = [&sup](Fault f) { sup.report(f); };
   if (s.read_errors > 0) {
@@ -29,7 +61,7 @@ void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool a
   } else {
     driver_streak_ = 0;
   }
-  if (active && s.psd_saturated[0]) {
+  if (tracking && s.psd_saturated[0]) {
     psd_out_ticks_.inc();
     if (++psd_streak_ >= lim_.psd_out_streak) pick(Fault::kPsdOutOfRange);
   } else {
@@ -43,6 +75,7 @@ void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool a
   }
   if (!thermal_.update(i, lim_.dt_s)) pick(Fault::kCoilI2t);
   check_coil(s, sup);
+  check_exo(s, cmd, tracking, sup);
 }
 
 void SafetyMonitor::on_overrun(std::uint32_t streak, std::uint64_t late_ns, Supervisor& sup) {

@@ -2,6 +2,7 @@
 // SAFE_STOP zeroes the coil current and the exoskeleton motors and holds the PUMA; leaving
 // it takes an explicit command (clear_and_ready()).
 #pragma once
+#include <array>
 #include <cstdint>
 
 #include "firmware/app/signals.hpp"
@@ -87,13 +88,21 @@ class Supervisor {
 // (the heartbeat by the link task, the PUMA's by its glue, the allocation guard, the haptics
 // glue's refusals and passivity guard) are listed with their budgets in firmware/core/fault.hpp.
 //   driver error    read_errors > 0 in driver_error_streak consecutive ticks (single errors counted);
-//   PSD out of range the coil's PSD saturated for psd_out_streak consecutive ACTIVE ticks (the
-//                   coil current is already zero from the first such tick: haptics.cpp);
+//   PSD out of range the coil's PSD saturated for psd_out_streak consecutive READY or ACTIVE ticks
+//                   (both drive the exoskeleton after the PSD; the coil current is zero from the
+//                   first such tick and the tracker holds the last in-range error: haptics.cpp);
 //   coil over-current |measured| > overcurrent_a for overcurrent_streak ticks (either sign);
 //   coil I^2 t      the thermal integral of the coil current (measured if the board has a monitor,
 //                   else commanded) over its limit;
 //   coil current mismatch |measured - written command| > coil_mismatch_a + coil_mismatch_frac
 //                   |command| for coil_mismatch_streak ticks (boards with a current monitor);
+//   exoskeleton response (check_exo) a joint's step in one tick faster than exo_jump_radps (any
+//                   state: an encoder glitch, no joint is driven so fast); in READY/ACTIVE (the
+//                   motors driven) a runaway, the joint faster than exo_runaway_radps AWAY from
+//                   the finger (its PSD error over exo_runaway_err_m, of the other sign than its
+//                   speed) for exo_runaway_streak ticks (a motor wired with the wrong sign), or
+//                   its motor command at the torque limit for exo_saturated_streak ticks (a joint
+//                   that does not follow: dead amplifier or DAC, a jam);
 //   overrun streak  overrun_streak overruns in a row (the executive reports each one);
 //   stall           one tick that ended more than stall_ns after its slot's end (a stopped or
 //                   starved process: SIGSTOP, a long page fault), however short the streak.
@@ -118,6 +127,18 @@ struct SafetyLimits {
   double coil_mismatch_frac = 0.05;
   std::uint32_t coil_mismatch_streak = 10;
   double coil_limit_a = 5.0;  // RigIo clamps the written command to this
+  // Exoskeleton response (docs/safety.md has the nominal margins these were chosen against). A
+  // fingertip at 1 m/s moves the proximal joint at 20 rad/s (50 mm coil radius); the shipped
+  // scenarios' fastest tick is 9.3 rad/s (clay_dent's release, the exoskeleton following the
+  // finger back); the scenario's 400-count encoder glitch is a 63 mrad step.
+  double exo_jump_radps = 30.0;
+  // Tracking moves a joint toward the finger (speed and PSD error of one sign); 6 rad/s is the
+  // rig's joint speed limit (rig::kExoVelocityLimitRadS), 1 mm PSD error 25 times its noise.
+  double exo_runaway_radps = 6.0;
+  double exo_runaway_err_m = 0.001;
+  std::uint32_t exo_runaway_streak = 10;
+  std::array<double, 2> exo_torque_limit_nm{2.0, 2.0};    // rig::kExoTorqueLimitNm
+  std::uint32_t exo_saturated_streak = 250;
 };
 
 class SafetyMonitor {
@@ -127,8 +148,9 @@ class SafetyMonitor {
     thermal_ = control::CoilThermal(l.thermal);
   }
   const SafetyLimits& limits() const { return lim_; }
-  // Reports every cause it finds this tick to sup.
-  void check(const SensorFrame& s, const ActuatorFrame& cmd, bool active, Supervisor& sup);
+  // Reports every cause it finds this tick to sup. tracking: the exoskeleton's motors are driven
+  // after the PSD (READY or ACTIVE).
+  void check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup);
   // What was written to the DACs this tick (after SAFE_STOP's replacement): the next tick's
   // monitor reading is compared with it.
   void note_written(const ActuatorFrame& a);
@@ -138,6 +160,13 @@ class SafetyMonitor {
   std::uint32_t read_error_ticks() const { return read_error_ticks_; }
   std::uint32_t psd_out_ticks() const { return psd_out_ticks_; }
   double thermal_a2s() const { return thermal_.accumulated_a2s(); }
+  // The exoskeleton watch's largest figures so far, as fractions of their thresholds (1: trips).
+  struct ExoMargins {
+    double step = 0.0;            // one tick's speed / exo_jump_radps
+    std::uint32_t runaway = 0;    // longest runaway streak [ticks]
+    std::uint32_t saturated = 0;  // longest saturated-command streak [ticks]
+  };
+  const ExoMargins& exo_margins() const { return exo_max_; }
 
  private:
   // After SAFE_STOP was cleared the streaks restart, so a recurring fault is detected afresh
@@ -146,8 +175,10 @@ class SafetyMonitor {
     if (sup.clear_count() == clears_seen_) return;
     clears_seen_ = sup.clear_count();
     driver_streak_ = psd_streak_ = oc_streak_ = coil_mismatch_streak_ = 0;
+    exo_runaway_streak_ = exo_saturated_streak_ = {0, 0};
   }
   void check_coil(const SensorFrame& s, Supervisor& sup);
+  void check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup);
   SafetyLimits lim_{};
   control::CoilThermal thermal_{};
   std::uint32_t driver_streak_ = 0, psd_streak_ = 0, oc_streak_ = 0;
@@ -155,6 +186,11 @@ class SafetyMonitor {
   std::uint32_t coil_mismatch_streak_ = 0;
   double written_coil_a_ = 0.0;
   bool have_written_ = false;
+  std::array<double, 2> last_exo_rad_{};
+  std::uint64_t last_exo_ns_ = 0;
+  bool have_exo_ = false;
+  std::array<std::uint32_t, 2> exo_runaway_streak_{}, exo_saturated_streak_{};
+  ExoMargins exo_max_{};
   Counter read_error_ticks_{}, psd_out_ticks_{};
 };
 

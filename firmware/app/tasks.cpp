@@ -13,10 +13,12 @@ namespace tasks {
 
 void read_exo(App& app) {
   app.sensors.read_errors = 0;  // first read of the tick
+  app.sensors.read_ns = app.tick.wake_ns;
   app.rig.read_exo(app.sensors);
 }
 void read_puma(App& app) {
   app.rig.read_puma(app.sensors);
+  app.sensors.puma_read_ns = app.tick.wake_ns;
   app.rig.read_ft(app.sensors);
   app.puma_fresh = true;
 }
@@ -62,7 +64,7 @@ void set_safe_outputs(App& app) {
 
 void supervise(App& app) {
   if (alloc_guard::after_arm_count() > 0) app.supervisor.report(Fault::kAllocAfterStart);
-  app.safety.check(app.sensors, app.actuators, haptics_on(app), app.supervisor);
+  app.safety.check(app.sensors, app.actuators, tracking_on(app), app.supervisor);
   // A refused upload is answered (SDO abort) and counted; the running scene keeps running. Only
   // a refusal that leaves ACTIVE without any scene to render is a fault.
   if (app.haptics.take_refusal() && haptics_on(app) && !app.haptics.has_scene())

@@ -25,7 +25,9 @@ enum class Fault : std::uint8_t {
   kPumaPowerLost = 11, // arm power commanded on, the TRC004 reports it off (e-stop, amplifier trip)
   kStall = 12,         // one tick ended later than the stall bound (a stopped process, a long overrun)
   kCoilCurrent = 13,   // the coil's current monitor does not follow the command (dead DAC, amplifier)
-  kCount = 14,
+  kExoResponse = 14,   // an exoskeleton joint jumps, runs away, or does not follow its saturated motor
+  kPumaResponse = 15,  // a PUMA joint's motion no torque within the limits can cause (encoder jump)
+  kCount = 16,
 };
 
 // CiA 301 emergency error codes and error-register bits used by the table (the link layer's
@@ -74,7 +76,7 @@ inline constexpr FaultInfo kFaultTable[] = {
      10, cia301::kSoftware, cia301::kRegGeneric, PumaStop::kHold, fault_detail::kReset},
     {Fault::kDriverError, "driver error", "rig I/O: a read error in 3 ticks in a row", 3, cia301::kHardware,
      cia301::kRegGeneric, PumaStop::kHold, fault_detail::kReset},
-    {Fault::kPsdOutOfRange, "PSD out of range", "safety monitor: PSD saturated 20 ACTIVE ticks in a row (coil current zero from the first)", 20,
+    {Fault::kPsdOutOfRange, "PSD out of range", "safety monitor: PSD saturated 20 READY or ACTIVE ticks in a row (coil current zero, tracker held, from the first)", 20,
      cia301::kDeviceSpecific, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kHold, fault_detail::kReset},
     {Fault::kCoilOverCurrent, "coil over-current", "safety monitor: monitored current beyond +-5.5 A 3 ticks in a row", 3,
      cia301::kOutputOverCurrent, cia301::kRegGeneric | cia301::kRegCurrent, PumaStop::kHold, fault_detail::kReset},
@@ -99,6 +101,14 @@ inline constexpr FaultInfo kFaultTable[] = {
     {Fault::kCoilCurrent, "coil current mismatch",
      "safety monitor: monitored current off the written command by > 0.3 A + 5 % for 10 ticks", 11,
      cia301::kOutputCurrent, cia301::kRegGeneric | cia301::kRegCurrent, PumaStop::kHold, fault_detail::kReset},
+    {Fault::kExoResponse, "exoskeleton response",
+     "safety monitor: a joint faster than 30 rad/s over one tick (any state: encoder jump); READY/ACTIVE: faster "
+     "than 6 rad/s away from the finger 10 ticks in a row (runaway), or the motor at its torque limit 250 ticks",
+     251, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kHold, fault_detail::kReset},
+    {Fault::kPumaResponse, "PUMA response",
+     "PUMA glue: a joint's velocity change between two reads (their measured times) over the abbreviated model's "
+     "bound 2 sum|M^-1| (tau_max + |g|) dt + 4 counts; arm powered",
+     4, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kBrake, fault_detail::kReset},
 };
 
 constexpr bool fault_table_in_order() {

@@ -7,6 +7,7 @@
 #include "firmware/app/haptics.hpp"
 #include "firmware/app/supervisor.hpp"
 #include "firmware/rig/exo_geometry.hpp"
+#include "firmware/rig/rig.hpp"
 
 using namespace exo;
 using namespace exo::app;
@@ -202,6 +203,78 @@ TEST(Safety, OverCurrentEitherSignLatchesInThreeTicksAndNotAtTheLimit) {
     s.coil_current_a = amps;
     for (int i = 0; i < 5; ++i) EXPECT_NE(checked(m, s, a, true), Fault::kCoilOverCurrent) << amps;
   }
+}
+
+// The exoskeleton response watch. One tick's step over 30 rad/s (the scenario's 400-count
+// glitch, 63 mrad) latches at once in any state; 25 rad/s never does. A runaway (READY or ACTIVE)
+// is a joint faster than 6 rad/s away from the finger: 10 ticks in a row latch it, the same speed
+// toward the finger (tracking a fast finger) never does, nor the runaway with the motors not
+// driven (SAFE_STOP). A motor command at its torque limit latches after 250 ticks.
+TEST(Safety, ExoskeletonJumpRunawayAndSaturation) {
+  const double glitch_rad = 400 * rig::kExoRadPerCount[0];  // 62.8 mrad
+  {
+    SafetyMonitor m;
+    m.configure(SafetyLimits{});
+    SensorFrame s;
+    ActuatorFrame a;
+    EXPECT_EQ(checked(m, s, a, false), Fault::kCount);
+    s.exo_theta_rad[1] += 0.025;  // 25 rad/s for one tick
+    EXPECT_EQ(checked(m, s, a, false), Fault::kCount);
+    s.exo_theta_rad[0] += glitch_rad;
+    EXPECT_EQ(checked(m, s, a, false), Fault::kExoResponse) << "not tracking, and still";
+  }
+  for (const double e_m : {-0.002, 0.002}) {
+    SafetyMonitor m;
+    m.configure(SafetyLimits{});
+    SensorFrame s;
+    ActuatorFrame a;
+    s.psd_err_m[0] = e_m;  // the finger ahead (+) or behind (-) the yoke
+    (void)checked(m, s, a, true);
+    // 8 rad/s away from the finger: the speed's sign opposite to the error's
+    Fault f = Fault::kCount;
+    int n = 0;
+    while (f == Fault::kCount && n < 50) {
+      s.exo_theta_rad[0] -= (e_m > 0 ? 1.0 : -1.0) * 0.008;
+      f = checked(m, s, a, true);
+      ++n;
+    }
+    EXPECT_EQ(f, Fault::kExoResponse) << e_m;
+    EXPECT_EQ(n, 10) << e_m;
+    // the same speed toward the finger, tracking: never; away but the motors off: never
+    SafetyMonitor t;
+    t.configure(SafetyLimits{});
+    for (int k = 0; k < 100; ++k) {
+      s.exo_theta_rad[0] += (e_m > 0 ? 1.0 : -1.0) * 0.008;
+      ASSERT_EQ(checked(t, s, a, true), Fault::kCount) << k;
+    }
+    for (int k = 0; k < 100; ++k) {
+      s.exo_theta_rad[0] -= (e_m > 0 ? 1.0 : -1.0) * 0.008;
+      ASSERT_EQ(checked(t, s, a, false), Fault::kCount) << k;
+    }
+  }
+  {
+    SafetyMonitor m;
+    m.configure(SafetyLimits{});
+    SensorFrame s;
+    ActuatorFrame a;
+    a.exo_torque_nm[1] = -2.0;  // the distal motor at its limit
+    for (int k = 1; k < 250; ++k) ASSERT_EQ(checked(m, s, a, true), Fault::kCount) << k;
+    EXPECT_EQ(checked(m, s, a, true), Fault::kExoResponse);
+  }
+}
+
+// The time between two readings is the measured one (SensorFrame::read_ns): a tick that woke
+// 31 ms late saw the joint move 31 ticks' worth at a nominal speed, which is no jump.
+TEST(Safety, ExoskeletonJumpUsesTheMeasuredTimeBetweenReads) {
+  SafetyMonitor m;
+  m.configure(SafetyLimits{});
+  SensorFrame s;
+  ActuatorFrame a;
+  s.read_ns = 1'000'000;
+  (void)checked(m, s, a, true);
+  s.read_ns += 32'000'000;
+  s.exo_theta_rad[0] += 0.032 * 5.0;  // 5 rad/s for 32 ms
+  EXPECT_EQ(checked(m, s, a, true), Fault::kCount);
 }
 
 TEST(Safety, SupervisorLatchesAndNeedsAnExplicitClear) {

@@ -387,3 +387,38 @@ TEST(PumaApp, AbsurdMassIsRaisedToTheMinimum) {
   EXPECT_TRUE(c2.mass_kg.allFinite());
   EXPECT_EQ(c2.gravity_z_mps2, 0.0);
 }
+
+// The PUMA response watch (fault 15) between readings at their measured times: the arm falling
+// under gravity with no torque (the fastest acceleration the model allows but for the motors) and
+// a reading 31 ms late (a late wake on a loaded CPU) are no jump; the fault scenario's 64-count
+// slip of joint 2 in one 3 ms period is, and it brakes the arm (fault table). Unarmed (arm power
+// off) the watch holds no history; after a clear it starts afresh.
+TEST(PumaApp, ResponseWatchTripsOnAnEncoderJumpAndNotOnALateRead) {
+  const double g = puma::abbrev_gravity(home()).cwiseAbs().maxCoeff();
+  ASSERT_GT(g, 10.0);
+  const Vec6 qdd = puma::abbrev_mass_matrix(home()).inverse() * (-puma::abbrev_gravity(home()));  // free fall
+  auto run = [&](int periods, double late_at_s, std::int32_t slip_counts, bool armed) {
+    exo::app::PumaResponseWatch w;
+    Supervisor sup;
+    sup.init_done();
+    double t = 0.0;
+    std::uint64_t ns = 1'000'000;
+    for (int k = 0; k < periods; ++k) {
+      const double dt = (late_at_s > 0 && std::fabs(t - late_at_s) < 1e-9) ? 0.031 : 0.003;
+      t += dt;
+      ns += static_cast<std::uint64_t>(dt * 1e9 + 0.5);
+      Vec6 q = home() + 0.5 * qdd * t * t;
+      if (slip_counts && k >= periods / 2) q[1] += slip_counts * exo::rig::kPumaRadPerCount[1];
+      exo::app::watch_puma_response(w, q, ns, armed, sup);
+      if (sup.safe_stop()) break;
+    }
+    return std::pair{sup.first_cause(), w.max_ratio};
+  };
+  const auto [fall, fall_ratio] = run(30, 0.0, 0, true);
+  EXPECT_EQ(fall, Fault::kCount);
+  EXPECT_LT(fall_ratio, 0.6) << "free fall uses at most half the bound";
+  EXPECT_EQ(run(30, 0.03, 0, true).first, Fault::kCount) << "a 31 ms late read";
+  EXPECT_EQ(run(30, 0.0, 64, true).first, Fault::kPumaResponse);
+  EXPECT_EQ(run(30, 0.0, 64, false).first, Fault::kCount) << "unpowered: not watched";
+  EXPECT_EQ(exo::fault_info(Fault::kPumaResponse).puma, exo::PumaStop::kBrake);
+}
