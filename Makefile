@@ -108,7 +108,7 @@ DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev
 DEPS_STAMP := $(BUILD)/.deps-ok
 
 .PHONY: all image run test test-build bench latency fuzz flash dyngen eds frames clean deps host help sizes \
-        image-relink check-generated bench-sim-vs-base experiments experiments-doc safety-doc fuzz-long
+        image-relink check-generated bench-sim-vs-base experiments experiments-doc safety-doc fuzz-long mutate
 .DEFAULT_GOAL := image
 .SECONDARY:
 all: image host
@@ -245,9 +245,11 @@ test: test-build
 check-generated:
 	@$(PYTHON) host_tools/dyngen/check_fresh.py
 
-# docs/safety.md's generated tables (the fault table, the fault matrix's measured detection times).
+# docs/safety.md's generated tables (the fault table, the fault matrix's measured detection times;
+# the mutation and fuzzing sections from tests/mutate/results.tsv and tests/fuzz/long_results.tsv).
 safety-doc: $(B)/tests/test_fault_matrix
 	EXO_REGEN_DOCS=1 $(B)/tests/test_fault_matrix --gtest_brief=1
+	$(PYTHON) tests/guards/safety_sections.py --write docs/safety.md
 
 dyngen:
 	$(PYTHON) host_tools/dyngen/puma_dyngen.py --out firmware/control/puma_abbrev_dynamics.hpp
@@ -356,6 +358,15 @@ $(FB)/cov/fuzz_frames: tests/fuzz/fuzz_frames.cpp $(FUZZ_FW_SRCS) | $(DEPS_STAMP
 	$(Q)clang++ $(FUZZ_COV_FLAGS) $< $(FUZZ_FW_SRCS) -o $@
 fuzz-long: $(FUZZ_BINS) $(FUZZ_SEEDS)/.stamp $(FB)/cov/fuzz_frames
 	@$(PYTHON) tests/fuzz/long.py --build $(FB) --runs $(FUZZ_RUNS) --results tests/fuzz/long_results.tsv $(FUZZ_BINS)
+	@$(PYTHON) tests/guards/safety_sections.py --write docs/safety.md
+
+# ---------------------------------------------------------------------------- mutation testing
+# The safety mutations of tests/mutate/mutations.toml, one at a time in a copy of the committed
+# tree under build/mutate (never this checkout): each must fail one of its unit tests. The
+# verdicts go to tests/mutate/results.tsv and docs/safety.md. Not part of `make test` (minutes);
+# integ_guards_fresh checks the list's well-formedness and the doc's freshness there.
+mutate: | $(DEPS_STAMP)
+	@$(PYTHON) tests/mutate/run.py --board $(BOARD) --jobs $(NPROC)
 	@$(PYTHON) tests/guards/safety_sections.py --write docs/safety.md
 
 # ---------------------------------------------------------------------------- run and install

@@ -14,25 +14,42 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
-def run_target(binary, build, runs):
+def run_target(binary, build, runs, workers):
+    """runs inputs in all: `workers` libFuzzer processes of runs/workers each over one corpus (a
+    slow target on a shared machine: the inputs are the sum, the coverage the best worker's)."""
     name = os.path.basename(binary)
     corpus = os.path.join(build, "corpus", name)
     seeds = os.path.join(build, "seeds", name)
     os.makedirs(corpus, exist_ok=True)
     os.makedirs(seeds, exist_ok=True)
-    log = os.path.join(build, name + ".long.log")
+    each = -(-runs // workers)
+    logs = [os.path.join(build, f"{name}.long{'' if workers == 1 else f'.{w}'}.log") for w in range(workers)]
     t0 = time.monotonic()
-    with open(log, "w") as out:
-        rc = subprocess.call([binary, f"-runs={runs}", "-print_final_stats=1", corpus, seeds],
-                             stdout=out, stderr=subprocess.STDOUT, cwd=build)
+    procs = []
+    for log in logs:
+        out = open(log, "w")
+        procs.append((subprocess.Popen([binary, f"-runs={each}", "-print_final_stats=1", corpus, seeds],
+                                       stdout=out, stderr=subprocess.STDOUT, cwd=build), out))
+    rcs = []
+    for p, out in procs:
+        rcs.append(p.wait())
+        out.close()
     secs = time.monotonic() - t0
-    text = open(log, errors="replace").read()
-    stats = dict(re.findall(r"^stat::(\w+):\s+(\d+)", text, re.M))
-    last = re.findall(r"^#(\d+)\s+\w+\s+cov: (\d+) ft: (\d+) corp: (\d+)/", text, re.M)
-    cov, ft, corp = (last[-1][1], last[-1][2], last[-1][3]) if last else ("?", "?", "?")
-    return {"target": name, "runs": stats.get("number_of_executed_units", "0"), "cov": cov, "ft": ft,
-            "corpus": corp, "exec_per_s": stats.get("average_exec_per_sec", "0"), "seconds": f"{secs:.0f}",
-            "result": "ok" if rc == 0 else f"FAILED (exit {rc}, {log})"}
+    total, cov, ft = 0, 0, 0
+    for log in logs:
+        text = open(log, errors="replace").read()
+        stats = dict(re.findall(r"^stat::(\w+):\s+(\d+)", text, re.M))
+        total += int(stats.get("number_of_executed_units", "0"))
+        last = re.findall(r"^#(\d+)\s+\w+\s+cov: (\d+) ft: (\d+) corp:", text, re.M)
+        if last:
+            cov, ft = max(cov, int(last[-1][1])), max(ft, int(last[-1][2]))
+    # 72: libFuzzer's exit code when interrupted (SIGINT), after its final stats: stopped, no crash.
+    stopped = any(rc == 72 for rc in rcs)
+    bad = [f"exit {rc}, {log}" for rc, log in zip(rcs, logs) if rc not in (0, 72)]
+    return {"target": name, "runs": str(total), "cov": str(cov), "ft": str(ft),
+            "corpus": str(len(os.listdir(corpus))), "exec_per_s": f"{total / max(secs, 1e-9):.0f}",
+            "seconds": f"{secs:.0f}", "workers": str(workers),
+            "result": ("FAILED (" + "; ".join(bad) + ")") if bad else "stopped, no crash" if stopped else "ok"}
 
 
 def scene_decoder_coverage(build):
@@ -61,11 +78,14 @@ def main():
     ap.add_argument("--runs", type=int, default=10_000_000)
     ap.add_argument("--results", required=True)
     ap.add_argument("--jobs", type=int, default=int(os.environ.get("FUZZ_JOBS", "2")))
+    ap.add_argument("--workers", default="", help="NAME=N,...: N processes for a slow target")
     ap.add_argument("binaries", nargs="+")
     a = ap.parse_args()
     build = os.path.abspath(a.build)
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
-        rows = list(ex.map(lambda b: run_target(os.path.abspath(b), build, a.runs), a.binaries))
+        workers = dict(kv.split("=") for kv in a.workers.split(",") if kv)
+        rows = list(ex.map(lambda b: run_target(os.path.abspath(b), build, a.runs,
+                                                int(workers.get(os.path.basename(b), 1))), a.binaries))
     for r in rows:
         print(f"fuzz-long: {r['target']}: {r['runs']} runs, cov {r['cov']} ft {r['ft']}, {r['seconds']} s: {r['result']}")
     cov = scene_decoder_coverage(build)
@@ -75,9 +95,10 @@ def main():
     failed = [r for r in rows if r["result"] != "ok" or int(r["runs"]) < a.runs]
     with open(a.results, "w") as out:
         out.write(f"# make fuzz-long at {commit}: {a.runs} inputs per target (written by tests/fuzz/long.py)\n")
-        out.write("target\truns\tcov\tft\tcorpus\texec_per_s\tseconds\tresult\n")
+        keys = ("target", "runs", "cov", "ft", "corpus", "exec_per_s", "seconds", "workers", "result")
+        out.write("\t".join(keys) + "\n")
         for r in rows:
-            out.write("\t".join(r[k] for k in ("target", "runs", "cov", "ft", "corpus", "exec_per_s", "seconds", "result")) + "\n")
+            out.write("\t".join(r[k] for k in keys) + "\n")
         out.write(f"coverage\t{cov['file']}\tlines {cov['lines']}\tregions {cov['regions']}\tfunctions {cov['functions']}\n")
     if failed:
         print("fuzz-long: FAILED: " + ", ".join(r["target"] for r in failed))
