@@ -36,6 +36,15 @@ int Platform::parse_option(int argc, char** argv, int i, std::FILE* err) {
     (a[2] == 's' ? scenario_path_ : plant_log_path_) = next;
     return 2;
   }
+  if (std::strcmp(a, "--remove-card") == 0) {
+    const std::uint32_t bit = next ? sim::card_bit(next) : 0;
+    if (bit == 0) {
+      std::fprintf(err, "sim: --remove-card needs a card: at_mio16, at_ao10, tech80_5312b, trc004 or adac5532_ft\n");
+      return -1;
+    }
+    removed_cards_ |= bit;
+    return 2;
+  }
   if (std::strcmp(a, "--seed") == 0) {
     char* end = nullptr;
     errno = 0;
@@ -56,6 +65,7 @@ void Platform::print_usage(std::FILE* out) {
                "sim board options:\n"
                "  --scenario FILE     scenario (TOML, docs/sim.md): scene, duration, plant, intents, faults\n"
                "  --seed N            noise seed (overrides the scenario's)\n"
+               "  --remove-card NAME  take a card out of its slot (repeatable; adds to the scenario's removed_cards)\n"
                "  --plant-log FILE    write the plant's truth as CSV (rate and columns: the scenario)\n");
 }
 
@@ -69,6 +79,7 @@ Status Platform::open(std::FILE* err) {
   }
   if (seed_given_) sc_.seed = seed_;
   plant_.reset(sc_.seed);
+  bus_.removed = sc_.removed_cards | removed_cards_;
   bus_.trc.calibrated_at_power_up = sc_.puma_calibrated;
   bus_.trc.power_up();
   signals_.arm_switch = sc_.puma_arm_switch;

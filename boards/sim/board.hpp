@@ -53,7 +53,7 @@ class Platform {
   Platform(const Platform&) = delete;
   Platform& operator=(const Platform&) = delete;
 
-  // --scenario FILE, --seed N, --plant-log FILE.
+  // --scenario FILE, --seed N, --plant-log FILE, --remove-card NAME.
   int parse_option(int argc, char** argv, int i, std::FILE* err);
   static void print_usage(std::FILE* out);
   // Loads the scenario (refused with file, line and field), resets the plant, opens the log.
@@ -96,6 +96,7 @@ class Platform {
   sim::PlantLog log_{};
   const char* scenario_path_ = nullptr;
   const char* plant_log_path_ = nullptr;
+  std::uint32_t removed_cards_ = 0;  // --remove-card
   bool seed_given_ = false;
   std::uint64_t seed_ = 1;
   bool started_ = false;

@@ -5,6 +5,8 @@
 
 #include "boards/sim/scenario.hpp"
 
+#include "boards/sim/emu/cards.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -125,8 +127,18 @@ class Parser {
         const auto i = v.value<std::int64_t>();
         if (!i || *i < 0) return fail(v.source(), f, "expected an integer >= 0");
         sc_.seed = static_cast<std::uint64_t>(*i);
+      } else if (k.str() == "removed_cards") {
+        const toml::array* a = v.as_array();
+        if (!a) return fail(v.source(), f, "expected an array of card names");
+        for (std::size_t i = 0; i < a->size(); ++i) {
+          const std::string fi = f + "[" + std::to_string(i) + "]";
+          if (!string(*a->get(i), fi, s)) return false;
+          const std::uint32_t bit = card_bit(s.c_str());
+          if (bit == 0) return fail(a->get(i)->source(), fi, "unknown card (at_mio16, at_ao10, tech80_5312b, trc004, adac5532_ft)");
+          sc_.removed_cards |= bit;
+        }
       } else {
-        return fail(v.source(), f, "unknown field (name, scene, duration_s, start_s, seed)");
+        return fail(v.source(), f, "unknown field (name, scene, duration_s, start_s, seed, removed_cards)");
       }
     }
     return true;

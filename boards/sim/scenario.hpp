@@ -52,6 +52,9 @@ struct Scenario {
   // time, for runs without a host. < 0 (absent): the image waits for the host, as on the rig.
   double start_s = -1.0;
   std::uint64_t seed = 1;
+  // Cards taken out of their slots before power-up (bits of sim::kCardIds): the image's init
+  // must name the missing card and exit with its init-failure code.
+  std::uint32_t removed_cards = 0;
   bool puma_calibrated = true;    // TRC004 reports a calibrated arm at power-up
   bool puma_arm_switch = true;    // the arm's own power switch
   double log_rate_hz = 100.0;     // plant log rows per second

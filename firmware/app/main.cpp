@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   a.stall_ns = static_cast<std::uint64_t>(opt.stall_ms) * 1'000'000u;
   a.gains = opt.gains;
   if (!app::init(a, stderr)) {
+    std::fprintf(stderr, "exohaptics: board %s: initialisation failed (see above); outputs left safe, exit code 5\n", board::kName);
     app::force_safe_outputs(a);
     a.platform.close();
     return 5;

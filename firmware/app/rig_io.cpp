@@ -9,23 +9,41 @@ void inc(std::uint32_t& c) {
 }
 }  // namespace
 
+void RigIo::report_init_failure(const ports::Region& r, Status s, const drivers::CheckFailure& why, std::FILE* err) {
+  std::fprintf(err, "rig: %s at 0x%03x-0x%03x: %s", r.card, r.base, r.base + r.extent - 1u, to_string(s));
+  if (why.failed) {
+    const int digits = why.width == drivers::Width::k16 ? 4 : 2;
+    std::fprintf(err, " (in%u at +0x%02x read 0x%0*x, a present card shows 0x%0*x under mask 0x%0*x)",
+                 why.width == drivers::Width::k16 ? 16u : 8u, why.offset, digits, why.read, digits, why.expected, digits,
+                 why.mask);
+  }
+  if (s == Status::kNotPresent)
+    std::fprintf(err, ": an empty ISA slot reads all ones; is the card seated and jumpered to 0x%03x?", r.base);
+  std::fputc('\n', err);
+}
+
 Status RigIo::init(ports::PortIo& io, std::FILE* err) {
   ready_ = false;
-  // Outputs first: the DAC cards come up at 0 V before anything is read.
+  // Outputs first: the DAC cards come up at 0 V before anything is read. Every card is brought
+  // up even after one failed, so that each one present leaves its outputs safe and each
+  // failure is named; the first failure is returned.
   struct Step {
-    const char* card;
+    const ports::Region& region;
     Status status;
+    const drivers::CheckFailure& why;
   };
   const Step steps[] = {
-      {rig::kAoRegion.card, ao.init(io)},   {rig::kTrcRegion.card, trc.init(io)}, {rig::kMioRegion.card, mio.init(io)},
-      {rig::kEncRegion.card, enc.init(io)}, {rig::kFtRegion.card, ft.init(io)},
+      {rig::kAoRegion, ao.init(io), ao.probe()},   {rig::kTrcRegion, trc.init(io), trc.probe()},
+      {rig::kMioRegion, mio.init(io), mio.probe()}, {rig::kEncRegion, enc.init(io), enc.probe()},
+      {rig::kFtRegion, ft.init(io), ft.probe()},
   };
+  Status first = Status::kOk;
   for (const Step& s : steps) {
-    if (s.status != Status::kOk) {
-      std::fprintf(err, "rig: %s failed to initialise: %s\n", s.card, to_string(s.status));
-      return s.status;
-    }
+    if (s.status == Status::kOk) continue;
+    report_init_failure(s.region, s.status, s.why, err);
+    if (first == Status::kOk) first = s.status;
   }
+  if (first != Status::kOk) return first;
   arm_power_written_ = true;  // trc.init() wrote arm power off
   arm_power_state_ = false;
   ready_ = true;

@@ -32,7 +32,9 @@ inline constexpr double kCoilCurrentLimitA =
 
 class RigIo {
  public:
-  // Brings every card up (outputs safe first). Prints which card failed, if one does.
+  // Brings every card up (outputs safe first) and probes each. Prints one line per card that
+  // failed (its name, region, status and the probe read that failed) and returns the first
+  // failure: kNotPresent for a missing card, kVerifyFailed, or the driver's own status.
   Status init(ports::PortIo& io, std::FILE* err);
 
   void read_exo(SensorFrame& s);   // 5312B encoders, AT-MIO-16 PSDs and coil monitor
@@ -60,6 +62,7 @@ class RigIo {
   drivers::adac5532_ft::Adac5532Ft ft{rig::kFtRegion.base};
 
  private:
+  static void report_init_failure(const ports::Region& r, Status s, const drivers::CheckFailure& why, std::FILE* err);
   void note_read(Status st, SensorFrame& s);
   void note_write(Status st);
   double limit(double v, double lim);

@@ -16,6 +16,7 @@ enum class [[nodiscard]] Status : std::uint8_t {
   kBadArgument,  // caller passed an invalid channel, size, ...
   kNoPermission, // missing privilege (EPERM/EACCES)
   kUnsupported,  // missing kernel feature (ENOSYS, EAFNOSUPPORT)
+  kNotPresent,   // no card answers at its address: a probe read the floating bus (all ones)
 };
 
 constexpr const char* to_string(Status s) {
@@ -30,6 +31,7 @@ constexpr const char* to_string(Status s) {
     case Status::kBadArgument: return "bad argument";
     case Status::kNoPermission: return "no permission";
     case Status::kUnsupported: return "unsupported";
+    case Status::kNotPresent: return "no card answers";
   }
   return "?";
 }

@@ -22,8 +22,14 @@ void CardFakes::set_ft_saturated(unsigned axis, bool s) {
   ft_sat_ = static_cast<std::uint16_t>(s ? (ft_sat_ | bit) : (ft_sat_ & ~bit));
 }
 
+bool CardFakes::removed(ports::Port p) const {
+  for (const ports::Region& r : removed_)
+    if (in_region(p, r)) return true;
+  return false;
+}
+
 std::uint8_t CardFakes::in8(ports::Port p) {
-  if (in_region(p, rig::kEncRegion)) {
+  if (in_region(p, rig::kEncRegion) && !removed(p)) {
     const unsigned off = p - rig::kEncRegion.base, ch = off / 2;
     if (off % 2 == 0) {
       const unsigned b = enc_byte_[ch] % 3;
@@ -37,6 +43,7 @@ std::uint8_t CardFakes::in8(ports::Port p) {
 }
 
 std::uint16_t CardFakes::in16(ports::Port p) {
+  if (removed(p)) return ++unmapped_, std::uint16_t{0xFFFF};
   if (in_region(p, rig::kMioRegion)) {
     switch (p - rig::kMioRegion.base) {
       case 0x00: {
@@ -87,6 +94,7 @@ std::uint16_t CardFakes::in16(ports::Port p) {
 }
 
 void CardFakes::out8(ports::Port p, std::uint8_t v) {
+  if (removed(p)) return void(++unmapped_);
   if (in_region(p, rig::kEncRegion)) {
     const unsigned off = p - rig::kEncRegion.base, ch = off / 2;
     if (off % 2 == 1) {
@@ -94,8 +102,13 @@ void CardFakes::out8(ports::Port p, std::uint8_t v) {
         if (v & 0x20) enc_zero_[ch] = enc_pos_[ch];
         if (v & 0x04) enc_zero_[ch] = enc_pos_[ch];
         if (v & 0x01) enc_byte_[ch] = 0;
+        if (v & 0x08) enc_zero_[ch] = enc_pos_[ch] - static_cast<std::int64_t>(enc_preset_[ch]);  // preset to counter
         if (v & 0x02) enc_latch_[ch] = static_cast<std::uint32_t>(enc_pos_[ch] - enc_zero_[ch]) & 0xFFFFFFu;
       }
+    } else {  // the preset register, byte by byte through the same pointer as the latch
+      const unsigned b = enc_byte_[ch] % 3;
+      ++enc_byte_[ch];
+      enc_preset_[ch] = (enc_preset_[ch] & ~(0xFFu << (8 * b))) | (static_cast<std::uint32_t>(v) << (8 * b));
     }
     return;
   }
@@ -104,6 +117,7 @@ void CardFakes::out8(ports::Port p, std::uint8_t v) {
 }
 
 void CardFakes::out16(ports::Port p, std::uint16_t v) {
+  if (removed(p)) return void(++unmapped_);
   if (in_region(p, rig::kMioRegion)) {
     switch (p - rig::kMioRegion.base) {
       case 0x00: mio_cmd1_ = v; break;

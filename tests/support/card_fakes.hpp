@@ -40,6 +40,9 @@ class CardFakes final : public ports::PortIo {
   void set_ft_saturated(unsigned axis, bool s);
   void set_ft_fault(bool f) { ft_fault_ = f; }
 
+  // Takes a card out of its slot: its region then reads all ones and ignores writes.
+  void remove_card(const ports::Region& r) { removed_.push_back(r); }
+
   // Extra observation for board-level tests.
   std::uint16_t trc_dac_code(unsigned j) const { return trc_dac_.at(j); }
   std::int32_t ao_code(unsigned ch) const { return ao_code_.at(ch); }
@@ -61,6 +64,7 @@ class CardFakes final : public ports::PortIo {
   std::array<std::int64_t, 2> enc_pos_{}, enc_zero_{};
   std::array<std::uint32_t, 2> enc_latch_{};
   std::array<unsigned, 2> enc_byte_{};
+  std::array<std::uint32_t, 2> enc_preset_{};
   // TRC004
   bool trc_calibrated_ = false, trc_switch_ = true, trc_adc_stuck_ = false;
   std::array<std::int64_t, 6> trc_pos_{}, trc_ref_{};
@@ -74,6 +78,8 @@ class CardFakes final : public ports::PortIo {
   std::uint16_t ft_sat_ = 0;
   bool ft_stuck_ = false, ft_fault_ = false, ft_ready_ = false;
 
+  std::vector<ports::Region> removed_;
+  bool removed(ports::Port p) const;
   std::uint32_t unmapped_ = 0;
 };
 

@@ -34,6 +34,9 @@
 //   void set_ft_stuck(bool);                          the controller never raises ready
 //   void set_ft_saturated(unsigned axis, bool);       gauge saturation flag of an axis
 //   void set_ft_fault(bool);                          the controller reports a fault
+//   // Every card
+//   void remove_card(const exo::ports::Region&);     take the card out of its slot before init:
+//                                                     its region decodes nothing (reads all ones)
 //
 // Use: #include this header in exactly one test .cpp of a binary, then
 //   INSTANTIATE_TYPED_TEST_SUITE_P(MyModel, AtMio16Behaviour, ::testing::Types<MyHarness>);
@@ -64,6 +67,17 @@ inline constexpr double kMioLsbV = 20.0 / 4096.0;  // +-10 V over 12 bits
 
 inline mio::AtMio16 make_mio(mio::Coding coding) {
   return mio::AtMio16(rig::kMioRegion.base, {coding, rig::kMioCodingBitSetForStraight});
+}
+
+// Each driver's init on an empty slot: kNotPresent, counted, not ready afterwards (its reads and
+// writes then return kNotReady).
+template <class H, class D>
+void expect_not_present(H& h, const ports::Region& r, D& d) {
+  h.remove_card(r);
+  EXPECT_EQ(d.init(h.io()), Status::kNotPresent) << r.card;
+  EXPECT_TRUE(d.probe().failed) << r.card;
+  EXPECT_FALSE(d.ready()) << r.card;
+  EXPECT_EQ(d.counters().not_ready, 1u) << r.card;
 }
 
 // ------------------------------------------------------------------ AT-MIO-16
@@ -139,9 +153,15 @@ TYPED_TEST_P(AtMio16Behaviour, ReportsAndCountsOverflow) {
   EXPECT_EQ(adc.read(rig::kMioPsdProximal).status, Status::kOk);
 }
 
+TYPED_TEST_P(AtMio16Behaviour, AnEmptySlotIsNotPresent) {
+  auto adc = make_mio(rig::kMioCoding);
+  expect_not_present(this->h, rig::kMioRegion, adc);
+  EXPECT_EQ(adc.read(rig::kMioPsdProximal).status, Status::kNotReady);
+}
+
 REGISTER_TYPED_TEST_SUITE_P(AtMio16Behaviour, ReadsThePresentedVoltageInBothCodings, GainDividesTheRange,
                             FlagsTheRailsBeyondFullScale, TimesOutWhenTheConverterNeverFinishesAndRecovers,
-                            ReportsAndCountsOverflow);
+                            ReportsAndCountsOverflow, AnEmptySlotIsNotPresent);
 
 // ------------------------------------------------------------------ AT-AO-10
 template <class H>
@@ -197,8 +217,14 @@ TYPED_TEST_P(AtAo10Behaviour, ClampsAndReportsOutOfRange) {
   EXPECT_EQ(dac.counters().out_of_range, 2u);
 }
 
+TYPED_TEST_P(AtAo10Behaviour, AnEmptySlotIsNotPresent) {
+  ao::AtAo10 dac(rig::kAoRegion.base, {rig::kAoCoding});
+  expect_not_present(this->h, rig::kAoRegion, dac);
+  EXPECT_EQ(dac.write_volts(0, 1.0), Status::kNotReady);
+}
+
 REGISTER_TYPED_TEST_SUITE_P(AtAo10Behaviour, InitLeavesEveryDacAtZeroVolts, CodesMapToVoltsBipolarOnEveryChannelIncludingDac0,
-                            CodesMapToVoltsUnipolar, ClampsAndReportsOutOfRange);
+                            CodesMapToVoltsUnipolar, ClampsAndReportsOutOfRange, AnEmptySlotIsNotPresent);
 
 // ------------------------------------------------------------------ Tech-80 5312B
 template <class H>
@@ -237,7 +263,14 @@ TYPED_TEST_P(Tech80Behaviour, UnwrapsPastTheCounterRangeInBothDirections) {
   EXPECT_LT(n, -(std::int64_t{1} << 24));
 }
 
-REGISTER_TYPED_TEST_SUITE_P(Tech80Behaviour, FollowsThePositionFromZeroAtInit, UnwrapsPastTheCounterRangeInBothDirections);
+TYPED_TEST_P(Tech80Behaviour, AnEmptySlotIsNotPresent) {
+  enc::Tech80_5312b e(rig::kEncRegion.base);
+  expect_not_present(this->h, rig::kEncRegion, e);
+  EXPECT_EQ(e.read(0).status, Status::kNotReady);
+}
+
+REGISTER_TYPED_TEST_SUITE_P(Tech80Behaviour, FollowsThePositionFromZeroAtInit, UnwrapsPastTheCounterRangeInBothDirections,
+                            AnEmptySlotIsNotPresent);
 
 // ------------------------------------------------------------------ TRC004
 template <class H>
@@ -325,9 +358,19 @@ TYPED_TEST_P(Trc004Behaviour, AdcReadsVoltsAndTimesOutWhenBusy) {
   EXPECT_EQ(t.read_adc(2).status, Status::kOk);
 }
 
+TYPED_TEST_P(Trc004Behaviour, AnEmptySlotIsNotPresentCalibratedOrNot) {
+  for (const bool calibrated : {false, true}) {
+    TypeParam fresh;  // a rig at power-up for each case
+    fresh.set_calibrated(calibrated);
+    trc::Trc004 t(rig::kTrcRegion.base);
+    expect_not_present(fresh, rig::kTrcRegion, t);
+    EXPECT_EQ(t.set_arm_power(true), Status::kNotReady);
+  }
+}
+
 REGISTER_TYPED_TEST_SUITE_P(Trc004Behaviour, InitLeavesOutputsSafe, UncalibratedCountersStartAtZeroAndUnwrapBothWays,
                             CalibratedArmKeepsItsCount, DacCountsMapToVoltsAndClampAtBothEnds, ArmPowerNeedsEnableAndSwitch,
-                            AdcReadsVoltsAndTimesOutWhenBusy);
+                            AdcReadsVoltsAndTimesOutWhenBusy, AnEmptySlotIsNotPresentCalibratedOrNot);
 
 // ------------------------------------------------------------------ ADAC 5532 + ATI F/T
 template <class H>
@@ -381,6 +424,13 @@ TYPED_TEST_P(AdacFtBehaviour, FlagsSaturationRangeAndFault) {
   EXPECT_EQ(g.init(this->h.io()), Status::kNotReady);
 }
 
-REGISTER_TYPED_TEST_SUITE_P(AdacFtBehaviour, ReadsSixAxesAndBiases, TimesOutWhenNeverReady, FlagsSaturationRangeAndFault);
+TYPED_TEST_P(AdacFtBehaviour, AnEmptySlotIsNotPresent) {
+  ft::Adac5532Ft f(rig::kFtRegion.base);
+  expect_not_present(this->h, rig::kFtRegion, f);
+  EXPECT_EQ(f.read().status, Status::kNotReady);
+}
+
+REGISTER_TYPED_TEST_SUITE_P(AdacFtBehaviour, ReadsSixAxesAndBiases, TimesOutWhenNeverReady, FlagsSaturationRangeAndFault,
+                            AnEmptySlotIsNotPresent);
 
 }  // namespace exo::test::behaviour

@@ -2,6 +2,8 @@
 // the bounded wait, saturation/range/fault handling, bias, and counts at both int16 ends.
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include "firmware/drivers/adac5532_ft/adac5532_ft.hpp"
 #include "tests/support/port_mock.hpp"
 
@@ -13,8 +15,9 @@ using exo::test::ScriptedPortMock;
 constexpr ports::Port kBase = 0x2C0;
 constexpr ports::Port P(unsigned off) { return static_cast<ports::Port>(kBase + off); }
 
+// Release, the probe's status read (ready must be clear), the fault check's status read.
 void expect_init(ScriptedPortMock& m, std::uint16_t status = 0) {
-  m.expect_out16(P(0x00), 0x0000).expect_in16(P(0x00), status);
+  m.expect_out16(P(0x00), 0x0000).expect_in16(P(0x00), status).expect_in16(P(0x00), status);
 }
 void expect_sample(ScriptedPortMock& m, const std::array<std::int16_t, 6>& c, std::uint16_t sample_status = 0,
                    unsigned busy_polls = 0) {
@@ -91,6 +94,18 @@ TEST(AdacFt, FaultAtInitAndDuringRead) {
   Adac5532Ft f(kBase);
   ASSERT_EQ(f.init(m), Status::kOk);
   EXPECT_EQ(f.read().status, Status::kNotReady);
+}
+
+TEST(AdacFt, AnEmptySlotIsNotPresentAndReadyAfterReleaseIsVerifyFailed) {
+  for (const auto& [st, want] : {std::pair<std::uint16_t, Status>{0xFFFF, Status::kNotPresent}, {0x0001, Status::kVerifyFailed}}) {
+    ScriptedPortMock m;
+    m.expect_out16(P(0x00), 0x0000).expect_in16(P(0x00), st);
+    Adac5532Ft f(kBase);
+    EXPECT_EQ(f.init(m), want);
+    EXPECT_FALSE(f.ready());
+    EXPECT_EQ(f.read().status, Status::kNotReady);  // no port touched
+    EXPECT_TRUE(m.verify());
+  }
 }
 
 TEST(AdacFt, BiasIsSubtractedInCounts) {

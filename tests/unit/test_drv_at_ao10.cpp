@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <utility>
 
 #include "firmware/drivers/at_ao10/at_ao10.hpp"
 #include "tests/support/port_mock.hpp"
@@ -23,7 +24,7 @@ void expect_dac(ScriptedPortMock& m, unsigned ch, std::uint16_t word) {
   }
 }
 
-void expect_init(ScriptedPortMock& m, std::uint16_t zero_word) {
+void expect_init(ScriptedPortMock& m, std::uint16_t zero_word, std::uint16_t probe_status = 0x0020) {
   m.expect_out16(P(0x0A), 0x0000)  // CFG1 = 0
       .expect_out8(P(0x09), 0x18)  // 82C53 counter 1 mode 4
       .expect_out8(P(0x06), 0x03)
@@ -35,7 +36,8 @@ void expect_init(ScriptedPortMock& m, std::uint16_t zero_word) {
       .expect_out16(P(0x02), 0x0000)  // INT1 clear
       .expect_out16(P(0x04), 0x0000)  // INT2 clear
       .expect_out16(P(0x00), 0x0000)  // DMA TC clear
-      .expect_out16(P(0x0A), 0x0000); // back to group 1
+      .expect_out16(P(0x0A), 0x0000)  // back to group 1
+      .expect_in16(P(0x0A), probe_status);  // probe: status without TCINT
   for (unsigned ch = 0; ch < kChannels; ++ch) expect_dac(m, ch, zero_word);
 }
 
@@ -45,6 +47,20 @@ TEST(AtAo10, ResetSequenceThenEveryDacToZero) {
   AtAo10 dac(kBase, {Coding::kBipolarTwosComplement});
   EXPECT_EQ(dac.init(m), Status::kOk);
   EXPECT_EQ(dac.writes(), kChannels);
+}
+
+TEST(AtAo10, AMissingOrOddCardStillGetsZeroWrittenAndIsNotReady) {
+  for (const auto& [st, want] : {std::pair<std::uint16_t, Status>{0xFFFF, Status::kNotPresent}, {0x0022, Status::kVerifyFailed}}) {
+    ScriptedPortMock m;
+    expect_init(m, 0x0000, st);  // every DAC still written to 0 V after the failed probe
+    AtAo10 dac(kBase, {Coding::kBipolarTwosComplement});
+    EXPECT_EQ(dac.init(m), want);
+    EXPECT_TRUE(m.verify());
+    EXPECT_FALSE(dac.ready());
+    EXPECT_EQ(dac.probe().read, st);
+    EXPECT_EQ(dac.write_volts(0, 1.0), Status::kNotReady);  // no port touched
+    EXPECT_EQ(dac.counters().total(), 2u);
+  }
 }
 
 TEST(AtAo10, Dac0GoesThroughGroup2AndTheOthersDirect) {

@@ -13,14 +13,43 @@ using exo::test::ScriptedPortMock;
 constexpr ports::Port kBase = 0x220;
 constexpr ports::Port P(Reg r) { return static_cast<ports::Port>(kBase + static_cast<unsigned>(r)); }
 
-void expect_init(ScriptedPortMock& m, std::uint16_t cmd1) {
+void expect_init(ScriptedPortMock& m, std::uint16_t cmd1, std::uint16_t probe_status = 0x0000) {
   m.expect_out16(P(Reg::kCommand1), 0)
       .expect_out16(P(Reg::kCommand2), 0)
       .expect_out16(P(Reg::kMuxGain), 0)
       .expect_out16(P(Reg::kMuxCounter), 0)
       .expect_out16(P(Reg::kAdClear), 0)
       .expect_out16(P(Reg::kInt2Clear), 0)
-      .expect_out16(P(Reg::kCommand1), cmd1);
+      .expect_out16(P(Reg::kCommand1), cmd1)
+      .expect_in16(P(Reg::kStatus), probe_status);  // probe: no data, no error after the clear
+}
+
+TEST(AtMio16, AnEmptySlotIsNotPresentAndStaysNotReady) {
+  ScriptedPortMock m;
+  expect_init(m, 0x0001, 0xFFFF);
+  AtMio16 adc(kBase, {Coding::kStraightBinary, true});
+  EXPECT_EQ(adc.init(m), Status::kNotPresent);
+  EXPECT_FALSE(adc.ready());
+  EXPECT_EQ(adc.probe().read, 0xFFFFu);
+  EXPECT_EQ(adc.probe().mask, 0x2300u);
+  EXPECT_EQ(adc.counters().not_ready, 1u);
+  EXPECT_EQ(adc.read(0).status, Status::kNotReady);  // no port touched (the script is used up)
+  EXPECT_TRUE(m.verify());
+}
+
+TEST(AtMio16, DataOrAnErrorAfterTheClearIsVerifyFailed) {
+  // Other bits (kDaqProg 0x0800, kDaqStopInt 0x4000) are not the probe's business.
+  for (const std::uint16_t st : {0x2000, 0x0200, 0x0100, 0x6B00}) {
+    ScriptedPortMock m;
+    expect_init(m, 0x0001, st);
+    AtMio16 adc(kBase, {Coding::kStraightBinary, true});
+    EXPECT_EQ(adc.init(m), Status::kVerifyFailed) << std::hex << st;
+    EXPECT_EQ(adc.counters().verify_failed, 1u);
+  }
+  ScriptedPortMock m;
+  expect_init(m, 0x0001, 0x4800);
+  AtMio16 adc(kBase, {Coding::kStraightBinary, true});
+  EXPECT_EQ(adc.init(m), Status::kOk);
 }
 
 TEST(AtMio16, InitSequenceSelectsTheCodingBitAsTheBoardSays) {
@@ -49,7 +78,8 @@ TEST(AtMio16, InitTableIsTheInitSequence) {
   const auto t = adc.init_table();
   EXPECT_EQ(t.size(), kInitSteps);
   EXPECT_TRUE(drivers::table_fits(t, kExtent));
-  EXPECT_EQ(t.back(), drivers::RegOp::out16(0x00, 0x0001));
+  EXPECT_EQ(t[kInitSteps - 2], drivers::RegOp::out16(0x00, 0x0001));
+  EXPECT_EQ(t.back(), drivers::RegOp::check16(0x00, 0x2300, 0));  // the probe comes last
 }
 
 TEST(AtMio16, OneConversionExactSequenceStraightBinary) {

@@ -20,11 +20,21 @@ void expect_read(ScriptedPortMock& m, unsigned ch, std::uint32_t v24) {
       .expect_in8(data, static_cast<std::uint8_t>(v24 >> 16));
 }
 
+// The probe after the master reset: 0x5AA53C into the preset register LSB first, preset to
+// counter, latch, and the three bytes back as the card returns them (`back`).
+void expect_probe(ScriptedPortMock& m, unsigned ch, std::uint32_t back = 0x5AA53C, unsigned reads = 3) {
+  const auto ctrl = static_cast<ports::Port>(kBase + 2 * ch + 1), data = static_cast<ports::Port>(kBase + 2 * ch);
+  m.expect_out8(ctrl, 0x01).expect_out8(data, 0x3C).expect_out8(data, 0xA5).expect_out8(data, 0x5A);
+  m.expect_out8(ctrl, 0x08).expect_out8(ctrl, 0x03);
+  for (unsigned b = 0; b < reads; ++b) m.expect_in8(data, static_cast<std::uint8_t>(back >> (8 * b)));
+}
+
 void expect_init(ScriptedPortMock& m, std::uint32_t first0 = 0, std::uint32_t first1 = 0) {
   for (unsigned ch = 0; ch < kChannels; ++ch) {
     const auto ctrl = static_cast<ports::Port>(kBase + 2 * ch + 1);
-    m.expect_out8(ctrl, 0x20)   // master reset
-        .expect_out8(ctrl, 0x48)  // ICR: A/B enabled
+    m.expect_out8(ctrl, 0x20);  // master reset
+    expect_probe(m, ch);
+    m.expect_out8(ctrl, 0x48)  // ICR: A/B enabled
         .expect_out8(ctrl, 0x80)  // OCCR: binary, normal
         .expect_out8(ctrl, 0xC3)  // QR: x4
         .expect_out8(ctrl, 0x15); // reset counter, borrow/carry, byte pointer
@@ -39,6 +49,38 @@ TEST(Tech80_5312b, InitSequencePerChannelThenFirstReading) {
   Tech80_5312b e(kBase);
   EXPECT_EQ(e.init(m), Status::kOk);
   EXPECT_EQ(e.position(0), 0);
+}
+
+TEST(Tech80_5312b, AnEmptySlotIsNotPresentAndTheProbeStopsAtItsFirstRead) {
+  ScriptedPortMock m;
+  m.expect_out8(kBase + 1, 0x20);
+  expect_probe(m, 0, 0xFFFFFF, 1);  // the floating bus: 0xFF where 0x3C was written
+  Tech80_5312b e(kBase);
+  EXPECT_EQ(e.init(m), Status::kNotPresent);
+  EXPECT_TRUE(m.verify());  // nothing after the failed check
+  EXPECT_FALSE(e.ready());
+  EXPECT_TRUE(e.probe().failed);
+  EXPECT_EQ(e.probe().offset, 0u);
+  EXPECT_EQ(e.probe().read, 0xFFu);
+  EXPECT_EQ(e.probe().expected, 0x3Cu);
+  EXPECT_EQ(e.counters().not_ready, 1u);
+  EXPECT_EQ(e.read(0).status, Status::kNotReady);  // and it touches no port afterwards
+}
+
+TEST(Tech80_5312b, AWrongReadBackOnTheSecondChannelIsVerifyFailed) {
+  ScriptedPortMock m;
+  m.expect_out8(kBase + 1, 0x20);
+  expect_probe(m, 0);
+  for (const std::uint8_t c : {0x48, 0x80, 0xC3, 0x15}) m.expect_out8(kBase + 1, c);
+  m.expect_out8(kBase + 3, 0x20);
+  expect_probe(m, 1, 0x5AA43C, 2);  // a stuck data bit in the middle byte
+  Tech80_5312b e(kBase);
+  EXPECT_EQ(e.init(m), Status::kVerifyFailed);
+  EXPECT_TRUE(m.verify());
+  EXPECT_EQ(e.probe().offset, 2u);
+  EXPECT_EQ(e.probe().read, 0xA4u);
+  EXPECT_EQ(e.probe().expected, 0xA5u);
+  EXPECT_EQ(e.counters().verify_failed, 1u);
 }
 
 TEST(Tech80_5312b, ReadIsLsbFirstAndSignExtendedFromBit23) {

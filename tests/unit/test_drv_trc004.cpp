@@ -16,10 +16,14 @@ constexpr ports::Port P(unsigned off) { return static_cast<ports::Port>(kBase + 
 void expect_init(ScriptedPortMock& m, bool calibrated, const std::array<std::uint16_t, 6>& first = {}) {
   m.expect_out16(P(0x2E), 0x0000);  // discrete: arm power off, index arms off
   for (unsigned j = 0; j < 6; ++j) m.expect_out16(P(0x30 + 2 * j), 0x0800);
+  m.expect_in16(P(0x0C), calibrated ? 0x0040 : 0x0000);  // probe: no ADC busy
   m.expect_in16(P(0x0C), calibrated ? 0x0040 : 0x0000);
   if (calibrated) {
     m.expect_out16(P(0x2E), 0x0040);
   } else {
+    // Probe: the presets read back (high byte), arm moving by a few counts meanwhile; then 0.
+    for (unsigned j = 0; j < 6; ++j) m.expect_out16(P(0x20 + 2 * j), 0xA580);
+    for (unsigned j = 0; j < 6; ++j) m.expect_in16(P(0x10 + 2 * j), static_cast<std::uint16_t>(0xA580 + 40 * j - 100));
     for (unsigned j = 0; j < 6; ++j) m.expect_out16(P(0x20 + 2 * j), 0x0000);
   }
   for (unsigned j = 0; j < 6; ++j) m.expect_in16(P(0x10 + 2 * j), first[j]);
@@ -36,6 +40,37 @@ TEST(Trc004, InitUncalibratedPresetsEncoders) {
   EXPECT_EQ(t.init(m), Status::kOk);
   EXPECT_FALSE(t.calibrated_at_init());
   EXPECT_EQ(t.discrete(), 0u);
+}
+
+TEST(Trc004, AnEmptySlotIsNotPresentAfterTheSafeOutputs) {
+  ScriptedPortMock m;
+  m.expect_out16(P(0x2E), 0x0000);
+  for (unsigned j = 0; j < 6; ++j) m.expect_out16(P(0x30 + 2 * j), 0x0800);
+  m.expect_in16(P(0x0C), 0xFFFF);  // floating: "ADC busy" with no conversion started
+  Trc004 t(kBase);
+  EXPECT_EQ(t.init(m), Status::kNotPresent);
+  EXPECT_TRUE(m.verify());
+  EXPECT_FALSE(t.ready());
+  EXPECT_EQ(t.probe().offset, 0x0Cu);
+  EXPECT_EQ(t.probe().mask, 0x4000u);
+  EXPECT_EQ(t.set_arm_power(true), Status::kNotReady);  // touches no port
+}
+
+TEST(Trc004, UncalibratedPresetsThatDoNotReadBackAreVerifyFailedAndStillZeroed) {
+  ScriptedPortMock m;
+  m.expect_out16(P(0x2E), 0x0000);
+  for (unsigned j = 0; j < 6; ++j) m.expect_out16(P(0x30 + 2 * j), 0x0800);
+  m.expect_in16(P(0x0C), 0).expect_in16(P(0x0C), 0);
+  for (unsigned j = 0; j < 6; ++j) m.expect_out16(P(0x20 + 2 * j), 0xA580);
+  for (unsigned j = 0; j < 3; ++j) m.expect_in16(P(0x10 + 2 * j), 0xA580);
+  m.expect_in16(P(0x16), 0x2580);  // joint 3's counter does not take its preset (high byte 0x25)
+  for (unsigned j = 0; j < 6; ++j) m.expect_out16(P(0x20 + 2 * j), 0x0000);
+  Trc004 t(kBase);
+  EXPECT_EQ(t.init(m), Status::kVerifyFailed);
+  EXPECT_TRUE(m.verify());
+  EXPECT_EQ(t.probe().offset, 0x16u);
+  EXPECT_EQ(t.probe().read, 0x2580u);
+  EXPECT_EQ(t.counters().verify_failed, 1u);
 }
 
 TEST(Trc004, InitCalibratedKeepsMarkerAndCounts) {

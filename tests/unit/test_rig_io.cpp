@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <numbers>
 
 #include "firmware/app/rig_io.hpp"
@@ -42,23 +44,32 @@ void expect_rig_init(ScriptedPortMock& m) {
   m.expect_out16(ao(0x0A), 0).expect_out8(ao(0x09), 0x18).expect_out8(ao(0x06), 0x03).expect_out8(ao(0x09), 0x58);
   m.expect_out16(ao(0x02), 0).expect_out16(ao(0x04), 0).expect_in16(ao(0x0C), 0).expect_out16(ao(0x0A), 0x0080);
   m.expect_out16(ao(0x02), 0).expect_out16(ao(0x04), 0).expect_out16(ao(0x00), 0).expect_out16(ao(0x0A), 0);
+  m.expect_in16(ao(0x0A), 0x0020);  // probe: no TCINT (FIFO empty)
   for (unsigned ch = 0; ch < 10; ++ch) ao_dac(m, ch, 0);
-  // TRC004: arm power off, DACs at 0x800, uncalibrated -> presets, unwrap origin.
+  // TRC004: arm power off, DACs at 0x800, probe (no ADC busy), uncalibrated -> the probe's
+  // presets read back, presets to 0, unwrap origin.
   m.expect_out16(trc(0x2E), 0);
   for (unsigned j = 0; j < 6; ++j) m.expect_out16(trc(0x30 + 2 * j), 0x0800);
-  m.expect_in16(trc(0x0C), 0);
+  m.expect_in16(trc(0x0C), 0).expect_in16(trc(0x0C), 0);
+  for (unsigned j = 0; j < 6; ++j) m.expect_out16(trc(0x20 + 2 * j), 0xA580);
+  for (unsigned j = 0; j < 6; ++j) m.expect_in16(trc(0x10 + 2 * j), 0xA580);
   for (unsigned j = 0; j < 6; ++j) m.expect_out16(trc(0x20 + 2 * j), 0);
   for (unsigned j = 0; j < 6; ++j) m.expect_in16(trc(0x10 + 2 * j), 0);
-  // AT-MIO-16: straight binary through command register 1 bit 0.
+  // AT-MIO-16: straight binary through command register 1 bit 0, then the probe's status read.
   for (const unsigned off : {0x00u, 0x02u, 0x06u, 0x04u, 0x0Cu, 0x14u}) m.expect_out16(mio(off), 0);
-  m.expect_out16(mio(0x00), 0x0001);
-  // 5312B: both channels, then the first readings.
-  for (unsigned ch = 0; ch < 2; ++ch)
-    for (const std::uint8_t c : {0x20, 0x48, 0x80, 0xC3, 0x15}) m.expect_out8(enc(2 * ch + 1), c);
+  m.expect_out16(mio(0x00), 0x0001).expect_in16(mio(0x00), 0);
+  // 5312B: both channels (the probe's pattern through preset, counter and latch after the master
+  // reset), then the first readings.
+  for (unsigned ch = 0; ch < 2; ++ch) {
+    const auto c = enc(2 * ch + 1), d = enc(2 * ch);
+    m.expect_out8(c, 0x20).expect_out8(c, 0x01).expect_out8(d, 0x3C).expect_out8(d, 0xA5).expect_out8(d, 0x5A);
+    m.expect_out8(c, 0x08).expect_out8(c, 0x03).expect_in8(d, 0x3C).expect_in8(d, 0xA5).expect_in8(d, 0x5A);
+    for (const std::uint8_t v : {0x48, 0x80, 0xC3, 0x15}) m.expect_out8(c, v);
+  }
   enc_read(m, 0, 0);
   enc_read(m, 1, 0);
-  // ADAC 5532: release, status.
-  m.expect_out16(ft(0x00), 0).expect_in16(ft(0x00), 0);
+  // ADAC 5532: release, probe (not ready), status (no fault).
+  m.expect_out16(ft(0x00), 0).expect_in16(ft(0x00), 0).expect_in16(ft(0x00), 0);
 }
 
 TEST(RigIo, OneTickReadsEveryChannelAndWritesEveryOutput) {
@@ -193,6 +204,55 @@ TEST(RigIo, DriverErrorsAreCountedAndMarkTheFrame) {
   EXPECT_FALSE(s.ft_valid);
   EXPECT_EQ(rio.counters().read_errors, 4u);
   EXPECT_EQ(rio.driver_errors(), 4u);
+}
+
+// Each card taken out in turn (the fakes float its region high): init names that card and only
+// it, returns kNotPresent, and every card still present is left with its outputs safe.
+TEST(RigIo, AMissingCardIsNamedAndTheOthersStillComeUpSafe) {
+  for (const ports::Region& gone : rig::kRegions) {
+    exo::test::CardFakes f;
+    f.remove_card(gone);
+    std::FILE* err = std::tmpfile();
+    ASSERT_NE(err, nullptr);
+    RigIo rio;
+    EXPECT_EQ(rio.init(f, err), Status::kNotPresent) << gone.card;
+    EXPECT_FALSE(rio.ready());
+    std::rewind(err);
+    char line[400] = {};
+    ASSERT_NE(std::fgets(line, sizeof line, err), nullptr);
+    EXPECT_NE(std::strstr(line, gone.card), nullptr) << line;
+    EXPECT_NE(std::strstr(line, "no card answers"), nullptr) << line;
+    EXPECT_EQ(std::fgets(line, sizeof line, err), nullptr) << "a second line: " << line;  // only that card
+    std::fclose(err);
+    // The cards still present answered their probes and hold safe outputs.
+    EXPECT_EQ(rio.ao.ready(), gone.base != rig::kAoRegion.base) << gone.card;
+    EXPECT_EQ(rio.trc.ready(), gone.base != rig::kTrcRegion.base) << gone.card;
+    EXPECT_EQ(rio.mio.ready(), gone.base != rig::kMioRegion.base) << gone.card;
+    EXPECT_EQ(rio.enc.ready(), gone.base != rig::kEncRegion.base) << gone.card;
+    EXPECT_EQ(rio.ft.ready(), gone.base != rig::kFtRegion.base) << gone.card;
+    EXPECT_FALSE(f.arm_power_enabled());
+    for (unsigned j = 0; j < 6; ++j) EXPECT_EQ(f.trc_dac_code(j), 0x800) << gone.card;
+    for (unsigned ch = 0; ch < 10; ++ch) EXPECT_EQ(f.ao_code(ch), 0) << gone.card;
+  }
+}
+
+TEST(RigIo, TwoMissingCardsAreBothNamed) {
+  exo::test::CardFakes f;
+  f.remove_card(rig::kMioRegion);
+  f.remove_card(rig::kFtRegion);
+  std::FILE* err = std::tmpfile();
+  ASSERT_NE(err, nullptr);
+  RigIo rio;
+  EXPECT_EQ(rio.init(f, err), Status::kNotPresent);
+  std::rewind(err);
+  char a[400] = {}, b[400] = {};
+  ASSERT_NE(std::fgets(a, sizeof a, err), nullptr);
+  ASSERT_NE(std::fgets(b, sizeof b, err), nullptr);
+  std::fclose(err);
+  EXPECT_NE(std::strstr(a, rig::kMioRegion.card), nullptr) << a;
+  EXPECT_NE(std::strstr(a, "0x220-0x23f"), nullptr) << a;
+  EXPECT_NE(std::strstr(a, "read 0xffff"), nullptr) << a;
+  EXPECT_NE(std::strstr(b, rig::kFtRegion.card), nullptr) << b;
 }
 
 TEST(RigIo, NotInitialisedTouchesNoPort) {

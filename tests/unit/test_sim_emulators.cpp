@@ -66,6 +66,10 @@ class EmulatorHarness {
     sig_.ft_sat = static_cast<std::uint16_t>(s ? (sig_.ft_sat | bit) : (sig_.ft_sat & ~bit));
   }
   void set_ft_fault(bool f) { sig_.ft_fault_on = f; }
+  void remove_card(const ports::Region& r) {
+    for (std::size_t i = 0; i < rig::kRegions.size(); ++i)
+      if (rig::kRegions[i].base == r.base) bus_.removed |= 1u << i;
+  }
 
   CardBus& bus() { return bus_; }
   BenchSignals& sig() { return sig_; }

@@ -1,6 +1,7 @@
 #include "boards/sim/emu/cards.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "firmware/rig/rig.hpp"
 
@@ -346,12 +347,39 @@ void FtEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardS
 }
 
 // ================================================================ the bus
+static_assert(kCardIds.size() == rig::kRegions.size());
+namespace {
+// Indices into rig::kRegions (and bits of CardBus::removed).
+enum Card : int { kNone = -1, kMio = 0, kAo, kEnc, kTrc, kFt };
+static_assert(rig::kRegions[kMio].base == rig::kMioRegion.base && rig::kRegions[kAo].base == rig::kAoRegion.base &&
+              rig::kRegions[kEnc].base == rig::kEncRegion.base && rig::kRegions[kTrc].base == rig::kTrcRegion.base &&
+              rig::kRegions[kFt].base == rig::kFtRegion.base);
+}  // namespace
+
+std::uint32_t card_bit(const char* id) {
+  for (std::size_t i = 0; i < kCardIds.size(); ++i)
+    if (std::strcmp(id, kCardIds[i]) == 0) return 1u << i;
+  return 0;
+}
+
+int CardBus::decoded(ports::Port p, std::uint16_t& off) const {
+  for (std::size_t i = 0; i < rig::kRegions.size(); ++i) {
+    if (!in_region(p, rig::kRegions[i])) continue;
+    if ((removed >> i) & 1u) return kNone;
+    off = static_cast<std::uint16_t>(p - rig::kRegions[i].base);
+    return static_cast<int>(i);
+  }
+  return kNone;
+}
+
 std::uint8_t CardBus::in8(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
-  if (in_region(p, rig::kEncRegion)) return enc.read8(static_cast<std::uint16_t>(p - rig::kEncRegion.base), *sig_);
-  if (in_region(p, rig::kAoRegion)) return 0;
-  if (in_region(p, rig::kMioRegion)) return static_cast<std::uint8_t>(mio.read(static_cast<std::uint16_t>(p - rig::kMioRegion.base), clock));
+  std::uint16_t off = 0;
+  const int r = decoded(p, off);
+  if (r == kEnc) return enc.read8(off, *sig_);
+  if (r == kAo) return 0;
+  if (r == kMio) return static_cast<std::uint8_t>(mio.read(off, clock));
   ++unmapped_;
   return 0xFF;  // nothing decodes the address: the ISA bus floats high
 }
@@ -359,13 +387,13 @@ std::uint8_t CardBus::in8(ports::Port p) {
 std::uint16_t CardBus::in16(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
-  if (in_region(p, rig::kMioRegion)) return mio.read(static_cast<std::uint16_t>(p - rig::kMioRegion.base), clock);
-  if (in_region(p, rig::kAoRegion)) return ao.read(static_cast<std::uint16_t>(p - rig::kAoRegion.base));
-  if (in_region(p, rig::kTrcRegion)) return trc.read(static_cast<std::uint16_t>(p - rig::kTrcRegion.base), clock, *sig_);
-  if (in_region(p, rig::kFtRegion)) return ft.read(static_cast<std::uint16_t>(p - rig::kFtRegion.base), clock, *sig_);
-  if (in_region(p, rig::kEncRegion)) {  // an 8-bit card: the low byte only
-    return static_cast<std::uint16_t>(0xFF00u | enc.read8(static_cast<std::uint16_t>(p - rig::kEncRegion.base), *sig_));
-  }
+  std::uint16_t off = 0;
+  const int r = decoded(p, off);
+  if (r == kMio) return mio.read(off, clock);
+  if (r == kAo) return ao.read(off);
+  if (r == kTrc) return trc.read(off, clock, *sig_);
+  if (r == kFt) return ft.read(off, clock, *sig_);
+  if (r == kEnc) return static_cast<std::uint16_t>(0xFF00u | enc.read8(off, *sig_));  // 8-bit card: low byte only
   ++unmapped_;
   return 0xFFFF;
 }
@@ -373,18 +401,22 @@ std::uint16_t CardBus::in16(ports::Port p) {
 void CardBus::out8(ports::Port p, std::uint8_t v) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
-  if (in_region(p, rig::kEncRegion)) return enc.write8(static_cast<std::uint16_t>(p - rig::kEncRegion.base), v, *sig_);
-  if (in_region(p, rig::kAoRegion)) return ao.write8(static_cast<std::uint16_t>(p - rig::kAoRegion.base), v);
+  std::uint16_t off = 0;
+  const int r = decoded(p, off);
+  if (r == kEnc) return enc.write8(off, v, *sig_);
+  if (r == kAo) return ao.write8(off, v);
   ++unmapped_;
 }
 
 void CardBus::out16(ports::Port p, std::uint16_t v) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
-  if (in_region(p, rig::kMioRegion)) return mio.write(static_cast<std::uint16_t>(p - rig::kMioRegion.base), v, clock, *sig_);
-  if (in_region(p, rig::kAoRegion)) return ao.write(static_cast<std::uint16_t>(p - rig::kAoRegion.base), v, *sig_);
-  if (in_region(p, rig::kTrcRegion)) return trc.write(static_cast<std::uint16_t>(p - rig::kTrcRegion.base), v, clock, *sig_);
-  if (in_region(p, rig::kFtRegion)) return ft.write(static_cast<std::uint16_t>(p - rig::kFtRegion.base), v, clock, *sig_);
+  std::uint16_t off = 0;
+  const int r = decoded(p, off);
+  if (r == kMio) return mio.write(off, v, clock, *sig_);
+  if (r == kAo) return ao.write(off, v, *sig_);
+  if (r == kTrc) return trc.write(off, v, clock, *sig_);
+  if (r == kFt) return ft.write(off, v, clock, *sig_);
   ++unmapped_;
 }
 

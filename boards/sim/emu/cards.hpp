@@ -151,6 +151,12 @@ class FtEmu {
 };
 
 // ---------------------------------------------------------------- the bus
+// The cards by the names a scenario and --remove-card use (the driver folders), in the order of
+// rig::kRegions: bit i of CardBus::removed is card i.
+inline constexpr std::array<const char*, 5> kCardIds{"at_mio16", "at_ao10", "tech80_5312b", "trc004", "adac5532_ft"};
+// The bit of the card named `id`, 0 for an unknown name.
+std::uint32_t card_bit(const char* id);
+
 class CardBus final : public ports::PortIo {
  public:
   explicit CardBus(CardSignals& sig) : sig_(&sig) {}
@@ -162,6 +168,9 @@ class CardBus final : public ports::PortIo {
   void out16(ports::Port port, std::uint16_t value) override;
 
   BusClock clock{};
+  // Cards taken out of their slots (bits as kCardIds): their region decodes nothing, reads
+  // float high (0xFF / 0xFFFF) and writes are lost, as on an empty ISA slot.
+  std::uint32_t removed = 0;
   MioEmu mio{};
   AoEmu ao{};
   EncEmu enc{};
@@ -171,6 +180,9 @@ class CardBus final : public ports::PortIo {
   std::uint32_t unmapped() const { return unmapped_; }
 
  private:
+  // The index in rig::kRegions of the card in its slot that decodes p (its offset in `off`),
+  // or -1: nothing decodes p.
+  int decoded(ports::Port p, std::uint16_t& off) const;
   CardSignals* sig_;
   std::uint64_t accesses_ = 0;
   std::uint32_t unmapped_ = 0;

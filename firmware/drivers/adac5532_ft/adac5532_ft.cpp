@@ -3,8 +3,10 @@
 namespace exo::drivers::adac5532_ft {
 
 Status Adac5532Ft::init(ports::PortIo& io) {
-  io_ = &io;
-  (void)run_table(io, base_, kInitTable);
+  io_ = nullptr;
+  probe_ = {};
+  if (const Status s = run_table(io, base_, kInitTable, &probe_); s != Status::kOk) return counters_.note(s);
+  io_ = &io;  // a card that answers: reads may follow even after a controller fault
   const std::uint16_t st = io.in16(port(u16(Reg::kStatus)));
   if ((st & u16(StatusBit::kFault)) != 0) return counters_.note(Status::kNotReady);
   return Status::kOk;

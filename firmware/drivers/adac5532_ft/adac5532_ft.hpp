@@ -19,14 +19,18 @@ struct FtSample {
   bool saturated = false;  // a gauge saturated: the reading is not trustworthy
 };
 
-// Init: release any pending request; init then reads the status for a controller fault.
-inline constexpr std::array<RegOp, 1> kInitTable{RegOp::out16(u16(Reg::kControl), 0)};
+// Init: release any pending request, then the probe: released, the controller cannot show
+// ready [A: the handshake above]; an empty slot reads 0xFFFF, ready set. Init then reads the
+// status for a controller fault. Neither card has a documented ID register.
+inline constexpr std::array<RegOp, 2> kInitTable{RegOp::out16(u16(Reg::kControl), 0),
+                                                 RegOp::check16(u16(Reg::kStatus), u16(StatusBit::kReady), 0)};
 
 class Adac5532Ft {
  public:
   constexpr explicit Adac5532Ft(ports::Port base) : base_(base) {}
 
-  // Releases the handshake and checks the controller reports no fault.
+  // Releases the handshake, probes, checks the controller reports no fault. kNotPresent /
+  // kVerifyFailed (probe), kNotReady (controller fault): not ready.
   Status init(ports::PortIo& io);
   // One sample. kTimeout: never ready; kNotReady: controller fault; kOverflow: a gauge
   // saturated (sample still returned, flagged); kOutOfRange: a word beyond kMaxValidCounts.
@@ -39,12 +43,14 @@ class Adac5532Ft {
   const std::array<std::int16_t, kAxes>& bias_counts() const { return bias_; }
   std::uint32_t samples() const { return samples_; }
   bool ready() const { return io_ != nullptr; }
+  const CheckFailure& probe() const { return probe_; }
 
  private:
   ports::Port port(std::uint16_t off) const { return static_cast<ports::Port>(base_ + off); }
 
   ports::Port base_;
   ports::PortIo* io_ = nullptr;
+  CheckFailure probe_{};
   std::array<std::int16_t, kAxes> bias_{};
   DriverCounters counters_{};
   std::uint32_t samples_ = 0;

@@ -4,9 +4,15 @@ namespace exo::drivers::at_ao10 {
 
 Status AtAo10::init(ports::PortIo& io) {
   io_ = &io;
-  (void)run_table(io, base_, kResetTable);
+  probe_ = {};
+  const Status probe = run_table(io, base_, kResetTable, &probe_);
   cfg1_ = 0;
-  return write_all_zero();
+  const Status zero = write_all_zero();
+  if (probe != Status::kOk) {
+    io_ = nullptr;
+    return counters_.note(probe);
+  }
+  return zero;
 }
 
 Status AtAo10::write_code(unsigned channel, std::int32_t code) {

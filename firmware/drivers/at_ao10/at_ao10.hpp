@@ -16,7 +16,8 @@ struct Config {
 };
 
 // Reset sequence (comedi atao_reset, "the reset sequence described in the manual").
-inline constexpr std::array<RegOp, 12> kResetTable{
+// Then the probe (kProbeClearMask).
+inline constexpr std::array<RegOp, 13> kResetTable{
     RegOp::out16(u16(Reg::kCfg1), 0),
     RegOp::out8(u16(Reg::kTimerCommand), u8(TimerWord::kCounter1Mode4)),
     RegOp::out8(u16(Reg::kTimerCounter1), u8(TimerWord::kCounter1Load)),
@@ -29,6 +30,7 @@ inline constexpr std::array<RegOp, 12> kResetTable{
     RegOp::out16(u16(Reg::kInt2Clear), 0),
     RegOp::out16(u16(Reg::kDmaTcClear), 0),
     RegOp::out16(u16(Reg::kCfg1), 0),
+    RegOp::check16(u16(Reg::kStatus), kProbeClearMask, 0),
 };
 static_assert(table_fits(kResetTable, kExtent));
 
@@ -36,7 +38,8 @@ class AtAo10 {
  public:
   constexpr AtAo10(ports::Port base, Config cfg) : base_(base), cfg_(cfg) {}
 
-  // Reset sequence, then every DAC to 0 V.
+  // Reset sequence and probe, then every DAC to 0 V (also when the probe failed: a card that
+  // answers oddly still gets safe outputs). kNotPresent / kVerifyFailed leave it not ready.
   Status init(ports::PortIo& io);
   // Writes a code in the coding's range (bipolar -2048..2047, unipolar 0..4095).
   Status write_code(unsigned channel, std::int32_t code);
@@ -70,12 +73,14 @@ class AtAo10 {
   std::uint32_t writes() const { return writes_; }
   Coding coding() const { return cfg_.coding; }
   bool ready() const { return io_ != nullptr; }
+  const CheckFailure& probe() const { return probe_; }
 
  private:
   ports::Port port(std::uint16_t off) const { return static_cast<ports::Port>(base_ + off); }
 
   ports::Port base_;
   Config cfg_;
+  CheckFailure probe_{};
   ports::PortIo* io_ = nullptr;
   std::uint16_t cfg1_ = 0;  // shadow of the write-only CFG1
   std::array<std::int32_t, kChannels> last_code_{};

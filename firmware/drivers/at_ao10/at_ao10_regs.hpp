@@ -62,6 +62,12 @@ enum class StatusBit : std::uint16_t {
   kFifoHalf = 0x0040,   // FH
 };
 
+// Probe: the reset sequence clears the DMA terminal-count flag (group 2, DMA TC clear) and DMA
+// stays off (CFG1 = 0), so the status cannot show TCINT afterwards; an empty slot reads 0xFFFF.
+// That the flag reads 0 with DMA off is our reading of comedi's register list [A]. The card has
+// no ID register (comedi probes none).
+inline constexpr std::uint16_t kProbeClearMask = 0x0002;  // StatusBit::kTcInt
+
 // 82C53 control words of the reset sequence: counter 1 then counter 2 into mode 4
 // (software-triggered strobe), LSB-only access, with counter 1 loaded with 3.
 enum class TimerWord : std::uint8_t {

@@ -3,9 +3,11 @@
 namespace exo::drivers::at_mio16 {
 
 Status AtMio16::init(ports::PortIo& io) {
-  io_ = &io;
   const auto table = init_table();
-  return run_table(io, base_, table);
+  probe_ = {};
+  const Status s = run_table(io, base_, table, &probe_);
+  io_ = s == Status::kOk ? &io : nullptr;
+  return counters_.note(s);
 }
 
 Result<Sample> AtMio16::read(unsigned channel, unsigned gain_index) {

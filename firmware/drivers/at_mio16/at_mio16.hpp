@@ -25,13 +25,15 @@ struct Sample {
   bool at_rail = false;     // the converter sat at either end of its range
 };
 
-inline constexpr std::size_t kInitSteps = 7;
+inline constexpr std::size_t kInitSteps = 8;
 
 class AtMio16 {
  public:
   constexpr AtMio16(ports::Port base, Config cfg) : base_(base), cfg_(cfg) {}
 
-  // Resets the card (command registers, mux/gain, FIFO, interrupt) and selects the coding.
+  // Resets the card (command registers, mux/gain, FIFO, interrupt), selects the coding and
+  // probes it (kProbeClearMask): kNotPresent when nothing answers, kVerifyFailed when the
+  // status shows data or an error after the clear. On failure the driver stays not ready.
   Status init(ports::PortIo& io);
   // One polled conversion of `channel` at gain index `gain_index`.
   Result<Sample> read(unsigned channel, unsigned gain_index = 0);
@@ -44,7 +46,8 @@ class AtMio16 {
             RegOp::out16(u16(Reg::kMuxCounter), 0),
             RegOp::out16(u16(Reg::kAdClear), 0),
             RegOp::out16(u16(Reg::kInt2Clear), 0),
-            RegOp::out16(u16(Reg::kCommand1), command1())};
+            RegOp::out16(u16(Reg::kCommand1), command1()),
+            RegOp::check16(u16(Reg::kStatus), kProbeClearMask, 0)};
   }
   constexpr std::uint16_t command1() const {
     const bool straight = cfg_.coding == Coding::kStraightBinary;
@@ -67,6 +70,8 @@ class AtMio16 {
   std::uint32_t conversions() const { return conversions_; }
   bool ready() const { return io_ != nullptr; }
   ports::Port base() const { return base_; }
+  // The check that failed at init (failed == false when init passed).
+  const CheckFailure& probe() const { return probe_; }
 
  private:
   ports::Port port(Reg r) const { return static_cast<ports::Port>(base_ + u16(r)); }
@@ -75,6 +80,7 @@ class AtMio16 {
   Config cfg_;
   ports::PortIo* io_ = nullptr;
   DriverCounters counters_{};
+  CheckFailure probe_{};
   std::uint32_t conversions_ = 0;
 };
 

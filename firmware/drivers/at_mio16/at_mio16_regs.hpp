@@ -63,6 +63,11 @@ enum class StatusBit : std::uint16_t {
 };
 inline constexpr std::uint16_t kStatusErrorMask = 0x0300;  // kAdOverrun | kAdOverflow
 
+// Probe: after the A/D clear of init (comedi: it empties the FIFO and clears the error flags)
+// and before any conversion, the status can show neither data nor an error. An empty slot
+// reads 0xFFFF, every one of these bits set. The card has no ID register (comedi probes none).
+inline constexpr std::uint16_t kProbeClearMask = 0x2300;  // kConvAvail | kAdOverflow | kAdOverrun
+
 // Mux/gain register fields.
 enum class MuxGain : std::uint16_t {
   kChannelMask = 0x000F,  // bits 3:0

@@ -3,8 +3,13 @@
 namespace exo::drivers::tech80_5312b {
 
 Status Tech80_5312b::init(ports::PortIo& io) {
+  probe_ = {};
+  const Status probe = run_table(io, base_, init_table(), &probe_);
+  if (probe != Status::kOk) {
+    io_ = nullptr;
+    return counters_.note(probe);
+  }
   io_ = &io;
-  (void)run_table(io, base_, init_table());
   for (unsigned ch = 0; ch < kChannels; ++ch) {
     const auto r = read_raw(ch);
     if (!r.ok()) return r.status;

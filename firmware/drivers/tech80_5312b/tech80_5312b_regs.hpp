@@ -66,6 +66,12 @@ enum class Osr : std::uint8_t {
   kUp = 0x10,
 };
 
+// Probe [A]: with the inputs still disabled after the master reset, a pattern written to the
+// preset register (3 bytes, LSB first), moved to the counter and latched must read back from the
+// output latch byte for byte (the LS7166 data sheet's PR -> CNTR -> OL path). No byte of it is
+// 0xFF, what an empty slot reads. The card has no documented ID register.
+inline constexpr std::uint32_t kProbePattern = 0x5AA53C;
+
 // The command bytes the driver writes, composed once.
 inline constexpr std::uint8_t kCmdMasterReset = static_cast<std::uint8_t>(Select::kMcr) | static_cast<std::uint8_t>(Mcr::kMasterReset);
 inline constexpr std::uint8_t kCmdInputAB = static_cast<std::uint8_t>(Select::kIcr) | static_cast<std::uint8_t>(Icr::kEnableAB);
@@ -75,6 +81,8 @@ inline constexpr std::uint8_t kCmdResetCounter = static_cast<std::uint8_t>(Selec
                                                  static_cast<std::uint8_t>(Mcr::kResetCounter) |
                                                  static_cast<std::uint8_t>(Mcr::kResetBorrowCarry) |
                                                  static_cast<std::uint8_t>(Mcr::kResetAddress);
+inline constexpr std::uint8_t kCmdResetAddress = static_cast<std::uint8_t>(Select::kMcr) | static_cast<std::uint8_t>(Mcr::kResetAddress);
+inline constexpr std::uint8_t kCmdPresetToCounter = static_cast<std::uint8_t>(Select::kMcr) | static_cast<std::uint8_t>(Mcr::kPresetToCounter);
 inline constexpr std::uint8_t kCmdLatch = static_cast<std::uint8_t>(Select::kMcr) |
                                           static_cast<std::uint8_t>(Mcr::kResetAddress) |
                                           static_cast<std::uint8_t>(Mcr::kLatchCounter);

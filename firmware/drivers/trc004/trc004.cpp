@@ -3,17 +3,24 @@
 namespace exo::drivers::trc004 {
 
 Status Trc004::init(ports::PortIo& io) {
-  io_ = &io;
-  (void)run_table(io, base_, init_head_table());
+  io_ = nullptr;
+  probe_ = {};
   discrete_ = 0;
   dac_.fill(kDacZero);
+  if (const Status s = run_table(io, base_, init_head_table(), &probe_); s != Status::kOk) return counters_.note(s);
   const std::uint16_t st = io.in16(port(u16(Reg::kStatus)));
   calibrated_ = (st & u16(StatusBit::kCalibrated)) != 0;
   if (calibrated_) {
-    write_discrete(u16(Discrete::kCalibrated));  // keep the calibration marker
+    io.out16(port(u16(Reg::kDiscrete)), u16(Discrete::kCalibrated));  // keep the calibration marker
+    discrete_ = u16(Discrete::kCalibrated);
   } else {
-    (void)run_table(io, base_, preset_zero_table());
+    const Status s = run_table(io, base_, preset_probe_table(), &probe_);
+    // Presets to 0 also after a failed read-back: the counters then start where ROBOT.C's do.
+    const Status zero = run_table(io, base_, preset_zero_table());
+    if (s != Status::kOk) return counters_.note(s);
+    if (zero != Status::kOk) return counters_.note(zero);
   }
+  io_ = &io;
   for (unsigned j = 0; j < kJoints; ++j) {
     last_[j] = io.in16(port(count_offset(j)));
     pos_[j] = static_cast<std::int16_t>(last_[j]);
@@ -62,8 +69,12 @@ Status Trc004::write_dac(unsigned joint, std::int32_t offset_counts) {
 
 Status Trc004::write_all_zero() {
   if (io_ == nullptr) return counters_.note(Status::kNotReady);
-  for (unsigned j = 0; j < kJoints; ++j) (void)write_dac(j, 0);
-  return Status::kOk;
+  Status first = Status::kOk;
+  for (unsigned j = 0; j < kJoints; ++j) {
+    const Status s = write_dac(j, 0);  // 0 counts cannot clamp: kOk, kept general anyway
+    if (first == Status::kOk) first = s;
+  }
+  return first;
 }
 
 Status Trc004::set_arm_power(bool enable) {

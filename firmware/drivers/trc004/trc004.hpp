@@ -13,11 +13,22 @@
 
 namespace exo::drivers::trc004 {
 
-// Fixed head of init: arm power off and index arming off first (safety), every DAC to 0 V.
-constexpr std::array<RegOp, 1 + kJoints> init_head_table() {
-  std::array<RegOp, 1 + kJoints> t{};
+// Fixed head of init: arm power off and index arming off first (safety), every DAC to 0 V, then
+// the probe's first check (no ADC busy).
+constexpr std::array<RegOp, 2 + kJoints> init_head_table() {
+  std::array<RegOp, 2 + kJoints> t{};
   t[0] = RegOp::out16(u16(Reg::kDiscrete), 0);
   for (unsigned j = 0; j < kJoints; ++j) t[1 + j] = RegOp::out16(dac_offset(j), kDacZero);
+  t[1 + kJoints] = RegOp::check16(u16(Reg::kStatus), u16(StatusBit::kAdcBusy), 0);
+  return t;
+}
+// Uncalibrated arm only: every encoder preset to kProbePreset, then each count read back.
+constexpr std::array<RegOp, 2 * kJoints> preset_probe_table() {
+  std::array<RegOp, 2 * kJoints> t{};
+  for (unsigned j = 0; j < kJoints; ++j) {
+    t[j] = RegOp::out16(load_offset(j), kProbePreset);
+    t[kJoints + j] = RegOp::check16(count_offset(j), kProbePresetMask, kProbePreset);
+  }
   return t;
 }
 // When the arm reports itself uncalibrated, every encoder is preset to 0 (as ROBOT.C does).
@@ -26,7 +37,8 @@ constexpr std::array<RegOp, kJoints> preset_zero_table() {
   for (unsigned j = 0; j < kJoints; ++j) t[j] = RegOp::out16(load_offset(j), 0);
   return t;
 }
-static_assert(table_fits(init_head_table(), kExtent) && table_fits(preset_zero_table(), kExtent));
+static_assert(table_fits(init_head_table(), kExtent) && table_fits(preset_zero_table(), kExtent) &&
+              table_fits(preset_probe_table(), kExtent));
 
 // Signed change between two 16-bit counter readings (less than 2^15 counts between reads).
 constexpr std::int32_t delta16(std::uint16_t now, std::uint16_t before) {
@@ -37,7 +49,8 @@ class Trc004 {
  public:
   constexpr explicit Trc004(ports::Port base) : base_(base) {}
 
-  // Safe outputs, calibration check, encoder presets when uncalibrated, unwrap origin.
+  // Safe outputs, probe, calibration check, encoder presets when uncalibrated, unwrap origin.
+  // kNotPresent / kVerifyFailed (a probe check failed): not ready, outputs already written safe.
   Status init(ports::PortIo& io);
 
   // Reads all six counters and unwraps them. `out[j]` is the 64-bit count; at init it equals
@@ -67,6 +80,7 @@ class Trc004 {
   std::uint16_t discrete() const { return discrete_; }
   std::uint16_t last_dac_code(unsigned j) const { return j < kJoints ? dac_[j] : kDacZero; }
   bool ready() const { return io_ != nullptr; }
+  const CheckFailure& probe() const { return probe_; }
 
  private:
   ports::Port port(std::uint16_t off) const { return static_cast<ports::Port>(base_ + off); }
@@ -74,6 +88,7 @@ class Trc004 {
 
   ports::Port base_;
   ports::PortIo* io_ = nullptr;
+  CheckFailure probe_{};
   std::uint16_t discrete_ = 0;  // shadow of the write-only discrete register
   bool calibrated_ = false;
   std::array<std::uint16_t, kJoints> last_{};

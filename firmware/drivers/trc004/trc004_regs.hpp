@@ -60,6 +60,15 @@ inline constexpr std::uint16_t kDacMin = 0x0000;
 inline constexpr std::uint16_t kDacMax = 0x0FFF;
 inline constexpr double kDacCountsPerVolt = -204.8;  // DAC_BITS_PER_VOLT
 
+// Probe. (1) Right after init's safe outputs no ADC conversion is in progress (none was started;
+// one lasts ~1.6 us), so the status cannot show kAdcBusy [A]; an empty slot reads 0xFFFF, busy
+// set. (2) An uncalibrated arm's encoders are preset anyway (ROBOT.C presets them to 0): first to
+// kProbePreset, whose high byte must read back from every count register (the low byte leaves
+// +-128 counts for an arm that moves meanwhile) [A]; then to 0. A calibrated arm keeps its
+// counts, so only (1) applies. The card has no documented ID register.
+inline constexpr std::uint16_t kProbePreset = 0xA580;
+inline constexpr std::uint16_t kProbePresetMask = 0xFF00;
+
 // ROBOT.C waits for the ADC without a bound; we bound it. An AD7891 converts in ~1.6 us.
 inline constexpr unsigned kAdcPolls = 64;
 
