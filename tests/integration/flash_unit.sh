@@ -19,6 +19,7 @@ check "CPU affinity" '[ -n "$(val CPUAffinity)" ] && val ExecStart | grep -q -- 
 check "memlock unlimited" '[ "$(val LimitMEMLOCK)" = infinity ]'
 check "rtprio limit" '[ "$(val LimitRTPRIO)" -ge 80 ]'
 check "restart policy" '[ "$(val Restart)" = on-failure ] && [ -n "$(val RestartSec)" ] && [ -n "$(val StartLimitBurst)" ]'
+check "no restart after a missing card (exit 5) or another exit a restart cannot cure" '[ "$(val RestartPreventExitStatus)" = "2 3 4 5" ]'
 check "capabilities for port I/O and RT" 'val AmbientCapabilities | grep -q CAP_SYS_RAWIO && val AmbientCapabilities | grep -q CAP_SYS_NICE'
 check "image path matches ExecStart" 'val ExecStart | grep -q "^/opt/exohaptics/bin/exohaptics "'
 if command -v systemd-analyze >/dev/null 2>&1; then

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/app/rig_io.hpp"
 #include "firmware/ports/x86_port_io.hpp"
 #include "firmware/rig/rig.hpp"
 
@@ -157,6 +158,29 @@ TEST(X86PortIoReal, UnprivilegedOpenFailsWithAPlainMessage) {
   EXPECT_NE(msg.find(code == 1 ? "(EPERM)" : "(ENOSYS)"), std::string::npos) << msg;
   EXPECT_NE(msg.find(rig::kRegions[0].card), std::string::npos) << msg;
   std::printf("message on this machine: %s", msg.c_str());
+}
+
+// The rig's init over the backend when nothing it reaches answers (a backend that has claimed
+// nothing refuses every access, reading all ones as an empty slot does): every card is named as
+// not present, no access reaches a port, and init fails with the code the image maps to exit 5.
+TEST(X86PortIoRig, InitOverRefusedPortsNamesEveryCardAndTouchesNoPort) {
+  g_calls.clear();
+  X86PortIo io(kFake);  // never opened: claims nothing
+  app::RigIo rio;
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(rio.init(io, f), Status::kNotPresent);
+  std::rewind(f);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, f)) out += buf;
+  std::fclose(f);
+  for (const auto& r : rig::kRegions) EXPECT_NE(out.find(std::string(r.card) + " at "), std::string::npos) << out;
+  std::size_t lines = 0;
+  for (std::size_t p = out.find("no card answers"); p != std::string::npos; p = out.find("no card answers", p + 1)) ++lines;
+  EXPECT_EQ(lines, rig::kRegions.size()) << out;
+  EXPECT_GT(io.refused_accesses(), 0u);
+  EXPECT_TRUE(g_calls.empty());  // and no privilege was asked for
 }
 
 }  // namespace
