@@ -324,7 +324,7 @@ class Parser {
           for (unsigned j = 0; j < static_cast<unsigned>(InjectedFault::kCount); ++j)
             if (s == to_string(static_cast<InjectedFault>(j))) f.kind = static_cast<InjectedFault>(j);
           if (f.kind == InjectedFault::kCount)
-            return fail(v.source(), fk, "unknown kind (encoder_glitch, adc_no_convert, psd_saturation, dac_ignored, ft_stuck, link_silence, arm_power_loss)");
+            return fail(v.source(), fk, "unknown kind (encoder_glitch, adc_no_convert, psd_saturation, dac_ignored, ft_stuck, link_silence, arm_power_loss, motor_reversed)");
           have_kind = true;
         } else if (k.str() == "t_s") {
           if (!number(v, fk, f.t_s)) return false;
@@ -369,6 +369,9 @@ class Parser {
           break;
         case InjectedFault::kPsdSaturation:
           if (f.channel >= 2) return fail(e.source(), fi + ".channel", "PSD 0 (proximal) or 1 (distal)");
+          break;
+        case InjectedFault::kMotorReversed:
+          if (f.channel >= 2) return fail(e.source(), fi + ".channel", "exoskeleton motor 0 (proximal) or 1 (distal)");
           break;
         case InjectedFault::kDacIgnored:
           if (!have_card || (f.card != Card::kAo && f.card != Card::kTrc)) return fail(e.source(), fi + ".card", "dac_ignored needs card = \"ao\" or \"puma\"");

@@ -130,6 +130,9 @@ void RigIo::read_ft(SensorFrame& s) {
   note_read(r.status, s);
   bool valid = r.ok();
   if (r.ok()) {
+    ft_same_reads_ = r.value.counts == ft_last_counts_ ? ft_same_reads_ + 1 : 0;
+    ft_last_counts_ = r.value.counts;
+    if (ft_same_reads_ + 1 >= kFtFrozenReads) valid = false;
     for (unsigned i = 0; i < 6; ++i) {
       double v = 0.0;
       for (unsigned k = 0; k < 6; ++k) v += rig::kFtCalibration[i][k] * static_cast<double>(r.value.counts[k]);

@@ -2,6 +2,7 @@
 // the sim board shares) and converts between driver counts/volts and the SI frames of a tick.
 // The drivers hold no physics; every scale factor and limit used here comes from rig.hpp.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <cstdio>
 
@@ -68,6 +69,13 @@ class RigIo {
   double limit(double v, double lim);
 
   RigIoCounters counters_{};
+  // A frozen F/T (a controller answering with one old sample): all six raw counts unchanged in
+  // kFtFrozenReads reads in a row makes the reading invalid (the PUMA glue latches "F/T sensor"
+  // after 3 such). The gauges' noise (0.3 counts rms per axis [A]) repeats all six in one read
+  // about a third of the time, 19 times in a row about once in 10^10.
+  static constexpr unsigned kFtFrozenReads = 20;
+  std::array<std::int32_t, 6> ft_last_counts_{};
+  unsigned ft_same_reads_ = 0;
   bool ready_ = false;
   bool arm_power_written_ = false;
   bool arm_power_state_ = false;

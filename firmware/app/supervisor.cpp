@@ -33,8 +33,10 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
     last_exo_rad_[j] = s.exo_theta_rad[j];
     exo_max_.step = std::fmax(exo_max_.step, std::fabs(speed) / lim_.exo_jump_radps);
     if (std::fabs(speed) > lim_.exo_jump_radps) sup.report(Fault::kExoResponse);
-    // Away from the finger: the PSD error (finger minus yoke) and the joint's speed of opposite signs.
-    const double e = s.psd_saturated[j] ? 0.0 : s.psd_err_m[j];
+    // Away from the finger: the PSD error (finger minus yoke) and the joint's speed of opposite
+    // signs. A PSD at its rail keeps its last in-range error: the coil left on that side.
+    if (!s.psd_saturated[j]) last_exo_err_m_[j] = s.psd_err_m[j];
+    const double e = last_exo_err_m_[j];
     const bool away = std::fabs(speed) > lim_.exo_runaway_radps && std::fabs(e) > lim_.exo_runaway_err_m && e * speed < 0.0;
     if (tracking && away) {
       exo_max_.runaway = std::max(exo_max_.runaway, ++exo_runaway_streak_[j]);
@@ -61,7 +63,7 @@ void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool t
   } else {
     driver_streak_ = 0;
   }
-  if (tracking && s.psd_saturated[0]) {
+  if (tracking && (s.psd_saturated[0] || s.psd_saturated[1])) {
     psd_out_ticks_.inc();
     if (++psd_streak_ >= lim_.psd_out_streak) pick(Fault::kPsdOutOfRange);
   } else {

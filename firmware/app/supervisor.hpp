@@ -88,7 +88,7 @@ class Supervisor {
 // (the heartbeat by the link task, the PUMA's by its glue, the allocation guard, the haptics
 // glue's refusals and passivity guard) are listed with their budgets in firmware/core/fault.hpp.
 //   driver error    read_errors > 0 in driver_error_streak consecutive ticks (single errors counted);
-//   PSD out of range the coil's PSD saturated for psd_out_streak consecutive READY or ACTIVE ticks
+//   PSD out of range a PSD saturated for psd_out_streak consecutive READY or ACTIVE ticks
 //                   (both drive the exoskeleton after the PSD; the coil current is zero from the
 //                   first such tick and the tracker holds the last in-range error: haptics.cpp);
 //   coil over-current |measured| > overcurrent_a for overcurrent_streak ticks (either sign);
@@ -170,12 +170,13 @@ class SafetyMonitor {
 
  private:
   // After SAFE_STOP was cleared the streaks restart, so a recurring fault is detected afresh
-  // within its budget (the thermal state cools on its own).
+  // within its budget (the thermal integral is kept: it cools on its own).
   void follow_clears(const Supervisor& sup) {
     if (sup.clear_count() == clears_seen_) return;
     clears_seen_ = sup.clear_count();
     driver_streak_ = psd_streak_ = oc_streak_ = coil_mismatch_streak_ = 0;
     exo_runaway_streak_ = exo_saturated_streak_ = {0, 0};
+    thermal_.rearm();  // the trip was sticky: a cleared I^2 t fault latched again on every tick
   }
   void check_coil(const SensorFrame& s, Supervisor& sup);
   void check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup);
@@ -186,7 +187,7 @@ class SafetyMonitor {
   std::uint32_t coil_mismatch_streak_ = 0;
   double written_coil_a_ = 0.0;
   bool have_written_ = false;
-  std::array<double, 2> last_exo_rad_{};
+  std::array<double, 2> last_exo_rad_{}, last_exo_err_m_{};
   std::uint64_t last_exo_ns_ = 0;
   bool have_exo_ = false;
   std::array<std::uint32_t, 2> exo_runaway_streak_{}, exo_saturated_streak_{};

@@ -76,6 +76,9 @@ class CoilThermal {
   }
   double accumulated_a2s() const { return acc_; }
   bool tripped() const { return tripped_; }
+  // After the fault was cleared: tripped again only while the integral is still over the limit
+  // (a hot coil stays faulted until it has cooled; the integral is kept).
+  void rearm() { tripped_ = acc_ > p_.limit_a2s; }
   void reset() {
     acc_ = 0.0;
     tripped_ = false;

@@ -1,7 +1,10 @@
 // The fault table and its owner, through the whole image composition on the sim board: a fault
 // latches its cause within the table's budget, the outputs written on the latch tick are safe (coil
-// and exoskeleton at zero, the PUMA held with torque and power), the reset clears it, and the same
-// fault after the reset latches again.
+// and exoskeleton at zero, the PUMA held with torque and power, or braked where its row says), the
+// EMCY and 0x1001 name it, the reset clears it, and the same fault after the reset latches again.
+// The fault matrix (FaultMatrix.EveryInjectionInEveryState) does this for every injectable fault in
+// READY and in ACTIVE, on the virtual clock, and its measured detection times are docs/safety.md's
+// matrix table (make safety-doc).
 #include <gtest/gtest.h>
 
 #if __has_include("emu/cards.hpp")
@@ -15,10 +18,14 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "firmware/app/app.hpp"
 #include "firmware/core/fault.hpp"
+#include "firmware/control/puma_control.hpp"
 #include "firmware/exec/virtual_clock.hpp"
+#include "firmware/link/emcy_reporter.hpp"
+#include "firmware/rig/rig.hpp"
 #include "tests/support/sim_app.hpp"
 
 using namespace exo;
@@ -36,13 +43,16 @@ struct Rig {
   explicit Rig(const char* scenario) { ok = exo::test::open_on_sim(*a, scenario); }
   bool ok = false;
 
-  // One tick as the executive runs it, with `inject` applied where a faulty sensor would show.
-  void tick(const Inject& inject = {}) {
+  // One tick as the executive runs it, with `inject` applied where a faulty sensor would show
+  // and `drive` where a faulty controller's command would (after the control tasks, before
+  // supervise).
+  void tick(const Inject& inject = {}, const std::function<void(ActuatorFrame&)>& drive = {}) {
     const exec::TickInfo info{k, k * 1'000'000ull, k * 1'000'000ull};
     on_tick_start(*a, info);
     for (const auto& t : kTaskTable) {
       if (!t.due(k)) continue;
       if (inject && std::string_view(t.name) == "estimate") inject(a->sensors);  // after read_exo/read_puma
+      if (drive && std::string_view(t.name) == "supervise") drive(a->actuators);
       t.fn(*a);
     }
     on_idle(*a, 1'000'000);
@@ -70,44 +80,6 @@ void expect_safe_outputs(const App& a) {
 }
 
 constexpr const char* kScenario = "scenarios/haptics_wall_stable.toml";
-
-struct SensorCase {
-  Fault cause;
-  Inject inject;
-};
-
-// Sensor faults the safety monitor finds: each latches its cause within budget, in ACTIVE, outputs
-// safe on that tick; reset; the same fault again latches again within budget.
-TEST(FaultTable, EverySensorFaultLatchesAgainAfterTheReset) {
-  const SensorCase cases[] = {
-      {Fault::kCoilOverCurrent, [](SensorFrame& s) { s.coil_current_a = -6.0; }},
-      {Fault::kPsdOutOfRange, [](SensorFrame& s) { s.psd_saturated[0] = true; }},
-      {Fault::kDriverError, [](SensorFrame& s) { s.read_errors = 1; }},
-      // An amplifier that does not follow: the monitor 1 A off the current the card drives, over
-      // the 0.3 A + 5 % x (at most 5 A) = 0.55 A bound whatever the command, under the 5.5 A
-      // over-current bound while the wall's command stays under 4.5 A.
-      {Fault::kCoilCurrent, [](SensorFrame& s) { s.coil_current_a += 1.0; }},
-  };
-  for (const SensorCase& c : cases) {
-    Rig r(kScenario);
-    ASSERT_TRUE(r.ok);
-    r.settle_active(200);
-    ASSERT_EQ(r.a->supervisor.state(), SupervisorState::kActive) << to_string(r.a->supervisor.first_cause());
-    const std::uint32_t budget = fault_info(c.cause).budget_ms;
-    for (int round = 0; round < 2; ++round) {
-      const std::uint32_t n = r.until_latched(budget, c.inject);
-      EXPECT_LE(n, budget) << to_string(c.cause) << " round " << round;
-      EXPECT_EQ(r.a->supervisor.first_cause(), c.cause) << round;
-      expect_safe_outputs(*r.a);
-      EXPECT_TRUE(r.a->actuators.arm_power_enable) << "the PUMA is held, not dropped";
-      // The reset (what NMT reset node calls), a few clean ticks, ACTIVE again.
-      ASSERT_TRUE(r.a->supervisor.clear_and_ready());
-      r.settle_active(50);
-      ASSERT_EQ(r.a->supervisor.state(), SupervisorState::kActive) << to_string(r.a->supervisor.first_cause());
-    }
-    EXPECT_EQ(r.a->supervisor.latch_count(), 2u) << to_string(c.cause);
-  }
-}
 
 // The coil current mismatch detector's threshold against the nominal worst case: haptics_coil_limit
 // ramps the command into its 5 A saturation, and the monitor follows it within 0.3 A + 5 % on every
@@ -193,6 +165,262 @@ TEST(FaultTable, ASingle10msOverrunOnTheVirtualClockLatchesTheStall) {
   EXPECT_TRUE(a->actuators.arm_power_enable);
 }
 
+
+// ---------------------------------------------------------------------------------- the matrix
+// Every fault the sim can inject (the plant's FaultSpec kinds at the card level, or the sensor or
+// command a failed part would give) in every supervisor state it can occur in. Per cell, twice
+// (the second after the reset): the cause latches within this injection's budget (its detector's
+// condition, never over the table row's), first cause the right one; the outputs written on the
+// latch tick are safe; the EMCY names the fault with the table's code and register bits, and
+// 0x1001 says the same; the reset sends "error reset" and 0x1001 reads 0; the node returns to the
+// state and stays there for 100 ticks with the fault gone.
+
+struct MatrixCase {
+  const char* injection;  // what fails, as docs/safety.md's matrix shows it
+  Fault cause;
+  std::uint32_t budget_ms;  // this injection's own budget: its detector's condition (<= the row's)
+  bool in_ready;            // watched in READY (every case occurs in ACTIVE)
+  std::function<void(Rig&, std::uint32_t)> on{};  // before each tick while the fault is on (n: ticks since onset)
+  Inject inject{};
+  std::function<void(ActuatorFrame&)> drive{};
+  std::function<void(Rig&)> recover{};  // what the operator does before the reset (beyond removing the fault)
+};
+
+struct MatrixResult {
+  const MatrixCase* c;
+  SupervisorState state;
+  std::uint32_t n[2];  // onset to latch [ticks = ms], first and after the reset
+};
+
+sim::Plant& plant(Rig& r) { return r.a->platform.plant(); }
+// A plant fault from now on (duration 0: until stop_plant_faults), on the first tick only.
+std::function<void(Rig&, std::uint32_t)> plant_fault(sim::FaultSpec f) {
+  return [f](Rig& r, std::uint32_t n) mutable {
+    if (n != 0) return;
+    sim::Plant& p = plant(r);
+    f.t_s = p.time_s();
+    p.faults[p.fault_count++] = f;
+  };
+}
+sim::FaultSpec spec(sim::InjectedFault kind, sim::Card card = sim::Card::kNone, unsigned channel = 0,
+                    std::int32_t counts = 0, double duration_s = 0.0) {
+  sim::FaultSpec f{};
+  f.kind = kind;
+  f.card = card;
+  f.channel = channel;
+  f.counts = counts;
+  f.duration_s = duration_s;
+  return f;
+}
+
+// A slip of PUMA joint j twice what its response bound allows over one 3 ms period at the
+// current pose (the bound differs by joint: the wrist's inertia is small).
+std::function<void(Rig&, std::uint32_t)> puma_slip(unsigned j) {
+  return [j](Rig& r, std::uint32_t n) {
+    if (n != 0) return;
+    namespace cp = control::puma;
+    const cp::Vec6 q = Eigen::Map<const cp::Vec6>(r.a->sensors.puma_q_rad.data());
+    const cp::Vec6 tau = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data()) + cp::abbrev_gravity(q).cwiseAbs();
+    const double qdd_max = 2.0 * (cp::abbrev_mass_matrix(q).inverse().cwiseAbs() * tau)[j];
+    const double rpc = std::fabs(rig::kPumaRadPerCount[j]);
+    const double dv_bound = qdd_max * 3e-3 + 4.0 * rpc * (2.0 / 3e-3);
+    const auto counts = static_cast<std::int32_t>(std::ceil(2.0 * dv_bound * 3e-3 / rpc));
+    plant_fault(spec(sim::InjectedFault::kEncoderGlitch, sim::Card::kTrc, j, counts))(r, 0);
+  };
+}
+
+std::function<void(Rig&, std::uint32_t)> overruns(std::uint64_t late_ns) {
+  return [late_ns](Rig& r, std::uint32_t n) { on_overrun(*r.a, {n + 1, late_ns, late_ns / 1'000'000}); };
+}
+
+const std::vector<MatrixCase>& matrix_cases() {
+  using sim::Card;
+  using sim::InjectedFault;
+  static const std::vector<MatrixCase> cases = {
+      {"exoskeleton encoder 0: +400 counts for 5 ms", Fault::kExoResponse, 1, true,
+       plant_fault(spec(InjectedFault::kEncoderGlitch, Card::kEnc, 0, 400, 0.005))},
+      {"exoskeleton encoder 1: +400 counts for 5 ms", Fault::kExoResponse, 1, true,
+       plant_fault(spec(InjectedFault::kEncoderGlitch, Card::kEnc, 1, 400, 0.005))},
+      // Budget: the runaway builds up from the tracker's small push (23 ms to 6 rad/s, then 10 ticks).
+      {"exoskeleton motor 0 wired reversed", Fault::kExoResponse, 100, true,
+       plant_fault(spec(InjectedFault::kMotorReversed, Card::kAo, 0)), {}, {}, [](Rig& r) {
+         // The leads put right, the operator brings the yoke back over the coil.
+         sim::Plant& p = plant(r);
+         p.exo.s.theta_rad[0] = rig::kExoHomeRad[0] + p.finger.s.pos_m / p.p.coil_radius_m;
+         p.exo.s.omega_radps = {0.0, 0.0};
+       }},
+      {"PUMA encoder 0 slips (2x its bound)", Fault::kPumaResponse, 4, true, puma_slip(0)},
+      {"PUMA encoder 1 slips (2x its bound)", Fault::kPumaResponse, 4, true, puma_slip(1)},
+      {"PUMA encoder 2 slips (2x its bound)", Fault::kPumaResponse, 4, true, puma_slip(2)},
+      {"PUMA encoder 3 slips (2x its bound)", Fault::kPumaResponse, 4, true, puma_slip(3)},
+      {"PUMA encoder 4 slips (2x its bound)", Fault::kPumaResponse, 4, true, puma_slip(4)},
+      {"PUMA encoder 5 slips (2x its bound)", Fault::kPumaResponse, 4, true, puma_slip(5)},
+      {"proximal PSD at its rail", Fault::kPsdOutOfRange, 20, true,
+       plant_fault(spec(InjectedFault::kPsdSaturation, Card::kNone, 0))},
+      {"distal PSD at its rail", Fault::kPsdOutOfRange, 20, true,
+       plant_fault(spec(InjectedFault::kPsdSaturation, Card::kNone, 1))},
+      {"AT-MIO-16 never converts", Fault::kDriverError, 3, true, plant_fault(spec(InjectedFault::kAdcNoConvert))},
+      {"F/T controller never ready", Fault::kFtSensor, 9, false, [](Rig& r, std::uint32_t n) {
+         if (n != 0) return;
+         sim::FaultSpec f = spec(InjectedFault::kFtStuck);
+         f.ft_no_ready = true;
+         plant_fault(f)(r, 0);
+       }},
+      {"F/T controller repeats one sample", Fault::kFtSensor, 69, false, plant_fault(spec(InjectedFault::kFtStuck))},
+      {"arm power drops (e-stop)", Fault::kPumaPowerLost, 9, true, plant_fault(spec(InjectedFault::kArmPowerLoss))},
+      {"coil monitor reads +6 A", Fault::kCoilOverCurrent, 3, true, {}, [](SensorFrame& s) { s.coil_current_a = 6.0; }},
+      {"coil monitor reads -6 A", Fault::kCoilOverCurrent, 3, true, {}, [](SensorFrame& s) { s.coil_current_a = -6.0; }},
+      // 1 A off: over 0.3 A + 5 % x (at most 5 A), under the over-current bound while the wall's command stays under 4.5 A
+      {"coil monitor 1 A off the command", Fault::kCoilCurrent, 11, true, {}, [](SensorFrame& s) { s.coil_current_a += 1.0; }},
+      {"10 overruns in a row", Fault::kOverrunStreak, 10, true, overruns(1'000'000)},
+      {"one tick 5.001 ms late (a stall)", Fault::kStall, 1, true, overruns(5'001'000)},
+  };
+  return cases;
+}
+
+// The EMCYs the link task would send after this tick (the same EmcyReporter, fed the same bits).
+std::vector<link::Emcy> emcys_now(Rig& r, link::EmcyReporter& rep) {
+  link::CanFrame frames[4];
+  const Fault first = r.a->supervisor.first_cause();
+  const unsigned k = rep.on_faults(r.a->supervisor.faults().bits, first == Fault::kCount ? 0xFF : static_cast<std::uint8_t>(first),
+                                   static_cast<std::uint8_t>(r.a->supervisor.state()), 1, frames, 4);
+  std::vector<link::Emcy> out;
+  for (unsigned i = 0; i < k; ++i) {
+    link::Emcy e;
+    if (link::decode(frames[i], e)) out.push_back(e);
+  }
+  return out;
+}
+
+void enter(Rig& r, SupervisorState st, std::uint32_t ticks) {
+  if (st == SupervisorState::kActive) r.a->supervisor.activate();
+  for (std::uint32_t i = 0; i < ticks; ++i) r.tick();
+  if (st == SupervisorState::kReady) r.a->supervisor.deactivate();
+  for (std::uint32_t i = 0; i < 20; ++i) r.tick();
+}
+
+MatrixResult run_cell(const MatrixCase& c, SupervisorState st) {
+  MatrixResult res{&c, st, {0, 0}};
+  const std::string where = std::string(c.injection) + " in " + to_string(st);
+  Rig r(kScenario);
+  EXPECT_TRUE(r.ok) << where;
+  if (!r.ok) return res;
+  const std::size_t plant_faults = plant(r).fault_count;
+  link::EmcyReporter rep;
+  enter(r, st, 200);
+  EXPECT_EQ(r.a->supervisor.state(), st) << where;
+  (void)emcys_now(r, rep);
+  const FaultInfo& row = fault_info(c.cause);
+  EXPECT_LE(c.budget_ms, row.budget_ms) << where;
+  for (int round = 0; round < 2; ++round) {
+    std::uint32_t n = 0;
+    while (n < c.budget_ms + 50 && !r.a->supervisor.safe_stop()) {
+      if (c.on) c.on(r, n);
+      if (!r.a->supervisor.safe_stop()) r.tick(c.inject, c.drive);
+      ++n;
+    }
+    res.n[round] = n;
+    EXPECT_LE(n, c.budget_ms) << where << ", round " << round;
+    EXPECT_EQ(r.a->supervisor.first_cause(), c.cause) << where << ", round " << round << ": "
+                                                     << to_string(r.a->supervisor.first_cause());
+    // The outputs written on the latch tick.
+    expect_safe_outputs(*r.a);
+    double hold_nm2 = 0.0;
+    for (double t : r.a->actuators.puma_torque_nm) hold_nm2 += t * t;
+    if (row.puma == PumaStop::kBrake) {
+      EXPECT_FALSE(r.a->actuators.arm_power_enable) << where << ": braked";
+      EXPECT_EQ(hold_nm2, 0.0) << where;
+    } else {
+      EXPECT_TRUE(r.a->actuators.arm_power_enable) << where << ": the PUMA held";
+      EXPECT_GT(hold_nm2, 1.0) << where << ": with its hold torque";
+    }
+    // The EMCY of the newly latched fault, and 0x1001.
+    const std::vector<link::Emcy> em = emcys_now(r, rep);
+    EXPECT_FALSE(em.empty()) << where;
+    if (em.empty()) return res;
+    EXPECT_EQ(em[0].kind, static_cast<std::uint8_t>(c.cause)) << where;
+    EXPECT_EQ(em[0].code, row.emcy_code) << where;
+    EXPECT_EQ(em[0].error_register & row.error_register, row.error_register) << where;
+    EXPECT_EQ(r.a->link.error_register(), em.back().error_register) << where << ": 0x1001 and the EMCY agree";
+    // The fault goes away, SAFE_STOP stays until the reset; the reset clears it.
+    plant(r).fault_count = plant_faults;
+    if (c.recover) c.recover(r);
+    for (int i = 0; i < 30; ++i) r.tick();
+    EXPECT_TRUE(r.a->supervisor.safe_stop()) << where;
+    EXPECT_TRUE(r.a->supervisor.clear_and_ready()) << where;
+    r.tick();
+    const std::vector<link::Emcy> reset = emcys_now(r, rep);
+    EXPECT_FALSE(reset.empty()) << where;
+    if (reset.empty()) return res;
+    EXPECT_EQ(reset.back().kind, link::kEmcyKindReset) << where;
+    EXPECT_EQ(reset.back().code, 0u) << where;
+    EXPECT_EQ(r.a->link.error_register(), 0u) << where;
+    enter(r, st, 100);
+    EXPECT_EQ(r.a->supervisor.state(), st) << where << ", after the reset: " << to_string(r.a->supervisor.first_cause());
+  }
+  EXPECT_EQ(r.a->supervisor.latch_count(), 2u) << where;
+  return res;
+}
+
+const std::vector<MatrixResult>& matrix_results() {
+  static const std::vector<MatrixResult> results = [] {
+    std::vector<MatrixResult> v;
+    for (const MatrixCase& c : matrix_cases()) {
+      if (c.in_ready) v.push_back(run_cell(c, SupervisorState::kReady));
+      v.push_back(run_cell(c, SupervisorState::kActive));
+    }
+    return v;
+  }();
+  return results;
+}
+
+// I^2 t is not in the matrix: 5 A for the 2 s it takes from cold pushes the finger out of the PSD
+// first. On the monitor alone: from cold at 5 A, 42 A^2 s / (5^2 - 2^2) A^2 = 2000 ticks; cleared
+// while still over its limit it latches again at once (a hot coil stays faulted); cleared once
+// cooled below the limit, it stays clear until heated again.
+TEST(FaultMatrix, CoilI2tLatchesAgainAfterTheReset) {
+  SafetyMonitor m;
+  m.configure(SafetyLimits{});
+  Supervisor sup;
+  sup.init_done();
+  SensorFrame s;
+  ActuatorFrame a;
+  s.coil_current_a = 5.0;
+  a.coil_current_a = 5.0;
+  m.note_written(a);
+  std::uint32_t n = 0;
+  while (!sup.safe_stop() && n < 3000) {
+    m.check(s, a, false, sup);
+    ++n;
+  }
+  EXPECT_EQ(sup.first_cause(), Fault::kCoilI2t);
+  EXPECT_NEAR(n, 2000.0, 2.0);
+  ASSERT_TRUE(sup.clear_and_ready());
+  m.check(s, a, false, sup);  // still hot, still driven: again at once
+  EXPECT_EQ(sup.first_cause(), Fault::kCoilI2t);
+  s.coil_current_a = a.coil_current_a = 0.0;
+  m.note_written(a);
+  for (int i = 0; i < 100; ++i) m.check(s, a, false, sup);  // cools 4 A^2 s/s for 0.1 s
+  ASSERT_TRUE(sup.clear_and_ready());
+  for (int i = 0; i < 100; ++i) m.check(s, a, false, sup);
+  EXPECT_FALSE(sup.safe_stop()) << "cooled: the clear holds";
+  s.coil_current_a = a.coil_current_a = 5.0;
+  m.note_written(a);
+  n = 0;
+  while (!sup.safe_stop() && n < 3000) {
+    m.check(s, a, false, sup);
+    ++n;
+  }
+  EXPECT_EQ(sup.first_cause(), Fault::kCoilI2t);
+  EXPECT_LT(n, 100u) << "heated again from just below the limit";
+  EXPECT_EQ(sup.latch_count(), 3u);
+}
+
+TEST(FaultMatrix, EveryInjectionInEveryState) {
+  const auto& v = matrix_results();
+  EXPECT_EQ(v.size(), 38u) << "20 injections, in READY and ACTIVE but the two F/T ones (the F/T is read only ACTIVE)";
+}
+
 TEST(FaultTable, RowsAreCompleteAndCodesAreCiA301) {
   for (const FaultInfo& f : kFaultTable) {
     EXPECT_NE(std::string_view(f.name), "") << static_cast<int>(f.fault);
@@ -233,6 +461,19 @@ std::string fault_table_md() {
   return t;
 }
 
+std::string fault_matrix_md() {
+  std::string t =
+      "| fault | injection | state | budget [ms] | detected [ms] | again after the reset [ms] | EMCY, 0x1001 |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const MatrixResult& r : matrix_results()) {
+    const FaultInfo& f = fault_info(r.c->cause);
+    t += "| " + std::to_string(static_cast<unsigned>(f.fault)) + " " + f.name + " | " + r.c->injection + " | " +
+         to_string(r.state) + " | " + std::to_string(r.c->budget_ms) + " | " + std::to_string(r.n[0]) + " | " +
+         std::to_string(r.n[1]) + " | " + hex4(f.emcy_code) + ", " + reg_bits(f.error_register) + " |\n";
+  }
+  return t;
+}
+
 bool replace_between(std::string& doc, const std::string& tag, const std::string& body) {
   const std::string b = "<!-- " + tag + ":begin -->\n", e = "<!-- " + tag + ":end -->";
   const auto i = doc.find(b), j = doc.find(e);
@@ -249,6 +490,7 @@ TEST(SafetyDoc, FaultTableIsFresh) {
   const std::string doc = ss.str();
   std::string fresh = doc;
   ASSERT_TRUE(replace_between(fresh, "fault-table", fault_table_md())) << "docs/safety.md lacks the fault-table markers";
+  ASSERT_TRUE(replace_between(fresh, "fault-matrix", fault_matrix_md())) << "docs/safety.md lacks the fault-matrix markers";
   if (std::getenv("EXO_REGEN_DOCS")) {
     std::ofstream("docs/safety.md") << fresh;
     return;

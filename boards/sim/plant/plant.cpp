@@ -15,6 +15,7 @@ const char* to_string(InjectedFault f) {
     case InjectedFault::kFtStuck: return "ft_stuck";
     case InjectedFault::kLinkSilence: return "link_silence";
     case InjectedFault::kArmPowerLoss: return "arm_power_loss";
+    case InjectedFault::kMotorReversed: return "motor_reversed";
     case InjectedFault::kCount: break;
   }
   return "?";
@@ -124,6 +125,7 @@ void Plant::update_faults() {
         if (f.card == Card::kTrc && f.channel < 6) a.puma_glitch_counts[f.channel] += f.counts;
         break;
       case InjectedFault::kPsdSaturation: a.psd_saturated_mask |= 1u << f.channel; break;
+      case InjectedFault::kMotorReversed: a.motor_reversed_mask |= 1u << f.channel; break;
       case InjectedFault::kFtStuck: a.ft_no_ready = a.ft_no_ready || f.ft_no_ready; break;
       case InjectedFault::kDacIgnored:
         if (f.card == Card::kTrc) a.trc_ignored_mask |= 1u << f.channel;
@@ -190,7 +192,10 @@ void Plant::step() {
   distal.step(dt, 0.0, distal_intent.value(t_s_)[0], distal_intent.force_mode(t_s_));
 
   // Exoskeleton: its motors, gravity, and the coil force's reaction on the yoke.
-  exo.step(dt, exo_v_, {-coil_force_n_ * p.coil_radius_m, 0.0});
+  std::array<double, 2> motor_v = exo_v_;
+  for (unsigned i = 0; i < 2; ++i)
+    if ((active.motor_reversed_mask >> i) & 1u) motor_v[i] = -motor_v[i];
+  exo.step(dt, motor_v, {-coil_force_n_ * p.coil_radius_m, 0.0});
 
   // PUMA with the hand pulling the grip toward its intended position through the arm impedance.
   V3 vel{};

@@ -44,7 +44,8 @@ enum class InjectedFault : std::uint8_t {
   kFtStuck = 4,        // the F/T controller keeps answering with one frozen sample
   kLinkSilence = 5,    // the host link carries nothing
   kArmPowerLoss = 6,   // the arm's power drops (e-stop pressed): TRC004 POWER_ON off, brakes on
-  kCount = 7,
+  kMotorReversed = 7,  // an exoskeleton motor's leads swapped: its amplifier drives it the other way
+  kCount = 8,
 };
 const char* to_string(InjectedFault f);
 
@@ -66,6 +67,7 @@ struct ActiveFaults {
   std::uint32_t psd_saturated_mask = 0;
   std::uint32_t ao_ignored_mask = 0;       // AT-AO-10 channels
   std::uint32_t trc_ignored_mask = 0;      // TRC004 DAC joints
+  std::uint32_t motor_reversed_mask = 0;   // exoskeleton joints
   std::array<std::int64_t, 2> exo_glitch_edges{};
   std::array<std::int64_t, 6> puma_glitch_counts{};
   bool ft_no_ready = false;
