@@ -25,7 +25,7 @@ void LinkTask::send(const CanFrame& f) {
     count(LinkCounter::kCarrierLostFrames);
     return;
   }
-  (void)t_->send(f);  // a full queue is counted by the transport
+  (void)t_->send(f);  // ready was checked; a full queue or an invalid frame is counted (tx_dropped)
 }
 
 void LinkTask::send_event(LinkEvent e, std::uint32_t detail) {

@@ -150,7 +150,10 @@ Status SlcanStreamTransport::send(const CanFrame& f) {
   char line[slcan::kMaxLine + 1];
   const int ts = (role_ == Role::kDevice && dev_.timestamps()) ? static_cast<int>(ts_ms_ % 60000u) : -1;
   const std::size_t n = slcan::format_frame(f, line, sizeof line, ts);
-  if (n == 0) return Status::kBadArgument;
+  if (n == 0) {
+    counters_.tx_dropped.inc();  // a frame SLCAN cannot spell is dropped, and counted like a full queue
+    return Status::kBadArgument;
+  }
   if (queue_bytes(line, n) != Status::kOk) {
     counters_.tx_dropped.inc();
     return Status::kOverflow;

@@ -186,7 +186,10 @@ bool SocketCanTransport::write_one(const CanFrame& f) {
 
 Status SocketCanTransport::send(const CanFrame& f) {
   if (fd_ < 0 || bus_off_) return Status::kNotReady;
-  if (!f.valid()) return Status::kBadArgument;
+  if (!f.valid()) {
+    counters_.tx_dropped.inc();  // a frame no bus can carry is dropped, and counted like a full queue
+    return Status::kBadArgument;
+  }
   if (tx_count_ == kTxQueue) {
     counters_.tx_dropped.inc();
     return Status::kOverflow;

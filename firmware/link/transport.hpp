@@ -34,6 +34,7 @@ class Transport {
   virtual ~Transport() = default;
   virtual Rx receive() = 0;
   // Queues a frame. kOverflow: the queue is full and the frame was dropped (counted);
+  // kBadArgument: an invalid frame, dropped (counted in tx_dropped too);
   // kNotReady: the peer cannot take frames now (SLCAN channel closed, CAN bus-off).
   virtual Status send(const CanFrame& f) = 0;
   virtual void flush() = 0;

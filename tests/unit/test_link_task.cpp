@@ -420,3 +420,29 @@ TEST(LinkTaskSlcan, BadBytesAreAnsweredWithBelAndCounted) {
   link->close();
   ::close(sv[1]);
 }
+
+// A frame the transport cannot carry (here 9 data bytes) is refused and counted as dropped, in
+// both transports: no status from a send goes uncounted.
+TEST(Transports, AnInvalidFrameIsRefusedAndCountedAsDropped) {
+  CanFrame bad = make_frame(0x181, 8);
+  bad.len = 9;
+  int sv[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
+  SlcanStreamTransport slcan(SlcanStreamTransport::Role::kHost);
+  ASSERT_EQ(slcan.adopt(sv[0]), Status::kOk);
+  EXPECT_EQ(slcan.send(bad), Status::kBadArgument);
+  EXPECT_EQ(slcan.counters().tx_dropped.n, 1u);
+  EXPECT_EQ(slcan.send(make_frame(0x181, 8)), Status::kOk);
+  EXPECT_EQ(slcan.counters().tx_dropped.n, 1u);
+  slcan.close();
+  ::close(sv[1]);
+  int cv[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, cv), 0);
+  SocketCanTransport can;
+  const CanFilter all{0, 0};
+  ASSERT_EQ(can.adopt(cv[0], &all, 1), Status::kOk);
+  EXPECT_EQ(can.send(bad), Status::kBadArgument);
+  EXPECT_EQ(can.counters().tx_dropped.n, 1u);
+  can.close();
+  ::close(cv[1]);
+}
