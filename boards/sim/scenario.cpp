@@ -14,6 +14,7 @@
 #include <string_view>
 
 #include "firmware/core/fault.hpp"
+#include "firmware/core/text_file.hpp"
 
 namespace exo::sim {
 namespace {
@@ -579,16 +580,8 @@ bool parse_scenario(const char* text, std::size_t len, const char* source_name, 
 }
 
 bool load_scenario(const char* path, Plant& plant, Scenario& sc, ScenarioError& err) {
-  std::FILE* f = std::fopen(path, "rb");
-  if (!f) {
-    std::snprintf(err.message.data(), err.message.size(), "%s: cannot open", path);
-    return false;
-  }
   std::string text;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
-  std::fclose(f);
+  if (!read_text_file(path, text, err.message.data(), err.message.size())) return false;
   if (!parse_scenario(text.data(), text.size(), path, plant, sc, err)) return false;
   // The scene path is relative to the scenario's folder.
   const char* slash = std::strrchr(path, '/');

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "firmware/control/scene_toml.hpp"
+#include "firmware/core/text_file.hpp"
 
 namespace exo::app {
 
@@ -68,12 +69,15 @@ void Haptics::reset_dynamics(SceneSlot& slot) const {
   }
 }
 
-control::SceneError Haptics::offer(const control::Scene& s) {
+control::SceneError Haptics::offer(const control::Scene& s, SceneSource source) {
   control::SceneError e = control::validate(s);
   if (e.ok()) {
     e = control::admit(s, table_);
     if (!e.ok() && s.admission_override) {
-      if (cfg_.allow_admission_override) {
+      if (source == SceneSource::kHost) {
+        control::set_error(e, Status::kNoPermission, 0xFF, s.name.data(), "admission_override", 1.0, 0.0,
+                           control::kOverrideOverLinkRefusal);
+      } else if (cfg_.allow_admission_override) {
         counters_.overrides_used.inc();
         e = control::SceneError{};
       } else {
@@ -95,23 +99,19 @@ control::SceneError Haptics::offer(const control::Scene& s) {
 }
 
 bool Haptics::load_scene_file(const char* path, std::FILE* err) {
-  std::FILE* f = std::fopen(path, "rb");
-  if (!f) {
-    std::fprintf(err, "exohaptics: cannot open scene file %s\n", path);
+  std::string text;
+  char why[320];
+  if (!read_text_file(path, text, why, sizeof why)) {
+    std::fprintf(err, "exohaptics: scene file %s\n", why);
     return false;
   }
-  std::string text;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
-  std::fclose(f);
   control::Scene s;
   control::SceneParseError pe;
   if (!control::parse_scene_toml(text, path, s, pe)) {
     std::fprintf(err, "exohaptics: %s\n", pe.message.data());
     return false;
   }
-  const control::SceneError e = offer(s);
+  const control::SceneError e = offer(s, SceneSource::kScenarioFile);
   if (!e.ok()) {
     refusal_pending_ = false;  // reported here, not a runtime refusal
     std::fprintf(err, "exohaptics: scene %s refused: %s.%s = %g: %s (limit %g)\n", path, e.primitive.data(),

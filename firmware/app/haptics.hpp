@@ -67,7 +67,7 @@ struct HapticsConfig {
   control::ExoTrackingParams exo{};
   control::PassivityParams passivity{};
   control::AdmissionConfig admission{};
-  bool allow_admission_override = false;  // test scenarios only (scene.admission_override)
+  bool allow_admission_override = false;  // the sim's test scenarios only (their scene file's admission_override)
 };
 
 // One primitive, instantiated for rendering.
@@ -109,8 +109,10 @@ class Haptics {
   // false with a message naming file, line and field (or the admission limit) on err.
   bool load_scene_file(const char* path, std::FILE* err);
 
-  // Scene slot.
-  control::SceneError offer(const control::Scene& s);
+  // Scene slot. source: where the scene came from; only the sim board's own scenario file
+  // (kScenarioFile, on an image with allow_admission_override) may skip admission.
+  enum class SceneSource : std::uint8_t { kHost, kScenarioFile };
+  control::SceneError offer(const control::Scene& s, SceneSource source = SceneSource::kHost);
   void tick_boundary();
   bool has_scene() const { return slots_[active_].valid; }
   const control::Scene& active_scene() const { return slots_[active_].scene; }

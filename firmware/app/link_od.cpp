@@ -20,7 +20,8 @@ std::uint32_t LinkTask::link_errors() const {
   for (LinkCounter c : {LinkCounter::kMalformedLines, LinkCounter::kUnknownIds, LinkCounter::kBadLengths,
                         LinkCounter::kSequenceGaps, LinkCounter::kStaleStreams, LinkCounter::kSdoAborts,
                         LinkCounter::kHeartbeatLost, LinkCounter::kTxDropped, LinkCounter::kRxOverruns,
-                        LinkCounter::kBusOff, LinkCounter::kIoErrors, LinkCounter::kCarrierLostFrames}) {
+                        LinkCounter::kBusOff, LinkCounter::kIoErrors, LinkCounter::kCarrierLostFrames,
+                        LinkCounter::kOverridesRefused}) {
     const std::uint32_t v = counter(c);
     sum = sum > UINT32_MAX - v ? UINT32_MAX : sum + v;
   }
@@ -102,6 +103,7 @@ std::uint32_t LinkTask::write_domain(Var v, const std::uint8_t* data, std::size_
   if (v != Var::kSceneBlob) return ab::kNoObject;
   const std::uint32_t code = scene_.accept(data, n, link::SceneOffer{port_.ctx, port_.offer_scene});
   if (code == ab::kCrc) count(LinkCounter::kCrcErrors);
+  if (code == link::kAbortOverrideOverLink) count(LinkCounter::kOverridesRefused);
   return code;
 }
 

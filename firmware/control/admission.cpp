@@ -50,7 +50,12 @@ double AdmissionTable::k_max(double b) const {
   if (b >= b_[kPoints - 1]) return k_[kPoints - 1];
   std::size_t i = 0;
   while (i + 1 < kPoints && b_[i + 1] <= b) ++i;
-  return std::min(k_[i], k_[std::min(i + 1, kPoints - 1)]);
+  // K_max(B) is nearly concave where it is positive: the chord lies under it but for the grid
+  // points' bisection tolerance and a slight bend near the tail, which kTableDerate covers (the
+  // test sweeps B). Next to B's where no K is stable (a limit of 0): the smaller neighbour.
+  const double k0 = k_[i], k1 = k_[i + 1];
+  if (!(k0 > 0.0 && k1 > 0.0)) return std::min(k0, k1);
+  return (1.0 - kAdmissionTableDerate) * (k0 + (k1 - k0) * (b - b_[i]) / (b_[i + 1] - b_[i]));
 }
 
 PumaModeLimit puma_mode_limit(const MassParams& m, const PumaArmModel& arm, double margin) {
@@ -140,6 +145,15 @@ SceneError admit(const Scene& s, const AdmissionTable& t, std::array<PrimitiveVe
         v.colgate_brown_npm = colgate_brown_limit(cfg.user, cfg.loop, b);
       },
       out);
+}
+
+const AdmissionTable& image_admission_table() {
+  static const AdmissionTable t = [] {
+    AdmissionTable b;
+    b.build(AdmissionConfig{});
+    return b;
+  }();
+  return t;
 }
 
 }  // namespace exo::control

@@ -11,7 +11,8 @@
 //   mass: rendered by the PUMA in one of its admittance modes, not by the coil (PumaArmModel).
 //
 // K_max(B) is tabulated once at init (no heap; the bisection costs ~0.3 ms per point, far over a
-// task budget) on a grid of B; admission reads the smaller of the two neighbouring grid limits.
+// task budget) on a grid of B; admission interpolates it (kAdmissionTableDerate below). The one
+// verdict: the firmware and hapticctl (check, push, stability) all call admit() on this table.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -30,6 +31,12 @@ inline constexpr FingerModel kWorstUser{0.02, 2.5, 0.0};
 // read_exo .. control_haptics in tasks.cpp).
 inline constexpr LoopModel kLoopAsImplemented{1e-3, 5.0, 0.25e-3};
 inline constexpr double kAdmissionMargin = 0.8;
+// The table (below) interpolates K_max linearly between its grid points, derated by
+// kAdmissionTableDerate so that it never reads above the exact limit; it reads at most
+// kAdmissionTableErrorMax under it for B up to the last grid point with a stable K (79.9 N s/m;
+// above it the table admits no coil primitive): the price of one verdict on both sides.
+inline constexpr double kAdmissionTableDerate = 0.002;
+inline constexpr double kAdmissionTableErrorMax = 0.003;  // measured 0.21 % (at B 43.5 N s/m)
 // The floor an admission-overriding test scene's mass is raised to (firmware/app/puma.cpp).
 inline constexpr double kMinAdmittanceMassKg = 2.0;
 
@@ -49,6 +56,7 @@ struct PumaArmModel {
   double user_mass_kg = 2.0;  // [A] hand and forearm moving with a firm grip (Tsuji et al., Fig. 3-4)
   double kp_per_s2 = 900.0;   // CtConfig::kp_per_s2
   double kv_per_s = 60.0;     // CtConfig::kv_per_s
+  bool operator==(const PumaArmModel&) const = default;
 };
 
 // The feedthrough gain G of a mass primitive's mode [1/kg], its field, and the field's limit
@@ -66,6 +74,7 @@ struct AdmissionConfig {
   LoopModel loop = kLoopAsImplemented;
   double margin = kAdmissionMargin;
   PumaArmModel arm{};
+  bool operator==(const AdmissionConfig&) const = default;
 };
 
 // The stiffness and damping a primitive presents to the finger (see the table above).
@@ -106,9 +115,14 @@ struct PrimitiveVerdict {
   bool ok = true;
 };
 
-// Exact admission (bisection per primitive): for host tools and tests.
+// Exact admission (bisection per primitive): the analysis (hapticctl stability with its options,
+// tests). Not a verdict on a scene: that is admit() against the image's table.
 SceneError admit_exact(const Scene& s, const AdmissionConfig& cfg, std::array<PrimitiveVerdict, kMaxPrimitives>* out);
-// Admission against the table (firmware, in a task): O(1) per primitive, no heap.
+// The admission: against the table, O(1) per primitive, no heap. The one verdict the firmware
+// gives (in a task) and hapticctl check / push / stability give offline, on the same table.
 SceneError admit(const Scene& s, const AdmissionTable& t, std::array<PrimitiveVerdict, kMaxPrimitives>* out = nullptr);
+// The image's table: AdmissionConfig{} (the image builds its own from HapticsConfig, which a test
+// holds equal to it), built on the first call. For the host tools.
+const AdmissionTable& image_admission_table();
 
 }  // namespace exo::control

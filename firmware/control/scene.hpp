@@ -19,6 +19,10 @@ namespace exo::control {
 
 inline constexpr std::size_t kMaxPrimitives = 8;
 inline constexpr std::size_t kNameLen = 24;  // including the terminating NUL
+// Why a scene asking for admission_override is refused when it comes from the host (the link
+// refuses it, hapticctl check says so first): only a sim scenario's own scene file may ask.
+inline constexpr const char* kOverrideOverLinkRefusal =
+    "an admission override is honoured only from the sim board's own scenario file, never over the link";
 
 enum class PrimitiveKind : std::uint8_t { kWall = 0, kButton = 1, kYoyo = 2, kMass = 3, kClay = 4, kCount = 5 };
 

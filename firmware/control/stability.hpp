@@ -24,12 +24,14 @@ struct FingerModel {
   double mass_kg = 0.05;
   double damping_nspm = 2.0;
   double stiffness_npm = 0.0;
+  bool operator==(const FingerModel&) const = default;
 };
 
 struct LoopModel {
   double dt_s = 1e-3;
   double filter_hz = 0.0;  // velocity low-pass cutoff; 0 = none
   double delay_s = 0.0;    // computation delay (0 <= delay_s <= kMaxDelayTicks * dt_s)
+  bool operator==(const LoopModel&) const = default;
 };
 
 inline constexpr int kMaxDelayTicks = 4;

@@ -285,6 +285,7 @@ const char* to_string(LinkCounter c) {
     case LinkCounter::kCarrierLostFrames: return "carrier_lost_frames";
     case LinkCounter::kTimeBudgetExhausted: return "time_budget_exhausted";
     case LinkCounter::kAnswersSuppressed: return "answers_suppressed";
+    case LinkCounter::kOverridesRefused: return "overrides_refused";
     case LinkCounter::kCount: break;
   }
   return "?";

@@ -360,6 +360,7 @@ enum class LinkCounter : std::uint8_t {
   kCarrierLostFrames,  // frames lost while the board reports the line down (received and discarded, or not sent)
   kTimeBudgetExhausted,  // ticks whose receiving stopped at the time budget (kLinkRxBudgetNs)
   kAnswersSuppressed,    // answers to bad input not sent by their rate limit (BEL, SDO aborts)
+  kOverridesRefused,     // scene uploads refused for asking admission_override (never taken over the link)
   kCount,
 };
 const char* to_string(LinkCounter c);

@@ -33,6 +33,13 @@ std::uint32_t SceneUpload::decode(const std::uint8_t* data, std::size_t n) {
 
 std::uint32_t SceneUpload::check(const SceneOffer& offer) {
   const control::SceneError v = control::validate(incoming_);
+  if (v.ok() && incoming_.admission_override) {
+    // A test scene's licence to skip admission is the sim board's own scenario file's to give
+    // (docs/scenes.md): whatever the board, nothing the host sends can ask for it.
+    std::snprintf(refusal_, sizeof refusal_, "admission: %s.admission_override: %s", incoming_.name.data(),
+                  control::kOverrideOverLinkRefusal);
+    return kAbortOverrideOverLink;
+  }
   control::SceneError a{};
   if (v.ok() && offer.offer) a = offer.offer(offer.ctx, incoming_);
   const control::SceneError& bad = !v.ok() ? v : a;

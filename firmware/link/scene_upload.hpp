@@ -1,14 +1,22 @@
 // The scene upload's last step (object 0x2200:1, after the SDO server has the whole blob):
 // CRC, magic and version, field decoding, the range checks (control::validate), the haptics
 // admission (the offer callback), and only then the commit: the running scene is never
-// half-replaced, and a refusal leaves it untouched, with the reason in words (0x2201:5).
+// half-replaced, and a refusal leaves it untouched, with the reason in words (0x2201:5). A scene
+// asking for admission_override is refused here, before any admission: the override is never
+// taken over the link (counted apart, LinkCounter::kOverridesRefused).
 #pragma once
 #include <cstddef>
 #include <cstdint>
 
 #include "firmware/control/scene.hpp"
+#include "firmware/link/protocol.hpp"
+#include "firmware/link/scene_codec.hpp"
 
 namespace exo::link {
+
+// The answer to a scene asking for admission_override over the link (the scene's field 0xF4).
+inline constexpr std::uint32_t kAbortOverrideOverLink =
+    sdo::abort_code::kSceneAdmission | scene_field_detail(0xFF, kFieldSceneOverride);
 
 struct SceneOffer {
   void* ctx = nullptr;

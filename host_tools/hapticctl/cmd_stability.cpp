@@ -1,4 +1,6 @@
-// hapticctl stability: the exact stability limits of a scene's primitives, or of one wall.
+// hapticctl stability: the stability limits of a scene's primitives, or the exact ones of one wall.
+// A scene with the default model gets the firmware's verdict (admit() on the image's table, as
+// check and push); with any model option, the exact analysis of that model.
 //   hapticctl stability SCENE.toml [finger/loop options] [--json]
 //   hapticctl stability --k K --b B [finger/loop options] [--json]
 // Finger/loop options (defaults: the documented worst user and the loop as implemented,
@@ -8,13 +10,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "firmware/control/admission.hpp"
 #include "firmware/control/scene_toml.hpp"
 #include "firmware/control/stability.hpp"
+#include "firmware/core/text_file.hpp"
 
 namespace hapticctl {
 
@@ -149,14 +150,12 @@ int cmd_stability(int argc, char** argv) {
     return stable ? 0 : 1;
   }
 
-  std::ifstream in(scene_path, std::ios::binary);
-  if (!in) {
-    std::fprintf(stderr, "hapticctl stability: cannot open %s\n", scene_path);
+  std::string text;
+  char why[320];
+  if (!exo::read_text_file(scene_path, text, why, sizeof why)) {
+    std::fprintf(stderr, "hapticctl stability: %s\n", why);
     return 1;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
   Scene scene;
   SceneParseError pe;
   if (!parse_scene_toml(text, scene_path, scene, pe)) {
@@ -164,7 +163,10 @@ int cmd_stability(int argc, char** argv) {
     return 1;
   }
   std::array<PrimitiveVerdict, kMaxPrimitives> v{};
-  const SceneError e = admit_exact(scene, cfg, &v);
+  // With the image's model the verdict is the firmware's own (its table: what check and push
+  // say); with other options the exact analysis of that model.
+  const bool image_model = cfg == AdmissionConfig{};
+  const SceneError e = image_model ? admit(scene, image_admission_table(), &v) : admit_exact(scene, cfg, &v);
   if (json) {
     std::printf("{\"scene\": %s, \"admitted\": %s, \"admission_override\": %s, \"margin\": %.6g, "
                 "\"finger\": {\"mh_kg\": %.6g, \"bh_nspm\": %.6g, \"kh_npm\": %.6g}, "
@@ -197,9 +199,10 @@ int cmd_stability(int argc, char** argv) {
     std::printf("}\n");
   } else {
     std::printf("scene '%s' (%s): finger Mh %.4g kg, Bh %.4g N s/m, Kh %.4g N/m; loop T %.4g s, filter %.4g Hz, "
-                "delay %.4g s; margin %.2f\n",
+                "delay %.4g s; margin %.2f; K_max %s\n",
                 scene.name.data(), scene_path, cfg.user.mass_kg, cfg.user.damping_nspm, cfg.user.stiffness_npm,
-                cfg.loop.dt_s, cfg.loop.filter_hz, cfg.loop.delay_s, cfg.margin);
+                cfg.loop.dt_s, cfg.loop.filter_hz, cfg.loop.delay_s, cfg.margin,
+                image_model ? "from the image's admission table" : "exact");
     std::printf("%-16s %-7s %10s %8s %10s %10s %10s %10s  %s\n", "primitive", "kind", "K [N/m]", "B [Ns/m]",
                 "K_max", "allowed", "eq. 4.34", "Colgate", "verdict");
     for (std::uint8_t i = 0; i < scene.count; ++i) {

@@ -1,23 +1,19 @@
 #include "host_tools/hapticctl/scene_check.hpp"
 
-#include <fstream>
-#include <sstream>
-
 #include "firmware/control/admission.hpp"
 #include "firmware/control/scene_toml.hpp"
+#include "firmware/core/text_file.hpp"
 
 namespace hapticctl {
 
 SceneCheck load_scene(const std::string& path) {
   SceneCheck c;
-  std::ifstream in(path);
-  if (!in) {
-    c.message = path + ": cannot read the file";
+  std::string text;
+  char why[320];
+  if (!exo::read_text_file(path.c_str(), text, why, sizeof why)) {
+    c.message = why;
     return c;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
   exo::control::SceneParseError err;
   if (!exo::control::parse_scene_toml(text, path, c.scene, err)) {
     c.message = err.message.data();
@@ -34,9 +30,12 @@ void check_scene_offline(SceneCheck& c) {
     c.message = std::string(e.primitive.data()) + "." + e.field.data() + ": " + e.reason.data();
     return;
   }
-  // The firmware admits against a table of the same exact analysis; the host bisects per
-  // primitive, so its verdict is never more lenient than the firmware's by more than the grid.
-  const exo::control::SceneError a = exo::control::admit_exact(c.scene, exo::control::AdmissionConfig{}, nullptr);
+  if (c.scene.admission_override) {  // the link refuses it before admission (scene_upload.cpp)
+    c.message = std::string(c.scene.name.data()) + ".admission_override: " + exo::control::kOverrideOverLinkRefusal;
+    return;
+  }
+  // The firmware's admission itself, on the image's table: check, push and the image agree.
+  const exo::control::SceneError a = exo::control::admit(c.scene, exo::control::image_admission_table(), nullptr);
   if (!a.ok()) {
     c.message = std::string(a.primitive.data()) + "." + a.field.data() + ": " + a.reason.data();
     return;

@@ -93,7 +93,8 @@ TEST(HapticsGlue, OverrideWhenTheImageAllowsIt) {
   Scene o = wall_scene("over", 4000.0, 10.0);
   EXPECT_FALSE(h.offer(o).ok());
   o.admission_override = true;
-  EXPECT_TRUE(h.offer(o).ok());
+  EXPECT_EQ(h.offer(o).status, Status::kNoPermission);  // from the host: never
+  EXPECT_TRUE(h.offer(o, Haptics::SceneSource::kScenarioFile).ok());
   EXPECT_EQ(h.counters().overrides_used, 1u);
 }
 

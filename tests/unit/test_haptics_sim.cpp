@@ -98,6 +98,20 @@ int contact_losses(const SimApp& r, double t0, double t1) {
   return n;
 }
 
+// One admission: the image's table (built from its HapticsConfig at init) is the one hapticctl
+// check, push and stability use (control::image_admission_table()), point for point.
+TEST(HapticsSim, TheImageAdmitsOnTheHostToolsTable) {
+  SimApp r;
+  ASSERT_TRUE(r.open("scenarios/haptics_wall_stable.toml"));
+  const control::AdmissionTable& img = r.a->haptics.admission();
+  const control::AdmissionTable& host = control::image_admission_table();
+  EXPECT_EQ(img.config(), host.config());
+  for (std::size_t i = 0; i < control::AdmissionTable::kPoints; ++i) {
+    EXPECT_EQ(img.grid_b(i), host.grid_b(i)) << i;
+    EXPECT_EQ(img.grid_k(i), host.grid_k(i)) << i;
+  }
+}
+
 TEST(HapticsSim, WallAtPointEightKmaxSettles) {
   SimApp r;
   ASSERT_TRUE(r.open("scenarios/haptics_wall_stable.toml"));

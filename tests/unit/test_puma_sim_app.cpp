@@ -180,7 +180,8 @@ TEST(PumaSimApp, SceneMassIsBoundedByTheRig) {
   EXPECT_FALSE(e.ok());
   EXPECT_STREQ(e.field.data(), "mass_kg");
   s.admission_override = true;
-  ASSERT_TRUE(r.a->haptics.offer(s).ok());
+  EXPECT_EQ(r.a->haptics.offer(s).status, Status::kNoPermission);  // never from the host
+  ASSERT_TRUE(r.a->haptics.offer(s, Haptics::SceneSource::kScenarioFile).ok());
   r.run(0.03);
   const cp::AdmittanceConfig& cfg = r.a->puma.loop.admittance().config();
   EXPECT_EQ(r.a->puma.scene_masses, 2u);

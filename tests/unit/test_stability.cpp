@@ -176,16 +176,22 @@ TEST(Stability, MatrixAgreesWithBruteForceSimulation) {
   }
 }
 
-TEST(Admission, TheDissertationsWallsAndTheWorstUser) {
-  AdmissionTable t;
-  t.build(AdmissionConfig{});
+namespace {
+Scene one_wall(double k_npm, double b_nspm) {
   Scene s;
   set_name(s.name, "t");
   s.count = 1;
   set_name(s.prims[0].name, "w");
   s.prims[0].kind = PrimitiveKind::kWall;
+  s.prims[0].wall = WallParams{-0.1, Side::kBelow, k_npm, b_nspm};
+  return s;
+}
+}  // namespace
+
+TEST(Admission, TheDissertationsWallsAndTheWorstUser) {
+  const AdmissionTable& t = image_admission_table();
   auto verdict = [&](double k, double b) {
-    s.prims[0].wall = WallParams{-0.1, Side::kBelow, k, b};
+    const Scene s = one_wall(k, b);
     std::array<PrimitiveVerdict, kMaxPrimitives> v{};
     const SceneError e = admit(s, t, &v);
     const SceneError ex = admit_exact(s, AdmissionConfig{}, nullptr);
@@ -200,10 +206,34 @@ TEST(Admission, TheDissertationsWallsAndTheWorstUser) {
   EXPECT_STREQ(e.field.data(), "k_npm");
   EXPECT_DOUBLE_EQ(e.value, 4000.0);
   EXPECT_NEAR(e.limit, 0.8 * stability_limits(kWorstUser, kLoopAsImplemented, 10.0).k_max_npm, 0.01 * e.limit);
-  // The table is conservative everywhere on the grid's range.
+  // The table is conservative everywhere on the grid's range, and under the exact limit by at most
+  // kAdmissionTableErrorMax (the documented price of one verdict on both sides: docs/scenes.md).
+  double worst = 0.0, worst_b = 0.0;
+  const double last_stable_b = t.grid_b(42);
+  ASSERT_GT(t.grid_k(42), 0.0);
+  ASSERT_EQ(t.grid_k(43), 0.0);
   for (double b = 0.0; b <= 100.0; b += 0.37) {
-    EXPECT_LE(t.k_max(b), stability_limits(kWorstUser, kLoopAsImplemented, b).k_max_npm * (1 + 1e-3)) << b;
+    const double exact = stability_limits(kWorstUser, kLoopAsImplemented, b, 1e6, 1e-9).k_max_npm;
+    EXPECT_LE(t.k_max(b), exact) << b;
+    if (b <= last_stable_b && 1.0 - t.k_max(b) / exact > worst) worst = 1.0 - t.k_max(b) / exact, worst_b = b;
+    if (b > last_stable_b) {
+      EXPECT_EQ(t.k_max(b), 0.0) << b;
+    }
   }
+  std::printf("the table's K_max under the exact one by at most %.2f %% (at B %.2f N s/m)\n", 100 * worst, worst_b);
+  EXPECT_LE(worst, kAdmissionTableErrorMax);
+}
+
+// 2650 N/m at 2 N s/m is within 0.8 of the exact K_max (3316 N/m: 2653) but not of the table's
+// (3309.5 N/m: 2647.6): the one verdict is the table's, a refusal, on every side.
+TEST(Admission, OneVerdictTheTables) {
+  const Scene s = one_wall(2650.0, 2.0);
+  EXPECT_TRUE(admit_exact(s, AdmissionConfig{}, nullptr).ok());
+  const SceneError e = admit(s, image_admission_table(), nullptr);
+  EXPECT_FALSE(e.ok());
+  EXPECT_LT(e.limit, 2650.0);
+  EXPECT_GT(e.limit, 0.8 * 3316.0 * (1.0 - kAdmissionTableErrorMax));
+  EXPECT_EQ(image_admission_table().config(), AdmissionConfig{});
 }
 
 TEST(Admission, ButtonSlopeYoyoCouplingAndMass) {
