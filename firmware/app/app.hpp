@@ -40,6 +40,7 @@ struct App {
   exec::TickInfo tick{};
   double time_s = 0.0;  // scheduling-clock time since start
   std::uint64_t start_ns = 0;
+  std::uint64_t last_wake_ns = 0;  // the previous tick's (the haptics laws' measured dt)
   bool started = false;
 };
 

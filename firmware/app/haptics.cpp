@@ -1,5 +1,6 @@
 #include "firmware/app/haptics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -21,6 +22,7 @@ void Haptics::init(const HapticsConfig& cfg, const control::ExoGeometry& geometr
   cfg_.exo.dt_s = cfg.dt_s;
   cfg_.passivity.dt_s = cfg.dt_s;
   table_.build(cfg_.admission);
+  dt_s_ = cfg.dt_s;
   finger_vel_.configure(cfg.finger_filter_hz, cfg.dt_s);
   coil_.configure(cfg_.coil);
   coil_.reset();
@@ -132,6 +134,10 @@ void Haptics::tick_boundary() {
   counters_.scenes_installed.inc();
 }
 
+void Haptics::set_tick_dt(double dt_s) {
+  dt_s_ = !(dt_s > 0.0) ? cfg_.dt_s : std::min(std::max(dt_s, kMinTickDtS), kMaxTickDtS);  // 0, NaN: the period
+}
+
 void Haptics::set_surface(double pos_m, double vel_mps, std::uint16_t seq, std::uint64_t tick_ns) {
   (void)vel_mps;
   (void)tick_ns;
@@ -172,7 +178,7 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange) {
   const double r = cfg_.coil_radius_m;
   const bool fresh = flange && std::isfinite(flange->p_m[0] + flange->p_m[1] + flange->p_m[2]);
   if (fresh && !have_frame_) set_frame(*flange);
-  ++puma_ticks_;
+  puma_since_read_s_ += dt_s_;
   if (fresh) {
     flange_ = *flange;
     // The flange's contribution: the yoke's home point carried along the axis.
@@ -180,8 +186,8 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange) {
     const V3 c = rot(flange_.rot, c6);
     const double meas =
         dot(axis_, V3{flange_.p_m[0] + c[0], flange_.p_m[1] + c[1], flange_.p_m[2] + c[2]}) - y0_m_ - puma_offset_m_;
-    const double dt_read = cfg_.dt_s * static_cast<double>(puma_ticks_);
-    const double predicted = puma_hat_m_ + puma_rate_mps_ * cfg_.dt_s;
+    const double dt_read = puma_since_read_s_;
+    const double predicted = puma_hat_m_ + puma_rate_mps_ * dt_s_;
     if (!estimate_primed_) {
       puma_hat_m_ = meas;
       puma_rate_mps_ = 0.0;
@@ -196,9 +202,9 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange) {
       puma_hat_m_ = predicted + cfg_.puma_track_alpha * res;
       puma_rate_mps_ += cfg_.puma_track_beta * res / dt_read;
     }
-    puma_ticks_ = 0;
+    puma_since_read_s_ = 0.0;
   } else {
-    puma_hat_m_ += puma_rate_mps_ * cfg_.dt_s;
+    puma_hat_m_ += puma_rate_mps_ * dt_s_;
   }
   // The linkage and the PSD through the flange's orientation (the last reading's).
   const double a = s.exo_theta_rad[0] - cfg_.exo_home_rad;
@@ -222,7 +228,7 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange) {
     finger_vel_.reset(finger_pos_m_);
     estimate_primed_ = true;
   }
-  finger_vel_mps_ = finger_vel_.update(finger_pos_m_);
+  finger_vel_mps_ = finger_vel_.update(finger_pos_m_, dt_s_);
   in_field_ = !s.psd_saturated[0];
 }
 
@@ -234,7 +240,7 @@ void Haptics::render(bool active) {
   if (active && force_test_.on()) {
     if (!was_active_) force_test_t_s_ = 0.0;
     f = force_test_.at(force_test_t_s_);
-    force_test_t_s_ += cfg_.dt_s;
+    force_test_t_s_ += dt_s_;
   } else if (active && slot.valid) {
     if (!was_active_) reset_dynamics(slot);
     const double x = finger_pos_m_, v = finger_vel_mps_;
@@ -245,7 +251,7 @@ void Haptics::render(bool active) {
       switch (r.kind) {
         case PrimitiveKind::kWall:
           if (r.streamed) {
-            fi = r.clay.force(x, v, cfg_.dt_s);
+            fi = r.clay.force(x, v, dt_s_);
             surf = r.clay.surface();
           } else {
             fi = r.wall.force(x, v);
@@ -254,7 +260,7 @@ void Haptics::render(bool active) {
           break;
         case PrimitiveKind::kButton: fi = r.button.force(x, v); surf = r.button.surface(); break;
         case PrimitiveKind::kYoyo: fi = r.yoyo.step(x, v); surf = r.yoyo.position(); break;
-        case PrimitiveKind::kClay: fi = r.clay.force(x, v, cfg_.dt_s); surf = r.clay.surface(); break;
+        case PrimitiveKind::kClay: fi = r.clay.force(x, v, dt_s_); surf = r.clay.surface(); break;
         case PrimitiveKind::kMass:  // rendered by the PUMA (admittance): puma_follow_scene
         case PrimitiveKind::kCount: has_surf = false; break;
       }
@@ -264,7 +270,7 @@ void Haptics::render(bool active) {
         surface_set = true;
       }
     }
-    f = guard_.update(f, x);
+    f = guard_.update(f, x, dt_s_);
     if (guard_.damping_nspm() > 0.0) counters_.passivity_active_ticks.inc();
   } else {
     guard_.reset();
@@ -306,7 +312,7 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool 
     coil_.reset();
     a.coil_current_a = 0.0;
     if (track) {
-      a.exo_torque_nm = tracker_.update(geom_, psd, s.exo_theta_rad, {0.0, 0.0});
+      a.exo_torque_nm = tracker_.update(geom_, psd, s.exo_theta_rad, {0.0, 0.0}, dt_s_);
     } else {
       tracker_.reset(psd, s.exo_theta_rad);
       a.exo_torque_nm = {0.0, 0.0};
@@ -317,7 +323,7 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool 
   a.coil_current_a = coil_.update(force_n_, in_field_);
   if (coil_.clamped()) counters_.force_clamped.inc();
   // The coil's reaction on the yoke, -F at the coil radius, is cancelled by the proximal motor.
-  a.exo_torque_nm = tracker_.update(geom_, psd, s.exo_theta_rad, {coil_.force() * cfg_.coil_radius_m, 0.0});
+  a.exo_torque_nm = tracker_.update(geom_, psd, s.exo_theta_rad, {coil_.force() * cfg_.coil_radius_m, 0.0}, dt_s_);
 }
 
 unsigned Haptics::button_clicks() const {

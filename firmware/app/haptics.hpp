@@ -97,6 +97,19 @@ class Haptics {
   // Not in a task: builds the admission table (a few tens of ms).
   void init(const HapticsConfig& cfg, const control::ExoGeometry& geometry);
 
+  // The interval since the previous tick as the executive measured it (wake to wake: a skipped
+  // slot makes it 2 ms), set before the tick's tasks (on_tick_start). The laws' differences and
+  // their damping use it: the finger velocity, the PUMA term's prediction, the passivity guard,
+  // the exoskeleton tracker's rates, the clay's stream age, the force test's clock. Clamped to
+  // [kMinTickDtS, kMaxTickDtS]: a shorter interval (a late tick followed by an on-time one) would
+  // only amplify the sensors' noise, and a longer one is a stall the supervisor has already
+  // latched (5 ms, docs/safety.md). The virtual dynamics (yo-yo, PUMA admittance mass) and the
+  // coil's slew step keep the period: they integrate the scene's own time.
+  static constexpr double kMinTickDtS = 0.25e-3;
+  static constexpr double kMaxTickDtS = 10e-3;
+  void set_tick_dt(double dt_s);  // 0: none measured (the first tick): the period
+  double tick_dt_s() const { return dt_s_; }
+
   // Task bodies. active: the supervisor is ACTIVE (otherwise outputs rest and states reset).
   // flange: the flange pose of a PUMA reading that arrived this tick (nullptr: none; the PUMA
   // term runs on its tracker's prediction). The first one fixes the default world frame.
@@ -185,9 +198,10 @@ class Haptics {
   double y0_m_ = 0.0;
   double puma_offset_m_ = 0.0;  // jumps taken out of the PUMA term (re-referenced readings)
   FlangePose flange_{};         // the last reading's
-  // The PUMA term's alpha-beta tracker, and the ticks since its last reading.
+  // The PUMA term's alpha-beta tracker, and the time since its last reading.
   double puma_hat_m_ = 0.0, puma_rate_mps_ = 0.0;
-  unsigned puma_ticks_ = 0;
+  double puma_since_read_s_ = 0.0;
+  double dt_s_ = 1e-3;  // this tick's measured interval (set_tick_dt)
   double y_puma_m_ = 0.0, y_exo_m_ = 0.0, e_psd_m_ = 0.0;
   double finger_pos_m_ = 0.0;
   double finger_vel_mps_ = 0.0;

@@ -174,7 +174,13 @@ void on_tick_start(App& app, const exec::TickInfo& info) {
   if (!app.started) {
     app.started = true;
     app.start_ns = info.deadline_ns;
+    app.last_wake_ns = info.wake_ns;
   }
+  // The sensors are read right after the wake: wake to wake is the interval between samples
+  // (divided, not multiplied by 1e-9: 1 ms is then exactly the period's 1e-3).
+  app.haptics.set_tick_dt(info.wake_ns > app.last_wake_ns ? static_cast<double>(info.wake_ns - app.last_wake_ns) / 1e9
+                                                         : 0.0);
+  app.last_wake_ns = info.wake_ns;
   app.tick = info;
   app.haptics.tick_boundary();  // a staged scene takes effect here, never inside a tick
   app.time_s = static_cast<double>(info.deadline_ns - app.start_ns) * 1e-9;

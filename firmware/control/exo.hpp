@@ -125,16 +125,17 @@ class ExoTracker {
   }
   // One tick: PSD errors [m] and joint angles [rad] in, joint torques [N m] out. feedforward_nm:
   // known disturbances to cancel, e.g. the coil force's reaction on the yoke (F r): without it
-  // the yoke is pushed off the coil exactly when the finger presses hardest.
+  // the yoke is pushed off the coil exactly when the finger presses hardest. dt_s: the interval
+  // since the previous tick as measured (the rates' differences); 0: the configured period.
   std::array<T, 2> update(const ExoGeometry& g, const std::array<T, 2>& psd_err_m, const std::array<T, 2>& theta_rad,
-                          const std::array<T, 2>& feedforward_nm = {}) {
+                          const std::array<T, 2>& feedforward_nm = {}, double dt_s = 0.0) {
     std::array<T, 2> tau{};
     const std::array<T, 2> grav = p_.gravity_compensation ? exo_gravity(g, theta_rad[0], theta_rad[1])
                                                            : std::array<T, 2>{};
     for (int i = 0; i < 2; ++i) {
       const T e = psd_err_m[i];
-      const T de = err_rate_[i].update(psd_err_m[i]);
-      const T w = joint_rate_[i].update(theta_rad[i]);
+      const T de = err_rate_[i].update(psd_err_m[i], dt_s);
+      const T w = joint_rate_[i].update(theta_rad[i], dt_s);
       tau[i] = kp_[i] * e + kd_[i] * de - kv_[i] * w + grav[i] + feedforward_nm[i];
     }
     return clamp_vector(tau);

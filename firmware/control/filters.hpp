@@ -84,15 +84,25 @@ class FilteredDifferentiator {
     lp_.reset(T(0.0));
     primed_ = true;
   }
-  T update(T x) {
-    if (!primed_) reset(x);
-    const T w = (x - x_prev_) * inv_dt_;
-    x_prev_ = x;
-    return lp_.update(w);
+  T update(T x) { return step((x - x_prev_) * inv_dt_, x); }
+  // With the interval since the previous sample as measured (a skipped slot makes it 2 T): the
+  // difference is over the time that really passed. The low-pass keeps its per-sample
+  // coefficients (designed for T): one late sample shifts it by a sample, it does not scale it.
+  T update(T x, double dt_s) {
+    if (!(dt_s > 0.0)) return update(x);
+    return step((x - x_prev_) * T(1.0 / dt_s), x);
   }
   T value() const { return lp_.value(); }
 
  private:
+  T step(T w, T x) {
+    if (!primed_) {
+      reset(x);
+      w = T(0.0);
+    }
+    x_prev_ = x;
+    return lp_.update(w);
+  }
   TustinLowpass<T> lp_{};
   T inv_dt_{};
   T x_prev_{};

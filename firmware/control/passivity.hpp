@@ -37,8 +37,10 @@ class PassivityGuard {
     tripped_ = false;
   }
   // One tick: the scene's force for this tick and the finger position now; returns the force
-  // to apply (with the added damping).
-  T update(T force_n, T pos_m) {
+  // to apply (with the added damping). dt_s: the interval since the previous tick as measured
+  // (the velocity and the damping that removes the excess within it); 0: the configured period.
+  T update(T force_n, T pos_m, double dt_s = 0.0) {
+    const double dt = dt_s > 0.0 ? dt_s : p_.dt_s;
     const double f = scalar::to_double(force_n);
     const double x = scalar::to_double(pos_m);
     if (!primed_) {
@@ -48,7 +50,7 @@ class PassivityGuard {
     const double dx = x - x_prev_;
     x_prev_ = x;
     e_j_ -= f_prev_ * dx;
-    const double v = dx / p_.dt_s;
+    const double v = dx / dt;
     alpha_ = 0.0;
     double out = f;
     // Free space stays free: where the scene renders no force there is no contact to make
@@ -57,7 +59,7 @@ class PassivityGuard {
     // force), not energy the scene made: left alone, so a resting contact does not buzz.
     const double excess = e_j_ + p_.deadband_j;
     if (p_.enabled && excess < 0.0 && f != 0.0 && v * v > p_.min_speed_mps * p_.min_speed_mps) {
-      alpha_ = -excess / (p_.dt_s * v * v);
+      alpha_ = -excess / (dt * v * v);
       if (alpha_ > p_.alpha_max_nspm) alpha_ = p_.alpha_max_nspm;
       out = f - alpha_ * v;
     }

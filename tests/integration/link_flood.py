@@ -9,8 +9,10 @@ a wall the finger rests in (2 mm deep, 1000 N/m) ACTIVE throughout; against the 
 without a flood (same length, same scene, one before and one after), each flood run may miss at
 most max(100, 5 % of the ticks) more ticks [this shared 2-core machine's scheduling noise; the
 harm this guards against was thousands], must keep the supervisor ACTIVE with nothing latched,
-and the coil force must stay within what the scene commands: below 8 N in the 100 Hz telemetry
-log (the finger rests 2 mm deep in a 1000 N/m wall: 2 N; unflooded runs on this loaded machine
+and the coil force must stay within what the scene commands: every undamped sample's command is
+the wall's law at the logged finger state, the coil's current follows its command tick by tick
+(the image's coil current mismatch detector stays silent: over_scene below), and below 8 N in the
+100 Hz telemetry log (the finger rests 2 mm deep in a 1000 N/m wall: 2 N; unflooded runs on this loaded machine
 peak at 2-6 N when the image is stalled for up to 100 ms by other processes and the plant runs
 on), short of the coil's 9.4 N clamp the harm guarded against drove it to; an unstable loop also
 latches PSD out of range or the passivity guard, which the ACTIVE check catches."""
@@ -26,8 +28,9 @@ tmp = tempfile.mkdtemp(prefix="link_flood_")
 RATE, SECONDS = 11000, 3.0
 rng = random.Random(1)
 scene = os.path.join(tmp, "rest.toml")
-open(scene, "w").write('name = "rest"\n[[primitive]]\nname = "floor"\nkind = "wall"\npos_m = -0.002\n'
-                       'side = "above"\nk_npm = 1000.0\nb_nspm = 2.0\n')
+POS_M, K_NPM, B_NSPM = -0.002, 1000.0, 2.0
+open(scene, "w").write('name = "rest"\n[[primitive]]\nname = "floor"\nkind = "wall"\npos_m = %r\n'
+                       'side = "above"\nk_npm = %r\nb_nspm = %r\n' % (POS_M, K_NPM, B_NSPM))
 
 
 def junk():
@@ -97,15 +100,41 @@ def run(kind):
     rows = [r for r in csv.DictReader(open(log))] if os.path.exists(log) else []
     fa = max((abs(float(r["force_act_n"])) for r in rows), default=0.0)
     fc = max((abs(float(r["force_cmd_n"])) for r in rows), default=0.0)
-    return dict(ok=ok, sent=sent, st=st, ticks=s.get("ticks_run", 0), missed=s.get("missed_ticks", -1), fa=fa, fc=fc)
+    return dict(ok=ok, sent=sent, st=st, ticks=s.get("ticks_run", 0), missed=s.get("missed_ticks", -1), fa=fa, fc=fc,
+                **over_scene(rows))
+
+
+def over_scene(rows):
+    """The scene's command, from the telemetry log (one tick in ten). Where the passivity guard adds
+    no damping, the rendered command is the wall's law at the logged finger state, exactly:
+    f = -max(0, K (x - pos) + B v) inside the wall (samples in ACTIVE whose tick rendered: the one
+    before was ACTIVE too; the guard's damping uses the raw velocity, which the log does not carry).
+    The coil's current against its command is checked tick by tick by the image itself: the
+    safety monitor's coil current mismatch (fault 13, 0.3 A + 5 % for 10 ticks, docs/safety.md),
+    which the "nothing latched" check holds silent; the log only shows the coil's peak beside the
+    logged commands' (printed: the coil carries the previous tick's command, and a stall's or the
+    guard's one-tick command may not be logged). Returns the worst deviation from the law and the
+    coil's peak over the logged commands' peak."""
+    law_dev, was_active = 0.0, False
+    for r in rows:
+        active = r["supervisor_state"] == "2"
+        if active and was_active and float(r["passivity_damping_nspm"]) == 0.0:
+            x, v = float(r["finger_pos_m"]), float(r["finger_vel_mps"])
+            law = -max(0.0, K_NPM * (x - POS_M) + B_NSPM * v) if x > POS_M else 0.0
+            law_dev = max(law_dev, abs(float(r["force_cmd_n"]) - law))
+        was_active = active
+    cmd = max((abs(float(r["force_cmd_n"])) for r in rows), default=0.0)
+    act = max((abs(float(r["force_act_n"])) for r in rows), default=0.0)
+    return dict(law_dev=law_dev, act_over=act - cmd)
 
 
 def baseline(when):
     b = run("none")
-    print("without a flood (%s): %d ticks, %d missed, max |force| act %.3f N cmd %.3f N" % (when, b["ticks"], b["missed"], b["fa"], b["fc"]))
+    print("without a flood (%s): %d ticks, %d missed, max |force| act %.3f N cmd %.3f N; off the wall's law %.1e N, "
+          "coil over the commands %.3f N" % (when, b["ticks"], b["missed"], b["fa"], b["fc"], b["law_dev"], b["act_over"]))
     check("the unflooded run (%s): scene pushed, ACTIVE, a force rendered (below 8 N), ticks counted" % when,
           b["ok"] and b["st"].get("state") == "ACTIVE" and 0.5 < b["fc"] < 8.0 and b["fa"] < 8.0 and b["ticks"] > 0
-          and b["missed"] >= 0, b["st"])
+          and b["missed"] >= 0 and b["law_dev"] < 1e-6, b["st"])
     return b
 
 
@@ -125,4 +154,7 @@ for kind, r in results.items():
     check("%s: still ACTIVE, nothing latched" % kind, r["st"].get("state") == "ACTIVE" and r["st"].get("faults") == 0, r["st"])
     check("%s: the coil force within the scene's command (act %.3f, cmd %.3f N < 8 N; unflooded %.3f N)"
           % (kind, r["fa"], r["fc"], base["f"]), max(r["fa"], r["fc"]) < 8.0)
+    check("%s: the command is the wall's law (off by %.1e N where undamped; the coil's peak %.3f N over the logged "
+          "commands', its current held to the command by fault 13's silence)" % (kind, r["law_dev"], r["act_over"]),
+          r["law_dev"] < 1e-6)
 finish()

@@ -2,7 +2,9 @@
 // actuator frame, and every monitored cause.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "firmware/app/haptics.hpp"
 #include "firmware/app/supervisor.hpp"
@@ -323,4 +325,35 @@ TEST(HapticsGlue, StreamedWallFollowsTheStreamAndFades) {
   r.h.set_surface(-0.010, 0.0, 2, 0);  // a new stream: full force again
   r.tick(-0.012);
   EXPECT_NEAR(r.h.force_cmd_n(), 2.0, 1e-6);
+}
+
+// The measured dt (Haptics::set_tick_dt): a finger moving at a constant 50 mm/s, and one skipped
+// slot (2 ms between samples). The velocity estimate divides by the time that passed: it stays at
+// 50 mm/s; divided by the nominal 1 ms it reads 2 v for one sample, a 1.6 % bump through the
+// 5 Hz low-pass (b = 0.0155), which the second rig shows. The clamp: [0.25 ms, 10 ms].
+TEST(HapticsGlue, ASkippedSlotUsesTheMeasuredInterval) {
+  const double v = 0.05;
+  Rig measured, nominal;
+  double t = 0.0;
+  for (int i = 0; i < 600; ++i, t += 1e-3) {
+    measured.h.set_tick_dt(1e-3);
+    measured.tick(v * t, false, false);
+    nominal.tick(v * t, false, false);
+  }
+  EXPECT_NEAR(measured.h.finger_vel_mps(), v, 1e-6);
+  t += 1e-3;  // the slot at t - 1 ms was skipped
+  measured.h.set_tick_dt(2e-3);
+  measured.tick(v * t, false, false);
+  nominal.tick(v * t, false, false);
+  std::printf("after a skipped slot: velocity %.6f m/s with the measured dt, %.6f m/s with 1 ms (true %.3f)\n",
+              measured.h.finger_vel_mps(), nominal.h.finger_vel_mps(), v);
+  EXPECT_NEAR(measured.h.finger_vel_mps(), v, 1e-6);
+  EXPECT_GT(nominal.h.finger_vel_mps() - v, 0.01 * v);
+  for (double dt : {1e-6, 0.25e-3, 2e-3, 10e-3, 2.0, 0.0, -1.0, std::nan("")}) {
+    measured.h.set_tick_dt(dt);
+    const double want = !(dt > 0.0) ? 1e-3 : std::min(std::max(dt, Haptics::kMinTickDtS), Haptics::kMaxTickDtS);
+    EXPECT_EQ(measured.h.tick_dt_s(), want) << dt;
+  }
+  EXPECT_EQ(Haptics::kMinTickDtS, 0.25e-3);
+  EXPECT_EQ(Haptics::kMaxTickDtS, 10e-3);
 }

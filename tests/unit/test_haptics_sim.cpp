@@ -112,6 +112,21 @@ TEST(HapticsSim, TheImageAdmitsOnTheHostToolsTable) {
   }
 }
 
+// The image hands the haptics laws the executive's measured interval, wake to wake: 1 ms per
+// slot, 3 ms after two skipped slots, the period on the first tick.
+TEST(HapticsSim, TheLawsGetTheMeasuredInterval) {
+  SimApp r;
+  ASSERT_TRUE(r.open("scenarios/haptics_wall_stable.toml"));
+  exo::test::run_tick(*r.a, 0, true);
+  EXPECT_EQ(r.a->haptics.tick_dt_s(), 1e-3);
+  exo::test::run_tick(*r.a, 1);
+  EXPECT_DOUBLE_EQ(r.a->haptics.tick_dt_s(), 1e-3);
+  exo::test::run_tick(*r.a, 4);  // slots 2 and 3 skipped
+  EXPECT_DOUBLE_EQ(r.a->haptics.tick_dt_s(), 3e-3);
+  exo::test::run_tick(*r.a, 5);
+  EXPECT_DOUBLE_EQ(r.a->haptics.tick_dt_s(), 1e-3);
+}
+
 TEST(HapticsSim, WallAtPointEightKmaxSettles) {
   SimApp r;
   ASSERT_TRUE(r.open("scenarios/haptics_wall_stable.toml"));
