@@ -94,7 +94,7 @@ struct HapticsCounters {
 
 class Haptics {
  public:
-  // Not in a task: builds the admission table (a few tens of ms).
+  // Not in a task: builds the admission table (~9 ms here: 48 limits, each from its neighbour's).
   void init(const HapticsConfig& cfg, const control::ExoGeometry& geometry);
 
   // The interval since the previous tick as the executive measured it (wake to wake: a skipped

@@ -40,7 +40,10 @@ void AdmissionTable::build(const AdmissionConfig& cfg) {
   for (std::size_t i = 0; i < kPoints; ++i) {
     const double u = static_cast<double>(i) / static_cast<double>(kPoints - 1);
     b_[i] = SceneLimits::kMaxDampingNspm * u * u;
-    k_[i] = stability_limits(cfg.user, cfg.loop, b_[i], 1e6, 1e-4).k_max_npm;
+    // From the previous point's limit (a neighbour on the grid): the same bisection's tolerance
+    // in about a third of the spectral radii, the image's start-up cost.
+    k_[i] = i > 0 && k_[i - 1] > 0.0 ? k_max_near(cfg.user, cfg.loop, b_[i], k_[i - 1], 1e-4)
+                                     : stability_limits(cfg.user, cfg.loop, b_[i], 1e6, 1e-4).k_max_npm;
   }
   built_ = true;
 }

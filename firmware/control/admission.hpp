@@ -10,8 +10,8 @@
 //     coupling spring: the yo-yo mass only softens it);
 //   mass: rendered by the PUMA in one of its admittance modes, not by the coil (PumaArmModel).
 //
-// K_max(B) is tabulated once at init (no heap; the bisection costs ~0.3 ms per point, far over a
-// task budget) on a grid of B; admission interpolates it (kAdmissionTableDerate below). The one
+// K_max(B) is tabulated once at init (no heap; a bisection from scratch costs ~0.3 ms per point, far
+// over a task budget; each point starts from its neighbour's limit, k_max_near) on a grid of B; admission interpolates it (kAdmissionTableDerate below). The one
 // verdict: the firmware and hapticctl (check, push, stability) all call admit() on this table.
 #pragma once
 #include <array>

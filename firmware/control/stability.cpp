@@ -150,6 +150,36 @@ double colgate_brown_limit(const FingerModel& f, const LoopModel& l, double b_ns
   return 2.0 * (f.damping_nspm - std::fabs(b_nspm)) / l.dt_s;
 }
 
+namespace {
+bool stable_wall(const FingerModel& f, const LoopModel& l, double k, double b) {
+  const double rho = spectral_radius(f, l, k, b);
+  return rho >= 0.0 && rho < 1.0 - 1e-12;
+}
+}  // namespace
+
+double k_max_near(const FingerModel& f, const LoopModel& l, double b_nspm, double k_guess_npm, double rel_tol) {
+  constexpr double kStep = 1.25, kCap = 1e6;
+  const auto full = [&] { return stability_limits(f, l, b_nspm, kCap, rel_tol).k_max_npm; };
+  if (!(k_guess_npm > 0.0) || !valid(f, l, 1.0, b_nspm)) return full();
+  double lo = k_guess_npm, hi = k_guess_npm;
+  if (stable_wall(f, l, lo, b_nspm)) {
+    for (hi = lo * kStep; stable_wall(f, l, hi, b_nspm); hi *= kStep) {
+      lo = hi;
+      if (hi > kCap) return full();
+    }
+  } else {
+    for (lo = hi / kStep; !stable_wall(f, l, lo, b_nspm); lo /= kStep) {
+      hi = lo;
+      if (lo < kCap * 1e-9) return full();
+    }
+  }
+  while (hi - lo > rel_tol * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (stable_wall(f, l, mid, b_nspm) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
 StabilityResult stability_limits(const FingerModel& f, const LoopModel& l, double b_nspm, double k_cap_npm,
                                  double rel_tol) {
   StabilityResult r{};
@@ -157,10 +187,7 @@ StabilityResult stability_limits(const FingerModel& f, const LoopModel& l, doubl
   r.eq434_npm = eq434_limit(f, l, b_nspm);
   r.colgate_brown_npm = colgate_brown_limit(f, l, b_nspm);
   r.ok = true;
-  auto stable = [&](double k) {
-    const double rho = spectral_radius(f, l, k, b_nspm);
-    return rho >= 0.0 && rho < 1.0 - 1e-12;
-  };
+  auto stable = [&](double k) { return stable_wall(f, l, k, b_nspm); };
   // The smallest positive stiffness must be stable; else there is no stable wall at this B.
   double lo = k_cap_npm * 1e-9;
   if (!stable(lo)) {

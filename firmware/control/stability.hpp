@@ -54,6 +54,11 @@ int closed_loop_matrix(const FingerModel& f, const LoopModel& l, double k_npm, d
 StabilityResult stability_limits(const FingerModel& f, const LoopModel& l, double b_nspm, double k_cap_npm = 1e6,
                                  double rel_tol = 1e-6);
 
+// The same limit from a guess (a neighbouring damping's K_max): brackets it by factors of 1.25
+// around the guess, then bisects; about a third of stability_limits' spectral radii when the
+// guess is near (the admission table's build). Falls back to stability_limits far from it.
+double k_max_near(const FingerModel& f, const LoopModel& l, double b_nspm, double k_guess_npm, double rel_tol = 1e-6);
+
 double eq434_limit(const FingerModel& f, const LoopModel& l, double b_nspm);
 double colgate_brown_limit(const FingerModel& f, const LoopModel& l, double b_nspm);
 
