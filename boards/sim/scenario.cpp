@@ -151,7 +151,8 @@ class Parser {
     Plant& p = plant_;
     ExoGeometry& g = p.exo.p.geom;
     const Param params[] = {
-        num("plant.step_s", p.p.step_s), num("plant.coil_radius_m", p.p.coil_radius_m),
+        num("plant.step_s", p.p.step_s), num("plant.arm_step_s", p.p.arm_step_s),
+        num("plant.coil_radius_m", p.p.coil_radius_m),
         num("plant.distal_radius_m", p.p.distal_radius_m), num("plant.ft_noise_counts", p.p.ft_noise_counts),
         num("plant.monitor_noise_v", p.p.monitor_noise_v), num("plant.tremor_force_n", p.p.tremor_force_n),
         num("plant.tremor_hz", p.p.tremor_hz),
@@ -198,6 +199,11 @@ class Parser {
     // Values whose sign or size the physics needs.
     const toml::node& where = n;
     if (!(p.p.step_s >= 1e-6 && p.p.step_s <= 1e-4)) return fail(where.source(), "plant.step_s", "must be 1e-6 .. 1e-4 s (10 kHz or more)");
+    {
+      const double per_arm = p.p.arm_step_s / p.p.step_s;
+      if (!(p.p.arm_step_s <= 1e-3 && per_arm >= 1.0 - 1e-9 && std::fabs(per_arm - std::round(per_arm)) < 1e-6))
+        return fail(where.source(), "plant.arm_step_s", "must be a whole number of plant.step_s, at most 1e-3 s");
+    }
     if (!(p.finger.p.mass_kg > 0) || !(p.distal.p.mass_kg > 0)) return fail(where.source(), "finger.mass_kg", "must be > 0");
     for (unsigned i = 0; i < 3; ++i)
       if (!(p.hand.mass_kg[i] >= 0 && p.hand.mass_kg[i] <= 10) || !(p.hand.stiffness_npm[i] >= 0) ||

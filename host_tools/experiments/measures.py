@@ -205,8 +205,14 @@ def _expect_figure(fig, cols):
     above = np.abs(x) > th
     if k == "first_time":
         return float(t[np.argmax(above)]) if above.any() else float("nan")
-    if k == "contacts":
-        return float(np.count_nonzero(above & ~np.concatenate(([False], above[:-1]))))
+    if k == "contacts":  # a contact ends when |x| falls below half the threshold (jitter at it is one)
+        n, inside = 0, False
+        for a, v in zip(above, np.abs(x)):
+            if not inside and a:
+                n, inside = n + 1, True
+            elif inside and v < 0.5 * th:
+                inside = False
+        return float(n)
     raise MeasureError(f"unknown [expect] stat '{k}'")
 
 

@@ -93,12 +93,13 @@ def stat(kind, t, x, threshold):
         return max(x) - min(x)
     if kind == "first_time":
         return next((ti for ti, v in zip(t, x) if abs(v) > threshold), None)
-    if kind == "contacts":  # entries into |x| > threshold
+    if kind == "contacts":  # entries into |x| > threshold; one ends when |x| < threshold / 2
         n, inside = 0, False
         for v in x:
-            now = abs(v) > threshold
-            n += now and not inside
-            inside = now
+            if not inside and abs(v) > threshold:
+                n, inside = n + 1, True
+            elif inside and abs(v) < 0.5 * threshold:
+                inside = False
         return n
     return None
 

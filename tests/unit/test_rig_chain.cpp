@@ -111,8 +111,14 @@ TEST(RigChain, FigFiveFiveHandCarriesTheArmDownOntoTheWorldFixedWall) {
     y_min = std::min(y_min, r.plant().finger_axis_m());
     const double f = std::fabs(r.plant().coil_force_n());
     f_max = std::max(f_max, f);
-    if (f > 2.0 && !in) ++contacts;
-    in = f > 2.0;
+    // A contact ends below half the threshold (the release's noise at 2 N is one contact), as
+    // the scenario's [expect] counts them.
+    if (f > 2.0 && !in) {
+      ++contacts;
+      in = true;
+    } else if (in && f < 1.0) {
+      in = false;
+    }
   });
   const double rms = std::sqrt(sq / n);
   std::printf("Fig. 5-5/5-6: y_puma down to %.1f mm (dissertation -100 mm); %d contacts (3); deepest %.2f mm "

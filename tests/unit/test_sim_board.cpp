@@ -80,6 +80,7 @@ TEST(SimScenario, ErrorsNameFileLineAndField) {
       {"[plant.coil]\nturns = 100\nwires = 3\n", "t.toml:3:9: coil.wires: unknown plant parameter"},
       {"[plant.puma]\nq0_rad = [1, 2]\n", "t.toml:2:10: puma.q0_rad: expected an array of 6 numbers"},
       {"[plant]\nstep_s = 0.001\n", "plant.step_s: must be 1e-6 .. 1e-4 s"},
+      {"[plant]\narm_step_s = 2.5e-4\n", "plant.arm_step_s: must be a whole number of plant.step_s"},
       {"[[intent.finger]]\nt_s = 2\npos_m = 0\n[[intent.finger]]\nt_s = 1\npos_m = 0\n", "intent.finger[1].t_s: keyframe times must not decrease"},
       {"[[intent.hand]]\nt_s = 0\nforce_n = [1,2,3]\n", "t.toml:3:11: intent.hand[0].force_n: unknown field"},
       {"[[fault]]\nkind = \"meltdown\"\nt_s = 1\n", "t.toml:2:8: fault[0].kind: unknown kind"},

@@ -4,8 +4,12 @@
 
 namespace exo::sim {
 
-void Exo::step(double dt, const std::array<double, 2>& dac_v, const std::array<double, 2>& ext_torque_nm) {
-  const auto grav = control::exo_gravity<double>(p.geom, s.theta_rad[0], s.theta_rad[1]);
+std::array<double, 2> Exo::gravity_nm() const {
+  return control::exo_gravity<double>(p.geom, s.theta_rad[0], s.theta_rad[1]);
+}
+
+void Exo::step(double dt, const std::array<double, 2>& dac_v, const std::array<double, 2>& ext_torque_nm,
+               const std::array<double, 2>& grav) {
   for (unsigned i = 0; i < 2; ++i) {
     // Voltage-driven winding (its inductance is far faster than the mechanics): the back-EMF
     // is what makes the unpowered motor a damper.

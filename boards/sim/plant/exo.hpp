@@ -51,7 +51,14 @@ class Exo {
   double motor_angle_rad(unsigned i) const { return s.theta_rad[i] * p.gear_ratio[i]; }
 
   // One semi-implicit Euler step with the amplifier input volts and external joint torques held.
-  void step(double dt, const std::array<double, 2>& dac_v, const std::array<double, 2>& ext_torque_nm);
+  void step(double dt, const std::array<double, 2>& dac_v, const std::array<double, 2>& ext_torque_nm) {
+    step(dt, dac_v, ext_torque_nm, gravity_nm());
+  }
+  // The same with the gravity torques given (the plant evaluates them once per arm step).
+  void step(double dt, const std::array<double, 2>& dac_v, const std::array<double, 2>& ext_torque_nm,
+            const std::array<double, 2>& gravity_nm);
+  // Eq. 2.4-2.5 at the current angles.
+  std::array<double, 2> gravity_nm() const;
 };
 
 }  // namespace exo::sim

@@ -65,16 +65,19 @@ void Plant::chain_point(const V3& p6, const double R6[9], double arc_m, V3& poin
   tangent = rot(R6, rot(E, V3{-sa, ca, 0.0}));
 }
 
-void Plant::update_chain() {
-  V3 p6;
-  double R[9], Jv[18];
-  puma.wrist(puma.s.q_rad, p6, R, Jv);
-  V3 t;
-  chain_point(p6, R, finger.s.pos_m, finger_w_, t);
-  chain_point(p6, R, p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), yoke_w_, t);
+V3 Plant::finger_world_m() const {
+  V3 w, t;
+  chain_point(p6_, R6_, finger.s.pos_m, w, t);
+  return w;
 }
 
-double Plant::finger_axis_m() const { return dot(axis_w_, sub(finger_w_, origin_w_)); }
+V3 Plant::yoke_world_m() const {
+  V3 w, t;
+  chain_point(p6_, R6_, p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), w, t);
+  return w;
+}
+
+double Plant::finger_axis_m() const { return dot(axis_w_, sub(finger_world_m(), origin_w_)); }
 
 void Plant::reset(std::uint64_t seed) {
   rng.reseed(seed);
@@ -88,14 +91,17 @@ void Plant::reset(std::uint64_t seed) {
   coil.s = CoilState{};
   coil.s.temp_c = coil.p.ambient_c;
   puma.s.qd_radps = Vec6{};
-  V3 pos;
-  double R[9], Jv[18];
-  puma.wrist(puma.s.q_rad, pos, R, Jv);
-  grip_start_ = pos;
-  chain_point(pos, R, 0.0, origin_w_, axis_w_);  // the rendered axis: home tangent at the start pose
+  puma.wrist(puma.s.q_rad, p6_, R6_, Jv_, Jw_);
+  grip_start_ = p6_;
+  chain_point(p6_, R6_, 0.0, origin_w_, axis_w_);  // the rendered axis: home tangent at the start pose
+  const double every = std::round(p.arm_step_s / p.step_s);
+  arm_every_ = every >= 1.0 ? static_cast<unsigned>(every) : 1u;
+  arm_sub_ = 0;
+  flange_valid_ = false;  // the first step takes the flange and the hand's force from this state
   have_base_vel_ = false;
   base_vel_prev_ = V3{};
-  update_chain();
+  base_acc_ = 0.0;
+  muscle_n_ = sum_muscle_n_ = sum_coil_n_ = 0.0;
   grip_force_ = V3{};
   grip_vel_prev_ = V3{};
   ft_truth_ = {};
@@ -148,6 +154,71 @@ std::array<double, 2> Plant::psd_error_m() const {
           distal.s.pos_m - p.distal_radius_m * (exo.s.theta_rad[1] - rig::kExoHomeRad[1])};
 }
 
+void Plant::refresh_flange() {
+  const Vec6& q = puma.s.q_rad;
+  const Vec6& qd = puma.s.qd_radps;
+  puma.wrist(q, p6_, R6_, Jv_, Jw_);
+  flange_q_ = q;
+  flange_qd_ = qd;
+  flange_valid_ = true;
+  const double dt_arm = static_cast<double>(arm_every_) * p.step_s;
+  V3 coil_w, yoke_w, yoke_t;
+  chain_point(p6_, R6_, finger.s.pos_m, coil_w, coil_t_);
+  chain_point(p6_, R6_, p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), yoke_w, yoke_t);
+  knuckle_r_ = rot(R6_, p.mount.knuckle_in_6_m);
+  yoke_r_ = sub(yoke_w, p6_);
+  // The finger's coordinate is relative to the hand: the hand's acceleration under the coil,
+  // along the arc, is an inertial force -m a on it (the point fixed to the hand, by difference
+  // over the arm's last step).
+  const V3 base_vel = point_velocity(Jv_, Jw_, sub(coil_w, p6_), qd);
+  base_acc_ = have_base_vel_ ? dot(sub(base_vel, base_vel_prev_), coil_t_) / dt_arm : 0.0;
+  base_vel_prev_ = base_vel;
+  have_base_vel_ = true;
+  // The hand pulls the grip toward its intended position through the arm impedance.
+  V3 vel{};
+  for (unsigned i = 0; i < 6; ++i) {
+    vel.x += Jv_[i] * qd[i];
+    vel.y += Jv_[6 + i] * qd[i];
+    vel.z += Jv_[12 + i] * qd[i];
+  }
+  const auto want = hand_intent.value(t_s_);
+  const auto& h = hand;
+  grip_force_ = V3{h.stiffness_npm[0] * (grip_start_.x + want[0] - p6_.x) - h.damping_nspm[0] * vel.x -
+                       h.mass_kg[0] * (vel.x - grip_vel_prev_.x) / dt_arm,
+                   h.stiffness_npm[1] * (grip_start_.y + want[1] - p6_.y) - h.damping_nspm[1] * vel.y -
+                       h.mass_kg[1] * (vel.y - grip_vel_prev_.y) / dt_arm,
+                   h.stiffness_npm[2] * (grip_start_.z + want[2] - p6_.z) - h.damping_nspm[2] * vel.z -
+                       h.mass_kg[2] * (vel.z - grip_vel_prev_.z) / dt_arm};
+  grip_vel_prev_ = vel;
+}
+
+void Plant::step_arm() {
+  // The forces on the flange over the plant steps since the last arm step, as their mean: the
+  // hand's pull (held over the arm's step, explicit), the muscles' reaction on the palm (at the
+  // knuckle) and the coil's reaction on the magnets (through the linkage, not the sensor).
+  const double n = static_cast<double>(arm_sub_);
+  Vec6 tau{};
+  const Vec6 tau_amp = puma.applied_torque_nm(arm_power_ ? puma_tau_cmd_ : Vec6{});
+  for (unsigned i = 0; i < 6; ++i)
+    tau[i] = tau_amp[i] + Jv_[i] * grip_force_.x + Jv_[6 + i] * grip_force_.y + Jv_[12 + i] * grip_force_.z;
+  add_point_force(Jv_, Jw_, knuckle_r_, scale(-sum_muscle_n_ / n, coil_t_), tau);
+  add_point_force(Jv_, Jw_, yoke_r_, scale(-sum_coil_n_ / n, coil_t_), tau);
+  puma.step(n * p.step_s, tau, V3{}, !arm_power_);
+  applied_tau_ = tau_amp;
+  arm_sub_ = 0;
+  sum_muscle_n_ = sum_coil_n_ = 0.0;
+  refresh_flange();
+}
+
+void Plant::update_ft() {
+  // The palm on the grip carries the arm's pull and the muscles' reaction (at the knuckle): the
+  // sensor between the flange and the grip measures both, in frame 6, moments about its origin.
+  const V3 palm_f = scale(-muscle_n_, coil_t_);
+  const V3 ft_f = rot_t(R6_, add(grip_force_, palm_f));
+  const V3 ft_m = rot_t(R6_, cross(knuckle_r_, palm_f));
+  ft_truth_ = {ft_f.x, ft_f.y, ft_f.z, ft_m.x, ft_m.y, ft_m.z};
+}
+
 void Plant::step() {
   const double dt = p.step_s;
 
@@ -168,70 +239,30 @@ void Plant::step() {
     }
     tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
   }
-  // The chain at the start of the step: the flange, the coil and the yoke in the base frame.
-  V3 p6;
-  double R[9], Jv[18], Jw[18];
-  puma.wrist(puma.s.q_rad, p6, R, Jv, Jw);
-  const Vec6& qd = puma.s.qd_radps;
-  V3 coil_w, coil_t, yoke_w, yoke_t;
-  chain_point(p6, R, finger.s.pos_m, coil_w, coil_t);
-  chain_point(p6, R, p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), yoke_w, yoke_t);
-  const V3 knuckle_r = rot(R, p.mount.knuckle_in_6_m);  // knuckle - p6
-  // The finger's coordinate is relative to the hand: the hand's acceleration under the coil,
-  // along the arc, is an inertial force -m a on it (the point fixed to the hand, by difference).
-  const V3 base_vel = point_velocity(Jv, Jw, sub(coil_w, p6), qd);
-  const double base_acc = have_base_vel_ ? dot(sub(base_vel, base_vel_prev_), coil_t) / dt : 0.0;
-  base_vel_prev_ = base_vel;
-  have_base_vel_ = true;
+  // The flange as of the arm's last step (again if someone set the arm's state meanwhile).
+  if (!flange_valid_ || puma.s.q_rad != flange_q_ || puma.s.qd_radps != flange_qd_) refresh_flange();
 
   const double f_int = finger_intent.value(t_s_)[0];
   const bool f_mode = finger_intent.force_mode(t_s_);
   // The muscles' push (tremor included) at the start of the step; its reaction is on the palm.
-  const double muscle_n = finger.muscle_force_n(f_int, f_mode) + tremor_n_;
-  finger.step(dt, coil_force_n_ + tremor_n_ - finger.p.mass_kg * base_acc, f_int, f_mode);
+  muscle_n_ = finger.muscle_force_n(f_int, f_mode) + tremor_n_;
+  finger.step(dt, coil_force_n_ + tremor_n_ - finger.p.mass_kg * base_acc_, f_int, f_mode);
   distal.step(dt, 0.0, distal_intent.value(t_s_)[0], distal_intent.force_mode(t_s_));
 
-  // Exoskeleton: its motors, gravity, and the coil force's reaction on the yoke.
+  // Exoskeleton: its motors (a reversed motor's leads drive it the other way), gravity (once per
+  // arm step: the angles move by a few mrad in it), and the coil force's reaction on the yoke.
   std::array<double, 2> motor_v = exo_v_;
   for (unsigned i = 0; i < 2; ++i)
     if ((active.motor_reversed_mask >> i) & 1u) motor_v[i] = -motor_v[i];
-  exo.step(dt, motor_v, {-coil_force_n_ * p.coil_radius_m, 0.0});
-
-  // PUMA with the hand pulling the grip toward its intended position through the arm impedance.
-  V3 vel{};
-  for (unsigned i = 0; i < 6; ++i) {
-    vel.x += Jv[i] * qd[i];
-    vel.y += Jv[6 + i] * qd[i];
-    vel.z += Jv[12 + i] * qd[i];
-  }
-  const auto want = hand_intent.value(t_s_);
-  const auto& h = hand;
-  grip_force_ = V3{h.stiffness_npm[0] * (grip_start_.x + want[0] - p6.x) - h.damping_nspm[0] * vel.x -
-                       h.mass_kg[0] * (vel.x - grip_vel_prev_.x) / dt,
-                   h.stiffness_npm[1] * (grip_start_.y + want[1] - p6.y) - h.damping_nspm[1] * vel.y -
-                       h.mass_kg[1] * (vel.y - grip_vel_prev_.y) / dt,
-                   h.stiffness_npm[2] * (grip_start_.z + want[2] - p6.z) - h.damping_nspm[2] * vel.z -
-                       h.mass_kg[2] * (vel.z - grip_vel_prev_.z) / dt};
-  grip_vel_prev_ = vel;
-  // The palm on the grip carries the arm's pull and the muscles' reaction (at the knuckle): the
-  // sensor between the flange and the grip measures both, in frame 6, moments about its origin.
-  const V3 palm_f = scale(-muscle_n, coil_t);
-  const V3 ft_f = rot_t(R, add(grip_force_, palm_f));
-  const V3 ft_m = rot_t(R, cross(knuckle_r, palm_f));
-  ft_truth_ = {ft_f.x, ft_f.y, ft_f.z, ft_m.x, ft_m.y, ft_m.z};
-  Vec6 tau{};
-  const Vec6 tau_amp = puma.applied_torque_nm(arm_power_ ? puma_tau_cmd_ : Vec6{});
-  for (unsigned i = 0; i < 6; ++i)
-    tau[i] = tau_amp[i] + Jv[i] * grip_force_.x + Jv[6 + i] * grip_force_.y + Jv[12 + i] * grip_force_.z;
-  add_point_force(Jv, Jw, knuckle_r, palm_f, tau);
-  // The coil's reaction on the magnets reaches the flange through the linkage.
-  add_point_force(Jv, Jw, sub(yoke_w, p6), scale(-coil_force_n_, coil_t), tau);
-  puma.step(dt, tau, V3{}, !arm_power_);
-  applied_tau_ = tau_amp;
-  update_chain();
+  if (arm_sub_ == 0) exo_gravity_nm_ = exo.gravity_nm();
+  exo.step(dt, motor_v, {-coil_force_n_ * p.coil_radius_m, 0.0}, exo_gravity_nm_);
+  sum_muscle_n_ += muscle_n_;
+  sum_coil_n_ += coil_force_n_;
 
   ++steps_;
   t_s_ = static_cast<double>(steps_) * dt;  // no drift from summing dt
+  if (++arm_sub_ >= arm_every_) step_arm();  // the PUMA with the hand on its grip
+  update_ft();
   update_faults();                          // the faults in force from now to the next step
 }
 

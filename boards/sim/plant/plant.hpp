@@ -81,7 +81,7 @@ struct HandParams {
   std::array<double, 3> stiffness_npm{300.0, 300.0, 300.0};  // [A] (Tsuji et al.: a few hundred N/m)
   std::array<double, 3> damping_nspm{15.0, 15.0, 15.0};      // [A]
   // [A] 0: a massless hand (every scenario before the impedance identification of Fig. 3-6).
-  // The hand's inertia force uses the grip's acceleration over the previous plant step (0.1 ms
+  // The hand's inertia force uses the grip's acceleration over the previous arm step (1 ms
   // late; stable while the mass stays well below the arm's own at the tool).
   std::array<double, 3> mass_kg{0.0, 0.0, 0.0};
 };
@@ -94,7 +94,10 @@ struct ExoMount {
 };
 
 struct PlantParams {
-  double step_s = 1e-4;             // 10 kHz
+  double step_s = 1e-4;             // 10 kHz: finger, coil, exoskeleton, sensors
+  // The PUMA's own step, a whole number of plant steps (1 kHz: the arm's bandwidth is a few Hz,
+  // the finger's ~8 Hz with a 0.14 ms coil). docs/sim.md gives the error each step adds.
+  double arm_step_s = 1e-3;
   double coil_radius_m = rig::kExoCoilRadiusM;  // knuckle to coil centre: the arc of finger_pos_m
   double distal_radius_m = 0.03;    // [A] distal pivot to the distal PSD's light source
   double ft_noise_counts = 0.3;     // [A] F/T noise, counts rms
@@ -159,8 +162,9 @@ class Plant {
   // The chain's truth in the base frame (as of the last step): the coil centre, the yoke centre,
   // and the finger along the rendered axis: the arc's home tangent at the start pose, measured
   // from the coil's home position then (the firmware's default scene frame, docs/control.md).
-  V3 finger_world_m() const { return finger_w_; }
-  V3 yoke_world_m() const { return yoke_w_; }
+  // The flange is the arm's state of its last step (the arm steps every arm_step_s).
+  V3 finger_world_m() const;
+  V3 yoke_world_m() const;
   V3 axis_world() const { return axis_w_; }
   V3 axis_origin_world_m() const { return origin_w_; }
   double finger_axis_m() const;
@@ -189,10 +193,29 @@ class Plant {
   std::array<double, 6> ft_frozen_{};
   Vec6 applied_tau_{};
   std::array<double, 6> ft_reading_live();
-  void update_chain();  // finger_w_, yoke_w_ from the current state
-  V3 finger_w_{}, yoke_w_{}, axis_w_{0, 0, 1}, origin_w_{};
+  V3 axis_w_{0, 0, 1}, origin_w_{};
   V3 base_vel_prev_{};  // velocity of the hand-fixed point under the coil (the finger's inertial force)
   bool have_base_vel_ = false;
+
+  // The arm on its own step (arm_step_s): its state, the flange and what the fast steps take from
+  // it are held between its steps; the forces the fast steps put on the flange are summed into
+  // its next step (same impulse). refresh_flange() runs once per arm state.
+  void refresh_flange();
+  void step_arm();
+  unsigned arm_every_ = 10;  // plant steps per arm step
+  unsigned arm_sub_ = 0;     // plant steps since the last arm step
+  bool flange_valid_ = false;
+  Vec6 flange_q_{}, flange_qd_{};  // the arm state the flange below is of
+  V3 p6_{};
+  double R6_[9]{}, Jv_[18]{}, Jw_[18]{};
+  V3 coil_t_{};         // the arc's tangent at the coil (held over the arm's step)
+  V3 knuckle_r_{};      // knuckle - flange origin, base frame
+  V3 yoke_r_{};         // yoke - flange origin, base frame
+  double base_acc_ = 0.0;  // the hand's acceleration along the arc under the coil (previous arm step)
+  double muscle_n_ = 0.0;  // the muscles' push of the current step (its reaction on the palm)
+  std::array<double, 2> exo_gravity_nm_{};  // eq. 2.4-2.5 at the start of the arm's step (held)
+  double sum_muscle_n_ = 0.0, sum_coil_n_ = 0.0;  // over the plant steps since the last arm step
+  void update_ft();
 };
 
 }  // namespace exo::sim

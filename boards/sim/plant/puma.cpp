@@ -210,10 +210,27 @@ Vec6 Puma::friction_nm(const Vec6& qd) const {
   return f;
 }
 
-Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau) const {
+Vec6 Puma::friction_slope(const Vec6& qd) const {
+  Vec6 c{};
+  if (!p.friction) return c;
+  for (unsigned i = 0; i < 6; ++i) {
+    const double G = p.gear_ratio[i];
+    const double motor_w = G * qd[i];
+    c[i] = G * G * p.viscous_motor_nms[i];
+    const double w = p.coulomb_smoothing_radps * std::fabs(G);
+    if (std::fabs(motor_w) < w) c[i] += std::fabs(G) * (motor_w >= 0 ? p.coulomb_pos_motor_nm[i] : -p.coulomb_neg_motor_nm[i]) / p.coulomb_smoothing_radps;
+  }
+  return c;
+}
+
+Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, double implicit_dt) const {
   const Chain& c = chain_for(q);
   double M[36];
   mass_matrix_of(p, c, M);
+  if (implicit_dt > 0) {
+    const Vec6 slope = friction_slope(qd);
+    for (unsigned i = 0; i < 6; ++i) M[i * 6 + i] += implicit_dt * slope[i];
+  }
   const Vec6 h = rne(p, c, qd, Vec6{}, p.gravity_mps2);
   const Vec6 fr = friction_nm(qd);
   Vec6 rhs{};
@@ -309,7 +326,7 @@ void Puma::step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool
       s.qd_radps[i] = v0[i] + dt / 6.0 * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
     }
   } else {
-    const Vec6 acc = forward_dynamics(s.q_rad, s.qd_radps, tau);
+    const Vec6 acc = forward_dynamics(s.q_rad, s.qd_radps, tau, dt);
     for (unsigned i = 0; i < 6; ++i) {
       s.qd_radps[i] += dt * acc[i];
       s.q_rad[i] += dt * s.qd_radps[i];

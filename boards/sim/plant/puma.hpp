@@ -88,9 +88,13 @@ class Puma {
   Vec6 bias_nm(const Vec6& q, const Vec6& qd) const;
   // Mass matrix (row-major 6x6), including reflected rotor inertia when p.motor_inertia.
   void mass_matrix(const Vec6& q, double M[36]) const;
-  // Joint accelerations for the applied joint torques tau (friction is added inside).
-  Vec6 forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau) const;
+  // Joint accelerations for the applied joint torques tau (friction is added inside). With
+  // implicit_dt > 0 the friction is taken at qd + implicit_dt qdd (linearised: M + dt dF/dqd):
+  // the semi-implicit step's friction, stable at the arm's 1 ms step where the Coulomb ramp's
+  // slope alone would give dt dF/dqd / M ~ 1 on joint 1.
+  Vec6 forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, double implicit_dt = 0.0) const;
   Vec6 friction_nm(const Vec6& qd) const;
+  Vec6 friction_slope(const Vec6& qd) const;  // dF/dqd per joint (the friction is per joint)
 
   // Frame-6 origin (the wrist centre, where the grip and F/T sensor are) in the base frame,
   // frame 6's rotation (row-major 3x3), the linear Jacobian (3x6, row-major) and, when Jw is
