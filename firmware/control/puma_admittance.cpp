@@ -199,9 +199,7 @@ KinFault cartesian_to_joint_ref(const CartesianTarget& tgt, const Mat3& R, const
   Vec6 twist, acc;
   twist << tgt.v, tgt.w;
   acc << tgt.a, tgt.alpha;
-  f = cartesian_to_joint_velocity(r.q, twist, r.qd);
-  if (f != KinFault::kNone) return f;
-  f = cartesian_to_joint_acceleration(r.q, r.qd, acc, r.qdd);
+  f = cartesian_to_joint_rates(r.q, twist, acc, r.qd, r.qdd);
   if (f != KinFault::kNone) return f;
   out = r;
   return KinFault::kNone;

@@ -201,27 +201,60 @@ KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, con
   return KinFault::kNone;
 }
 
+namespace {
+// J at one q, factorised once: the arm block's SVD check and the two LU factors. Block lower
+// triangular (joints 4-6 do not move the wrist centre): solve the arm, then the wrist.
+struct RateSolver {
+  Mat6 J;
+  Eigen::PartialPivLU<Eigen::Matrix3d> arm, wrist;
+  bool singular = false;
+  explicit RateSolver(const Vec6& q) : J(jacobian(q)) {
+    const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A);
+    singular = !(svd.singularValues()[2] >= kArmSigmaMin_m) || !(std::fabs(std::sin(q[4])) >= kWristSinMin);
+    if (singular) return;
+    arm.compute(A);
+    wrist.compute(J.block<3, 3>(3, 3));
+  }
+  KinFault solve(const Vec6& twist, Vec6& out) const {
+    const Eigen::Vector3d qa = arm.solve(twist.head<3>());
+    const Eigen::Vector3d qw = wrist.solve(twist.tail<3>() - J.block<3, 3>(3, 0) * qa);
+    Vec6 r;
+    r << qa, qw;
+    if (!r.allFinite()) return KinFault::kSingular;
+    out = r;
+    return KinFault::kNone;
+  }
+};
+}  // namespace
+
 KinFault cartesian_to_joint_velocity(const Vec6& q, const Vec6& twist, Vec6& qd) {
   if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
-  const Mat6 J = jacobian(q);
-  // Block lower triangular (joints 4-6 do not move the wrist centre): solve arm, then wrist.
-  const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A);
-  if (!(svd.singularValues()[2] >= kArmSigmaMin_m)) return KinFault::kSingular;
-  if (!(std::fabs(std::sin(q[4])) >= kWristSinMin)) return KinFault::kSingular;
-  const Eigen::Vector3d qa = A.partialPivLu().solve(twist.head<3>());
-  const Eigen::Matrix3d D = J.block<3, 3>(3, 3);
-  const Eigen::Vector3d qw = D.partialPivLu().solve(twist.tail<3>() - J.block<3, 3>(3, 0) * qa);
-  Vec6 out;
-  out << qa, qw;
-  if (!out.allFinite()) return KinFault::kSingular;
-  qd = out;
-  return KinFault::kNone;
+  const RateSolver s(q);
+  if (s.singular) return KinFault::kSingular;
+  return s.solve(twist, qd);
 }
 
 KinFault cartesian_to_joint_acceleration(const Vec6& q, const Vec6& qd, const Vec6& accel, Vec6& qdd) {
   if (!qd.allFinite() || !accel.allFinite()) return KinFault::kBadInput;
   return cartesian_to_joint_velocity(q, accel - jacobian_dot_qd(q, qd), qdd);
+}
+
+KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& accel, Vec6& qd, Vec6& qdd) {
+  if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
+  const RateSolver s(q);  // one Jacobian and one SVD for both (the same q)
+  if (s.singular) return KinFault::kSingular;
+  Vec6 v, a;
+  KinFault f = s.solve(twist, v);
+  if (f != KinFault::kNone) return f;
+  if (!accel.allFinite()) return KinFault::kBadInput;
+  const Vec6 t = accel - jacobian_dot_qd(q, v);
+  if (!t.allFinite()) return KinFault::kBadInput;
+  f = s.solve(t, a);
+  if (f != KinFault::kNone) return f;
+  qd = v;
+  qdd = a;
+  return KinFault::kNone;
 }
 
 }  // namespace exo::control::puma

@@ -58,6 +58,8 @@ KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, con
 // qd = J^-1 [v; w]; qdd = J^-1 ([a; alpha] - Jdot qd).
 KinFault cartesian_to_joint_velocity(const Vec6& q, const Vec6& twist, Vec6& qd);
 KinFault cartesian_to_joint_acceleration(const Vec6& q, const Vec6& qd, const Vec6& accel, Vec6& qdd);
+// Both at once: the same results as the two calls above, with J factorised once.
+KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& accel, Vec6& qd, Vec6& qdd);
 
 // Margins of the configuration: arm block's smallest singular value [m] and |sin q5|.
 struct SingularityMargins {
