@@ -108,7 +108,7 @@ DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev
 DEPS_STAMP := $(BUILD)/.deps-ok
 
 .PHONY: all image run test test-build bench latency fuzz flash dyngen eds frames clean deps host help sizes \
-        image-relink check-generated bench-sim-vs-base experiments experiments-doc safety-doc fuzz-long mutate
+        image-relink check-generated bench-sim-vs-base experiments experiments-doc safety-doc sim-steps-doc fuzz-long mutate
 .DEFAULT_GOAL := image
 .SECONDARY:
 all: image host
@@ -250,6 +250,10 @@ check-generated:
 safety-doc: $(B)/tests/test_fault_matrix
 	EXO_REGEN_DOCS=1 $(B)/tests/test_fault_matrix --gtest_brief=1
 	$(PYTHON) tests/guards/safety_sections.py --write docs/safety.md
+
+# docs/sim.md's table of the error each plant step adds against a 10x finer run.
+sim-steps-doc: $(B)/tests/test_sim_steps
+	EXO_REGEN_DOCS=1 $(B)/tests/test_sim_steps --gtest_brief=1
 
 dyngen:
 	$(PYTHON) host_tools/dyngen/puma_dyngen.py --out firmware/control/puma_abbrev_dynamics.hpp
