@@ -32,21 +32,18 @@ class Finger {
                       : p.stiffness_npm * (intent - s.pos_m) + p.damping_nspm * (intent_vel - s.vel_mps);
   }
 
-  // One step of length dt with the inputs held (classical RK4: the system is linear, so this
-  // is accurate to O(dt^5) per step and the analytic tests can use tight tolerances).
+  // One step of length dt with the inputs held, integrated exactly: the system is linear, so
+  // x(t + dt) = Phi x(t) + Gamma u with Phi = e^(A dt) (computed once per dt, parameters and mode).
   void step(double dt, double coil_force_n, double intent, bool force_mode, double intent_vel = 0.0) {
-    auto acc = [&](double x, double v) {
-      const double hand = force_mode ? intent - p.damping_nspm * v
-                                     : p.stiffness_npm * (intent - x) + p.damping_nspm * (intent_vel - v);
-      return (coil_force_n + hand) / p.mass_kg;
-    };
+    Zoh& z = zoh_[force_mode ? 1 : 0];
+    const double k = force_mode ? 0.0 : p.stiffness_npm;
+    if (z.dt != dt || z.k != k || z.b != p.damping_nspm || z.m != p.mass_kg) z.compute(dt, k, p.damping_nspm, p.mass_kg);
+    // The held force: the coil's, the hand's intended force or its spring's pull toward the
+    // intent (K x_int + B v_int), per unit mass.
+    const double u = (coil_force_n + (force_mode ? intent : p.stiffness_npm * intent + p.damping_nspm * intent_vel)) / p.mass_kg;
     const double x = s.pos_m, v = s.vel_mps;
-    const double k1x = v, k1v = acc(x, v);
-    const double k2x = v + 0.5 * dt * k1v, k2v = acc(x + 0.5 * dt * k1x, v + 0.5 * dt * k1v);
-    const double k3x = v + 0.5 * dt * k2v, k3v = acc(x + 0.5 * dt * k2x, v + 0.5 * dt * k2v);
-    const double k4x = v + dt * k3v, k4v = acc(x + dt * k3x, v + dt * k3v);
-    s.pos_m = x + dt / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    s.vel_mps = v + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    s.pos_m = z.phi[0] * x + z.phi[1] * v + z.gamma[0] * u;
+    s.vel_mps = z.phi[2] * x + z.phi[3] * v + z.gamma[1] * u;
     // The finger's joint range is a hard stop: it absorbs the motion (inelastic).
     if (s.pos_m > p.range_m) {
       s.pos_m = p.range_m;
@@ -56,6 +53,53 @@ class Finger {
       if (s.vel_mps < 0) s.vel_mps = 0;
     }
   }
+
+ private:
+  // e^(M dt) of M = [[0, 1, 0], [-k/m, -b/m, 1], [0, 0, 0]] by Taylor series after scaling (the
+  // norm below 1/2, 14 terms: below 1e-16) and squaring: Phi is its top-left 2x2, Gamma the top
+  // right column.
+  struct Zoh {
+    double dt = -1, k = -1, b = -1, m = -1;
+    double phi[4]{}, gamma[2]{};
+    void compute(double dt_s, double k_npm, double b_nspm, double m_kg) {
+      dt = dt_s;
+      k = k_npm;
+      b = b_nspm;
+      m = m_kg;
+      double a[9] = {0, dt_s, 0, -k_npm / m_kg * dt_s, -b_nspm / m_kg * dt_s, dt_s, 0, 0, 0};
+      double norm = 0;
+      for (double x : a) norm = norm > (x < 0 ? -x : x) ? norm : (x < 0 ? -x : x);
+      int squarings = 0;
+      while (norm > 0.5) {
+        norm *= 0.5;
+        ++squarings;
+      }
+      const double sc = 1.0 / static_cast<double>(1u << squarings);
+      for (double& x : a) x *= sc;
+      double e[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, term[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+      for (int n = 1; n <= 14; ++n) {
+        double t2[9];
+        mul(term, a, t2);
+        for (int i = 0; i < 9; ++i) e[i] += (term[i] = t2[i] / n);
+      }
+      for (int q = 0; q < squarings; ++q) {
+        double t2[9];
+        mul(e, e, t2);
+        for (int i = 0; i < 9; ++i) e[i] = t2[i];
+      }
+      phi[0] = e[0];
+      phi[1] = e[1];
+      phi[2] = e[3];
+      phi[3] = e[4];
+      gamma[0] = e[2];
+      gamma[1] = e[5];
+    }
+    static void mul(const double* x, const double* y, double* r) {
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) r[i * 3 + j] = x[i * 3] * y[j] + x[i * 3 + 1] * y[3 + j] + x[i * 3 + 2] * y[6 + j];
+    }
+  };
+  Zoh zoh_[2];  // position intent, force intent
 };
 
 }  // namespace exo::sim
