@@ -12,10 +12,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <functional>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +24,7 @@
 #include "firmware/exec/virtual_clock.hpp"
 #include "firmware/link/emcy_reporter.hpp"
 #include "firmware/rig/rig.hpp"
+#include "tests/support/generated_doc.hpp"
 #include "tests/support/sim_app.hpp"
 
 using namespace exo;
@@ -474,28 +473,9 @@ std::string fault_matrix_md() {
   return t;
 }
 
-bool replace_between(std::string& doc, const std::string& tag, const std::string& body) {
-  const std::string b = "<!-- " + tag + ":begin -->\n", e = "<!-- " + tag + ":end -->";
-  const auto i = doc.find(b), j = doc.find(e);
-  if (i == std::string::npos || j == std::string::npos || j < i) return false;
-  doc.replace(i + b.size(), j - i - b.size(), body);
-  return true;
-}
-
 TEST(SafetyDoc, FaultTableIsFresh) {
-  std::ifstream in("docs/safety.md");
-  ASSERT_TRUE(in) << "run from the repository root";
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string doc = ss.str();
-  std::string fresh = doc;
-  ASSERT_TRUE(replace_between(fresh, "fault-table", fault_table_md())) << "docs/safety.md lacks the fault-table markers";
-  ASSERT_TRUE(replace_between(fresh, "fault-matrix", fault_matrix_md())) << "docs/safety.md lacks the fault-matrix markers";
-  if (std::getenv("EXO_REGEN_DOCS")) {
-    std::ofstream("docs/safety.md") << fresh;
-    return;
-  }
-  EXPECT_EQ(doc, fresh) << "docs/safety.md is stale: make safety-doc";
+  exo::test::check_generated_section("docs/safety.md", "fault-table", fault_table_md(), "safety-doc");
+  exo::test::check_generated_section("docs/safety.md", "fault-matrix", fault_matrix_md(), "safety-doc");
 }
 
 }  // namespace
