@@ -39,6 +39,8 @@ void print_usage(std::FILE* out, const char* prog) {
                "options:\n"
                "  --duration S        run for S seconds (default 10; 0 = until SIGINT/SIGTERM)\n"
                "  --lockstep          virtual clock: time advances only by ticks (as fast as the CPU can)\n"
+               "  --lockstep-host     with --lockstep and --link: each tick waits until the host has acknowledged\n"
+               "                      the telemetry sent (sync frames, docs/link.md); sim board only\n"
                "  --allow-non-rt      keep running when a real-time setup step fails\n"
                "  --rt-priority N     SCHED_FIFO priority (default 80)\n"
                "  --cpu N             pin to CPU N\n"
@@ -121,6 +123,8 @@ ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser bo
       return ParseResult::kHelp;
     } else if (is("--lockstep")) {
       opt.lockstep = true;
+    } else if (is("--lockstep-host")) {
+      opt.lockstep_host = true;
     } else if (is("--allow-non-rt")) {
       opt.allow_non_rt = true;
     } else if (is("--stats")) {
@@ -199,6 +203,7 @@ ParseResult parse_args(int argc, char** argv, Options& opt, BoardOptionParser bo
       i += used - 1;
     }
   }
+  if (opt.lockstep_host && (!opt.lockstep || !opt.link)) return fail("--lockstep-host needs --lockstep and --link", nullptr);
   return ParseResult::kOk;
 }
 

@@ -14,6 +14,7 @@ struct Options {
   bool duration_given = false;  // --duration was on the command line (else a board may suggest one)
   const char* log = nullptr;    // --log FILE: telemetry CSV
   bool lockstep = false;
+  bool lockstep_host = false;  // --lockstep-host: the virtual clock waits for the host (link sync frames)
   bool allow_non_rt = false;
   bool stats = false;
   const char* stats_json = nullptr;

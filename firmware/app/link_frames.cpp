@@ -30,6 +30,7 @@ void LinkTask::handle_frame(const CanFrame& f) {
   const std::uint32_t fn = link::function_of(f.id);
   if (fn == static_cast<std::uint32_t>(Function::kRpdo1)) return handle_rpdo(f);
   if (fn == static_cast<std::uint32_t>(Function::kSdoRx)) return handle_sdo(f);
+  if (sync_on_ && fn == static_cast<std::uint32_t>(Function::kRpdo2)) return handle_host_sync(f);
   count(LinkCounter::kUnknownIds);
   send_event(LinkEvent::kUnknownId, id_and_len(f));
 }
@@ -81,7 +82,18 @@ void LinkTask::apply_nmt(NmtCommand c) {
   }
 }
 
+void LinkTask::handle_host_sync(const CanFrame& f) {
+  if (!link::decode_host_sync(f, sync_acked_)) {
+    count(LinkCounter::kBadLengths);
+    send_event(LinkEvent::kBadLength, id_and_len(f));
+    return;
+  }
+  sync_hello_ = true;  // the first one, whatever its tick, says the host is there
+}
+
 void LinkTask::handle_host_heartbeat(const CanFrame& f) {
+  // A goodbye (state stopped) ends the lockstep with the host: the image runs on alone.
+  if (sync_on_ && f.len == 1 && f.data[0] == static_cast<std::uint8_t>(NmtState::kStopped)) sync_on_ = false;
   if (nmt_.on_host_heartbeat(f, now_ns_)) return;
   count(LinkCounter::kBadLengths);  // CiA 301: a heartbeat is 1 byte
   send_event(LinkEvent::kBadLength, id_and_len(f));

@@ -3,6 +3,7 @@
 // link_tpdo.cpp; the object dictionary's values: link_od.cpp).
 #include "firmware/app/link_task.hpp"
 
+#include <poll.h>
 #include <time.h>
 
 namespace exo::app {
@@ -75,6 +76,26 @@ void LinkTask::account_tick(const exec::TickInfo& tick) {
   if (lat > wake_max_ns_) wake_max_ns_ = lat;
 }
 
+bool LinkTask::receive_one() {
+  const link::Rx r = t_->receive();
+  if (r.kind == link::Rx::Kind::kNone) return false;
+  if (!carrier_up_) {  // the line is down: this never reached us
+    if (r.kind == link::Rx::Kind::kFrame) count(LinkCounter::kCarrierLostFrames);
+    return true;
+  }
+  check_ready();  // a command on this line may have opened the SLCAN channel
+  if (r.kind == link::Rx::Kind::kFrame) {
+    count(LinkCounter::kRxFrames);
+    handle_frame(r.frame);
+  } else if (r.kind == link::Rx::Kind::kEvent) {
+    handle_rx_event(r.event);
+  } else if (r.kind == link::Rx::Kind::kError) {
+    count(LinkCounter::kIoErrors);
+    return false;  // a failing descriptor: try again next tick
+  }
+  return true;
+}
+
 void LinkTask::receive_frames() {
   std::uint32_t n = 0;
   const std::uint64_t start = clock_();
@@ -83,25 +104,40 @@ void LinkTask::receive_frames() {
       count(LinkCounter::kTimeBudgetExhausted);
       break;
     }
-    const link::Rx r = t_->receive();
-    if (r.kind == link::Rx::Kind::kNone) break;
-    if (!carrier_up_) {  // the line is down: this never reached us
-      if (r.kind == link::Rx::Kind::kFrame) count(LinkCounter::kCarrierLostFrames);
-      continue;
-    }
-    check_ready();  // a command on this line may have opened the SLCAN channel
-    if (r.kind == link::Rx::Kind::kFrame) {
-      count(LinkCounter::kRxFrames);
-      handle_frame(r.frame);
-    } else if (r.kind == link::Rx::Kind::kEvent) {
-      handle_rx_event(r.event);
-    } else if (r.kind == link::Rx::Kind::kError) {
-      count(LinkCounter::kIoErrors);
-      break;  // a failing descriptor: try again next tick
-    }
+    if (!receive_one()) break;
   }
   if (n == kMaxFramesPerTick) count(LinkCounter::kBudgetExhausted);
   if (n > max_frames_in_tick_) max_frames_in_tick_ = n;
+}
+
+bool LinkTask::host_sync_pending() const {
+  if (!sync_on_) return false;
+  if (!sync_hello_) return true;
+  return sync_sent_ && static_cast<std::int32_t>(sync_acked_ - sync_tick_) < 0;
+}
+
+bool LinkTask::await_host_sync(std::uint64_t timeout_ns, std::FILE* err) {
+  if (!t_ || !sup_) return true;  // before the first tick the handlers have no context yet
+  const std::uint64_t start = wall_now_ns();
+  while (host_sync_pending()) {
+    now_ns_ = wall_now_ns();  // the handlers' host timers run on the wall clock
+    if (receive_one()) continue;
+    t_->flush();  // answers to what was handled (SLCAN replies, SDO)
+    if (wall_now_ns() - start > timeout_ns) {
+      if (!sync_hello_)
+        std::fprintf(err, "exohaptics: --lockstep-host: no sync frame (0x%03x) from the host within %.0f s of the start\n",
+                     link::cob_id(Function::kRpdo2, spec_.node), static_cast<double>(timeout_ns) * 1e-9);
+      else
+        std::fprintf(err, "exohaptics: --lockstep-host: the host did not acknowledge the telemetry of tick %u within %.0f s "
+                          "(last acknowledged: %u)\n",
+                     sync_tick_, static_cast<double>(timeout_ns) * 1e-9, sync_acked_);
+      return false;
+    }
+    pollfd p{t_->fd(), POLLIN, 0};
+    (void)::poll(&p, 1, 1);  // between ticks, bounded: the clock's wait, never a task's
+  }
+  t_->flush();
+  return true;
 }
 
 void LinkTask::refill_answer_budgets() {
@@ -153,7 +189,13 @@ void LinkTask::run(Supervisor& sup, const TelemetrySample& tel, const exec::Tick
   report_faults();
   if (nmt_.heartbeat_due(now_ns)) send(nmt_.heartbeat(now_ns));
   send_status();
-  if (nmt_.state() == NmtState::kOperational && tdiv_ > 0 && tick.slot % tdiv_ == 0) send_telemetry();
+  if (nmt_.state() == NmtState::kOperational && tdiv_ > 0 && tick.slot % tdiv_ == 0) {
+    send_telemetry();
+    if (sync_on_ && sync_hello_ && t_->ready()) {  // --lockstep-host: the clock waits for its acknowledgement
+      sync_tick_ = static_cast<std::uint32_t>(tel.tick & 0xFFFFFFFFu);
+      sync_sent_ = true;
+    }
+  }
   t_->flush();
   mirror_transport_counters();
 }

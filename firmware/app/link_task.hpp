@@ -86,6 +86,16 @@ class LinkTask final : public link::VarStore {
   // heartbeat, stream staleness) run on, so a silent line is noticed as a real one would be.
   void run(Supervisor& sup, const TelemetrySample& tel, const exec::TickInfo& tick, std::uint64_t now_ns,
            bool carrier_up = true);
+  // --lockstep-host (sim board, virtual clock; docs/link.md "Lockstep with the host"): each
+  // telemetry set sent must be acknowledged by the host's sync frame (RPDO2, 4 bytes: the tick it
+  // acknowledges) before the next tick starts; the first sync frame is the host's hello, a host
+  // goodbye ends the lockstep. Off, RPDO2 is an unknown id as before.
+  void enable_host_sync() { sync_on_ = true; }
+  bool host_sync_pending() const;
+  // Between ticks only (the virtual clock's wait): handles what arrives until the host has
+  // acknowledged; false with a message on err after timeout_ns of wall time without it.
+  bool await_host_sync(std::uint64_t timeout_ns, std::FILE* err);
+
   // A last heartbeat ("stopped") and the transport closed.
   void close();
   static std::uint64_t wall_now_ns();
@@ -123,12 +133,14 @@ class LinkTask final : public link::VarStore {
   void handle_nmt(const CanFrame& f);
   void apply_nmt(link::NmtCommand c);
   void handle_host_heartbeat(const CanFrame& f);
+  void handle_host_sync(const CanFrame& f);
   void handle_rpdo(const CanFrame& f);
   void handle_sdo(const CanFrame& f);
   void handle_rx_event(link::LinkEvent e);
   // link_task.cpp: the tick's steps.
   void account_tick(const exec::TickInfo& tick);
   void receive_frames();
+  bool receive_one();  // one item received and handled; false: nothing waiting (or a read error)
   void refill_answer_budgets();
   void mirror_transport_counters();
   void run_timers();
@@ -174,6 +186,8 @@ class LinkTask final : public link::VarStore {
   double surface_pos_m_ = 0.0;
   std::uint16_t surface_seq_ = 0;
   char device_name_[40] = "";
+  bool sync_on_ = false, sync_hello_ = false, sync_sent_ = false;
+  std::uint32_t sync_tick_ = 0, sync_acked_ = 0;
 
   // Timing seen from the link (0x2002).
   std::uint64_t ticks_seen_ = 0, last_slot_ = 0, missed_ = 0;

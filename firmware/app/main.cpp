@@ -2,6 +2,7 @@
 // executive, leave the outputs safe, report.
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/app_counters.hpp"
@@ -16,6 +17,30 @@ namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
+
+// --lockstep-host: the virtual clock does not start the next tick until the host has
+// acknowledged the telemetry of the last (LinkTask::await_host_sync), so the graphics host's
+// surface updates land at the tick they were computed for and a run repeats exactly. The wait
+// is the clock's, between ticks: no task blocks. A host that stays silent ends the run (exit 7).
+class HostSyncClock final : public exo::Clock {
+ public:
+  static constexpr std::uint64_t kTimeoutNs = 10'000'000'000ull;  // wall time, generous for a loaded machine
+  HostSyncClock(exo::exec::VirtualClock& v, exo::app::LinkTask& link) : v_(v), link_(link) {}
+  std::uint64_t now_ns() override { return v_.now_ns(); }
+  void sleep_until_ns(std::uint64_t t_ns) override {
+    if (!failed_ && !link_.await_host_sync(kTimeoutNs, stderr)) {
+      failed_ = true;
+      g_stop = 1;
+    }
+    v_.sleep_until_ns(t_ns);
+  }
+  bool failed() const { return failed_; }
+
+ private:
+  exo::exec::VirtualClock& v_;
+  exo::app::LinkTask& link_;
+  bool failed_ = false;
+};
 
 int board_option(void* ctx, int argc, char** argv, int i, std::FILE* err) {
   return static_cast<exo::board::Platform*>(ctx)->parse_option(argc, argv, i, err);
@@ -36,6 +61,11 @@ int main(int argc, char** argv) {
     case app::ParseResult::kOk: break;
   }
   if (!a.link.configure(opt.link, stderr)) return 2;
+  if (opt.lockstep_host && std::strcmp(board::kName, "sim") != 0) {
+    std::fprintf(stderr, "exohaptics: --lockstep-host is for the sim board (a rig's clock does not wait)\n");
+    return 2;
+  }
+  if (opt.lockstep_host) a.link.enable_host_sync();
 
   if (a.platform.open(stderr) != Status::kOk) {
     std::fprintf(stderr, "exohaptics: board %s could not be opened; outputs untouched\n", board::kName);
@@ -93,7 +123,10 @@ int main(int argc, char** argv) {
 
   static exec::RtClock rt_clock;
   static exec::VirtualClock virtual_clock;
-  Clock& sched = opt.lockstep ? static_cast<Clock&>(virtual_clock) : static_cast<Clock&>(rt_clock);
+  static HostSyncClock host_sync_clock(virtual_clock, a.link);
+  Clock& sched = opt.lockstep_host ? static_cast<Clock&>(host_sync_clock)
+                 : opt.lockstep    ? static_cast<Clock&>(virtual_clock)
+                                   : static_cast<Clock&>(rt_clock);
   exec::ExecConfig cfg;
   static exec::Executive<app::App, app::kTaskCount> ex(app::kTaskTable, sched, rt_clock, cfg,
                                                         {&app::on_tick_start, &app::on_overrun, &app::on_idle});
@@ -150,5 +183,5 @@ int main(int argc, char** argv) {
     app::write_stats_json(ex, wall_s, board::kName, opt.lockstep, f);
     std::fclose(f);
   }
-  return 0;
+  return host_sync_clock.failed() ? 7 : 0;
 }

@@ -115,6 +115,18 @@ bool decode(const CanFrame& f, SurfaceSample& s) {
   return true;
 }
 
+CanFrame encode_host_sync(std::uint32_t tick, std::uint8_t node) {
+  CanFrame f = make_frame(cob_id(Function::kRpdo2, node), 4);
+  put_u32(&f.data[0], tick);
+  return f;
+}
+
+bool decode_host_sync(const CanFrame& f, std::uint32_t& tick) {
+  if (f.len != 4 || f.remote) return false;
+  tick = get_u32(&f.data[0]);
+  return true;
+}
+
 void encode(const TelemetryFrames& t, std::uint8_t node, CanFrame (&out)[kTelemetryFrameCount]) {
   CanFrame& p1 = out[0];
   p1 = make_frame(cob_id(Function::kTpdo1, node), 8);

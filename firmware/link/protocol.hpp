@@ -220,6 +220,14 @@ struct SurfaceSample {
 CanFrame encode(const SurfaceSample& s, std::uint8_t node);
 bool decode(const CanFrame& f, SurfaceSample& s);  // false: not 8 bytes
 
+// ------------------------------------------------------------------ lockstep host sync (RPDO2)
+// Only between the sim board's image run with --lockstep-host and a host in lockstep
+// (`hapticctl stream --lockstep`; docs/link.md "Lockstep with the host"): the host acknowledges
+// the telemetry of a tick, and the image's virtual clock waits for it. RPDO2 (0x300+N), 4 bytes:
+// u32 the acknowledged tick (the telemetry's). Elsewhere RPDO2 stays an unknown id.
+CanFrame encode_host_sync(std::uint32_t tick, std::uint8_t node);
+bool decode_host_sync(const CanFrame& f, std::uint32_t& tick);  // false: not 4 bytes
+
 // Default staleness bound: a streamed surface older than this is stale (counted, EMCY, and the
 // haptics glue told so). 100 Hz streams leave 5 frames of slack.
 inline constexpr std::uint16_t kDefaultStaleMs = 50;

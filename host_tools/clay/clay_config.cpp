@@ -136,18 +136,23 @@ std::string slurp(const std::string& path, const char* what) {
 void apply_scene(ClayParams& p, const exo::control::Scene& scene, const std::string& scene_name) {
   for (std::uint8_t i = 0; i < scene.count; ++i) {
     const exo::control::Primitive& pr = scene.prims[i];
-    if (pr.kind != exo::control::PrimitiveKind::kClay) continue;
-    const exo::control::ClayParams& c = pr.clay;
+    // The firmware's clay law, or the dissertation's dynamic wall (Fig. 5-13): a streamed
+    // spring-damper wall, whose yield force is the clay file's own (the wall does not yield).
+    const bool clay = pr.kind == exo::control::PrimitiveKind::kClay;
+    const bool dynamic_wall = pr.kind == exo::control::PrimitiveKind::kWall && pr.wall.streamed;
+    if (!clay && !dynamic_wall) continue;
+    const exo::control::Side side = clay ? pr.clay.side : pr.wall.side;
     // The firmware's wall pushes out of the clay along +axis (side below) or -axis (above); the
     // clay model always has its clay below, so an "above" scene is mirrored.
-    p.axis_sign = c.side == exo::control::Side::kBelow ? 1.0 : -1.0;
+    p.axis_sign = side == exo::control::Side::kBelow ? 1.0 : -1.0;
     p.force_sign = p.axis_sign;
-    p.stiffness_n_per_m = c.k_npm;
-    p.yield_force_n = c.yield_force_n;
-    p.origin_m.y() = p.axis_sign * c.pos_m - p.size_m.y();  // the block's top is the scene's surface
+    p.stiffness_n_per_m = clay ? pr.clay.k_npm : pr.wall.k_npm;
+    if (clay) p.yield_force_n = pr.clay.yield_force_n;
+    // The block's top is the scene's surface.
+    p.origin_m.y() = p.axis_sign * (clay ? pr.clay.pos_m : pr.wall.pos_m) - p.size_m.y();
     return;
   }
-  throw std::runtime_error(scene_name + ": the scene has no clay primitive");
+  throw std::runtime_error(scene_name + ": the scene has no clay primitive and no streamed wall");
 }
 
 ClayParams load_clay_params(const std::string& path) {

@@ -144,6 +144,9 @@ def measure(q, runs, done):
         return float(np.max(np.abs(y[mask])))
     if m == "p2p":
         return float(np.ptp(y[mask]))
+    if m == "max_step":
+        # The largest change between two consecutive samples (a force's drop at a surface update).
+        return float(np.max(np.abs(np.diff(y[mask])))) if np.count_nonzero(mask) > 1 else 0.0
     if m == "rms":
         return float(np.sqrt(np.mean(y[mask] ** 2)))
     if m == "final":

@@ -16,7 +16,7 @@ class SpecError(Exception):
 
 
 RUN_KEYS = {"name", "scenario", "args", "set", "scene_set", "plant_rate_hz", "hapticctl", "tool", "expect_rc",
-            "analysis", "expect"}
+            "analysis", "expect", "stream"}
 QUANTITY_KEYS = {"name", "run", "measure", "of", "x", "t_s", "where", "window_s", "pattern", "field",
                  "num", "den", "unit", "scale", "dissertation", "dissertation_text", "source", "tolerance",
                  "why", "threshold", "level", "value", "expect_figure"}
@@ -29,7 +29,7 @@ FIGURE_KEYS = {"rows", "cols", "width_in", "height_in", "title", "panel"}
 EXPERIMENT_KEYS = {"id", "figure", "title", "source", "summary", "order"}
 TOP_KEYS = {"experiment", "run", "quantity", "figure"}
 MEASURES = {"mean", "max", "min", "absmax", "p2p", "rms", "final", "slope", "osc_p2p", "falls", "regex", "json",
-            "ratio", "diff", "value_at", "expect_figure", "first_time", "not_reproduced", "at_x"}
+            "ratio", "diff", "value_at", "expect_figure", "first_time", "not_reproduced", "at_x", "max_step"}
 
 
 def _key_line(lines, table, index, key):
@@ -190,7 +190,9 @@ def load(path, root):
             _need(loc, r, "run", i, "scenario", str)
             if not os.path.isfile(os.path.join(root, r["scenario"])):
                 raise loc.err("run", i, "scenario", f"no such file '{r['scenario']}'")
-        for key in ("hapticctl", "args"):
+        if "stream" in r and "scenario" not in r:
+            raise loc.err("run", i, "stream", "a stream runs beside a scenario's image (give scenario too)")
+        for key in ("hapticctl", "args", "stream"):
             if key in r and not (isinstance(r[key], list) and all(isinstance(a, str) for a in r[key])):
                 raise loc.err("run", i, key, "expected an array of strings")
         if "tool" in r and not (isinstance(r["tool"], list) and r["tool"] and all(isinstance(a, str) for a in r["tool"])):

@@ -222,26 +222,107 @@ int cmd_log(int argc, char** argv) {
   return 0;
 }
 
+namespace {
+
+// `stream --lockstep`: the image runs with --lockstep-host on the sim board and waits after each
+// telemetry set for our sync frame, so time is the telemetry's tick. Each surface sample is
+// computed from the telemetry of the tick it falls due at (k / rate in virtual time) and sent
+// before that tick's acknowledgement, so the image renders it from the next tick: the same
+// inputs give the same run. It starts the node (NMT start) with its hello. Ends after `duration` virtual seconds (goodbye: the image runs on
+// alone) or when the image goes away.
+struct LockstepStream {
+  SurfaceSource& source;
+  LinkClient& link;
+  TelemetrySink& sink;
+  double period_s, duration_s;
+  std::uint16_t seq = 0;
+  std::uint64_t sent = 0, seen_rows = 0;
+  double pos = 0, vel = 0, pmin = 1e9, pmax = -1e9;
+  bool done = false;
+
+  void on_frame(const CanFrame& f) {
+    sink.feed(f);
+    if (done || sink.rows == seen_rows) return;  // not a completed telemetry set
+    seen_rows = sink.rows;
+    const double t = sink.last.tick * 1e-3;
+    if (duration_s > 0 && t >= duration_s) {
+      done = true;  // not acknowledged: our goodbye releases the image
+      return;
+    }
+    FingerFeedback fb;
+    fb.t_s = t;
+    fb.finger_pos_m = sink.last.finger_pos_m;
+    fb.finger_vel_mps = sink.last.finger_vel_mps;
+    fb.force_n = sink.last.force_act_n;
+    fb.valid = true;
+    if (t >= static_cast<double>(sent) * period_s - 1e-9) {
+      if (!source.next(static_cast<double>(sent) * period_s, fb, pos, vel)) {
+        done = true;
+        return;
+      }
+      link.send(encode(SurfaceSample{pos, vel, seq++}, link.node()));
+      ++sent;
+      pmin = std::min(pmin, pos);
+      pmax = std::max(pmax, pos);
+    }
+    link.send(exo::link::encode_host_sync(sink.last.tick, link.node()));
+  }
+};
+
+}  // namespace
+
+static int stream_lockstep(SurfaceSource& source, LinkClient& link, TelemetrySink& sink, const char* src_spec, double period_s,
+                           double duration_s) {
+  LockstepStream ls{source, link, sink, period_s, duration_s};
+  link.set_frame_hook([&](const CanFrame& f) { ls.on_frame(f); });
+  // The host is the lockstep's NMT master: start, then the hello, in this order on the line, so
+  // the image (waiting before its second tick) handles both before that tick.
+  link.nmt(NmtCommand::kStart);
+  link.send(exo::link::encode_host_sync(0, link.node()));  // the hello: the image starts its ticks
+  double last_row_s = LinkClient::now_s();
+  std::uint64_t rows = 0;
+  bool gone = false;
+  try {
+    while (!LinkClient::interrupted() && !ls.done) {
+      link.pump(0.05);
+      if (sink.rows != rows) rows = sink.rows, last_row_s = LinkClient::now_s();
+      else if (LinkClient::now_s() - last_row_s > 10.0) gone = true, ls.done = true;  // the image ended
+    }
+  } catch (const std::runtime_error&) {
+    gone = true;  // the image closed its side
+  }
+  std::printf("stream %s (lockstep): %llu samples at %.1f Hz of virtual time, surface %.4f..%.4f m; %llu telemetry "
+              "samples, firmware t %.3f..%.3f s, %llu EMCY%s\n",
+              src_spec, static_cast<unsigned long long>(ls.sent), 1.0 / period_s, ls.pmin, ls.pmax,
+              static_cast<unsigned long long>(sink.rows), sink.first_t, sink.last_t, static_cast<unsigned long long>(sink.emcys),
+              gone ? " (the image ended)" : "");
+  return ls.sent > 0 ? 0 : 1;
+}
+
 int cmd_stream(int argc, char** argv) {
   const char* src_spec = nullptr;
   const char* csv = nullptr;
   double rate = 100, duration = 0;
+  bool lockstep = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
     else if (!std::strcmp(argv[i], "--rate") && i + 1 < argc) rate = parse_positive(argv[++i], "--rate");
     else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc) duration = parse_positive(argv[++i], "--duration");
+    else if (!std::strcmp(argv[i], "--lockstep")) lockstep = true;
     else if (!src_spec && argv[i][0] != '-') src_spec = argv[i];
     else src_spec = nullptr, i = argc;
   }
   if (!src_spec || rate > 1000) {
     std::fprintf(stderr,
-                 "usage: hapticctl stream SOURCE [--rate HZ (<= 1000, default 100)] [--duration S] [--csv FILE]\n"
-                 "  SOURCE: csv:FILE | sine:AMP_M:FREQ_HZ[:OFFSET_M] | ramp:FROM_M:TO_M:DURATION_S | clay[:FILE]\n");
+                 "usage: hapticctl stream SOURCE [--rate HZ (<= 1000, default 100)] [--duration S] [--csv FILE] [--lockstep]\n"
+                 "  SOURCE: csv:FILE | sine:AMP_M:FREQ_HZ[:OFFSET_M] | ramp:FROM_M:TO_M:DURATION_S | clay[:FILE]\n"
+                 "  --lockstep: with the sim image's --lockstep-host: time is the telemetry's tick (docs/link.md)\n");
     return 2;
   }
   auto source = make_surface_source(src_spec);
   LinkClient link(require_link());
   TelemetrySink sink(link.node(), csv, csv != nullptr);
+  if (lockstep) return stream_lockstep(*source, link, sink, src_spec, 1.0 / rate, duration);
   FingerFeedback fb;
   link.set_frame_hook([&](const CanFrame& f) {
     sink.feed(f);

@@ -6,7 +6,7 @@ H="$EXO_HOST_BUILD/hapticctl"
 PY="${EXO_PYTHON:-/usr/bin/python3}"
 fail() { echo "FAIL: $*"; exit 1; }
 
-for s in wall button yoyo mass clay; do
+for s in wall button yoyo mass clay clay_wall; do
   out=$("$H" stability "scenes/$s.toml") || fail "scenes/$s.toml not admitted: $out"
   echo "$out" | grep -q "admitted" || fail "$s: no verdict"
   "$H" stability "scenes/$s.toml" --json | "$PY" -c 'import json,sys; d=json.load(sys.stdin); assert d["admitted"], d; assert d["primitives"], d'

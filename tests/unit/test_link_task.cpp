@@ -129,6 +129,64 @@ TEST(LinkTask, HostGoodbyeDisarmsTheWatchdog) {
   EXPECT_EQ(r.count(LinkCounter::kHeartbeatLost), 0u);
 }
 
+// --lockstep-host (docs/link.md, "Lockstep with the host"): the wait between ticks lasts until the
+// host's sync frame acknowledges the telemetry just sent, and handles what came before it in order.
+TEST(LinkTask, LockstepHostSyncHoldsTheNextTickUntilTheTelemetryIsAcknowledged) {
+  constexpr std::uint64_t kWaitNs = 2'000'000'000ull;  // bounds a broken test, asserts no timing
+  CanRig r;
+  r.link.enable_host_sync();
+  r.start_with_host_heartbeat();
+  r.drain();
+  EXPECT_TRUE(r.link.host_sync_pending());  // no hello yet
+  r.put(encode_host_sync(0, 1));
+  ASSERT_TRUE(r.link.await_host_sync(kWaitNs, stderr));
+  EXPECT_FALSE(r.link.host_sync_pending());
+  // Up to a telemetry tick (divider 10 on CAN), then that tick: its set goes out.
+  while (r.tick.slot % 10 != 0) {
+    r.tel.tick = r.tick.slot;
+    r.step();
+  }
+  EXPECT_FALSE(r.link.host_sync_pending());  // ticks without telemetry do not wait
+  const std::uint32_t t = static_cast<std::uint32_t>(r.tick.slot);
+  r.tel.tick = t;
+  r.step();
+  EXPECT_NE(CanRig::find(r.drain(), 0x381), nullptr);
+  EXPECT_TRUE(r.link.host_sync_pending());
+  // The surface computed from that set, then its acknowledgement: the wait takes both, so the
+  // surface is there before the next tick.
+  r.put(encode(SurfaceSample{0.0123, 0, 1}, 1));
+  r.put(encode_host_sync(t - 10, 1));  // an older tick does not release
+  r.put(encode_host_sync(t, 1));
+  ASSERT_TRUE(r.link.await_host_sync(kWaitNs, stderr));
+  EXPECT_FALSE(r.link.host_sync_pending());
+  EXPECT_NEAR(r.link.surface_pos_m(), 0.0123, 1e-6);
+  // The next set unacknowledged: the wait gives up after its bound and says which tick.
+  for (int i = 0; i < 10; ++i) {
+    r.tel.tick = r.tick.slot;
+    r.step();
+  }
+  EXPECT_TRUE(r.link.host_sync_pending());
+  EXPECT_FALSE(r.link.await_host_sync(20'000'000, stderr));
+  // A sync frame of a wrong length is a bad length, answered; the host's goodbye ends the lockstep.
+  const std::uint32_t bad0 = r.count(LinkCounter::kBadLengths);
+  r.put_raw(0x301, 2, {1, 2});
+  CanFrame bye = make_frame(0x77F, 1);
+  bye.data[0] = 0x04;
+  r.put(bye);
+  ASSERT_TRUE(r.link.await_host_sync(kWaitNs, stderr));
+  EXPECT_EQ(r.count(LinkCounter::kBadLengths), bad0 + 1);
+  EXPECT_FALSE(r.link.host_sync_pending());
+}
+
+TEST(LinkTask, Rpdo2IsAnUnknownIdWithoutLockstepHost) {
+  CanRig r;
+  r.nmt(NmtCommand::kStart);
+  const std::uint32_t unknown0 = r.count(LinkCounter::kUnknownIds);
+  r.exchange(encode_host_sync(0, 1));
+  EXPECT_EQ(r.count(LinkCounter::kUnknownIds), unknown0 + 1);
+  EXPECT_TRUE(r.link.await_host_sync(0, stderr));  // nothing to wait for
+}
+
 TEST(LinkTask, SurfaceStreamGapsDuplicatesAndStaleness) {
   CanRig r;
   // Outside operational a surface sample is ignored (and counted).
