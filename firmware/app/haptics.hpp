@@ -168,6 +168,12 @@ class Haptics {
     cfg_.passivity.enabled = on;
     guard_.configure(cfg_.passivity);
   }
+  // Diagnostics: the deficit that trips the guard (tests of the trip's path to SAFE_STOP: no
+  // passive scene of the sim comes near the configured threshold).
+  void set_passivity_fault_energy_j(double e_j) {
+    cfg_.passivity.fault_energy_j = e_j;
+    guard_.configure(cfg_.passivity);
+  }
 
  private:
   void instantiate(SceneSlot& slot) const;

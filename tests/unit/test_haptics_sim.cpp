@@ -168,6 +168,26 @@ TEST(HapticsSim, WallAtOnePointTwoKmaxGrowsAndIsCaught) {
       << "the guard neither calmed it nor stopped it";
 }
 
+// The guard's trip (a deficit its capped damping cannot remove) reaches SAFE_STOP through the
+// composed image: supervise reports it, the supervisor latches it as the cause, the coil lets go.
+// No scene the sim admits comes near the configured 0.05 J (a 20000 N/m wall at 0 N s/m, overridden,
+// stays within 2 mJ: the guard's damping keeps up), so the threshold is lowered to 50 uJ, under
+// the deficit the 1.2 K_max wall reaches before the guard calms it (0.13 mJ in its telemetry).
+TEST(HapticsSim, ATrippedPassivityGuardLatchesSafeStop) {
+  SimApp r;
+  ASSERT_TRUE(r.open("scenarios/haptics_wall_unstable.toml"));
+  r.a->haptics.set_passivity_fault_energy_j(50e-6);
+  r.run(3.0);
+  EXPECT_EQ(r.a->supervisor.state(), SupervisorState::kSafeStop);
+  EXPECT_EQ(r.a->supervisor.first_cause(), Fault::kPassivityGuard) << to_string(r.a->supervisor.first_cause());
+  double t_stop = -1;
+  for (const Sample& s : r.log)
+    if (t_stop < 0 && s.state == SupervisorState::kSafeStop) t_stop = s.t_s;
+  ASSERT_GT(t_stop, 0.5);  // in contact (the press starts at 0.5 s), not at the start
+  // The coil's current decays with its L/R lag (0.14 ms) once the DAC is at 0: gone in 10 ms.
+  EXPECT_LT(r.max_abs_coil(t_stop + 0.01, 3.0), 0.05);
+}
+
 TEST(HapticsSim, StiffWallPushedOverSixNewtonsAsFigFiveSix) {
   SimApp r;
   ASSERT_TRUE(r.open("scenarios/haptics_wall_fig56.toml"));
