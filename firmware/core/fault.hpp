@@ -109,7 +109,7 @@ inline constexpr FaultInfo kFaultTable[] = {
      251, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kHold, fault_detail::kReset},
     {Fault::kPumaResponse, "PUMA response",
      "PUMA glue: a joint's velocity change between two reads (their measured times) over the abbreviated model's "
-     "bound 2 sum|M^-1| (tau_max + |g|) dt + 4 counts; arm powered",
+     "bound 2 sum|M^-1| (tau_max + |g|) dt + 12 counts; arm powered",
      4, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kBrake, fault_detail::kReset},
 };
 
