@@ -28,6 +28,7 @@ class PlantSignals final : public sim::CardSignals {
   double mio_volts(unsigned ch) override { return plant_.mio_volts(ch); }
   std::int64_t enc_edges(unsigned ch) override { return plant_.exo_encoder_edges(ch); }
   std::int64_t puma_counts(unsigned j) override { return plant_.puma_encoder_counts(j); }
+  void puma_counts_all(std::array<std::int64_t, 6>& counts) override { plant_.puma_encoder_counts_all(counts); }
   double trc_adc_volts(unsigned) override { return 0.0; }  // nothing wired to the TRC004 ADC [A]
   bool arm_power_switch() override { return arm_switch; }
   void ft_sample(std::array<std::int16_t, 6>& counts, std::uint16_t& saturation) override;

@@ -4,9 +4,21 @@
 
 namespace exo::control::puma {
 
+namespace {
+// cos and sin of each row's twist, once (link_transform runs a few dozen times per tick).
+struct DhTwist {
+  double ca, sa;
+};
+const std::array<DhTwist, kDof> kDhTwist = [] {
+  std::array<DhTwist, kDof> t{};
+  for (unsigned i = 0; i < kDof; ++i) t[i] = DhTwist{std::cos(kDh[i].alpha_rad), std::sin(kDh[i].alpha_rad)};
+  return t;
+}();
+}  // namespace
+
 void link_transform(int i, double q, Mat3& R, Vec3& p) {
   const DhRow& row = kDh[static_cast<unsigned>(i - 1)];
-  const double ca = std::cos(row.alpha_rad), sa = std::sin(row.alpha_rad);
+  const double ca = kDhTwist[static_cast<unsigned>(i - 1)].ca, sa = kDhTwist[static_cast<unsigned>(i - 1)].sa;
   const double ct = std::cos(q), st = std::sin(q);
   R << ct, -st, 0.0, st * ca, ct * ca, -sa, st * sa, ct * sa, ca;
   p << row.a_m, -sa * row.d_m, ca * row.d_m;

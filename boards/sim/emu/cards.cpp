@@ -245,8 +245,10 @@ void TrcEmu::power_up() {
 
 void TrcEmu::sync(CardSignals& sig) {
   if (!powered_) power_up();
+  std::array<std::int64_t, 6> counts{};
+  sig.puma_counts_all(counts);
   for (unsigned j = 0; j < 6; ++j) {
-    const std::int64_t now = sig.puma_counts(j);
+    const std::int64_t now = counts[j];
     if (synced_ && (discrete_ & (b(trc::Discrete::kIndexArm0) << j)) && !((index_seen_ >> j) & 1u)) {
       // An index pulse once per motor revolution: latch the counter where it passed.
       const std::int64_t before = pos_[j];

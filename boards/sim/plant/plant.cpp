@@ -104,7 +104,7 @@ void Plant::reset(std::uint64_t seed) {
   muscle_n_ = sum_muscle_n_ = sum_coil_n_ = 0.0;
   grip_force_ = V3{};
   grip_vel_prev_ = V3{};
-  ft_truth_ = {};
+  ft_stepped_ = false;
   active = ActiveFaults{};
   injected_ever = 0;
   ao_v_ = {};
@@ -210,13 +210,15 @@ void Plant::step_arm() {
   refresh_flange();
 }
 
-void Plant::update_ft() {
+std::array<double, 6> Plant::ft_truth() const {
   // The palm on the grip carries the arm's pull and the muscles' reaction (at the knuckle): the
   // sensor between the flange and the grip measures both, in frame 6, moments about its origin.
+  // Of the last step's state, computed when read (zero before the first step).
+  if (!ft_stepped_) return {};
   const V3 palm_f = scale(-muscle_n_, coil_t_);
   const V3 ft_f = rot_t(R6_, add(grip_force_, palm_f));
   const V3 ft_m = rot_t(R6_, cross(knuckle_r_, palm_f));
-  ft_truth_ = {ft_f.x, ft_f.y, ft_f.z, ft_m.x, ft_m.y, ft_m.z};
+  return {ft_f.x, ft_f.y, ft_f.z, ft_m.x, ft_m.y, ft_m.z};
 }
 
 void Plant::step() {
@@ -262,7 +264,7 @@ void Plant::step() {
   ++steps_;
   t_s_ = static_cast<double>(steps_) * dt;  // no drift from summing dt
   if (++arm_sub_ >= arm_every_) step_arm();  // the PUMA with the hand on its grip
-  update_ft();
+  ft_stepped_ = true;
   update_faults();                          // the faults in force from now to the next step
 }
 
@@ -295,6 +297,12 @@ std::int64_t Plant::exo_encoder_edges(unsigned ch) const {
 
 std::int64_t Plant::puma_encoder_counts(unsigned j) const {
   if (j >= 6) return 0;
+  std::array<std::int64_t, 6> c{};
+  puma_encoder_counts_all(c);
+  return c[j];
+}
+
+void Plant::puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const {
   // Inverse of the firmware's conversion (rig.hpp, ROBOT.C order): a_j = (count - offset) *
   // rad_per_count; q6 = a6 - c1 a4 - c2 a5 (joint 5 before its own correction);
   // q5 = a5 - c0 a4; q_j = that + joint offset.
@@ -303,11 +311,12 @@ std::int64_t Plant::puma_encoder_counts(unsigned j) const {
   for (unsigned i = 0; i < 6; ++i) a[i] = q[i] - rig::kPumaJointOffsetRad[i];
   a[4] = a[4] + rig::kPumaWristCoupling[0] * a[3];
   a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];
-  return round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j] + active.puma_glitch_counts[j];
+  for (unsigned j = 0; j < 6; ++j)
+    counts[j] = round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j] + active.puma_glitch_counts[j];
 }
 
 std::array<double, 6> Plant::ft_reading_live() {
-  std::array<double, 6> r = ft_truth_;
+  std::array<double, 6> r = ft_truth();
   for (unsigned k = 0; k < 6; ++k) r[k] += p.ft_noise_counts * rig::kFtResolution[k] * rng.normal();
   return r;
 }

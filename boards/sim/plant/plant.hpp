@@ -148,6 +148,7 @@ class Plant {
   double mio_volts(unsigned channel);                  // AT-MIO-16 input channel (PSDs, coil monitor)
   std::int64_t exo_encoder_edges(unsigned ch) const;   // x4 edges since home, glitches included
   std::int64_t puma_encoder_counts(unsigned j) const;  // raw TRC004 count (before 16-bit wrap)
+  void puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const;  // the six at once
   std::array<double, 6> ft_reading();                  // what the F/T sensor measures (N, N m, sensor frame)
 
   // ---- truth, for the plant log and the tests
@@ -157,7 +158,7 @@ class Plant {
   std::array<double, 2> exo_dac_v() const { return exo_v_; }
   Vec6 puma_torque_cmd_nm() const { return puma_tau_cmd_; }
   V3 grip_force_n() const { return grip_force_; }
-  std::array<double, 6> ft_truth() const { return ft_truth_; }
+  std::array<double, 6> ft_truth() const;
   Vec6 puma_torque_applied_nm() const { return applied_tau_; }
   // The chain's truth in the base frame (as of the last step): the coil centre, the yoke centre,
   // and the finger along the rendered axis: the arc's home tangent at the start pose, measured
@@ -189,7 +190,7 @@ class Plant {
   V3 grip_start_{};
   V3 grip_force_{};
   V3 grip_vel_prev_{};  // the grip's velocity one step ago: the hand's acceleration
-  std::array<double, 6> ft_truth_{};
+  bool ft_stepped_ = false;  // ft_truth() is of the last step's state once there is one
   std::array<double, 6> ft_frozen_{};
   Vec6 applied_tau_{};
   std::array<double, 6> ft_reading_live();
@@ -215,7 +216,6 @@ class Plant {
   double muscle_n_ = 0.0;  // the muscles' push of the current step (its reaction on the palm)
   std::array<double, 2> exo_gravity_nm_{};  // eq. 2.4-2.5 at the start of the arm's step (held)
   double sum_muscle_n_ = 0.0, sum_coil_n_ = 0.0;  // over the plant steps since the last arm step
-  void update_ft();
 };
 
 }  // namespace exo::sim
