@@ -148,6 +148,7 @@ struct Counter {
   constexpr void inc() {
     if (n != UINT32_MAX) ++n;
   }
+  constexpr void add(std::uint32_t k) { n = k > UINT32_MAX - n ? UINT32_MAX : n + k; }  // k events at once
   constexpr operator std::uint32_t() const { return n; }
 };
 

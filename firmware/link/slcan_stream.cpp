@@ -171,7 +171,7 @@ void SlcanStreamTransport::flush() {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) counters_.write_errors.inc();
       return;
     }
-    for (ssize_t i = 0; i < w; ++i) counters_.tx_bytes.inc();
+    counters_.tx_bytes.add(static_cast<std::uint32_t>(w));
     tx_head_ = (tx_head_ + static_cast<std::size_t>(w)) % kTxBuffer;
     tx_count_ -= static_cast<std::size_t>(w);
     if (static_cast<std::size_t>(w) < chunk) return;
@@ -238,7 +238,7 @@ Rx SlcanStreamTransport::receive() {
     }
     if (got == 0) return r;
     rx_len_ = static_cast<std::size_t>(got);
-    for (ssize_t i = 0; i < got; ++i) counters_.rx_bytes.inc();
+    counters_.rx_bytes.add(static_cast<std::uint32_t>(got));
   }
   while (rx_pos_ < rx_len_) {
     const slcan::LineAssembler::Event e = asm_.push(rx_[rx_pos_++]);

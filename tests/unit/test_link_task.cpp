@@ -504,3 +504,26 @@ TEST(Transports, AnInvalidFrameIsRefusedAndCountedAsDropped) {
   can.close();
   ::close(cv[1]);
 }
+
+// The byte counters take a whole read()/write() at once (Counter::add), still saturating.
+TEST(Transports, SlcanCountsEveryByteReadAndWritten) {
+  Counter c;
+  c.add(5);
+  EXPECT_EQ(c.n, 5u);
+  c.n = UINT32_MAX - 2;
+  c.add(7);
+  EXPECT_EQ(c.n, UINT32_MAX);
+  int sv[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
+  SlcanStreamTransport slcan(SlcanStreamTransport::Role::kHost);
+  ASSERT_EQ(slcan.adopt(sv[0]), Status::kOk);
+  const char junk[] = "no frame here\rt1810\r";  // 19 bytes: a malformed line, then an empty frame
+  ASSERT_EQ(::write(sv[1], junk, sizeof junk - 1), static_cast<ssize_t>(sizeof junk - 1));
+  for (int i = 0; i < 4; ++i) (void)slcan.receive();
+  EXPECT_EQ(slcan.counters().rx_bytes.n, sizeof junk - 1);
+  ASSERT_EQ(slcan.send(make_frame(0x181, 2)), Status::kOk);  // "t18120000\r": 10 bytes
+  slcan.flush();
+  EXPECT_EQ(slcan.counters().tx_bytes.n, 10u);
+  slcan.close();
+  ::close(sv[1]);
+}
