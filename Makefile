@@ -354,15 +354,17 @@ fuzz: $(FUZZ_BINS) $(FUZZ_SEEDS)/.stamp
 	    tail -n 3 $(FB)/$$n.log; else tail -n 30 $(FB)/$$n.log; echo "fuzz: $$n FAILED (log $(FB)/$$n.log)"; exit 1; fi; done
 
 # FUZZ_RUNS inputs per target (10^7), then the scene decoder's line and region coverage over the
-# corpus (llvm-cov); the figures go to tests/fuzz/long_results.tsv and docs/safety.md.
+# corpus (llvm-cov); the figures go to tests/fuzz/long_results.tsv and docs/safety.md, also when a
+# target failed or was stopped (FUZZ_DEADLINE=HH:MM, UTC: every target still running stops then).
 FUZZ_RUNS ?= 10000000
 FUZZ_COV_FLAGS := -std=c++20 -O1 -g -fsanitize=fuzzer -fprofile-instr-generate -fcoverage-mapping -I. -isystem /usr/include/eigen3
 $(FB)/cov/fuzz_frames: tests/fuzz/fuzz_frames.cpp $(FUZZ_FW_SRCS) | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(Q)clang++ $(FUZZ_COV_FLAGS) $< $(FUZZ_FW_SRCS) -o $@
 fuzz-long: $(FUZZ_BINS) $(FUZZ_SEEDS)/.stamp $(FB)/cov/fuzz_frames
-	@$(PYTHON) tests/fuzz/long.py --build $(FB) --runs $(FUZZ_RUNS) --results tests/fuzz/long_results.tsv $(FUZZ_BINS)
-	@$(PYTHON) tests/guards/safety_sections.py --write docs/safety.md
+	@rc=0; $(PYTHON) tests/fuzz/long.py --build $(FB) --runs $(FUZZ_RUNS) --results tests/fuzz/long_results.tsv \
+	  $(if $(FUZZ_DEADLINE),--deadline $(FUZZ_DEADLINE)) $(FUZZ_BINS) || rc=$$?; \
+	  $(PYTHON) tests/guards/safety_sections.py --write docs/safety.md; exit $$rc
 
 # ---------------------------------------------------------------------------- mutation testing
 # The safety mutations of tests/mutate/mutations.toml, one at a time in a copy of the committed

@@ -20,9 +20,10 @@ using namespace exo;
 using namespace exo::link;
 
 namespace {
+// Harness arithmetic, not code under test: no coverage feedback from it.
 // The lines in the input bound the ticks it needs: kMaxFramesPerTick lines (or skipped reads) a
 // tick, one read() of kRxChunk bytes each.
-std::size_t ticks_for(const std::uint8_t* data, std::size_t size) {
+__attribute__((no_sanitize("coverage"))) std::size_t ticks_for(const std::uint8_t* data, std::size_t size) {
   std::size_t ends = 0;
   for (std::size_t i = 0; i < size; ++i) ends += data[i] == '\r' || data[i] == '\n' || data[i] == '\a';
   return ends / app::LinkTask::kMaxFramesPerTick + size / SlcanStreamTransport::kRxChunk + 4;
@@ -63,12 +64,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   app::TelemetrySample tel{};
   exec::TickInfo tick{0, 0, 0};
   std::uint64_t now = 1'000'000'000'000ull;
+  // Ticks until the task has read the whole input (a tick that stopped short of the frame budget
+  // found its read buffer empty; the socket holds nothing more), then one more for the timers and
+  // answers; ticks_for() bounds them in case it never does.
   const std::size_t ticks = ticks_for(data, size);
+  bool consumed = false;
   for (std::size_t n = 0; n < ticks; ++n) {
+    const std::uint32_t full = lt->counter(LinkCounter::kBudgetExhausted);
     lt->run(sup, tel, tick, now);
     ++tick.slot;
     tick.deadline_ns = tick.wake_ns = tick.slot * 1'000'000ull;
     now += 1'000'000;
+    if (consumed) break;
+    int waiting = 0;
+    consumed = lt->counter(LinkCounter::kBudgetExhausted) == full && ::ioctl(sv[0], FIONREAD, &waiting) == 0 && waiting == 0;
   }
   if (lt->get(od::Var::kMaxFramesSeen, 0) > app::LinkTask::kMaxFramesPerTick) std::abort();
   FaultSet others = sup.faults();

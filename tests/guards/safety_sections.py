@@ -43,15 +43,20 @@ def fuzz_md():
     if head is None:
         return "`make fuzz-long` has not been run on this tree yet.\n"
     out = [f"Last run: {cell(head)}.", "",
-           "| target | inputs run | edges (cov) | features (ft) | corpus units | inputs/s | seconds | processes | result |",
-           "|---|---|---|---|---|---|---|---|---|"]
+           "| target | inputs run | edges (cov) | features (ft) | corpus units | inputs/s | seconds | processes "
+           "| CPU seconds | inputs per CPU second | -max_len | result |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     cov = []
     for r in rows[1:]:
         if r[0] == "coverage":
             cov.append(r)
             continue
-        target, runs, c, ft, corp, eps, secs, workers, result = r
-        out.append(f"| {target} | {int(runs):,} | {c} | {ft} | {corp} | {eps} | {secs} | {workers} | {cell(result)} |")
+        if len(r) == 9:  # written before the CPU time and -max_len were
+            r = r[:8] + ["", ""] + r[8:]
+        target, runs, c, ft, corp, eps, secs, workers, cpu, max_len, result = r
+        per_cpu = f"{int(runs) / float(cpu):.0f}" if cpu and float(cpu) > 0 else ""
+        out.append(f"| {target} | {int(runs):,} | {c} | {ft} | {corp} | {eps} | {secs} | {workers} | {cpu} | {per_cpu} "
+                   f"| {max_len} | {cell(result)} |")
     for r in cov:
         out += ["", f"Scene decoder coverage over fuzz_frames' corpus and seeds (llvm-cov, `{r[1]}`): "
                 + ", ".join(r[2:]) + "."]
@@ -68,7 +73,7 @@ SECTIONS = (("mutate-results", "## Mutation testing (`make mutate`)", mutate_md,
              "Every libFuzzer target of `tests/fuzz/` for 10^7 inputs, seeded with what the codecs make "
              "of `scenes/*.toml` (valid scene blobs, SLCAN sessions, SDO requests of the whole object "
              "table; `tests/fuzz/seeds/make_seeds.cpp`), under AddressSanitizer and "
-             "UndefinedBehaviorSanitizer. `make test` runs each for 3 s."))
+             "UndefinedBehaviorSanitizer. `make test` runs each for 1 s."))
 
 
 def wrap(text):
