@@ -142,6 +142,9 @@ def main():
         hh, mm = (int(x) for x in a.deadline.split(":"))
         at = now.replace(hour=hh, minute=mm, second=0, microsecond=0)
         deadline = (at if at > now else at + datetime.timedelta(days=1)).timestamp()
+    # The commit the binaries were built from: taken before the run, which may outlast a checkout's HEAD.
+    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True).stdout.strip() or "?"
     load = LoadSampler()
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
         workers = dict(kv.split("=") for kv in a.workers.split(",") if kv)
@@ -153,11 +156,9 @@ def main():
               f"({r['cpu_s']} s of CPU): {r['result']}")
     cov = scene_decoder_coverage(build)
     print(f"fuzz-long: {cov['file']}: lines {cov['lines']}, regions {cov['regions']}, functions {cov['functions']}")
-    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
-                            text=True).stdout.strip() or "?"
     failed = [r for r in rows if r["result"] != "ok" or int(r["runs"]) < a.runs]
     with open(a.results, "w") as out:
-        out.write(f"# make fuzz-long at {commit}: {a.runs} inputs per target, {a.jobs} at a time, "
+        out.write(f"# make fuzz-long at {commit}: {a.runs} inputs per target, {a.jobs} at a time at nice {os.nice(0)}, "
                   f"{load_text} (written by tests/fuzz/long.py)\n")
         keys = ("target", "runs", "cov", "ft", "corpus", "exec_per_s", "seconds", "workers", "cpu_s", "max_len",
                 "result")
