@@ -221,7 +221,7 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   if (p.mode != PumaMode::kBraked) {
     // The tool's position and the joint range stay watched in every mode but the braked one,
     // whose arm does not move.
-    if (in.pose_valid) p.tool_pos_m = cp::forward(q).p;
+    if (in.pose_valid) p.tool_pos_m = p.loop.pose_of(q).p;
     if (!in.pose_in_range) {
       p.limit_faults.inc();
       sup.report(Fault::kPumaLimit);

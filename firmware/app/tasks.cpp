@@ -31,7 +31,7 @@ void estimate(App& app) {
     app.puma_fresh = false;
     const control::puma::Vec6 q = Eigen::Map<const control::puma::Vec6>(app.sensors.puma_q_rad.data());
     if (q.allFinite()) {
-      const control::puma::Pose pose = control::puma::forward(q);
+      const control::puma::Pose& pose = app.puma.loop.pose_of(q);
       for (int i = 0; i < 3; ++i) {
         app.flange.p_m[static_cast<unsigned>(i)] = pose.p[i];
         for (int j = 0; j < 3; ++j) app.flange.rot[static_cast<unsigned>(3 * i + j)] = pose.R(i, j);

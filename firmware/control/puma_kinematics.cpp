@@ -1,6 +1,7 @@
 #include "firmware/control/puma_kinematics.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace exo::control::puma {
 
@@ -8,6 +9,8 @@ namespace {
 constexpr double kTwoPi = 2.0 * kPi;
 
 double wrap_pi(double a) {
+  // Already in (-pi, pi]: fmod would return a itself (it is exact) and no branch below applies.
+  if (a > -kPi && a <= kPi) return a;
   a = std::fmod(a, kTwoPi);
   if (a > kPi) a -= kTwoPi;
   if (a <= -kPi) a += kTwoPi;
@@ -20,14 +23,81 @@ double wrap_pi(double a) {
 constexpr double kD2 = 0.2435, kA2 = 0.4318, kD3 = -0.0934, kA3 = -0.0203, kD4 = 0.4331;
 constexpr double kDd = kD2 + kD3;
 
-Mat3 arm_rotation(const Vec6& q) {
-  Mat3 R = Mat3::Identity(), Ri;
+// R01 (as Identity * R1, the product forward_frames forms) of a shoulder angle, then R03 of
+// the arm's angles on it: a shoulder's two elbows share its R01.
+Mat3 shoulder_rotation(double q1) {
+  Mat3 Ri;
   Vec3 p;
-  for (int i = 1; i <= 3; ++i) {
+  link_transform(1, q1, Ri, p);
+  Mat3 R = Mat3::Identity();
+  R = R * Ri;
+  return R;
+}
+Mat3 arm_rotation(const Mat3& R01, const Vec6& q) {
+  Mat3 R = R01, Ri;
+  Vec3 p;
+  for (int i = 2; i <= 3; ++i) {
     link_transform(i, q[i - 1], Ri, p);
     R = R * Ri;
   }
   return R;
+}
+
+// The six joint transforms of q (link_transform), for the functions that need several things of
+// one q.
+struct Links {
+  Mat3 R[kDof];
+  Vec3 P[kDof];
+  explicit Links(const Vec6& q) {
+    for (int i = 0; i < kDof; ++i) link_transform(i + 1, q[i], R[i], P[i]);
+  }
+};
+
+Frames frames_of(const Links& l) {
+  Frames f;
+  Mat3 R = Mat3::Identity();
+  Vec3 p = Vec3::Zero();
+  for (int i = 0; i < kDof; ++i) {
+    p = p + R * l.P[i];
+    R = R * l.R[i];
+    f.R[static_cast<unsigned>(i)] = R;
+    f.p[static_cast<unsigned>(i)] = p;
+  }
+  return f;
+}
+
+Mat6 jacobian_of(const Frames& f) {
+  Mat6 J;
+  const Vec3 pe = f.p[5];
+  for (int i = 0; i < kDof; ++i) {
+    const Vec3 z = f.R[static_cast<unsigned>(i)].col(2);
+    J.block<3, 1>(0, i) = z.cross(pe - f.p[static_cast<unsigned>(i)]);
+    J.block<3, 1>(3, i) = z;
+  }
+  return J;
+}
+
+Vec6 jacobian_dot_qd_of(const Links& l, const Vec6& qd) {
+  // Craig's outward recursion with qdd = 0 and no gravity gives the tool's classical
+  // acceleration in frame 6; rotate it to the base.
+  const Vec3 z(0.0, 0.0, 1.0);
+  Vec3 w = Vec3::Zero(), wd = Vec3::Zero(), vd = Vec3::Zero();
+  Mat3 R0 = Mat3::Identity();
+  for (int i = 0; i < kDof; ++i) {
+    const Mat3& R = l.R[i];
+    const Vec3& P = l.P[i];
+    const Mat3 Rt = R.transpose();
+    const Vec3 w_rot = Rt * w;
+    const Vec3 vd_new = Rt * (wd.cross(P) + w.cross(w.cross(P)) + vd);
+    wd = Rt * wd + w_rot.cross(qd[i] * z);
+    w = w_rot + qd[i] * z;
+    vd = vd_new;
+    R0 = R0 * R;
+  }
+  Vec6 out;
+  out.head<3>() = R0 * vd;
+  out.tail<3>() = R0 * wd;
+  return out;
 }
 }  // namespace
 
@@ -42,59 +112,25 @@ const char* to_string(KinFault f) {
   return "?";
 }
 
-Frames forward_frames(const Vec6& q) {
-  Frames f;
-  Mat3 R = Mat3::Identity(), Ri;
-  Vec3 p = Vec3::Zero(), pi;
-  for (int i = 0; i < kDof; ++i) {
-    link_transform(i + 1, q[i], Ri, pi);
-    p = p + R * pi;
-    R = R * Ri;
-    f.R[static_cast<unsigned>(i)] = R;
-    f.p[static_cast<unsigned>(i)] = p;
-  }
-  return f;
-}
+Frames forward_frames(const Vec6& q) { return frames_of(Links(q)); }
 
 Pose forward(const Vec6& q) {
   const Frames f = forward_frames(q);
   return Pose{f.R[5], f.p[5]};
 }
 
-Mat6 jacobian(const Vec6& q) {
-  const Frames f = forward_frames(q);
-  Mat6 J;
-  const Vec3 pe = f.p[5];
-  for (int i = 0; i < kDof; ++i) {
-    const Vec3 z = f.R[static_cast<unsigned>(i)].col(2);
-    J.block<3, 1>(0, i) = z.cross(pe - f.p[static_cast<unsigned>(i)]);
-    J.block<3, 1>(3, i) = z;
+const Pose& ForwardMemo::operator()(const Vec6& q) {
+  if (!valid_ || std::memcmp(q.data(), q_.data(), sizeof(double) * kDof) != 0) {
+    pose_ = forward(q);
+    q_ = q;
+    valid_ = true;
   }
-  return J;
+  return pose_;
 }
 
-Vec6 jacobian_dot_qd(const Vec6& q, const Vec6& qd) {
-  // Craig's outward recursion with qdd = 0 and no gravity gives the tool's classical
-  // acceleration in frame 6; rotate it to the base.
-  const Vec3 z(0.0, 0.0, 1.0);
-  Vec3 w = Vec3::Zero(), wd = Vec3::Zero(), vd = Vec3::Zero();
-  Mat3 R0 = Mat3::Identity(), R;
-  Vec3 P;
-  for (int i = 0; i < kDof; ++i) {
-    link_transform(i + 1, q[i], R, P);
-    const Mat3 Rt = R.transpose();
-    const Vec3 w_rot = Rt * w;
-    const Vec3 vd_new = Rt * (wd.cross(P) + w.cross(w.cross(P)) + vd);
-    wd = Rt * wd + w_rot.cross(qd[i] * z);
-    w = w_rot + qd[i] * z;
-    vd = vd_new;
-    R0 = R0 * R;
-  }
-  Vec6 out;
-  out.head<3>() = R0 * vd;
-  out.tail<3>() = R0 * wd;
-  return out;
-}
+Mat6 jacobian(const Vec6& q) { return jacobian_of(forward_frames(q)); }
+
+Vec6 jacobian_dot_qd(const Vec6& q, const Vec6& qd) { return jacobian_dot_qd_of(Links(q), qd); }
 
 SingularityMargins singularity_margins(const Vec6& q) {
   const Mat6 J = jacobian(q);
@@ -120,9 +156,13 @@ IkSolutions inverse_all(const Pose& target) {
   const double rho = std::sqrt(rho2);
   const double ra = std::sqrt(kA3 * kA3 + kD4 * kD4), phi = std::atan2(kD4, kA3);
   int n = 0;
+  const double azimuth = std::atan2(p.y(), p.x());
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     const double r = shoulder == 0 ? rho : -rho;
-    const double q1 = std::atan2(p.y(), p.x()) - std::atan2(kDd, r);
+    const double q1 = azimuth - std::atan2(kDd, r);
+    const double elevation = std::atan2(-p.z(), r);
+    Mat3 R01;
+    bool have_R01 = false;
     const double k = (r * r + p.z() * p.z() - kA2 * kA2 - kA3 * kA3 - kD4 * kD4) / (2.0 * kA2);
     const double ck = k / ra;
     if (ck > 1.0 || ck < -1.0) continue;
@@ -130,11 +170,15 @@ IkSolutions inverse_all(const Pose& target) {
       const double q3 = phi + (elbow == 0 ? 1.0 : -1.0) * std::acos(ck);
       const double X = kA2 + kA3 * std::cos(q3) + kD4 * std::sin(q3);
       const double Y = kA3 * std::sin(q3) - kD4 * std::cos(q3);
-      const double q2 = std::atan2(-p.z(), r) - std::atan2(Y, X);
+      const double q2 = elevation - std::atan2(Y, X);
       Vec6 qa;
       qa << q1, q2, q3, 0.0, 0.0, 0.0;
       // R36 = R03^T R06 = [[., ., s5 c4], [s5 c6, -s5 s6, -c5], [., ., s5 s4]].
-      const Mat3 M = arm_rotation(qa).transpose() * target.R;
+      if (!have_R01) {
+        R01 = shoulder_rotation(q1);
+        have_R01 = true;
+      }
+      const Mat3 M = arm_rotation(R01, qa).transpose() * target.R;
       for (int flip = 0; flip < 2; ++flip) {
         const double sg = flip == 0 ? 1.0 : -1.0;
         const double s5 = sg * std::hypot(M(0, 2), M(2, 2));
@@ -204,14 +248,26 @@ KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, con
 namespace {
 // J at one q, factorised once: the arm block's SVD check and the two LU factors. Block lower
 // triangular (joints 4-6 do not move the wrist centre): solve the arm, then the wrist.
+// sigma_min(A) >= kArmSigmaMin_m, by the SVD unless a bound settles it: sigma3 = |det A| /
+// (sigma1 sigma2) and sigma1 sigma2 <= (sigma1^2 + sigma2^2) / 2 <= |A|_F^2 / 2, so sigma3 >=
+// 2 |det A| / |A|_F^2. Where that bound clears the threshold by far more than any rounding of the
+// determinant, the norm or the SVD (1e-6 relative), the SVD's answer is "not below"; elsewhere
+// (and for a non-finite A) it is asked.
+bool arm_sigma_at_least_min(const Eigen::Matrix3d& A) {
+  const double det = A.determinant(), f2 = A.squaredNorm();
+  if (f2 > 0.0 && 2.0 * std::fabs(det) >= kArmSigmaMin_m * (1.0 + 1e-6) * f2) return true;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A);
+  return svd.singularValues()[2] >= kArmSigmaMin_m;
+}
+
 struct RateSolver {
+  Links links;
   Mat6 J;
   Eigen::PartialPivLU<Eigen::Matrix3d> arm, wrist;
   bool singular = false;
-  explicit RateSolver(const Vec6& q) : J(jacobian(q)) {
+  explicit RateSolver(const Vec6& q) : links(q), J(jacobian_of(frames_of(links))) {
     const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A);
-    singular = !(svd.singularValues()[2] >= kArmSigmaMin_m) || !(std::fabs(std::sin(q[4])) >= kWristSinMin);
+    singular = !arm_sigma_at_least_min(A) || !(std::fabs(std::sin(q[4])) >= kWristSinMin);
     if (singular) return;
     arm.compute(A);
     wrist.compute(J.block<3, 3>(3, 3));
@@ -248,7 +304,7 @@ KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& 
   KinFault f = s.solve(twist, v);
   if (f != KinFault::kNone) return f;
   if (!accel.allFinite()) return KinFault::kBadInput;
-  const Vec6 t = accel - jacobian_dot_qd(q, v);
+  const Vec6 t = accel - jacobian_dot_qd_of(s.links, v);
   if (!t.allFinite()) return KinFault::kBadInput;
   f = s.solve(t, a);
   if (f != KinFault::kNone) return f;

@@ -31,6 +31,18 @@ struct Frames {
 };
 Frames forward_frames(const Vec6& q);
 Pose forward(const Vec6& q);
+// forward(q) once per distinct q: the tick's users of the measured joints (the estimator's
+// flange, the tool watch, the loop) share one evaluation. Keyed on q's bits, so it returns what
+// forward(q) returns for every input.
+class ForwardMemo {
+ public:
+  const Pose& operator()(const Vec6& q);
+
+ private:
+  Vec6 q_ = Vec6::Zero();
+  Pose pose_{};
+  bool valid_ = false;
+};
 
 // Geometric Jacobian of frame 6 in the base: [v; w] = J qd.
 Mat6 jacobian(const Vec6& q);

@@ -4,7 +4,7 @@ namespace exo::control::puma {
 
 bool PumaLoop::engage(const Vec6& q, const std::array<double, 6>& ft) {
   if (!q.allFinite()) return false;
-  const Pose p = forward(q);
+  const Pose p = forward_(q);
   if (!ft_.capture_bias(ft, p.R)) return false;
   R_hold_ = p.R;
   adm_.engage(p.p);
@@ -27,7 +27,7 @@ PumaLoopOutput PumaLoop::step(const Vec6& q, const std::array<double, 6>& ft, bo
   PumaLoopOutput out;
   vel_.update(q, dt_s);
   if (!engaged_) engage(q, ft);
-  const Pose p = forward(q);
+  const Pose p = forward_(q);
   Wrench w;
   if (!ft_valid || !ft_.hand_wrench_base(ft, p.R, w)) {
     out.ft_fault = true;

@@ -56,6 +56,9 @@ class PumaLoop {
   const Wrench& hand_wrench() const { return hand_; }
   const Vec6& velocity() const { return vel_.velocity(); }
   bool engaged() const { return engaged_; }
+  // forward(q), evaluated once per distinct q for the loop and the app's other users of the
+  // measured joints in the same period (ForwardMemo).
+  const Pose& pose_of(const Vec6& q) { return forward_(q); }
 
  private:
   PumaLoopOutput control(const Vec6& q, PumaLoopOutput out);
@@ -69,6 +72,7 @@ class PumaLoop {
   Wrench hand_{};
   Vec6 q_hold_ = Vec6::Zero();
   bool engaged_ = false, hold_armed_ = false;
+  ForwardMemo forward_{};
 };
 
 }  // namespace exo::control::puma

@@ -173,3 +173,26 @@ TEST(PumaKinematics, NearSingularityIsAFaultNotNaN) {
   const puma::SingularityMargins m = puma::singularity_margins(q);
   EXPECT_LT(m.arm_sigma_min_m, puma::kArmSigmaMin_m);
 }
+
+// The rate maps settle the arm block's singularity check by a determinant bound where it clears
+// the threshold (sigma3 >= 2 |det A| / |A|_F^2) and by the SVD elsewhere: the verdict equals the
+// SVD's (singularity_margins) on every pose, swept through the elbow's and the shoulder's
+// singularities (the wrist kept away from its own), including the poses right at the threshold.
+TEST(PumaKinematics, ArmSingularityVerdictEqualsTheSvds) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  const double q3_stretched = std::atan2(0.4331, -0.0203);
+  int singular = 0, regular = 0;
+  for (int n = 0; n < 4000; ++n) {
+    Vec6 q;
+    q << u(rng), u(rng), u(rng), u(rng), 0.9, u(rng);
+    if (n % 2 == 0) q[2] = q3_stretched + 0.05 * u(rng) / 3.0;  // within 0.05 rad of the elbow's
+    Vec6 out;
+    const bool by_svd = puma::singularity_margins(q).arm_sigma_min_m >= puma::kArmSigmaMin_m;
+    const bool by_map = puma::cartesian_to_joint_velocity(q, Vec6::Ones(), out) != puma::KinFault::kSingular;
+    EXPECT_EQ(by_map, by_svd) << q.transpose();
+    (by_svd ? regular : singular) += 1;
+  }
+  EXPECT_GT(singular, 100);
+  EXPECT_GT(regular, 100);
+}
