@@ -1,7 +1,9 @@
 #include "firmware/control/puma_kinematics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace exo::control::puma {
 
@@ -147,107 +149,181 @@ bool within_limits(const Vec6& q, const JointLimits& lim) {
   return true;
 }
 
+namespace {
+// The analytic inverse in its parts: the geometry every branch shares, each shoulder's angle and
+// reach, each (shoulder, elbow) branch's up to two wrist flips. inverse_all runs them all in
+// order; inverse_nearest only the branches that can hold the nearest solution.
+struct IkGeometry {
+  bool ok = false;
+  double rho = 0, ra = 0, phi = 0, azimuth = 0;
+};
+IkGeometry ik_geometry(const Pose& target) {
+  IkGeometry g;
+  const Vec3& p = target.p;
+  if (!p.allFinite() || !target.R.allFinite()) return g;
+  const double rho2 = p.x() * p.x() + p.y() * p.y() - kDd * kDd;
+  if (rho2 < 0.0) return g;
+  g.rho = std::sqrt(rho2);
+  g.ra = std::sqrt(kA3 * kA3 + kD4 * kD4);
+  g.phi = std::atan2(kD4, kA3);
+  g.azimuth = std::atan2(p.y(), p.x());
+  g.ok = true;
+  return g;
+}
+
+struct IkShoulder {
+  bool reach = false;  // the elbow can reach the wrist centre
+  double r = 0, q1 = 0, elevation = 0, acos_ck = 0;
+  Mat3 R01;
+  bool have_R01 = false;
+};
+IkShoulder ik_shoulder(const IkGeometry& g, const Vec3& p, int shoulder) {
+  IkShoulder sh;
+  sh.r = shoulder == 0 ? g.rho : -g.rho;
+  sh.q1 = g.azimuth - std::atan2(kDd, sh.r);
+  sh.elevation = std::atan2(-p.z(), sh.r);
+  const double k = (sh.r * sh.r + p.z() * p.z() - kA2 * kA2 - kA3 * kA3 - kD4 * kD4) / (2.0 * kA2);
+  const double ck = k / g.ra;
+  if (ck > 1.0 || ck < -1.0) return sh;
+  sh.acos_ck = std::acos(ck);
+  sh.reach = true;
+  return sh;
+}
+double ik_q3(const IkGeometry& g, const IkShoulder& sh, int elbow) {
+  return g.phi + (elbow == 0 ? 1.0 : -1.0) * sh.acos_ck;
+}
+
+// Writes branch (shoulder sh, elbow angle q3)'s solutions to out from index n; returns the new
+// count.
+int ik_branch(const Pose& target, IkShoulder& sh, double q3, Vec6* out, int n) {
+  const double X = kA2 + kA3 * std::cos(q3) + kD4 * std::sin(q3);
+  const double Y = kA3 * std::sin(q3) - kD4 * std::cos(q3);
+  const double q2 = sh.elevation - std::atan2(Y, X);
+  Vec6 qa;
+  qa << sh.q1, q2, q3, 0.0, 0.0, 0.0;
+  if (!sh.have_R01) {
+    sh.R01 = shoulder_rotation(sh.q1);
+    sh.have_R01 = true;
+  }
+  // R36 = R03^T R06 = [[., ., s5 c4], [s5 c6, -s5 s6, -c5], [., ., s5 s4]].
+  const Mat3 M = arm_rotation(sh.R01, qa).transpose() * target.R;
+  for (int flip = 0; flip < 2; ++flip) {
+    const double sg = flip == 0 ? 1.0 : -1.0;
+    const double s5 = sg * std::hypot(M(0, 2), M(2, 2));
+    Vec6 qs = qa;
+    qs[4] = std::atan2(s5, -M(1, 2));
+    if (std::fabs(s5) < 1e-9) {
+      // Wrist singularity: only q4 + q6 is defined; q4 = 0 here, inverse_nearest fixes it.
+      // c5 = 1: M00 = cos(q4 + q6), M01 = -sin(q4 + q6); c5 = -1: M00 = -cos(q4 - q6),
+      // M01 = -sin(q4 - q6).
+      const double c5 = -M(1, 2) > 0 ? 1.0 : -1.0;
+      qs[3] = 0.0;
+      qs[5] = c5 > 0 ? std::atan2(-M(0, 1), M(0, 0)) : -std::atan2(-M(0, 1), -M(0, 0));
+      if (flip == 1) continue;
+    } else {
+      qs[3] = std::atan2(sg * M(2, 2), sg * M(0, 2));
+      qs[5] = std::atan2(-sg * M(1, 1), sg * M(1, 0));
+    }
+    for (int i = 0; i < kDof; ++i) qs[i] = wrap_pi(qs[i]);
+    out[n] = qs;
+    ++n;
+  }
+  return n;
+}
+
+// A solution as inverse_nearest weighs it: each angle the 2 pi representative closest to q_ref
+// (q4 kept at the wrist singularity); false when outside the limits, else its distance d.
+bool ik_candidate(Vec6 qs, const Vec6& q_ref, const JointLimits& lim, Vec6& q_out, double& d) {
+  if (std::fabs(std::sin(qs[4])) < 1e-9) {
+    // Keep the reference q4 and move the remainder of q4 + q6 (or q6 - q4) to q6.
+    const double c5 = std::cos(qs[4]) > 0 ? 1.0 : -1.0;
+    qs[5] = qs[5] - c5 * q_ref[3];
+    qs[3] = q_ref[3];
+  }
+  for (int i = 0; i < kDof; ++i) {
+    const double lo = lim.min_rad[static_cast<unsigned>(i)], hi = lim.max_rad[static_cast<unsigned>(i)];
+    double a = q_ref[i] + wrap_pi(qs[i] - q_ref[i]);
+    if (a > hi) a -= kTwoPi;
+    if (a < lo) a += kTwoPi;
+    if (!(a >= lo && a <= hi)) return false;
+    qs[i] = a;
+  }
+  d = (qs - q_ref).cwiseAbs().maxCoeff();
+  q_out = qs;
+  return true;
+}
+}  // namespace
+
 IkSolutions inverse_all(const Pose& target) {
   IkSolutions out;
-  const Vec3& p = target.p;
-  if (!p.allFinite() || !target.R.allFinite()) return out;
-  const double rho2 = p.x() * p.x() + p.y() * p.y() - kDd * kDd;
-  if (rho2 < 0.0) return out;
-  const double rho = std::sqrt(rho2);
-  const double ra = std::sqrt(kA3 * kA3 + kD4 * kD4), phi = std::atan2(kD4, kA3);
+  const IkGeometry g = ik_geometry(target);
+  if (!g.ok) return out;
   int n = 0;
-  const double azimuth = std::atan2(p.y(), p.x());
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
-    const double r = shoulder == 0 ? rho : -rho;
-    const double q1 = azimuth - std::atan2(kDd, r);
-    const double elevation = std::atan2(-p.z(), r);
-    Mat3 R01;
-    bool have_R01 = false;
-    const double k = (r * r + p.z() * p.z() - kA2 * kA2 - kA3 * kA3 - kD4 * kD4) / (2.0 * kA2);
-    const double ck = k / ra;
-    if (ck > 1.0 || ck < -1.0) continue;
-    for (int elbow = 0; elbow < 2; ++elbow) {
-      const double q3 = phi + (elbow == 0 ? 1.0 : -1.0) * std::acos(ck);
-      const double X = kA2 + kA3 * std::cos(q3) + kD4 * std::sin(q3);
-      const double Y = kA3 * std::sin(q3) - kD4 * std::cos(q3);
-      const double q2 = elevation - std::atan2(Y, X);
-      Vec6 qa;
-      qa << q1, q2, q3, 0.0, 0.0, 0.0;
-      // R36 = R03^T R06 = [[., ., s5 c4], [s5 c6, -s5 s6, -c5], [., ., s5 s4]].
-      if (!have_R01) {
-        R01 = shoulder_rotation(q1);
-        have_R01 = true;
-      }
-      const Mat3 M = arm_rotation(R01, qa).transpose() * target.R;
-      for (int flip = 0; flip < 2; ++flip) {
-        const double sg = flip == 0 ? 1.0 : -1.0;
-        const double s5 = sg * std::hypot(M(0, 2), M(2, 2));
-        Vec6 qs = qa;
-        qs[4] = std::atan2(s5, -M(1, 2));
-        if (std::fabs(s5) < 1e-9) {
-          // Wrist singularity: only q4 + q6 is defined; q4 = 0 here, inverse_nearest fixes it.
-          // c5 = 1: M00 = cos(q4 + q6), M01 = -sin(q4 + q6); c5 = -1: M00 = -cos(q4 - q6),
-          // M01 = -sin(q4 - q6).
-          const double c5 = -M(1, 2) > 0 ? 1.0 : -1.0;
-          qs[3] = 0.0;
-          qs[5] = c5 > 0 ? std::atan2(-M(0, 1), M(0, 0)) : -std::atan2(-M(0, 1), -M(0, 0));
-          if (flip == 1) continue;
-        } else {
-          qs[3] = std::atan2(sg * M(2, 2), sg * M(0, 2));
-          qs[5] = std::atan2(-sg * M(1, 1), sg * M(1, 0));
-        }
-        for (int i = 0; i < kDof; ++i) qs[i] = wrap_pi(qs[i]);
-        out.q[static_cast<unsigned>(n)] = qs;
-        out.valid[static_cast<unsigned>(n)] = true;
-        ++n;
-      }
-    }
+    IkShoulder sh = ik_shoulder(g, target.p, shoulder);
+    if (!sh.reach) continue;
+    for (int elbow = 0; elbow < 2; ++elbow) n = ik_branch(target, sh, ik_q3(g, sh, elbow), out.q.data(), n);
   }
+  for (int i = 0; i < n; ++i) out.valid[static_cast<unsigned>(i)] = true;
   out.count = n;
   return out;
 }
 
 KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, const JointLimits& lim) {
   if (!q_ref.allFinite() || !target.p.allFinite() || !target.R.allFinite()) return KinFault::kBadInput;
-  const IkSolutions sols = inverse_all(target);
-  if (sols.count == 0) return KinFault::kUnreachable;
+  const IkGeometry g = ik_geometry(target);
+  if (!g.ok) return KinFault::kUnreachable;
+  // The nearest over inverse_all's solutions in its order (the first of equal distances), with
+  // the branches that cannot hold it left out: a branch's q1 and q3 alone put its solutions at
+  // least lb = max(|wrap(q1 - q_ref1)|, |wrap(q3 - q_ref3)|) away (a 2 pi shift for the limits
+  // only moves further), so a branch whose lb exceeds a distance already found (by far more than
+  // rounding) holds no nearest solution. The branch of the smallest lb is solved first.
+  IkShoulder sh[2];
+  double q3[4] = {}, lb[4] = {};
+  bool reach[4] = {};
+  int first = -1;
+  for (int s = 0; s < 2; ++s) {
+    sh[s] = ik_shoulder(g, target.p, s);
+    for (int e = 0; e < 2 && sh[s].reach; ++e) {
+      const int b = 2 * s + e;
+      q3[b] = ik_q3(g, sh[s], e);
+      reach[b] = true;
+      lb[b] = std::max(std::fabs(wrap_pi(wrap_pi(sh[s].q1) - q_ref[0])), std::fabs(wrap_pi(wrap_pi(q3[b]) - q_ref[2])));
+      if (first < 0 || lb[b] < lb[first]) first = b;
+    }
+  }
+  if (first < 0) return KinFault::kUnreachable;
+  Vec6 sols[4][2];
+  int count[4] = {};
+  count[first] = ik_branch(target, sh[first / 2], q3[first], sols[first], 0);
+  double bound = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < count[first]; ++k) {
+    Vec6 qs;
+    double d = 0.0;
+    if (ik_candidate(sols[first][k], q_ref, lim, qs, d)) bound = std::min(bound, d);
+  }
+  for (int b = 0; b < 4; ++b)
+    if (b != first && reach[b] && !(lb[b] > bound + 1e-9)) count[b] = ik_branch(target, sh[b / 2], q3[b], sols[b], 0);
   double best = 0.0;
   bool found = false;
   Vec6 best_q;
-  for (int s = 0; s < sols.count; ++s) {
-    Vec6 qs = sols.q[static_cast<unsigned>(s)];
-    if (std::fabs(std::sin(qs[4])) < 1e-9) {
-      // Keep the reference q4 and move the remainder of q4 + q6 (or q6 - q4) to q6.
-      const double c5 = std::cos(qs[4]) > 0 ? 1.0 : -1.0;
-      qs[5] = qs[5] - c5 * q_ref[3];
-      qs[3] = q_ref[3];
+  for (int b = 0; b < 4; ++b)
+    for (int k = 0; k < count[b]; ++k) {
+      Vec6 qs;
+      double d = 0.0;
+      if (!ik_candidate(sols[b][k], q_ref, lim, qs, d)) continue;
+      if (!found || d < best) {
+        best = d;
+        best_q = qs;
+        found = true;
+      }
     }
-    // Each angle: the 2 pi representative closest to the reference, if within the limits.
-    bool ok = true;
-    for (int i = 0; i < kDof && ok; ++i) {
-      const double lo = lim.min_rad[static_cast<unsigned>(i)], hi = lim.max_rad[static_cast<unsigned>(i)];
-      double a = q_ref[i] + wrap_pi(qs[i] - q_ref[i]);
-      if (a > hi) a -= kTwoPi;
-      if (a < lo) a += kTwoPi;
-      ok = a >= lo && a <= hi;
-      qs[i] = a;
-    }
-    if (!ok) continue;
-    const double d = (qs - q_ref).cwiseAbs().maxCoeff();
-    if (!found || d < best) {
-      best = d;
-      best_q = qs;
-      found = true;
-    }
-  }
   if (!found) return KinFault::kJointLimit;
   q_out = best_q;
   return KinFault::kNone;
 }
 
 namespace {
-// J at one q, factorised once: the arm block's SVD check and the two LU factors. Block lower
-// triangular (joints 4-6 do not move the wrist centre): solve the arm, then the wrist.
 // sigma_min(A) >= kArmSigmaMin_m, by the SVD unless a bound settles it: sigma3 = |det A| /
 // (sigma1 sigma2) and sigma1 sigma2 <= (sigma1^2 + sigma2^2) / 2 <= |A|_F^2 / 2, so sigma3 >=
 // 2 |det A| / |A|_F^2. Where that bound clears the threshold by far more than any rounding of the
@@ -260,6 +336,8 @@ bool arm_sigma_at_least_min(const Eigen::Matrix3d& A) {
   return svd.singularValues()[2] >= kArmSigmaMin_m;
 }
 
+// J at one q, factorised once: the arm block's SVD check and the two LU factors. Block lower
+// triangular (joints 4-6 do not move the wrist centre): solve the arm, then the wrist.
 struct RateSolver {
   Links links;
   Mat6 J;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "firmware/control/puma_kinematics.hpp"
@@ -114,6 +115,77 @@ TEST(PumaKinematics, InverseRoundTripOn10000RandomReachablePoses) {
   EXPECT_LT(worst_q, 1e-6);
   EXPECT_GE(worst_sols, 4);
   EXPECT_GT(nearest_checked, 8000);
+}
+
+// inverse_nearest solves only the branches that can hold the nearest solution: it returns what
+// the whole search over inverse_all returns, bit for bit (the nearest in the max-norm over each
+// angle's 2 pi representatives within the limits, the first of equal distances), for references
+// near the target's configuration, far from it (any branch), near the wrist singularity and
+// with limits that exclude branches.
+TEST(PumaKinematics, NearestEqualsTheSearchOverAllSolutions) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double two_pi = 2.0 * 3.14159265358979323846;
+  auto exhaustive = [&](const puma::Pose& target, const Vec6& q_ref, Vec6& out, const puma::JointLimits& lim) {
+    if (!q_ref.allFinite() || !target.p.allFinite() || !target.R.allFinite()) return puma::KinFault::kBadInput;
+    const puma::IkSolutions all = puma::inverse_all(target);
+    if (all.count == 0) return puma::KinFault::kUnreachable;
+    bool found = false;
+    double best = 0.0;
+    for (int s = 0; s < all.count; ++s) {
+      Vec6 qs = all.q[static_cast<unsigned>(s)];
+      if (std::fabs(std::sin(qs[4])) < 1e-9) {
+        qs[5] = qs[5] - (std::cos(qs[4]) > 0 ? 1.0 : -1.0) * q_ref[3];
+        qs[3] = q_ref[3];
+      }
+      bool ok = true;
+      for (int i = 0; i < 6 && ok; ++i) {
+        const double lo = lim.min_rad[static_cast<unsigned>(i)], hi = lim.max_rad[static_cast<unsigned>(i)];
+        double w = std::fmod(qs[i] - q_ref[i], two_pi);
+        if (w > 3.14159265358979323846) w -= two_pi;
+        if (w <= -3.14159265358979323846) w += two_pi;
+        double a = q_ref[i] + w;
+        if (a > hi) a -= two_pi;
+        if (a < lo) a += two_pi;
+        ok = a >= lo && a <= hi;
+        qs[i] = a;
+      }
+      if (!ok) continue;
+      const double d = (qs - q_ref).cwiseAbs().maxCoeff();
+      if (!found || d < best) {
+        best = d;
+        out = qs;
+        found = true;
+      }
+    }
+    return found ? puma::KinFault::kNone : puma::KinFault::kJointLimit;
+  };
+  puma::JointLimits narrow;  // the shoulder's and the elbow's ranges halved: some branches out
+  for (unsigned i = 0; i < 3; ++i) {
+    narrow.min_rad[i] *= 0.5;
+    narrow.max_rad[i] *= 0.5;
+  }
+  int agree = 0, faults = 0;
+  for (int n = 0; n < 20000; ++n) {
+    Vec6 q = random_q(rng);
+    if (n % 5 == 0) q[4] = 1e-10 * u(rng);  // at the wrist singularity
+    const puma::Pose target = puma::forward(q);
+    Vec6 ref = q;
+    const double spread = n % 4 == 0 ? 3.0 : (n % 4 == 1 ? 0.5 : 0.01);
+    for (int i = 0; i < 6; ++i) ref[i] += spread * u(rng);
+    const puma::JointLimits& lim = n % 3 == 0 ? narrow : puma::JointLimits{};
+    Vec6 a = Vec6::Constant(7.0), b = Vec6::Constant(7.0);
+    const puma::KinFault fa = puma::inverse_nearest(target, ref, a, lim), fb = exhaustive(target, ref, b, lim);
+    ASSERT_EQ(fa, fb) << n;
+    if (fa != puma::KinFault::kNone) {
+      ++faults;
+      continue;
+    }
+    ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * 6), 0) << n << ": " << a.transpose() << " / " << b.transpose();
+    ++agree;
+  }
+  EXPECT_GT(agree, 12000);  // 14471 of 20000 (seed 11)
+  EXPECT_GT(faults, 1000);  // joint limits: the narrow ranges
 }
 
 TEST(PumaKinematics, WristSingularityKeepsQ4AndReachesThePose) {

@@ -364,7 +364,28 @@ std::uint32_t card_bit(const char* id) {
   return 0;
 }
 
+namespace {
+// The card (index into rig::kRegions) that decodes each port of the ISA I/O space (10 bits), or
+// kNone: one lookup per access instead of a search of the regions.
+constexpr unsigned kIsaPorts = 0x400;
+constexpr std::array<std::int8_t, kIsaPorts> kDecode = [] {
+  std::array<std::int8_t, kIsaPorts> t{};
+  for (unsigned p = 0; p < kIsaPorts; ++p) {
+    t[p] = kNone;
+    for (std::size_t i = 0; i < rig::kRegions.size(); ++i)
+      if (p >= rig::kRegions[i].base && p < rig::kRegions[i].base + rig::kRegions[i].extent) t[p] = static_cast<std::int8_t>(i);
+  }
+  return t;
+}();
+}  // namespace
+
 int CardBus::decoded(ports::Port p, std::uint16_t& off) const {
+  if (p < kIsaPorts) {
+    const int i = kDecode[p];
+    if (i == kNone || ((removed >> static_cast<unsigned>(i)) & 1u)) return kNone;
+    off = static_cast<std::uint16_t>(p - rig::kRegions[static_cast<std::size_t>(i)].base);
+    return i;
+  }
   for (std::size_t i = 0; i < rig::kRegions.size(); ++i) {
     if (!in_region(p, rig::kRegions[i])) continue;
     if ((removed >> i) & 1u) return kNone;

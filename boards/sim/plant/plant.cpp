@@ -23,7 +23,18 @@ const char* to_string(InjectedFault f) {
 
 namespace {
 constexpr double kTwoPi = 6.283185307179586;
-std::int64_t round_i64(double x) { return static_cast<std::int64_t>(std::llround(x)); }
+// std::llround (half away from zero) without the library call: the truncation's remainder is
+// exact below 2^52 (above it x is whole and the remainder 0); beyond 2^62 and for NaN, llround.
+std::int64_t round_i64(double x) {
+  if (!(std::fabs(x) < 0x1p62)) return static_cast<std::int64_t>(std::llround(x));
+  const auto t = static_cast<std::int64_t>(x);
+  const double frac = x - static_cast<double>(t);
+  return frac >= 0.5 ? t + 1 : (frac <= -0.5 ? t - 1 : t);
+}
+// a == b element by element (std::array's ==, unrolled without the early exits).
+bool same(const Vec6& a, const Vec6& b) {
+  return (a[0] == b[0]) & (a[1] == b[1]) & (a[2] == b[2]) & (a[3] == b[3]) & (a[4] == b[4]) & (a[5] == b[5]);
+}
 V3 add(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 V3 sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 V3 scale(double k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }
@@ -242,7 +253,7 @@ void Plant::step() {
     tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
   }
   // The flange as of the arm's last step (again if someone set the arm's state meanwhile).
-  if (!flange_valid_ || puma.s.q_rad != flange_q_ || puma.s.qd_radps != flange_qd_) refresh_flange();
+  if (!flange_valid_ || !same(puma.s.q_rad, flange_q_) || !same(puma.s.qd_radps, flange_qd_)) refresh_flange();
 
   const double f_int = finger_intent.value(t_s_)[0];
   const bool f_mode = finger_intent.force_mode(t_s_);
