@@ -18,7 +18,6 @@ template <class E>
 constexpr std::uint16_t b(E e) {
   return static_cast<std::uint16_t>(e);
 }
-bool in_region(ports::Port p, const ports::Region& r) { return p >= r.base && p < r.base + r.extent; }
 std::int64_t clamp64(std::int64_t v, std::int64_t lo, std::int64_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
 std::int64_t floor_div(std::int64_t a, std::int64_t d) {
   std::int64_t q = a / d;
@@ -377,22 +376,19 @@ constexpr std::array<std::int8_t, kIsaPorts> kDecode = [] {
   }
   return t;
 }();
+constexpr bool regions_decoded() {
+  for (const auto& r : rig::kRegions)
+    if (r.base + r.extent > kIsaPorts) return false;
+  return true;
+}
+static_assert(regions_decoded(), "cards: a card's region beyond the ISA I/O space the table decodes");
 }  // namespace
 
 int CardBus::decoded(ports::Port p, std::uint16_t& off) const {
-  if (p < kIsaPorts) {
-    const int i = kDecode[p];
-    if (i == kNone || ((removed >> static_cast<unsigned>(i)) & 1u)) return kNone;
-    off = static_cast<std::uint16_t>(p - rig::kRegions[static_cast<std::size_t>(i)].base);
-    return i;
-  }
-  for (std::size_t i = 0; i < rig::kRegions.size(); ++i) {
-    if (!in_region(p, rig::kRegions[i])) continue;
-    if ((removed >> i) & 1u) return kNone;
-    off = static_cast<std::uint16_t>(p - rig::kRegions[i].base);
-    return static_cast<int>(i);
-  }
-  return kNone;
+  const int i = p < kIsaPorts ? static_cast<int>(kDecode[p]) : static_cast<int>(kNone);
+  if (i == kNone || ((removed >> static_cast<unsigned>(i)) & 1u)) return kNone;
+  off = static_cast<std::uint16_t>(p - rig::kRegions[static_cast<std::size_t>(i)].base);
+  return i;
 }
 
 std::uint8_t CardBus::in8(ports::Port p) {

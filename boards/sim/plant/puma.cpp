@@ -16,12 +16,15 @@ using M3 = PumaMat3;
   return {R.m[0] * v.x + R.m[1] * v.y + R.m[2] * v.z, R.m[3] * v.x + R.m[4] * v.y + R.m[5] * v.z,
           R.m[6] * v.x + R.m[7] * v.y + R.m[8] * v.z};
 }
+// Written out element by element (the compiler kept the loops): C_rc = A_r0 B_0c + A_r1 B_1c + A_r2 B_2c.
 [[gnu::always_inline]] inline M3 mul(const M3& A, const M3& B) {
-  M3 C{};
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-      C.m[r * 3 + c] = A.m[r * 3] * B.m[c] + A.m[r * 3 + 1] * B.m[3 + c] + A.m[r * 3 + 2] * B.m[6 + c];
-  return C;
+  const double* a = A.m;
+  const double* b = B.m;
+  return M3{{a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+             a[0] * b[2] + a[1] * b[5] + a[2] * b[8], a[3] * b[0] + a[4] * b[3] + a[5] * b[6],
+             a[3] * b[1] + a[4] * b[4] + a[5] * b[7], a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+             a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+             a[6] * b[2] + a[7] * b[5] + a[8] * b[8]}};
 }
 
 using Chain = PumaChain;
@@ -130,14 +133,12 @@ void mass_matrix_of(const PumaParams& p, const Chain& c, double M[36]) {
       cc = mul(R, cc) + c.P[j + 1];
       // R Ic R^T, using the symmetry of the result (half the multiplications).
       const M3 T = mul(R, Ic);
-      M3 S{};
-      for (int r = 0; r < 3; ++r)
-        for (int k = r; k < 3; ++k) {
-          const double v = T.m[r * 3] * R.m[k * 3] + T.m[r * 3 + 1] * R.m[k * 3 + 1] + T.m[r * 3 + 2] * R.m[k * 3 + 2];
-          S.m[r * 3 + k] = v;
-          S.m[k * 3 + r] = v;
-        }
-      Ic = S;
+      const double* t = T.m;
+      const double* q = R.m;
+      const double s00 = t[0] * q[0] + t[1] * q[1] + t[2] * q[2], s01 = t[0] * q[3] + t[1] * q[4] + t[2] * q[5];
+      const double s02 = t[0] * q[6] + t[1] * q[7] + t[2] * q[8], s11 = t[3] * q[3] + t[4] * q[4] + t[5] * q[5];
+      const double s12 = t[3] * q[6] + t[4] * q[7] + t[5] * q[8], s22 = t[6] * q[6] + t[7] * q[7] + t[8] * q[8];
+      Ic = M3{{s00, s01, s02, s01, s11, s12, s02, s12, s22}};
     }
     const unsigned u = static_cast<unsigned>(j);
     const double ml = p.mass_kg[u];
@@ -146,9 +147,17 @@ void mass_matrix_of(const PumaParams& p, const Chain& c, double M[36]) {
     const V3 cn = m > 0 ? (1.0 / m) * (mc * cc + ml * cl) : V3{};
     auto shift = [](M3& I, double mass, V3 d) {  // parallel axis: add mass (|d|^2 E - d d^T)
       const double dd = dot(d, d);
-      const double dv[3] = {d.x, d.y, d.z};
-      for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 3; ++k) I.m[r * 3 + k] += mass * ((r == k ? dd : 0.0) - dv[r] * dv[k]);
+      // Element by element; an off-diagonal term as 0 - d_r d_k, the sign of a zero kept.
+      const double oxy = mass * (0.0 - d.x * d.y), oxz = mass * (0.0 - d.x * d.z), oyz = mass * (0.0 - d.y * d.z);
+      I.m[0] += mass * (dd - d.x * d.x);
+      I.m[1] += oxy;
+      I.m[2] += oxz;
+      I.m[3] += oxy;
+      I.m[4] += mass * (dd - d.y * d.y);
+      I.m[5] += oyz;
+      I.m[6] += oxz;
+      I.m[7] += oyz;
+      I.m[8] += mass * (dd - d.z * d.z);
     };
     M3 In = Ic;
     shift(In, mc, cc - cn);
