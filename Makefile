@@ -156,6 +156,18 @@ $(B)/obj/tests/%.o: tests/%.cpp | $(DEPS_STAMP)
 	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
 	$(Q)$(CXX) $(CPPFLAGS) $(BOARD_INC) $(HOST_CXXFLAGS) -c $< -o $@
 
+# The unit tests and their support code at TEST_OPT: -O1 -g1 costs 40-45 % less compile time than
+# -O2 -g (test_clay_ffd 11 s of CPU instead of 20 s) and keeps line numbers in backtraces; the
+# code under test is the firmware's -O2 archive (and its FP results are the same at any -O: no
+# -ffast-math, no FMA contraction under -std=c++20). `make TEST_OPT='-O0 -g'` for a debugger.
+# The benchmarks (tests/bench) stay at OPT.
+TEST_OPT ?= -O1 -g1
+TEST_CXXFLAGS := -std=c++20 $(TEST_OPT) $(WARN) $(SANFLAGS)
+$(patsubst %.cpp,$(B)/obj/%.o,$(TEST_SRCS) $(TEST_SUP_SRCS)): $(B)/obj/%.o: %.cpp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
+	$(Q)$(CXX) $(CPPFLAGS) $(BOARD_INC) $(TEST_CXXFLAGS) -c $< -o $@
+
 $(HB)/obj/host_tools/%.o: host_tools/%.cpp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	@$(if $(filter 1,$(V)),,echo "  CXX   $<")
@@ -217,16 +229,23 @@ $(B)/tests/%: $(B)/obj/tests/unit/%.o $(TEST_SUP_OBJS) $(GUARD_OBJ) $(FW_LIB) $(
 # integration script, so the summary counts every suite. A script with a line "# ctest:
 # RUN_SERIAL" runs alone: it runs the image on the real-time clock, and a CPU shared with the
 # other suites makes it miss ticks (the sim's plant runs on while a tick is late).
-$(B)/tests/CTestTestfile.cmake: $(TEST_BINS) $(INTEG_TESTS) Makefile
+# ctest starts the serial ones when nothing else runs, i.e. after all the others; among those
+# it starts the costliest first. A fresh build has no cost data of its own (ctest keeps it in
+# Testing/Temporary after a run), so tests/ctest_costs.txt gives the long ones their measured
+# seconds: started first, they do not end the parallel part with one core idle.
+CTEST_COSTS := tests/ctest_costs.txt
+$(B)/tests/CTestTestfile.cmake: $(TEST_BINS) $(INTEG_TESTS) $(CTEST_COSTS) Makefile
 	@mkdir -p $(@D)
 	@{ for t in $(notdir $(TEST_BINS)); do \
 	     echo "add_test($$t \"$(CURDIR)/$(B)/tests/$$t\" --gtest_color=no)"; \
-	     echo "set_tests_properties($$t PROPERTIES TIMEOUT 300 WORKING_DIRECTORY \"$(CURDIR)\" ENVIRONMENT \"EXO_ROOT=$(CURDIR)\")"; done; \
+	     c=$$(sed -n "s/^$$t \([0-9.]*\).*/\1/p" $(CTEST_COSTS)); \
+	     echo "set_tests_properties($$t PROPERTIES $${c:+COST $$c }TIMEOUT 300 WORKING_DIRECTORY \"$(CURDIR)\" ENVIRONMENT \"EXO_ROOT=$(CURDIR)\")"; done; \
 	   for s in $(INTEG_TESTS); do n=$$(basename $$s); n=$${n%.*}; \
 	     case $$s in *.py) r=$(PYTHON);; *) r=/bin/bash;; esac; \
 	     echo "add_test(integ_$$n $$r \"$(CURDIR)/$$s\")"; \
 	     ser=; grep -q '^# ctest: RUN_SERIAL' $$s && ser="RUN_SERIAL TRUE "; \
-	     echo "set_tests_properties(integ_$$n PROPERTIES $${ser}TIMEOUT 600 ENVIRONMENT \"EXO_ROOT=$(CURDIR);EXO_BUILD=$(CURDIR)/$(B);EXO_HOST_BUILD=$(CURDIR)/$(HB);EXO_BOARD=$(BOARD);EXO_PYTHON=$(PYTHON);EXO_ISU_BUILD=$(CURDIR)/$(BUILD)/isu_haptic$(SANSUFFIX);EXO_SANITIZE=$(SANITIZE)\")"; \
+	     c=$$(sed -n "s/^integ_$$n \([0-9.]*\).*/\1/p" $(CTEST_COSTS)); \
+	     echo "set_tests_properties(integ_$$n PROPERTIES $${ser}$${c:+COST $$c }TIMEOUT 600 ENVIRONMENT \"EXO_ROOT=$(CURDIR);EXO_BUILD=$(CURDIR)/$(B);EXO_HOST_BUILD=$(CURDIR)/$(HB);EXO_BOARD=$(BOARD);EXO_PYTHON=$(PYTHON);EXO_ISU_BUILD=$(CURDIR)/$(BUILD)/isu_haptic$(SANSUFFIX);EXO_SANITIZE=$(SANITIZE)\")"; \
 	   done; } > $@
 
 # The tests also install and relink the rig's image: build it first (its own build folder). The
@@ -238,7 +257,7 @@ other-image: $(FW_COMMON_OBJS) $(IMAGE) | $(DEPS_STAMP)
 
 test-build: $(TEST_BINS) $(BENCH_BINS) $(IMAGE) $(HAPTICCTL) $(CLAYSIM) $(B)/tests/CTestTestfile.cmake other-image
 
-CTEST_J ?= 2
+CTEST_J ?= $(NPROC)
 test: test-build
 	@cd $(B)/tests && ctest -j$(CTEST_J) --output-on-failure $(CTEST_ARGS)
 
@@ -390,5 +409,12 @@ flash: $(IMAGE)
 
 clean:
 	rm -rf $(BUILD)
+
+# integ_link_fuzz runs `make fuzz`: its targets and seeds are built here, among the other
+# compiles with make's jobs, instead of inside the test (where that make has no jobserver and
+# builds one file at a time while ctest waits).
+ifneq ($(shell command -v clang++ 2>/dev/null),)
+test-build: $(FUZZ_BINS) $(FUZZ_SEEDS)/.stamp
+endif
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
