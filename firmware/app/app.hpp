@@ -49,6 +49,10 @@ bool init(App& app, std::FILE* err);
 // Forces safe outputs now (used on exit and when an overrun report latches a fault).
 void force_safe_outputs(App& app);
 
+// The link task's body at now_ns (the image: the wall clock): a fault it latches (the host
+// heartbeat lost) gets its safe outputs written at once, on the tick it latches, as supervise's do.
+void run_link(App& app, std::uint64_t now_ns);
+
 // Executive hooks.
 void on_tick_start(App& app, const exec::TickInfo& info);
 // Every overrun the executive reports: the supervisor decides (overrun streak, stall).

@@ -3,11 +3,19 @@
 #include <algorithm>
 #include <cmath>
 
+#include "firmware/control/exo.hpp"
+#include "firmware/rig/exo_geometry.hpp"
+#include "firmware/rig/rig.hpp"
+
 namespace exo::app {
 
 void SafetyMonitor::note_written(const ActuatorFrame& a) {
   const double i = std::isfinite(a.coil_current_a) ? a.coil_current_a : 0.0;  // RigIo writes 0 for NaN
   written_coil_a_ = std::fmax(-lim_.coil_limit_a, std::fmin(lim_.coil_limit_a, i));
+  for (unsigned j = 0; j < 2; ++j) {  // as RigIo::write_exo clamps them
+    const double t = std::isfinite(a.exo_torque_nm[j]) ? a.exo_torque_nm[j] : 0.0;
+    written_exo_nm_[j] = std::fmax(-lim_.exo_torque_limit_nm[j], std::fmin(lim_.exo_torque_limit_nm[j], t));
+  }
   have_written_ = true;
 }
 
@@ -28,8 +36,11 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
                         ? static_cast<double>(s.read_ns - last_exo_ns_) * 1e-9
                         : lim_.dt_s;
   last_exo_ns_ = s.read_ns;
+  std::array<double, 2> speeds{};
+  for (unsigned j = 0; j < 2; ++j) speeds[j] = have_exo_ ? (s.exo_theta_rad[j] - last_exo_rad_[j]) / dt : 0.0;
+  check_exo_model(s, speeds, dt, tracking, sup);
   for (unsigned j = 0; j < 2; ++j) {
-    const double speed = have_exo_ ? (s.exo_theta_rad[j] - last_exo_rad_[j]) / dt : 0.0;
+    const double speed = speeds[j];
     last_exo_rad_[j] = s.exo_theta_rad[j];
     exo_max_.step = std::fmax(exo_max_.step, std::fabs(speed) / lim_.exo_jump_radps);
     if (std::fabs(speed) > lim_.exo_jump_radps) sup.report(Fault::kExoResponse);
@@ -54,6 +65,41 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
   have_exo_ = true;
 }
 
+void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<double, 2>& speed_radps, double dt_s,
+                                    bool tracking, Supervisor& sup) {
+  const std::array<double, 2> g = control::exo_gravity(rig::kExoGeometry, s.exo_theta_rad[0], s.exo_theta_rad[1]);
+  const double coil_n = rig::kCoilNPerA * (lim_.has_current_monitor ? s.coil_current_a : written_coil_a_);
+  for (unsigned j = 0; j < 2; ++j) {
+    ExoObserver& o = exo_obs_[j];
+    const double th = s.exo_theta_rad[j], w = speed_radps[j];
+    const bool near_stop = th < rig::kExoJointMinRad[j] + lim_.exo_model_stop_margin_rad ||
+                           th > rig::kExoJointMaxRad[j] - lim_.exo_model_stop_margin_rad;
+    const double p = lim_.exo_inertia_kgm2[j] * w;
+    // A late tick (over 2.5 periods between the reads): one Euler step of the model over it is
+    // no longer the joint's motion (the stall detector guards the time itself); start afresh.
+    const bool late = dt_s > 2.5 * lim_.dt_s;
+    if (!have_exo_ || !have_written_ || near_stop || late || !o.on) {
+      o = ExoObserver{};
+      o.on = have_exo_ && have_written_ && !near_stop && !late;
+      o.p0 = p;
+      continue;
+    }
+    // The interval just measured ran on the command written the tick before.
+    const double motor_nm = std::fmax(-lim_.exo_current_limit_nm[j],
+                                      std::fmin(lim_.exo_current_limit_nm[j], written_exo_nm_[j] - lim_.exo_bemf_nms[j] * w));
+    const double ext_nm = j == 0 ? -coil_n * rig::kExoCoilRadiusM : 0.0;
+    o.integral += (motor_nm - lim_.exo_viscous_nms[j] * w - g[j] + ext_nm + o.r) * dt_s;
+    o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);
+    if (tracking) exo_max_.model = std::fmax(exo_max_.model, std::fabs(o.r) / lim_.exo_model_nm);
+    if (tracking && std::fabs(o.r) > lim_.exo_model_nm) {
+      exo_max_.model_streak = std::max(exo_max_.model_streak, ++o.streak);
+      if (o.streak >= lim_.exo_model_streak) sup.report(Fault::kExoResponse);
+    } else {
+      o.streak = 0;
+    }
+  }
+}
+
 void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup) {
   follow_clears(sup);
   auto pick = [&sup](Fault f) { sup.report(f); };
@@ -68,6 +114,13 @@ void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool t
     if (++psd_streak_ >= lim_.psd_out_streak) pick(Fault::kPsdOutOfRange);
   } else {
     psd_streak_ = 0;
+  }
+  for (unsigned j = 0; j < 2; ++j) {
+    const bool same = !s.psd_saturated[j] && s.psd_err_m[j] == last_psd_m_[j];
+    last_psd_m_[j] = s.psd_err_m[j];
+    psd_repeat_[j] = tracking && same ? psd_repeat_[j] + 1 : 0;
+    exo_max_.psd_repeat = std::max(exo_max_.psd_repeat, psd_repeat_[j]);
+    if (psd_repeat_[j] >= lim_.psd_stuck_streak) sup.report(Fault::kPsdOutOfRange);
   }
   const double i = lim_.has_current_monitor ? s.coil_current_a : cmd.coil_current_a;
   if (lim_.has_current_monitor && std::fabs(i) > lim_.overcurrent_a) {

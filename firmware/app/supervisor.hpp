@@ -139,6 +139,31 @@ struct SafetyLimits {
   std::uint32_t exo_runaway_streak = 10;
   std::array<double, 2> exo_torque_limit_nm{2.0, 2.0};    // rig::kExoTorqueLimitNm
   std::uint32_t exo_saturated_streak = 250;
+  // Exoskeleton motor command against its encoder (a momentum observer per joint, check_exo_model):
+  // the torque the written command gives through the drive of rig.hpp (0.46 N m/V at stall, the
+  // back-EMF of the 0.023 N m/A motor through 20:1 on 2 ohm: 20^2 0.023^2 / 2 = 0.106 N m s/rad,
+  // the LM12's 5 A current limit: 2.3 N m), less the viscous friction and eq. 2.4-2.5's gravity,
+  // plus the coil's reaction on the yoke, against the joint's momentum J omega from its encoder.
+  // Its residual r (first order, 1/exo_model_gain_hz) is the torque the model does not explain: a
+  // dead DAC or amplifier (the joint does not get the command), a frozen encoder (the joint moves,
+  // its encoder says not), a jam. Over exo_model_nm for exo_model_streak ticks in READY/ACTIVE
+  // latches "exoskeleton response"; within exo_model_stop_margin_rad of a joint stop, and after a
+  // tick more than 2.5 periods from the one before, the observer restarts (the stop's torque is
+  // not modelled; one step over a late tick's interval is not the joint's motion). Inertia: link plus 20^2 x 1.2e-6 kg m^2 of rotor
+  // [A], as the sim's exoskeleton (boards/sim/plant/exo.hpp); docs/safety.md has the nominal margin.
+  std::array<double, 2> exo_inertia_kgm2{4e-4 + 400.0 * 1.2e-6, 1.5e-4 + 400.0 * 1.2e-6};  // [A]
+  std::array<double, 2> exo_viscous_nms{2e-3, 1e-3};                                        // [A]
+  std::array<double, 2> exo_bemf_nms{400.0 * 0.023 * 0.023 / 2.0, 400.0 * 0.023 * 0.023 / 2.0};
+  std::array<double, 2> exo_current_limit_nm{20.0 * 0.023 * 5.0, 20.0 * 0.023 * 5.0};
+  double exo_model_gain_hz = 20.0;
+  double exo_model_nm = 0.05;
+  std::uint32_t exo_model_streak = 20;
+  double exo_model_stop_margin_rad = 0.02;
+  // A PSD reading that repeats bit for bit psd_stuck_streak READY/ACTIVE ticks in a row (in range)
+  // is a stuck ADC channel or amplifier: the PSD's noise (2 mV rms [A], 0.4 LSB of the 12-bit
+  // +-10 V input) and the finger's tremor change the code nearly every tick. Latches "PSD out of
+  // range" (the coil's position is not known); docs/safety.md has the longest nominal repeat.
+  std::uint32_t psd_stuck_streak = 100;
 };
 
 class SafetyMonitor {
@@ -165,6 +190,9 @@ class SafetyMonitor {
     double step = 0.0;            // one tick's speed / exo_jump_radps
     std::uint32_t runaway = 0;    // longest runaway streak [ticks]
     std::uint32_t saturated = 0;  // longest saturated-command streak [ticks]
+    double model = 0.0;           // largest |model residual| / exo_model_nm while tracking
+    std::uint32_t model_streak = 0;  // longest streak over exo_model_nm while tracking [ticks]
+    std::uint32_t psd_repeat = 0;    // longest run of one in-range PSD reading while tracking [ticks]
   };
   const ExoMargins& exo_margins() const { return exo_max_; }
 
@@ -176,10 +204,14 @@ class SafetyMonitor {
     clears_seen_ = sup.clear_count();
     driver_streak_ = psd_streak_ = oc_streak_ = coil_mismatch_streak_ = 0;
     exo_runaway_streak_ = exo_saturated_streak_ = {0, 0};
+    exo_obs_[0].on = exo_obs_[1].on = false;  // the model observer starts afresh (a hand may have moved the joint)
+    psd_repeat_ = {0, 0};
     thermal_.rearm();  // the trip was sticky: a cleared I^2 t fault latched again on every tick
   }
   void check_coil(const SensorFrame& s, Supervisor& sup);
   void check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup);
+  void check_exo_model(const SensorFrame& s, const std::array<double, 2>& speed_radps, double dt_s, bool tracking,
+                       Supervisor& sup);
   SafetyLimits lim_{};
   control::CoilThermal thermal_{};
   std::uint32_t driver_streak_ = 0, psd_streak_ = 0, oc_streak_ = 0;
@@ -191,6 +223,17 @@ class SafetyMonitor {
   std::uint64_t last_exo_ns_ = 0;
   bool have_exo_ = false;
   std::array<std::uint32_t, 2> exo_runaway_streak_{}, exo_saturated_streak_{};
+  // The model observer per joint: the integral of the modelled torque (and the residual), the
+  // momentum it started from, the residual, its streak; the torques written the tick before.
+  struct ExoObserver {
+    bool on = false;
+    double p0 = 0.0, integral = 0.0, r = 0.0;
+    std::uint32_t streak = 0;
+  };
+  std::array<ExoObserver, 2> exo_obs_{};
+  std::array<double, 2> written_exo_nm_{};
+  std::array<double, 2> last_psd_m_{};
+  std::array<std::uint32_t, 2> psd_repeat_{};
   ExoMargins exo_max_{};
   Counter read_error_ticks_{}, psd_out_ticks_{};
 };

@@ -76,9 +76,13 @@ void supervise(App& app) {
 
 void write_exo(App& app) { app.rig.write_exo(app.actuators); }
 void write_puma(App& app) { app.rig.write_puma(app.actuators); }
-void link(App& app) {
-  app.link.run(app.supervisor, app.telemetry, app.tick, LinkTask::wall_now_ns(), app.platform.link_up());
+void write_safe_now(App& app) {
+  set_safe_outputs(app);
+  app.safety.note_written(app.actuators);
+  write_exo(app);
+  write_puma(app);
 }
+void link(App& app) { run_link(app, LinkTask::wall_now_ns()); }
 void telemetry(App& app) {
   TelemetrySample& t = app.telemetry;
   t.tick = app.tick.slot;
@@ -199,10 +203,13 @@ void on_overrun(App& app, const exec::OverrunReport& r) {
   const std::uint32_t latched = app.supervisor.latch_count();
   app.safety.on_overrun(r.streak, r.late_ns, app.supervisor);
   if (app.supervisor.latch_count() == latched) return;
-  tasks::set_safe_outputs(app);  // now, between ticks
-  app.safety.note_written(app.actuators);
-  tasks::write_exo(app);
-  tasks::write_puma(app);
+  tasks::write_safe_now(app);  // now, between ticks
+}
+
+void run_link(App& app, std::uint64_t now_ns) {
+  const std::uint32_t latched = app.supervisor.latch_count();
+  app.link.run(app.supervisor, app.telemetry, app.tick, now_ns, app.platform.link_up());
+  if (app.supervisor.latch_count() != latched) tasks::write_safe_now(app);  // after this tick's write tasks
 }
 
 }  // namespace exo::app

@@ -13,7 +13,7 @@ namespace exo {
 enum class Fault : std::uint8_t {
   kOverrunStreak = 0,  // the executive missed its deadline N ticks in a row
   kDriverError = 1,    // a driver returned an error past its tolerance
-  kPsdOutOfRange = 2,  // the coil left the field / PSD saturated
+  kPsdOutOfRange = 2,  // the coil left the field / PSD saturated, or its input stuck
   kCoilOverCurrent = 3,
   kCoilI2t = 4,        // coil thermal model over its limit
   kHeartbeatLost = 5,  // host heartbeat missing
@@ -25,7 +25,7 @@ enum class Fault : std::uint8_t {
   kPumaPowerLost = 11, // arm power commanded on, the TRC004 reports it off (e-stop, amplifier trip)
   kStall = 12,         // one tick ended later than the stall bound (a stopped process, a long overrun)
   kCoilCurrent = 13,   // the coil's current monitor does not follow the command (dead DAC, amplifier)
-  kExoResponse = 14,   // an exoskeleton joint jumps, runs away, or does not follow its saturated motor
+  kExoResponse = 14,   // an exoskeleton joint jumps, runs away, or does not follow its motor command
   kPumaResponse = 15,  // a PUMA joint's motion no torque within the limits can cause (encoder jump)
   kCount = 16,
 };
@@ -76,11 +76,11 @@ inline constexpr FaultInfo kFaultTable[] = {
      10, cia301::kSoftware, cia301::kRegGeneric, PumaStop::kHold, fault_detail::kReset},
     {Fault::kDriverError, "driver error", "rig I/O: a read error in 3 ticks in a row", 3, cia301::kHardware,
      cia301::kRegGeneric, PumaStop::kHold, fault_detail::kReset},
-    {Fault::kPsdOutOfRange, "PSD out of range", "safety monitor: a PSD (proximal or distal) saturated 20 READY or ACTIVE ticks in a row (coil current zero, tracker held, from the first)", 20,
+    {Fault::kPsdOutOfRange, "PSD out of range", "safety monitor: a PSD (proximal or distal) saturated 20 READY or ACTIVE ticks in a row (coil current zero, tracker held, from the first), or its reading repeated bit for bit 100 ticks (a stuck input)", 101,
      cia301::kDeviceSpecific, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kHold, fault_detail::kReset},
     {Fault::kCoilOverCurrent, "coil over-current", "safety monitor: monitored current beyond +-5.5 A 3 ticks in a row", 3,
      cia301::kOutputOverCurrent, cia301::kRegGeneric | cia301::kRegCurrent, PumaStop::kHold, fault_detail::kReset},
-    {Fault::kCoilI2t, "coil I2t", "safety monitor: the coil's I^2 t integral over its limit", 1,
+    {Fault::kCoilI2t, "coil I2t", "safety monitor: the coil's I^2 t integral over its limit (42 A^2 s over 2 A continuous: 2 s at the 5 A clamp from cold, at once when still hot after a reset)", 2010,
      cia301::kDeviceTemperature, cia301::kRegGeneric | cia301::kRegTemperature, PumaStop::kHold, fault_detail::kReset},
     {Fault::kHeartbeatLost, "link heartbeat lost", "link task: no host heartbeat for the host timeout (500 ms)", 501,
      cia301::kHeartbeatLost, cia301::kRegGeneric | cia301::kRegCommunication, PumaStop::kHold, fault_detail::kReset},
@@ -105,7 +105,8 @@ inline constexpr FaultInfo kFaultTable[] = {
      cia301::kOutputCurrent, cia301::kRegGeneric | cia301::kRegCurrent, PumaStop::kHold, fault_detail::kReset},
     {Fault::kExoResponse, "exoskeleton response",
      "safety monitor: a joint faster than 30 rad/s over one tick (any state: encoder jump); READY/ACTIVE: faster "
-     "than 6 rad/s away from the finger 10 ticks in a row (runaway), or the motor at its torque limit 250 ticks",
+     "than 6 rad/s away from the finger 10 ticks in a row (runaway), the motor at its torque limit 250 ticks, or the "
+     "motor's command against its encoder: the drive's model residual over 0.05 N m 20 ticks (dead DAC, frozen encoder)",
      251, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kHold, fault_detail::kReset},
     {Fault::kPumaResponse, "PUMA response",
      "PUMA glue: a joint's velocity change between two reads (their measured times) over the abbreviated model's "

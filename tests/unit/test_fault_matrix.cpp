@@ -12,6 +12,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <linux/can.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <functional>
 #include <memory>
 #include <string>
@@ -23,6 +27,7 @@
 #include "firmware/control/puma_control.hpp"
 #include "firmware/exec/virtual_clock.hpp"
 #include "firmware/link/emcy_reporter.hpp"
+#include "firmware/link/socketcan.hpp"
 #include "firmware/rig/rig.hpp"
 #include "tests/support/generated_doc.hpp"
 #include "tests/support/sim_app.hpp"
@@ -35,11 +40,50 @@ namespace {
 // A sensor-level fault: applied to the tick's sensors after the read tasks, before supervise.
 using Inject = std::function<void(SensorFrame&)>;
 
+// A host on the link (the heartbeat cells): a socketpair carrying struct can_frame in place of
+// SocketCAN, the host's heartbeat (node 127, operational) every 100 ms while `speaking`.
+struct Host {
+  int peer = -1;
+  link::SocketCanTransport can;
+  bool speaking = true;
+  Host() {
+    int sv[2];
+    if (::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv) != 0) return;
+    peer = sv[1];
+    const link::CanFilter f[3] = {{0x000, 0x7FF}, {1, 0x07F}, {0x77F, 0x7FF}};
+    if (can.adopt(sv[0], f, 3) != Status::kOk) peer = -1;
+  }
+  ~Host() {
+    can.close();
+    if (peer >= 0) ::close(peer);
+  }
+  void tick(std::uint64_t k) {
+    can_frame f{};
+    while (::recv(peer, &f, sizeof f, MSG_DONTWAIT) == static_cast<ssize_t>(sizeof f)) {}  // what the node sends
+    if (!speaking || k % 100 != 0) return;
+    f = can_frame{};
+    f.can_id = 0x77F;
+    f.can_dlc = 1;
+    f.data[0] = 0x05;
+    (void)::write(peer, &f, sizeof f);
+  }
+};
+
 struct Rig {
   std::unique_ptr<App> a = std::make_unique<App>();
+  std::unique_ptr<Host> host;
   std::uint64_t k = 0;
 
-  explicit Rig(const char* scenario) { ok = exo::test::open_on_sim(*a, scenario); }
+  explicit Rig(const char* scenario, bool with_host = false) {
+    ok = exo::test::open_on_sim(*a, scenario);
+    if (ok && with_host) {
+      host = std::make_unique<Host>();
+      ok = host->peer >= 0;
+      link::LinkSpec spec;
+      spec.kind = link::LinkSpec::Kind::kCan;
+      if (ok) a->link.attach(host->can, spec);
+    }
+  }
   bool ok = false;
 
   // One tick as the executive runs it, with `inject` applied where a faulty sensor would show
@@ -52,6 +96,12 @@ struct Rig {
       if (!t.due(k)) continue;
       if (inject && std::string_view(t.name) == "estimate") inject(a->sensors);  // after read_exo/read_puma
       if (drive && std::string_view(t.name) == "supervise") drive(a->actuators);
+      if (host && std::string_view(t.name) == "link") {
+        // The link task's body on the virtual clock (the image gives it the wall clock).
+        host->tick(k);
+        run_link(*a, k * 1'000'000ull);
+        continue;
+      }
       t.fn(*a);
     }
     on_idle(*a, 1'000'000);
@@ -183,6 +233,7 @@ struct MatrixCase {
   Inject inject{};
   std::function<void(ActuatorFrame&)> drive{};
   std::function<void(Rig&)> recover{};  // what the operator does before the reset (beyond removing the fault)
+  bool with_host = false;               // a host on the link, speaking until the fault
 };
 
 struct MatrixResult {
@@ -277,6 +328,106 @@ const std::vector<MatrixCase>& matrix_cases() {
   return cases;
 }
 
+
+// ------------------------------------------------ the matrix: exoskeleton DACs and encoders, ADCs,
+// the coil's I^2 t, the host heartbeat. A dead DAC or a frozen encoder shows only once the joint is
+// to move: the finger extends 10 mm in 0.2 s from the onset (back again in the second round); a
+// stuck coil monitor only once the command departs from what it shows, and the I^2 t only after
+// the coil has been driven long enough: the coil command held by the cell (1 A, 5 A) with the
+// finger held (the hand pressed into the wall: 20000 N/m, so the coil's push moves it 0.5 mm and
+// the PSD stays in range).
+
+// The finger (or its distal segment) moves 10 mm in 0.2 s from now: extending from home (away
+// from the scene's wall 5 mm above, and from the distal joint's flexion stop 10 degrees, 5 mm,
+// above home), back to home from an extended pose.
+void finger_move(Rig& r, bool distal) {
+  sim::Plant& p = plant(r);
+  auto& script = distal ? p.distal_intent : p.finger_intent;
+  const double t = p.time_s();
+  const double x0 = script.value(t)[0];
+  script.clear();
+  (void)script.add({t, {x0}, false});
+  (void)script.add({t + 0.2, {x0 < -0.005 ? x0 + 0.01 : x0 - 0.01}, false});
+}
+std::function<void(Rig&, std::uint32_t)> with_move(sim::FaultSpec f, bool distal) {
+  return [f, distal](Rig& r, std::uint32_t n) {
+    if (n != 0) return;
+    plant_fault(f)(r, 0);
+    finger_move(r, distal);
+  };
+}
+// The finger's intent stays where it is from now on (the scenario's own script would press it
+// into the wall at 1 s: the cells that run longer stay off it).
+void finger_stays(Rig& r) {
+  sim::Plant& p = plant(r);
+  const double x0 = p.finger_intent.value(p.time_s())[0];
+  p.finger_intent.clear();
+  (void)p.finger_intent.add({p.time_s(), {x0}, false});
+}
+std::function<void(Rig&, std::uint32_t)> finger_held(std::function<void(Rig&, std::uint32_t)> then = {}) {
+  return [then](Rig& r, std::uint32_t n) {
+    if (n == 0) {
+      finger_stays(r);
+      plant(r).finger.p.stiffness_npm = 20000.0;
+      plant(r).finger.p.damping_nspm = 20.0;
+      // and the hand on the grip (the coil's reaction reaches the flange through the linkage: at
+      // the scenario's 300 N/m the arm gives 31 mm to 9.4 N, and the wall comes to the finger).
+      plant(r).hand.stiffness_npm = {20000.0, 20000.0, 20000.0};
+      plant(r).hand.damping_nspm = {300.0, 300.0, 300.0};
+    }
+    if (then) then(r, n);
+  };
+}
+// The operator brings the yokes back over the coil and the distal PSD's light (a dead motor left
+// them where they were; the plant's exoskeleton state set as a hand would put it).
+void yokes_over_the_finger(Rig& r) {
+  sim::Plant& p = plant(r);
+  p.exo.s.theta_rad[0] = rig::kExoHomeRad[0] + p.finger.s.pos_m / p.p.coil_radius_m;
+  p.exo.s.theta_rad[1] = rig::kExoHomeRad[1] + p.distal.s.pos_m / p.p.distal_radius_m;
+  p.exo.s.omega_radps = {0.0, 0.0};
+}
+std::function<void(ActuatorFrame&)> coil_command(double a) {
+  return [a](ActuatorFrame& f) { f.coil_current_a = a; };
+}
+
+const std::vector<MatrixCase>& more_matrix_cases() {
+  using sim::Card;
+  using sim::InjectedFault;
+  // Budgets. The model residual (over 0.05 N m 20 ticks) builds as the command departs from what
+  // the joint gets: the 10 mm flexion reaches it within 100 ms. A stuck PSD: 100 repeats of one
+  // reading after the first stuck one. The coil monitor stuck while the command steps 1 A away:
+  // the mismatch's 10 ticks and the latch tick. I^2 t at the 5 A clamp from cold: 42 A^2 s /
+  // (5^2 - 2^2) A^2 = 2000 ticks, at 4.99 A (the DAC's step and the monitor's noise under the
+  // clamp) 2010 (after the reset the coil is still warm: sooner).
+  // The heartbeat: its 500 ms timeout from the last heartbeat (at most 100 ms before the onset)
+  // and the latch tick.
+  static const std::vector<MatrixCase> cases = {
+      {"exoskeleton motor 0 DAC dead (holds its last value), the finger moving", Fault::kExoResponse, 100, true,
+       with_move(spec(InjectedFault::kDacIgnored, Card::kAo, rig::kAoExoMotor[0]), false), {}, {}, yokes_over_the_finger},
+      {"exoskeleton motor 1 DAC dead (holds its last value), the finger moving", Fault::kExoResponse, 100, true,
+       with_move(spec(InjectedFault::kDacIgnored, Card::kAo, rig::kAoExoMotor[1]), true), {}, {}, yokes_over_the_finger},
+      {"exoskeleton encoder 0 frozen, the finger moving", Fault::kExoResponse, 100, true,
+       with_move(spec(InjectedFault::kEncoderFrozen, Card::kEnc, 0), false)},
+      {"exoskeleton encoder 1 frozen, the finger moving", Fault::kExoResponse, 100, true,
+       with_move(spec(InjectedFault::kEncoderFrozen, Card::kEnc, 1), true)},
+      {"proximal PSD input stuck (AT-MIO-16 channel 0)", Fault::kPsdOutOfRange, 101, true,
+       plant_fault(spec(InjectedFault::kAdcStuck, Card::kMio, rig::kMioPsd[0]))},
+      {"distal PSD input stuck (AT-MIO-16 channel 1)", Fault::kPsdOutOfRange, 101, true,
+       plant_fault(spec(InjectedFault::kAdcStuck, Card::kMio, rig::kMioPsd[1]))},
+      {"coil monitor input stuck (AT-MIO-16 channel 2), the command 1 A", Fault::kCoilCurrent, 11, true,
+       finger_held(plant_fault(spec(InjectedFault::kAdcStuck, Card::kMio, rig::kMioCoilMonitor))), {}, coil_command(1.0)},
+      {"coil driven at its 5 A clamp (I^2 t)", Fault::kCoilI2t, 2010, true, finger_held(), {}, coil_command(5.0)},
+      {"host heartbeat stops (the host spoke, then silence)", Fault::kHeartbeatLost, 501, true,
+       [](Rig& r, std::uint32_t n) {
+         if (n != 0) return;
+         finger_stays(r);
+         r.host->speaking = false;
+       },
+       {}, {}, [](Rig& r) { r.host->speaking = true; }, true},
+  };
+  return cases;
+}
+
 // The EMCYs the link task would send after this tick (the same EmcyReporter, fed the same bits).
 std::vector<link::Emcy> emcys_now(Rig& r, link::EmcyReporter& rep) {
   link::CanFrame frames[4];
@@ -301,7 +452,7 @@ void enter(Rig& r, SupervisorState st, std::uint32_t ticks) {
 MatrixResult run_cell(const MatrixCase& c, SupervisorState st) {
   MatrixResult res{&c, st, {0, 0}};
   const std::string where = std::string(c.injection) + " in " + to_string(st);
-  Rig r(kScenario);
+  Rig r(kScenario, c.with_host);
   EXPECT_TRUE(r.ok) << where;
   if (!r.ok) return res;
   const std::size_t plant_faults = plant(r).fault_count;
@@ -364,14 +515,16 @@ MatrixResult run_cell(const MatrixCase& c, SupervisorState st) {
 const std::vector<MatrixResult>& matrix_results() {
   static const std::vector<MatrixResult> results = [] {
     std::vector<MatrixResult> v;
-    for (const MatrixCase& c : matrix_cases()) {
-      if (c.in_ready) v.push_back(run_cell(c, SupervisorState::kReady));
-      v.push_back(run_cell(c, SupervisorState::kActive));
-    }
+    for (const auto* cases : {&matrix_cases(), &more_matrix_cases()})
+      for (const MatrixCase& c : *cases) {
+        if (c.in_ready) v.push_back(run_cell(c, SupervisorState::kReady));
+        v.push_back(run_cell(c, SupervisorState::kActive));
+      }
     return v;
   }();
   return results;
 }
+
 
 // I^2 t is not in the matrix: 5 A for the 2 s it takes from cold pushes the finger out of the PSD
 // first. On the monitor alone: from cold at 5 A, 42 A^2 s / (5^2 - 2^2) A^2 = 2000 ticks; cleared
@@ -417,7 +570,46 @@ TEST(FaultMatrix, CoilI2tLatchesAgainAfterTheReset) {
 
 TEST(FaultMatrix, EveryInjectionInEveryState) {
   const auto& v = matrix_results();
-  EXPECT_EQ(v.size(), 38u) << "20 injections, in READY and ACTIVE but the two F/T ones (the F/T is read only ACTIVE)";
+  EXPECT_EQ(v.size(), 38u + 18u) << "20 + 9 injections, in READY and ACTIVE but the two F/T ones (the F/T is read only ACTIVE)";
+}
+
+// The thresholds of the exoskeleton's model residual and of the stuck PSD against every shipped
+// scenario that injects no fault (in process, each for its duration): the largest residual while
+// tracking stays under half the 0.05 N m, its longest streak over it 0, the longest run of one PSD
+// reading under half the 100 ticks (docs/safety.md has the figures).
+TEST(FaultTable, NoNominalScenarioNearsTheExoModelOrStuckPsdBounds) {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator("scenarios")) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".toml" && name.rfind("fault_", 0) != 0) files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  EXPECT_GE(files.size(), 20u);
+  double model = 0.0;
+  std::uint32_t repeat = 0;
+  for (const std::string& f : files) {
+    Rig r(f.c_str());
+    ASSERT_TRUE(r.ok) << f;
+    const auto n = static_cast<std::uint32_t>(r.a->platform.default_duration_s() * 1000.0);
+    SafetyMonitor::ExoMargins m{};
+    for (std::uint32_t i = 0; i < n && !r.a->supervisor.safe_stop(); ++i) {
+      r.tick();
+      m = r.a->safety.exo_margins();  // up to a latch the scenario's [expect] names
+    }
+    EXPECT_LT(m.model, 0.5) << f;
+    EXPECT_EQ(m.model_streak, 0u) << f;
+    EXPECT_LT(m.psd_repeat, 50u) << f;
+    if (r.a->supervisor.safe_stop()) {
+      const Fault c = r.a->supervisor.first_cause();
+      EXPECT_NE(c, Fault::kExoResponse) << f;
+      if (c == Fault::kPsdOutOfRange) {
+        EXPECT_GT(r.a->safety.psd_out_ticks(), 0u) << f << ": a rail, not a stuck reading";
+      }
+    }
+    model = std::max(model, m.model);
+    repeat = std::max(repeat, m.psd_repeat);
+  }
+  std::printf("largest model residual %.3f of 0.05 N m, longest PSD repeat %u of 100 ticks\n", model, repeat);
 }
 
 TEST(FaultTable, RowsAreCompleteAndCodesAreCiA301) {

@@ -173,7 +173,28 @@ TEST(Safety, EveryMonitoredCause) {
   for (int i = 0; i < 19; ++i) ASSERT_EQ(checked(m, s, a, true), Fault::kCount);
   EXPECT_EQ(checked(m, s, a, true), Fault::kPsdOutOfRange);
   s.psd_saturated[0] = false;
+  // A PSD reading repeated bit for bit: the 100th repeat latches; one that changes never does.
+  for (const double step_m : {0.0, 1e-6}) {
+    SafetyMonitor p;
+    p.configure(l);
+    SensorFrame ps;
+    Fault pf = Fault::kCount;
+    int k = 0;
+    while (pf == Fault::kCount && k < 1000) {
+      ps.psd_err_m[0] = 0.002 + ((k & 1) ? 1e-6 : 0.0);  // the proximal PSD alive
+      ps.psd_err_m[1] = 0.001 + ((k & 1) ? step_m : 0.0);
+      pf = checked(p, ps, a, true);
+      ++k;
+    }
+    if (step_m == 0.0) {
+      EXPECT_EQ(pf, Fault::kPsdOutOfRange);
+      EXPECT_EQ(k, 101);
+    } else {
+      EXPECT_EQ(pf, Fault::kCount);
+    }
+  }
   SafetyMonitor t;
+  l.psd_stuck_streak = UINT32_MAX;  // the synthetic frame holds its PSD readings exactly
   t.configure(l);
   s.coil_current_a = 4.9;  // under the over-current limit, over the thermal rating
   Fault f = Fault::kCount;
@@ -212,12 +233,21 @@ TEST(Safety, OverCurrentEitherSignLatchesInThreeTicksAndNotAtTheLimit) {
 // glitch, 63 mrad) latches at once in any state; 25 rad/s never does. A runaway (READY or ACTIVE)
 // is a joint faster than 6 rad/s away from the finger: 10 ticks in a row latch it, the same speed
 // toward the finger (tracking a fast finger) never does, nor the runaway with the motors not
-// driven (SAFE_STOP). A motor command at its torque limit latches after 250 ticks.
+// driven (SAFE_STOP). A motor command at its torque limit latches after 250 ticks. These frames
+// are synthetic (a PSD reading held exactly, a joint that does not follow its command): the
+// stuck-PSD watch and the drive's model residual would see them first, so they are off here
+// (test_fault_matrix has them on the sim).
+SafetyLimits jump_runaway_saturation_only() {
+  SafetyLimits l;
+  l.psd_stuck_streak = UINT32_MAX;
+  l.exo_model_nm = 1e9;
+  return l;
+}
 TEST(Safety, ExoskeletonJumpRunawayAndSaturation) {
   const double glitch_rad = 400 * rig::kExoRadPerCount[0];  // 62.8 mrad
   {
     SafetyMonitor m;
-    m.configure(SafetyLimits{});
+    m.configure(jump_runaway_saturation_only());
     SensorFrame s;
     ActuatorFrame a;
     EXPECT_EQ(checked(m, s, a, false), Fault::kCount);
@@ -228,7 +258,7 @@ TEST(Safety, ExoskeletonJumpRunawayAndSaturation) {
   }
   for (const double e_m : {-0.002, 0.002}) {
     SafetyMonitor m;
-    m.configure(SafetyLimits{});
+    m.configure(jump_runaway_saturation_only());
     SensorFrame s;
     ActuatorFrame a;
     s.psd_err_m[0] = e_m;  // the finger ahead (+) or behind (-) the yoke
@@ -245,7 +275,7 @@ TEST(Safety, ExoskeletonJumpRunawayAndSaturation) {
     EXPECT_EQ(n, 10) << e_m;
     // the same speed toward the finger, tracking: never; away but the motors off: never
     SafetyMonitor t;
-    t.configure(SafetyLimits{});
+    t.configure(jump_runaway_saturation_only());
     for (int k = 0; k < 100; ++k) {
       s.exo_theta_rad[0] += (e_m > 0 ? 1.0 : -1.0) * 0.008;
       ASSERT_EQ(checked(t, s, a, true), Fault::kCount) << k;
@@ -257,7 +287,7 @@ TEST(Safety, ExoskeletonJumpRunawayAndSaturation) {
   }
   {
     SafetyMonitor m;
-    m.configure(SafetyLimits{});
+    m.configure(jump_runaway_saturation_only());
     SensorFrame s;
     ActuatorFrame a;
     a.exo_torque_nm[1] = -2.0;  // the distal motor at its limit

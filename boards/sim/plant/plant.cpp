@@ -16,6 +16,8 @@ const char* to_string(InjectedFault f) {
     case InjectedFault::kLinkSilence: return "link_silence";
     case InjectedFault::kArmPowerLoss: return "arm_power_loss";
     case InjectedFault::kMotorReversed: return "motor_reversed";
+    case InjectedFault::kEncoderFrozen: return "encoder_frozen";
+    case InjectedFault::kAdcStuck: return "adc_stuck";
     case InjectedFault::kCount: break;
   }
   return "?";
@@ -148,10 +150,24 @@ void Plant::update_faults() {
         if (f.card == Card::kTrc) a.trc_ignored_mask |= 1u << f.channel;
         else a.ao_ignored_mask |= 1u << f.channel;
         break;
+      case InjectedFault::kEncoderFrozen:
+        if (f.card == Card::kEnc && f.channel < 2) a.exo_frozen_mask |= 1u << f.channel;
+        if (f.card == Card::kTrc && f.channel < 6) a.puma_frozen_mask |= 1u << f.channel;
+        break;
+      case InjectedFault::kAdcStuck:
+        if (f.channel < mio_stuck_v_.size()) a.mio_stuck_mask |= 1u << f.channel;
+        break;
       default: break;
     }
   }
   if (a.has(InjectedFault::kFtStuck) && !active.has(InjectedFault::kFtStuck)) ft_frozen_ = ft_reading_live();
+  // A freeze keeps the value the sensor showed when it began (glitches in force then included).
+  for (unsigned ch = 0; ch < 2; ++ch)
+    if (((a.exo_frozen_mask & ~active.exo_frozen_mask) >> ch) & 1u) exo_frozen_edges_[ch] = exo_encoder_edges(ch);
+  for (unsigned j = 0; j < 6; ++j)
+    if (((a.puma_frozen_mask & ~active.puma_frozen_mask) >> j) & 1u) puma_frozen_counts_[j] = puma_encoder_counts(j);
+  for (unsigned ch = 0; ch < mio_stuck_v_.size(); ++ch)
+    if (((a.mio_stuck_mask & ~active.mio_stuck_mask) >> ch) & 1u) mio_stuck_v_[ch] = mio_live_volts(ch);
   active = a;
   injected_ever |= a.bits;
   for (unsigned i = 0; i < 2; ++i) {
@@ -293,6 +309,11 @@ void Plant::set_puma_dac(unsigned joint, std::uint16_t code) {
 }
 
 double Plant::mio_volts(unsigned channel) {
+  if (channel < mio_stuck_v_.size() && ((active.mio_stuck_mask >> channel) & 1u)) return mio_stuck_v_[channel];
+  return mio_live_volts(channel);
+}
+
+double Plant::mio_live_volts(unsigned channel) {
   for (unsigned i = 0; i < 2; ++i)
     if (channel == rig::kMioPsd[i]) return psd[i].volts(psd_error_m()[i], rng);
   if (channel == rig::kMioCoilMonitor) return coil.s.current_a / rig::kCoilMonitorAPerVolt + p.monitor_noise_v * rng.normal();
@@ -301,6 +322,7 @@ double Plant::mio_volts(unsigned channel) {
 
 std::int64_t Plant::exo_encoder_edges(unsigned ch) const {
   if (ch >= 2) return 0;
+  if ((active.exo_frozen_mask >> ch) & 1u) return exo_frozen_edges_[ch];
   const double motor_rad = (exo.s.theta_rad[ch] - rig::kExoHomeRad[ch]) * exo.p.gear_ratio[ch];
   return round_i64(rig::kExoEncoderSign[ch] * motor_rad / kTwoPi * rig::kExoEncoderCountsPerMotorRev) +
          active.exo_glitch_edges[ch];
@@ -323,7 +345,9 @@ void Plant::puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const {
   a[4] = a[4] + rig::kPumaWristCoupling[0] * a[3];
   a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];
   for (unsigned j = 0; j < 6; ++j)
-    counts[j] = round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j] + active.puma_glitch_counts[j];
+    counts[j] = (active.puma_frozen_mask >> j) & 1u
+                    ? puma_frozen_counts_[j]
+                    : round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j] + active.puma_glitch_counts[j];
 }
 
 std::array<double, 6> Plant::ft_reading_live() {

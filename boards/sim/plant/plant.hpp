@@ -45,7 +45,9 @@ enum class InjectedFault : std::uint8_t {
   kLinkSilence = 5,    // the host link carries nothing
   kArmPowerLoss = 6,   // the arm's power drops (e-stop pressed): TRC004 POWER_ON off, brakes on
   kMotorReversed = 7,  // an exoskeleton motor's leads swapped: its amplifier drives it the other way
-  kCount = 8,
+  kEncoderFrozen = 8,  // an encoder's count stops (it keeps the count it had at the onset)
+  kAdcStuck = 9,       // an AT-MIO-16 input channel keeps the value it read at the onset
+  kCount = 10,
 };
 const char* to_string(InjectedFault f);
 
@@ -68,6 +70,9 @@ struct ActiveFaults {
   std::uint32_t ao_ignored_mask = 0;       // AT-AO-10 channels
   std::uint32_t trc_ignored_mask = 0;      // TRC004 DAC joints
   std::uint32_t motor_reversed_mask = 0;   // exoskeleton joints
+  std::uint32_t exo_frozen_mask = 0;       // exoskeleton encoders held (kEncoderFrozen, card kEnc)
+  std::uint32_t puma_frozen_mask = 0;      // TRC004 counters held (kEncoderFrozen, card kTrc)
+  std::uint32_t mio_stuck_mask = 0;        // AT-MIO-16 input channels held (kAdcStuck)
   std::array<std::int64_t, 2> exo_glitch_edges{};
   std::array<std::int64_t, 6> puma_glitch_counts{};
   bool ft_no_ready = false;
@@ -192,6 +197,11 @@ class Plant {
   V3 grip_vel_prev_{};  // the grip's velocity one step ago: the hand's acceleration
   bool ft_stepped_ = false;  // ft_truth() is of the last step's state once there is one
   std::array<double, 6> ft_frozen_{};
+  // What a frozen encoder or stuck ADC channel keeps showing: its value at the onset.
+  std::array<std::int64_t, 2> exo_frozen_edges_{};
+  std::array<std::int64_t, 6> puma_frozen_counts_{};
+  std::array<double, 16> mio_stuck_v_{};
+  double mio_live_volts(unsigned channel);
   Vec6 applied_tau_{};
   std::array<double, 6> ft_reading_live();
   V3 axis_w_{0, 0, 1}, origin_w_{};
