@@ -4,8 +4,10 @@
 # figure). The base is built in a temporary git worktree under the build directory (removed
 # afterwards); each binary runs from its own tree's root, with its own scenario. The runs
 # alternate (base, this, base, this, ...) so that a change of the machine's load hits both.
-# Prints each run's real-time factor by wall and by CPU time, the medians and their ratios.
-#   tests/bench/sim_vs_base.sh [--base COMMIT] [--rounds N] [--min-time S]
+# Prints each run's real-time factor by wall and by CPU time, the medians and their ratios, and
+# (when valgrind is installed) the instructions of one 10 s run of each under callgrind and
+# their ratio: a figure the machine's load does not move.
+#   tests/bench/sim_vs_base.sh [--base COMMIT] [--rounds N] [--min-time S] [--no-callgrind]
 # Exit 0 when both were measured (the 8x goal is reported, not enforced: the figure depends on
 # the machine's load; the ratio is what docs/sim.md records).
 set -euo pipefail
@@ -13,11 +15,13 @@ set -euo pipefail
 base=c903888
 rounds=3
 min_time=2
+callgrind=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --base) base=$2; shift 2 ;;
     --rounds) rounds=$2; shift 2 ;;
     --min-time) min_time=$2; shift 2 ;;
+    --no-callgrind) callgrind=0; shift ;;
     *) echo "sim_vs_base: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -68,8 +72,19 @@ for ((r = 1; r <= rounds; ++r)); do
   run "base_$r" "$wt" "$wt/build/sim/bench/bench_sim"
   run "head_$r" "$root" "$build/sim/bench/bench_sim"
 done
+# Instructions: one iteration of the benchmark (it runs one when an iteration outlasts its 1 s
+# minimum, as every one does under callgrind; the count is divided by the iterations run).
+count_ir() {  # count_ir NAME TREE BINARY
+  (cd "$2" && valgrind --tool=callgrind --callgrind-out-file="$out/$1.cg" "$3" --benchmark_filter='^BM_Sim10sImageLockstep' \
+     --benchmark_min_time=0.01 >/dev/null 2>"$out/$1.cg.err") || { echo "sim_vs_base: callgrind of $1 failed" >&2; return 1; }
+  callgrind_annotate --inclusive=yes --tree=caller "$out/$1.cg" >"$out/$1.cg.txt" 2>/dev/null
+}
+if [ "$callgrind" = 1 ] && command -v valgrind >/dev/null 2>&1 && command -v callgrind_annotate >/dev/null 2>&1; then
+  echo "sim_vs_base: counting instructions under callgrind (one run each)"
+  count_ir base_ir "$wt" "$wt/build/sim/bench/bench_sim" && count_ir head_ir "$root" "$build/sim/bench/bench_sim" || true
+fi
 "$python" - "$out" "$rounds" "${base_sha:0:12}" <<'PY'
-import json, statistics, sys
+import json, os, re, statistics, sys
 out, rounds, base = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 def fig(name):
     b = [x for x in json.load(open(f"{out}/{name}.json"))["benchmarks"] if x["name"].startswith("BM_Sim10sImageLockstep")][0]
@@ -84,4 +99,34 @@ print(f"  median base  {med['base'][0]:7.1f} wall {med['base'][1]:7.1f} cpu")
 print(f"  median head  {med['head'][0]:7.1f} wall {med['head'][1]:7.1f} cpu")
 rw, rc = med["head"][0] / med["base"][0], med["head"][1] / med["base"][1]
 print(f"  ratio head/base: {rw:.2f}x wall, {rc:.2f}x cpu (issue 15 asks >= 8x)")
+
+def instructions(name):
+    # callgrind_annotate's caller tree: the lockstep run is Executive::run, inlined into the
+    # benchmark (its lines attributed to executive.hpp) or not (its own function); iterations are
+    # the calls of exo::app::init.
+    path = f"{out}/{name}.cg.txt"
+    if not os.path.exists(path):
+        return None
+    run, iters, block = 0, 0, []
+    for line in open(path):
+        if not line.strip():
+            block = []
+            continue
+        block.append(line)
+        m = re.match(r"\s*([\d,]+) .*\*  (.*)", line)
+        if not m:
+            continue
+        ir, fn = int(m.group(1).replace(",", "")), m.group(2)
+        if ("executive.hpp:" in fn and "BM_Sim10sImageLockstep" in fn) or re.search(r"Executive<.*>::run\(", fn):
+            run = max(run, ir)
+        if re.search(r"exo::app::init\(exo::app::App&", fn):
+            iters = max(iters, sum(int(c) for b in block[:-1] for c in re.findall(r"\((\d+)x\)", b)))
+    return run / iters if run and iters else None
+ib, ih = instructions("base_ir"), instructions("head_ir")
+if ib and ih:
+    print("BM_Sim10sImageLockstep: instructions per 10 s run (callgrind, the executive's run loop)")
+    print(f"  base {base}  {ib / 1e6:8.1f} M\n  this tree    {ih / 1e6:8.1f} M")
+    print(f"  ratio base/head: {ib / ih:.2f}x fewer instructions")
+elif os.path.exists(f"{out}/head_ir.cg.txt"):
+    print("BM_Sim10sImageLockstep: instructions not found in the callgrind output")
 PY
