@@ -31,6 +31,7 @@ class Platform {
   const char* default_scene() const { return nullptr; }
   double default_duration_s() const { return 0.0; }
   bool link_up() const { return true; }
+  std::uint32_t scripted_host_ms() const { return 0; }  // the rig's host is a real one
   // No scripted operator on the rig: only the host's NMT start activates.
   bool operator_start_due(double t_s) const { (void)t_s; return false; }
   void idle(std::uint64_t ns_left) { (void)ns_left; }

@@ -1,6 +1,6 @@
 // sim board: the same rig, every card emulated at register level over a physics plant.
 // The app sees exactly the interface of boards/isu_haptic/board.hpp (plus the generic
-// accessors both boards have: default_scene, default_duration_s, link_up, idle).
+// accessors both boards have: default_scene, default_duration_s, link_up, scripted_host_ms, idle).
 #pragma once
 #include <cstdint>
 #include <cstdio>
@@ -69,6 +69,8 @@ class Platform {
   const char* default_scene() const { return sc_.scene[0] ? sc_.scene.data() : nullptr; }
   double default_duration_s() const { return sc_.duration_s; }
   bool link_up() const { return !plant_.active.has(sim::InjectedFault::kLinkSilence); }
+  // The scenario's emulated host ([host]): its heartbeat period, 0 for none.
+  std::uint32_t scripted_host_ms() const { return sc_.host_heartbeat_ms; }
   // The scenario's scripted operator: true once, at the first tick at or after its start_s.
   bool operator_start_due(double t_s) {
     if (start_done_ || sc_.start_s < 0 || t_s < sc_.start_s) return false;

@@ -89,7 +89,8 @@ class Parser {
       else if (key == "fault") ok = section_faults(v);
       else if (key == "telemetry") ok = section_telemetry(v);
       else if (key == "expect") ok = section_expect(v);
-      else ok = fail(v.source(), key, "unknown section (scenario, plant, intent, fault, telemetry, expect)");
+      else if (key == "host") ok = section_host(v);
+      else ok = fail(v.source(), key, "unknown section (scenario, plant, intent, fault, telemetry, host, expect)");
       if (!ok) return false;
     }
     return true;
@@ -395,6 +396,26 @@ class Parser {
       }
       plant_.faults[plant_.fault_count++] = f;
     }
+    return true;
+  }
+
+  bool section_host(const toml::node& n) {
+    const toml::table* t = table(n, "host");
+    if (!t) return false;
+    bool have = false;
+    for (auto&& [k, v] : *t) {
+      const std::string f = "host." + std::string(k.str());
+      if (k.str() == "heartbeat_ms") {
+        const auto c = v.value<std::int64_t>();
+        // Under the firmware's 500 ms host timeout, or the emulated host is lost by design.
+        if (!c || *c < 1 || *c > 400) return fail(v.source(), f, "expected an integer 1..400 [ms]");
+        sc_.host_heartbeat_ms = static_cast<std::uint32_t>(*c);
+        have = true;
+      } else {
+        return fail(v.source(), f, "unknown field (heartbeat_ms)");
+      }
+    }
+    if (!have) return fail(n.source(), "host.heartbeat_ms", "missing");
     return true;
   }
 

@@ -55,6 +55,10 @@ struct Scenario {
   // Cards taken out of their slots before power-up (bits of sim::kCardIds): the image's init
   // must name the missing card and exit with its init-failure code.
   std::uint32_t removed_cards = 0;
+  // [host]: a host the sim emulates on the link when the image has no --link: its CiA 301
+  // heartbeat (node 127, operational) every host_heartbeat_ms of the run's clock, from the start.
+  // 0 (no [host]): no host, the link idle.
+  std::uint32_t host_heartbeat_ms = 0;
   bool puma_calibrated = true;    // TRC004 reports a calibrated arm at power-up
   bool puma_arm_switch = true;    // the arm's own power switch
   double log_rate_hz = 100.0;     // plant log rows per second

@@ -10,6 +10,7 @@
 #include "firmware/app/link_task.hpp"
 #include "firmware/app/puma.hpp"
 #include "firmware/app/rig_io.hpp"
+#include "firmware/app/scripted_host.hpp"
 #include "firmware/app/signals.hpp"
 #include "firmware/app/supervisor.hpp"
 #include "firmware/app/telemetry.hpp"
@@ -26,7 +27,8 @@ struct App {
   ActuatorFrame actuators;
   TelemetrySample telemetry;
   TelemetryLog log;  // --log: the CSV ring, drained by on_idle
-  LinkTask link;  // the host link (idle unless --link was given)
+  LinkTask link;  // the host link (idle unless --link was given, or the board scripts a host)
+  ScriptedHost scripted_host;  // the board's emulated host without --link (Platform::scripted_host_ms)
   Haptics haptics;        // finger estimate, scene rendering, coil and exoskeleton control
   SafetyMonitor safety;   // the supervisor's per-tick monitors
   PumaApp puma;           // PUMA admittance + computed torque (firmware/app/puma.hpp)
@@ -49,8 +51,9 @@ bool init(App& app, std::FILE* err);
 // Forces safe outputs now (used on exit and when an overrun report latches a fault).
 void force_safe_outputs(App& app);
 
-// The link task's body at now_ns (the image: the wall clock): a fault it latches (the host
-// heartbeat lost) gets its safe outputs written at once, on the tick it latches, as supervise's do.
+// The link task's body at now_ns (the image: the wall clock, or the tick's wake time with a
+// scripted host, whose heartbeats run on the same clock): a fault it latches (the host heartbeat
+// lost) gets its safe outputs written at once, on the tick it latches, as supervise's do.
 void run_link(App& app, std::uint64_t now_ns);
 
 // Executive hooks.

@@ -82,7 +82,7 @@ void write_safe_now(App& app) {
   write_exo(app);
   write_puma(app);
 }
-void link(App& app) { run_link(app, LinkTask::wall_now_ns()); }
+void link(App& app) { run_link(app, app.scripted_host.active() ? app.tick.wake_ns : LinkTask::wall_now_ns()); }
 void telemetry(App& app) {
   TelemetrySample& t = app.telemetry;
   t.tick = app.tick.slot;
@@ -127,6 +127,11 @@ static_assert(exec::table_is_valid(kTaskTable), "task table: a period is zero or
 bool init(App& app, std::FILE* err) {
   if (app.rig.init(app.platform.io(), err) != Status::kOk) return false;
   if (!app.link.open(stdout, err)) return false;
+  if (!app.link.enabled() && app.platform.scripted_host_ms() > 0) {
+    link::LinkSpec spec;  // node 1, host 127: the defaults of --link
+    app.scripted_host.start(app.platform.scripted_host_ms(), spec.host);
+    app.link.attach(app.scripted_host, spec);
+  }
   HapticsConfig hc{};
   hc.coil.n_per_a = rig::kCoilNPerA;
   hc.coil.max_current_a = rig::kCoilMaxCurrentA;
@@ -208,6 +213,7 @@ void on_overrun(App& app, const exec::OverrunReport& r) {
 
 void run_link(App& app, std::uint64_t now_ns) {
   const std::uint32_t latched = app.supervisor.latch_count();
+  app.scripted_host.set_now(now_ns);
   app.link.run(app.supervisor, app.telemetry, app.tick, now_ns, app.platform.link_up());
   if (app.supervisor.latch_count() != latched) tasks::write_safe_now(app);  // after this tick's write tasks
 }
