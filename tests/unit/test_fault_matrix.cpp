@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <linux/can.h>
 #include <sys/socket.h>
@@ -612,6 +613,67 @@ TEST(FaultTable, NoNominalScenarioNearsTheExoModelOrStuckPsdBounds) {
   std::printf("largest model residual %.3f of 0.05 N m, longest PSD repeat %u of 100 ticks\n", model, repeat);
 }
 
+// ------------------------------------------------------------------ a missing card, at init
+// A card out of its slot (the sim's --remove-card: the region reads all ones, as an empty ISA slot
+// does) is found by its probe before the executive runs: init() fails naming the card and its
+// region, and the image exits 5 (firmware/app/main.cpp; the image itself: integ_sim_card_removed).
+// No supervisor state is reached, so there is no EMCY, no reset: the matrix's row for it is "INIT".
+struct CardResult {
+  const char* card;
+  bool init_ok;
+  std::string said;  // the one line naming the card
+};
+
+const std::vector<CardResult>& card_results() {
+  static const std::vector<CardResult> results = [] {
+    std::vector<CardResult> v;
+    for (const char* card : {"at_mio16", "at_ao10", "tech80_5312b", "trc004", "adac5532_ft"}) {
+      auto a = std::make_unique<App>();
+      std::string sc = kScenario, name = card;
+      char a0[] = "img", a1[] = "--scenario", a2[] = "--remove-card";
+      char* argv[] = {a0, a1, sc.data(), a2, name.data()};
+      CardResult r{card, true, ""};
+      if (a->platform.parse_option(5, argv, 1, stderr) != 2 || a->platform.parse_option(5, argv, 3, stderr) != 2 ||
+          a->platform.open(stderr) != Status::kOk) {
+        ADD_FAILURE() << card << ": the sim did not open";
+        v.push_back(r);
+        continue;
+      }
+      std::FILE* err = std::tmpfile();
+      r.init_ok = init(*a, err);
+      std::rewind(err);
+      char line[256];
+      while (std::fgets(line, sizeof line, err))
+        if (std::strstr(line, "no card answers") && r.said.empty()) {
+          r.said = line;
+          while (!r.said.empty() && (r.said.back() == '\n' || r.said.back() == '\r')) r.said.pop_back();
+        }
+      std::fclose(err);
+      v.push_back(r);
+    }
+    return v;
+  }();
+  return results;
+}
+
+TEST(FaultMatrix, AMissingCardEndsInitNamingIt) {
+  for (const CardResult& r : card_results()) {
+    EXPECT_FALSE(r.init_ok) << r.card;
+    EXPECT_NE(r.said.find("no card answers"), std::string::npos) << r.card << ": " << r.said;
+  }
+  EXPECT_EQ(card_results().size(), 5u);
+}
+
+std::string card_matrix_md() {
+  std::string t =
+      "| card out of its slot | state | detected | init says | then |\n"
+      "|---|---|---|---|---|\n";
+  for (const CardResult& r : card_results())
+    t += std::string("| ") + r.card + " | INIT | by its probe, before the executive starts | `" + r.said + "` | " +
+         (r.init_ok ? "init went on (wrong)" : "init fails (the image then exits 5: integ_sim_card_removed)") + " |\n";
+  return t;
+}
+
 TEST(FaultTable, RowsAreCompleteAndCodesAreCiA301) {
   for (const FaultInfo& f : kFaultTable) {
     EXPECT_NE(std::string_view(f.name), "") << static_cast<int>(f.fault);
@@ -668,6 +730,7 @@ std::string fault_matrix_md() {
 TEST(SafetyDoc, FaultTableIsFresh) {
   exo::test::check_generated_section("docs/safety.md", "fault-table", fault_table_md(), "safety-doc");
   exo::test::check_generated_section("docs/safety.md", "fault-matrix", fault_matrix_md(), "safety-doc");
+  exo::test::check_generated_section("docs/safety.md", "card-matrix", card_matrix_md(), "safety-doc");
 }
 
 }  // namespace
