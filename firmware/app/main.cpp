@@ -162,6 +162,12 @@ int main(int argc, char** argv) {
     std::fputs("\n", stdout);
   }
   app::print_app_counters(a, stdout);
+  {
+    const auto& pk = a.puma.residual.peak_nm;
+    std::printf("puma torque residual: peak |r| %.2f %.2f %.2f %.2f %.2f %.2f N m (thresholds %.1f %.1f %.1f %.1f %.1f %.1f)\n",
+                pk[0], pk[1], pk[2], pk[3], pk[4], pk[5], app::kPumaResidualNm[0], app::kPumaResidualNm[1],
+                app::kPumaResidualNm[2], app::kPumaResidualNm[3], app::kPumaResidualNm[4], app::kPumaResidualNm[5]);
+  }
   if (opt.puma_circle_mode >= 0 || opt.puma_sine_axis >= 0) {
     // When the trajectory started, on the run's clock (the reference is a function of the time
     // since then: the experiments draw it beside the measured path).

@@ -12,10 +12,13 @@
 // Faults: an overspeed or a joint outside its limits latch kPumaLimit; three refused F/T readings
 // in a row latch kFtSensor; arm power that came on and then is reported off latches
 // kPumaPowerLost (power that never came on only keeps the hold at the measured pose); a joint
-// velocity change no torque can cause latches kPumaResponse (PumaResponseWatch). The glue
+// velocity change no torque can cause, or a torque residual over its threshold (a joint that does
+// not get or does not obey its written torque), latches kPumaResponse (PumaResponseWatch,
+// PumaResidualWatch). The glue
 // reports these to the supervisor and keeps no latch of its own. A kinematic fault (singularity, reach, joint limit of the target) is
 // counted and the arm holds its last reachable reference.
 #pragma once
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -87,6 +90,48 @@ struct PumaResponseWatch {
 bool watch_puma_response(PumaResponseWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns, bool armed,
                          Supervisor& sup);
 
+// PUMA torque residual (reported as fault 15, "PUMA response": the wire's fault bit sets are 16 bits
+// wide, protocol.cpp): every torque command checked against the joints' response by
+// a generalized-momentum observer (De Luca and Mattone) on the abbreviated model, discrete at the
+// joint readings. With p = M(q) qd, the arm obeys dp/dt = tau + tau_ext + C^T qd - g - F(qd); the
+// residual r estimates the torque the arm feels that the command and the model do not explain:
+//   r_k = r_{k-1} + (1 - exp(-K_O dt)) (e_k - r_{k-1}),
+//   e_k = [p_b - p_a - (M_b - M_a) qd_bar] / dt + C(q_k, qd_bar) qd_bar + g(q_k) + F(qd_bar) - tau_bar - tau_ext,
+// over the interval between the midpoints a, b of the two read intervals around reading q_k
+// (qd over each interval: the difference of its readings over their measured times; M at its
+// midpoint; C^T qd = Mdot qd - C qd, Mdot from M's change), tau_bar the written torques over it
+// (each one holds until the next write), tau_ext = J(q_k)^T [R06 R_6s f; R06 R_6s m] of the wrist
+// F/T reading (the hand's pull), F the controller's friction model. e is the first-order filter's
+// input: a torque that is not what was written (a DAC that ignores its writes, a dead amplifier, a
+// frozen or wrong encoder on a driven joint) shows in r with the time constant 1/K_O. Over
+// kPumaResidualNm[j] on any joint: reported. Watched while the arm is powered and was asked to
+// be and the F/T reading is valid (else the hand's wrench is unknown); the history restarts when
+// it is not, after an invalid joint reading, after each clear and after each report.
+inline constexpr double kPumaResidualGainPerS = 20.0;  // K_O
+inline constexpr double kPumaResidualFrictionRampRadS = 0.05;  // the friction model's Coulomb ramp
+// The threshold per joint [N m] (docs/safety.md: the largest |r| every shipped nominal scenario
+// reaches, measured through the image in lockstep, with margin).
+inline constexpr std::array<double, 6> kPumaResidualNm{50.0, 35.0, 15.0, 3.0, 3.0, 1.5};
+struct PumaResidualWatch {
+  control::puma::Vec6 q1 = control::puma::Vec6::Zero();  // the last reading
+  control::puma::Vec6 v_a = control::puma::Vec6::Zero();  // qd over the last interval
+  control::puma::Vec6 tau_a = control::puma::Vec6::Zero();  // the torque written over it
+  control::puma::Vec6 ext1 = control::puma::Vec6::Zero();  // tau_ext at the last reading
+  control::puma::Mat6 m_a = control::puma::Mat6::Zero();  // M at the last interval's midpoint
+  control::puma::Vec6 r = control::puma::Vec6::Zero();     // the residual [N m]
+  std::uint64_t ns1 = 0, dt_a_ns = 0;
+  unsigned readings = 0;  // 0: none, 1: q1, 2: also the last interval, 3: r running
+  std::uint32_t clears_seen = 0;
+  control::puma::Vec6 peak_nm = control::puma::Vec6::Zero();  // the largest |r| per joint seen
+  Counter trips{};
+};
+// tau_written: the torques written at the previous reading (held since; clamped here to the rig's
+// limits as the rig I/O writes them); ft, ft_valid: the wrist F/T reading taken with q; R_6s: the
+// sensor's axes in frame 6. True when it reported the fault now.
+bool watch_puma_residual(PumaResidualWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns,
+                         const control::puma::Vec6& tau_written, const std::array<double, 6>& ft, bool ft_valid,
+                         const control::puma::Mat3& R_6s, bool armed, Supervisor& sup);
+
 struct PumaApp {
   control::puma::PumaLoop loop{};
   PumaMode mode = PumaMode::kStart;
@@ -104,6 +149,7 @@ struct PumaApp {
   std::uint32_t power_off_streak = 0;
   Counter power_off_reads{};
   PumaResponseWatch response{};
+  PumaResidualWatch residual{};
 
   // The admittance without a scene mass (capped by the rig's tool speed limit). New parameters
   // apply at once; walls are measured from the engage position.

@@ -1,9 +1,12 @@
 // The PUMA response detector (fault 15, firmware/app/puma.hpp): a joint's velocity change between
-// two readings against what the abbreviated dynamics allow at the rig's torque limits.
+// two readings against what the abbreviated dynamics allow at the rig's torque limits. And the
+// torque residual (also fault 15, firmware/app/puma.hpp): a generalized-momentum observer on the
+// same model.
 #include <cmath>
 
 #include "firmware/app/puma.hpp"
 #include "firmware/control/puma_control.hpp"
+#include "firmware/control/puma_kinematics.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace exo::app {
@@ -43,6 +46,78 @@ bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t 
   w.jumps.inc();
   w.readings = 0;  // the jump is reported once; the watch restarts from the new reading
   sup.report(Fault::kPumaResponse);
+  return true;
+}
+
+bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t read_ns, const cp::Vec6& tau_written,
+                         const std::array<double, 6>& ft, bool ft_valid, const cp::Mat3& R_6s, bool armed,
+                         Supervisor& sup) {
+  if (sup.clear_count() != w.clears_seen) {
+    w.clears_seen = sup.clear_count();
+    w.readings = 0;
+  }
+  // Without a valid F/T reading the hand's wrench is unknown (a pull beyond the sensor's range reads
+  // as saturated): nothing to compare with, the observer restarts.
+  if (!armed || !ft_valid || !q.allFinite() || !tau_written.allFinite() || read_ns == 0 ||
+      (w.readings > 0 && read_ns <= w.ns1)) {
+    w.readings = 0;
+    return false;
+  }
+  // The hand's wrench at this reading, as joint torques.
+  cp::Vec6 ext = cp::Vec6::Zero();
+  const cp::Vec6 f = Eigen::Map<const cp::Vec6>(ft.data());
+  if (f.allFinite()) {  // valid readings are finite; a non-finite one counts as no hand
+    const cp::Mat3 R0s = cp::forward(q).R * R_6s;
+    cp::Vec6 w0;
+    w0.head<3>() = R0s * f.head<3>();
+    w0.tail<3>() = R0s * f.tail<3>();
+    ext = cp::jacobian(q).transpose() * w0;
+  }
+  cp::Vec6 tau = tau_written;  // what the rig I/O writes: clamped to the rig's limits
+  for (unsigned j = 0; j < 6; ++j)
+    tau[j] = std::fmax(-rig::kPumaTorqueLimitNm[j], std::fmin(rig::kPumaTorqueLimitNm[j], tau[j]));
+  bool trip = false;
+  if (w.readings >= 1) {
+    const std::uint64_t dt_b_ns = read_ns - w.ns1;
+    const double dt_b = static_cast<double>(dt_b_ns) * 1e-9;
+    const cp::Vec6 v_b = (q - w.q1) / dt_b;
+    const cp::Mat6 m_b = cp::abbrev_mass_matrix(0.5 * (q + w.q1));
+    if (w.readings >= 2) {
+      // Between the midpoints of the last interval (a) and this one (b), around reading q1.
+      const double dt_a = static_cast<double>(w.dt_a_ns) * 1e-9, dt = 0.5 * (dt_a + dt_b);
+      const cp::Vec6 v = 0.5 * (w.v_a + v_b);
+      const cp::Vec6 tau_bar = (0.5 * dt_a * w.tau_a + 0.5 * dt_b * tau) / dt;
+      const cp::Vec6 dp = m_b * v_b - w.m_a * w.v_a;
+      const cp::Vec6 e = (dp - (m_b - w.m_a) * v) / dt + cp::abbrev_coriolis(w.q1, v) + cp::abbrev_gravity(w.q1) +
+                         cp::friction_feedforward(v, kPumaResidualFrictionRampRadS) - tau_bar - w.ext1;
+      if (w.readings >= 3) {
+        w.r += (1.0 - std::exp(-kPumaResidualGainPerS * dt)) * (e - w.r);
+      } else {
+        w.r = cp::Vec6::Zero();
+        w.readings = 3;
+      }
+      for (unsigned j = 0; j < 6; ++j) {
+        const double a = std::fabs(w.r[j]);
+        if (a > w.peak_nm[j]) w.peak_nm[j] = a;
+        if (a > kPumaResidualNm[j]) trip = true;
+      }
+    } else {
+      w.readings = 2;
+    }
+    w.v_a = v_b;
+    w.m_a = m_b;
+    w.dt_a_ns = dt_b_ns;
+  } else {
+    w.readings = 1;
+  }
+  w.tau_a = tau;
+  w.q1 = q;
+  w.ns1 = read_ns;
+  w.ext1 = ext;
+  if (!trip) return false;
+  w.trips.inc();
+  w.readings = 0;  // reported once; the observer restarts from the next readings
+  sup.report(Fault::kPumaResponse /* the torque residual */);
   return true;
 }
 

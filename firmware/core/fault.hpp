@@ -26,7 +26,8 @@ enum class Fault : std::uint8_t {
   kStall = 12,         // one tick ended later than the stall bound (a stopped process, a long overrun)
   kCoilCurrent = 13,   // the coil's current monitor does not follow the command (dead DAC, amplifier)
   kExoResponse = 14,   // an exoskeleton joint jumps, runs away, or does not follow its motor command
-  kPumaResponse = 15,  // a PUMA joint's motion no torque within the limits can cause (encoder jump)
+  kPumaResponse = 15,  // a PUMA joint's motion no torque within the limits can cause (encoder jump), or
+                       // that its written torque does not explain (the torque residual)
   kCount = 16,
 };
 
@@ -109,9 +110,11 @@ inline constexpr FaultInfo kFaultTable[] = {
      "motor's command against its encoder: the drive's model residual over 0.05 N m 20 ticks (dead DAC, frozen encoder)",
      251, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kHold, fault_detail::kReset},
     {Fault::kPumaResponse, "PUMA response",
-     "PUMA glue: a joint's velocity change between two reads (their measured times) over the abbreviated model's "
-     "bound 2 sum|M^-1| (tau_max + |g|) dt + 12 counts; arm powered",
-     4, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kBrake, fault_detail::kReset},
+     "PUMA glue, arm powered: a joint's velocity change between two reads (their measured times) over the abbreviated "
+     "model's bound 2 sum|M^-1| (tau_max + |g|) dt + 12 counts (jump: 4 ms); or the torque residual (a momentum observer "
+     "on the abbreviated model, K_O 20/s, the F/T's hand wrench through J^T, F/T valid) over 50, 35, 15, 3, 3, 1.5 N m on "
+     "joints 1-6 (a torque error 1.5x that: 60 ms; a frozen encoder on a driven joint: 171 ms)",
+     200, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kBrake, fault_detail::kReset},
 };
 
 constexpr bool fault_table_in_order() {

@@ -235,6 +235,7 @@ struct MatrixCase {
   std::function<void(ActuatorFrame&)> drive{};
   std::function<void(Rig&)> recover{};  // what the operator does before the reset (beyond removing the fault)
   bool with_host = false;               // a host on the link, speaking until the fault
+  bool in_active = true;                // watched in ACTIVE (false: docs/safety.md says why not)
 };
 
 struct MatrixResult {
@@ -280,6 +281,56 @@ std::function<void(Rig&, std::uint32_t)> puma_slip(unsigned j) {
   };
 }
 
+// ---- PUMA torque residual cells (fault 15's residual, firmware/app/puma_watch.cpp) ----
+// The controller's command for PUMA joint j departs from what the joint gets by 1.5 times the
+// residual's threshold: the hold or the admittance output (PumaApp::last, written every period)
+// plus that much, as a hand pushing the arm would make it. The residual then crosses the threshold
+// ln 3 / K_O = 55 ms after the onset, plus up to two 3 ms readings.
+struct PumaDrive {
+  App* app = nullptr;
+  unsigned joint = 0;
+  double frozen_rad = 0.0;
+};
+constexpr std::uint32_t kResidualBudgetMs = 70;
+double residual_offset_nm(unsigned j) { return 1.5 * kPumaResidualNm[j]; }
+std::function<void(Rig&, std::uint32_t)> puma_drive_on(const std::shared_ptr<PumaDrive>& d, const std::function<void(Rig&, std::uint32_t)>& then) {
+  return [d, then](Rig& r, std::uint32_t n) {
+    d->app = r.a.get();
+    if (n == 0) d->frozen_rad = r.a->sensors.puma_q_rad[d->joint];
+    if (then) then(r, n);
+  };
+}
+std::function<void(ActuatorFrame&)> puma_drive(const std::shared_ptr<PumaDrive>& d) {
+  return [d](ActuatorFrame& a) {
+    if (d->app) a.puma_torque_nm[d->joint] = d->app->puma.last.tau_nm[d->joint] + residual_offset_nm(d->joint);
+  };
+}
+// PUMA joint j's DAC drops every write (holds its last value) while the command departs from it.
+MatrixCase puma_dac_ignored(unsigned j) {
+  auto d = std::make_shared<PumaDrive>();
+  d->joint = j;
+  static char names[6][80];
+  std::snprintf(names[j], sizeof names[j], "PUMA DAC %u ignored, its command 1.5x the residual threshold off", j);
+  return {names[j], Fault::kPumaResponse, kResidualBudgetMs, true,
+          puma_drive_on(d, plant_fault(spec(sim::InjectedFault::kDacIgnored, sim::Card::kTrc, j))), {}, puma_drive(d)};
+}
+// PUMA encoder j frozen (reads its onset value) while the joint is driven by 1.5x the threshold.
+// Not driven (the arm at rest, nothing commanded to move it) a frozen encoder reads what the joint
+// does and no detector can tell: no cell. In ACTIVE (the admittance and the computed torque react
+// to what the other encoders and the F/T see; not analysed further) it is slower, measured:
+// encoders 1 and 2 latch in 160-171 ms (kFrozenBudgetMs); encoder 0's residual peaks at 37 N m of
+// its 50 in 1 s and never latches: no ACTIVE cell for it (docs/safety.md).
+constexpr std::uint32_t kFrozenBudgetMs = 200;
+MatrixCase puma_encoder_frozen(unsigned j) {
+  auto d = std::make_shared<PumaDrive>();
+  d->joint = j;
+  static char names[6][80];
+  std::snprintf(names[j], sizeof names[j], "PUMA encoder %u frozen, the joint driven 1.5x the residual threshold", j);
+  return {names[j], Fault::kPumaResponse, kFrozenBudgetMs, true, puma_drive_on(d, {}),
+          [d](SensorFrame& s) { s.puma_q_rad[d->joint] = d->frozen_rad; }, puma_drive(d), {}, false, j != 0};
+}
+// ---- end of the PUMA torque residual cells ----
+
 std::function<void(Rig&, std::uint32_t)> overruns(std::uint64_t late_ns) {
   return [late_ns](Rig& r, std::uint32_t n) { on_overrun(*r.a, {n + 1, late_ns, late_ns / 1'000'000}); };
 }
@@ -287,7 +338,8 @@ std::function<void(Rig&, std::uint32_t)> overruns(std::uint64_t late_ns) {
 const std::vector<MatrixCase>& matrix_cases() {
   using sim::Card;
   using sim::InjectedFault;
-  static const std::vector<MatrixCase> cases = {
+  static const std::vector<MatrixCase> cases = [] {
+    std::vector<MatrixCase> v = {
       {"exoskeleton encoder 0: +400 counts for 5 ms", Fault::kExoResponse, 1, true,
        plant_fault(spec(InjectedFault::kEncoderGlitch, Card::kEnc, 0, 400, 0.005))},
       {"exoskeleton encoder 1: +400 counts for 5 ms", Fault::kExoResponse, 1, true,
@@ -325,7 +377,12 @@ const std::vector<MatrixCase>& matrix_cases() {
       {"coil monitor 1 A off the command", Fault::kCoilCurrent, 11, true, {}, [](SensorFrame& s) { s.coil_current_a += 1.0; }},
       {"10 overruns in a row", Fault::kOverrunStreak, 10, true, overruns(1'000'000)},
       {"one tick 5.001 ms late (a stall)", Fault::kStall, 1, true, overruns(5'001'000)},
-  };
+    };
+    // The PUMA torque residual's cells.
+    for (unsigned j = 0; j < 6; ++j) v.push_back(puma_dac_ignored(j));
+    for (unsigned j = 0; j < 6; ++j) v.push_back(puma_encoder_frozen(j));
+    return v;
+  }();
   return cases;
 }
 
@@ -519,7 +576,7 @@ const std::vector<MatrixResult>& matrix_results() {
     for (const auto* cases : {&matrix_cases(), &more_matrix_cases()})
       for (const MatrixCase& c : *cases) {
         if (c.in_ready) v.push_back(run_cell(c, SupervisorState::kReady));
-        v.push_back(run_cell(c, SupervisorState::kActive));
+        if (c.in_active) v.push_back(run_cell(c, SupervisorState::kActive));
       }
     return v;
   }();
@@ -571,7 +628,8 @@ TEST(FaultMatrix, CoilI2tLatchesAgainAfterTheReset) {
 
 TEST(FaultMatrix, EveryInjectionInEveryState) {
   const auto& v = matrix_results();
-  EXPECT_EQ(v.size(), 38u + 18u) << "20 + 9 injections, in READY and ACTIVE but the two F/T ones (the F/T is read only ACTIVE)";
+  EXPECT_EQ(v.size(), 38u + 18u + 23u) << "20 + 9 + 12 injections, in READY and ACTIVE but the two F/T ones (the F/T is "
+                                          "read only ACTIVE) and PUMA encoder 0 frozen (READY only)";
 }
 
 // The thresholds of the exoskeleton's model residual and of the stuck PSD against every shipped
