@@ -25,6 +25,9 @@ class Platform {
   ports::PortIo& io();
   // Called at the start of every tick with the scheduling clock's time.
   void on_tick(std::uint64_t now_ns) { (void)now_ns; }
+  // The time the PUMA's joints were sampled: the TRC004's counters are live, so the scheduling
+  // clock read right at the encoder read.
+  std::uint64_t puma_sample_ns(std::uint64_t read_now_ns) const { return read_now_ns; }
   void close();
 
   // Generic accessors the sim board fills from its scenario; the rig has none of these.

@@ -63,6 +63,13 @@ class Platform {
   // Advances the plant to now_ns in steps of plant.p.step_s with the DAC outputs held
   // (zero-order hold); the first call sets the time origin.
   void on_tick(std::uint64_t now_ns);
+  // The time the PUMA's joints were sampled, on the scheduling clock, for a read at read_now_ns:
+  // the emulated TRC004 shows the arm's state of its last step (every arm_step_s), so that
+  // step's time (the wake time itself in lockstep, deterministic), not the time of the read.
+  std::uint64_t puma_sample_ns(std::uint64_t read_now_ns) const {
+    (void)read_now_ns;
+    return t0_ns_ + plant_ns_ - static_cast<std::uint64_t>(plant_.steps_since_arm_step()) * step_ns_;
+  }
   void close();
 
   // Generic accessors (isu_haptic: nullptr, 0, true, no-op).

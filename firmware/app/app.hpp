@@ -40,6 +40,7 @@ struct App {
   GainOverrides gains{};                     // --gain, read by init()
 
   exec::TickInfo tick{};
+  Clock* clock = nullptr;  // the scheduling clock (main), read at the PUMA's encoder read; nullptr: the tick's wake
   double time_s = 0.0;  // scheduling-clock time since start
   std::uint64_t start_ns = 0;
   std::uint64_t last_wake_ns = 0;  // the previous tick's (the haptics laws' measured dt)

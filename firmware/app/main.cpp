@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
   Clock& sched = opt.lockstep_host ? static_cast<Clock&>(host_sync_clock)
                  : opt.lockstep    ? static_cast<Clock&>(virtual_clock)
                                    : static_cast<Clock&>(rt_clock);
+  a.clock = &sched;
   exec::ExecConfig cfg;
   static exec::Executive<app::App, app::kTaskCount> ex(app::kTaskTable, sched, rt_clock, cfg,
                                                         {&app::on_tick_start, &app::on_overrun, &app::on_idle});
@@ -164,9 +165,11 @@ int main(int argc, char** argv) {
   app::print_app_counters(a, stdout);
   {
     const auto& pk = a.puma.residual.peak_nm;
-    std::printf("puma torque residual: peak |r| %.2f %.2f %.2f %.2f %.2f %.2f N m (thresholds %.1f %.1f %.1f %.1f %.1f %.1f)\n",
+    std::printf("puma torque residual: peak |r| %.2f %.2f %.2f %.2f %.2f %.2f N m (thresholds %.1f %.1f %.1f %.1f %.1f %.1f); "
+                "puma response: peak velocity change %.2f of its bound\n",
                 pk[0], pk[1], pk[2], pk[3], pk[4], pk[5], app::kPumaResidualNm[0], app::kPumaResidualNm[1],
-                app::kPumaResidualNm[2], app::kPumaResidualNm[3], app::kPumaResidualNm[4], app::kPumaResidualNm[5]);
+                app::kPumaResidualNm[2], app::kPumaResidualNm[3], app::kPumaResidualNm[4], app::kPumaResidualNm[5],
+                a.puma.response.max_ratio);
   }
   if (opt.puma_circle_mode >= 0 || opt.puma_sine_axis >= 0) {
     // When the trajectory started, on the run's clock (the reference is a function of the time

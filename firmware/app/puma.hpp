@@ -72,12 +72,19 @@ PumaMode puma_next_mode(PumaMode current, const PumaModeInputs& in);
 // PUMA response (fault 15): between two joint readings no torque within the rig's limits can
 // change a joint's velocity by more than the abbreviated model allows, 2 sum_k |M^-1|_jk
 // (tau_max,k + |g_k(q)|) over the time between the readings (the factor 2 covers the model's
-// truncation and the hand's push on the grip), plus 4 encoder counts of quantisation over each
-// interval. A larger change is an encoder jump (noise on the A/B lines, a slipped counter) or a
+// truncation and the hand's push on the grip), plus kPumaResponseCounts encoder counts of
+// quantisation over each interval. A larger change is an encoder jump (noise on the A/B lines, a slipped counter) or a
 // joint the model does not describe: latched, and the arm braked (its readings are not trusted).
-// Velocities are taken over the measured time between reads (SensorFrame::puma_read_ns): a late
+// Velocities are taken over the joints' sample times (SensorFrame::puma_read_ns): a late
 // tick's joints moved for longer. Watched while the arm is powered and asked to be; the history
 // restarts when it is not, after an invalid reading and after each clear.
+// The quantisation allowance [counts per interval]. It was 12 while the read time was the tick's
+// wake: the RT clock's jitter between the wake and the read (in the sim, the arm's state is that
+// of its last 1 ms step) made false velocity changes, and 4 latched integ_puma_link_lift in 5 of 6
+// runs. With the joints' sample time (board::Platform::puma_sample_ns), at 4: puma_lift on the RT
+// clock peaks at 0.22-0.37 of the bound in 10 runs at a load average of 4-8 on 2 cores, and
+// integ_puma_link_lift passed 6 of 6.
+inline constexpr double kPumaResponseCounts = 4.0;
 struct PumaResponseWatch {
   control::puma::Vec6 q1 = control::puma::Vec6::Zero(), q2 = control::puma::Vec6::Zero();
   std::uint64_t ns1 = 0, ns2 = 0;

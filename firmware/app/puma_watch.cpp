@@ -29,9 +29,7 @@ bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t 
     const cp::Vec6 tau = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data()) + cp::abbrev_gravity(q).cwiseAbs();
     const cp::Vec6 qdd_max = 2.0 * (cp::abbrev_mass_matrix(q).inverse().cwiseAbs() * tau);
     for (unsigned j = 0; j < 6; ++j) {
-      // 12 counts: at 4 the RT-clock sim latched in puma_link_lift (the hand lifting over the link) in
-      // 5 of 6 fresh runs; 12 passed 4 of 4 and stays under the 64-count slip the tests inject.
-      const double quant = 12.0 * std::fabs(rig::kPumaRadPerCount[j]) * (1.0 / dt1 + 1.0 / dt0);
+      const double quant = kPumaResponseCounts * std::fabs(rig::kPumaRadPerCount[j]) * (1.0 / dt1 + 1.0 / dt0);
       const double ratio = std::fabs(dv[j]) / (qdd_max[j] * 0.5 * (dt1 + dt0) + quant);
       if (ratio > w.max_ratio) w.max_ratio = ratio;
       if (ratio > 1.0) jump = true;

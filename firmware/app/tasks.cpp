@@ -18,7 +18,10 @@ void read_exo(App& app) {
 }
 void read_puma(App& app) {
   app.rig.read_puma(app.sensors);
-  app.sensors.puma_read_ns = app.tick.wake_ns;
+  // The joints' sample time, the clock read right at the encoder read (the board says what that
+  // is: the sim's encoders show the arm's last step), not the tick's wake: the RT clock's jitter
+  // between the wake and the read would be a velocity change (fault 15) and a torque residual.
+  app.sensors.puma_read_ns = app.platform.puma_sample_ns(app.clock ? app.clock->now_ns() : app.tick.wake_ns);
   app.rig.read_ft(app.sensors);
   app.puma_fresh = true;
 }

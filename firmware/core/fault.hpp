@@ -111,7 +111,7 @@ inline constexpr FaultInfo kFaultTable[] = {
      251, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kHold, fault_detail::kReset},
     {Fault::kPumaResponse, "PUMA response",
      "PUMA glue, arm powered: a joint's velocity change between two reads (their measured times) over the abbreviated "
-     "model's bound 2 sum|M^-1| (tau_max + |g|) dt + 12 counts (jump: 4 ms); or the torque residual (a momentum observer "
+     "model's bound 2 sum|M^-1| (tau_max + |g|) dt + 4 counts (jump: 4 ms); or the torque residual (a momentum observer "
      "on the abbreviated model, K_O 20/s, the F/T's hand wrench through J^T, F/T valid) over 50, 35, 15, 3, 3, 1.5 N m on "
      "joints 1-6 (a torque error 1.5x that: 60 ms; a frozen encoder on a driven joint: 171 ms)",
      200, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kBrake, fault_detail::kReset},

@@ -275,7 +275,7 @@ std::function<void(Rig&, std::uint32_t)> puma_slip(unsigned j) {
     const cp::Vec6 tau = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data()) + cp::abbrev_gravity(q).cwiseAbs();
     const double qdd_max = 2.0 * (cp::abbrev_mass_matrix(q).inverse().cwiseAbs() * tau)[j];
     const double rpc = std::fabs(rig::kPumaRadPerCount[j]);
-    const double dv_bound = qdd_max * 3e-3 + 12.0 * rpc * (2.0 / 3e-3);
+    const double dv_bound = qdd_max * 3e-3 + kPumaResponseCounts * rpc * (2.0 / 3e-3);
     const auto counts = static_cast<std::int32_t>(std::ceil(2.0 * dv_bound * 3e-3 / rpc));
     plant_fault(spec(sim::InjectedFault::kEncoderGlitch, sim::Card::kTrc, j, counts))(r, 0);
   };

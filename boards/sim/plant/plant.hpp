@@ -142,6 +142,8 @@ class Plant {
   void reset(std::uint64_t seed);
   void step();  // one step of p.step_s with the inputs held
   double time_s() const { return t_s_; }
+  // Plant steps since the arm's last step: the arm's state (what the encoders show) is that old.
+  unsigned steps_since_arm_step() const { return arm_sub_; }
 
   // ---- inputs (written by the DAC emulators; held between writes)
   void set_ao_volts(unsigned channel, double v);
