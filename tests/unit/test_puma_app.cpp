@@ -422,3 +422,47 @@ TEST(PumaApp, ResponseWatchTripsOnAnEncoderJumpAndNotOnALateRead) {
   EXPECT_EQ(run(30, 0.0, 64, false).first, Fault::kCount) << "unpowered: not watched";
   EXPECT_EQ(exo::fault_info(Fault::kPumaResponse).puma, exo::PumaStop::kBrake);
 }
+
+// The torque residual (a momentum observer on the abbreviated model, puma.hpp) of an arm at rest
+// whose DAC holds the gravity torque it was last written: 0 while the command is that torque; a
+// command 1.5x the threshold off it on one joint (the DAC ignoring its writes) latches "PUMA
+// response" when the first-order filter (K_O) passes the threshold, the reading n with
+// 1 - exp(-K_O n dt) > 1 / 1.5, n = ceil(ln 3 / (K_O dt)) = 19 readings at dt = 3 ms; never
+// unarmed or without a valid F/T reading; a 31 ms late read at rest is no residual.
+TEST(PumaApp, TorqueResidualOfAnIgnoredTorqueCommand) {
+  const Vec6 q = home();
+  const Vec6 g = puma::abbrev_gravity(q);
+  auto run = [&](unsigned joint, double off_nm, bool armed, bool ft_valid, double late_at_s) {
+    exo::app::PumaResidualWatch w;
+    Supervisor sup;
+    sup.init_done();
+    std::uint64_t ns = 1'000'000;
+    const std::array<double, 6> ft{};
+    double t = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      const double dt = (late_at_s > 0 && std::fabs(t - late_at_s) < 1e-9) ? 0.031 : 0.003;
+      t += dt;
+      ns += static_cast<std::uint64_t>(dt * 1e9 + 0.5);
+      Vec6 tau = g;
+      if (k >= 10) tau[joint] += off_nm;  // from the 11th reading the command departs
+      exo::app::watch_puma_residual(w, q, ns, tau, ft, ft_valid, puma::Mat3::Identity(), armed, sup);
+      if (sup.safe_stop()) return std::pair{sup.first_cause(), k - 10};
+    }
+    return std::pair{sup.first_cause(), -1};
+  };
+  EXPECT_EQ(run(1, 0.0, true, true, 0.0).first, Fault::kCount) << "the command the arm gets: no residual";
+  EXPECT_EQ(run(1, 0.0, true, true, 0.03).first, Fault::kCount) << "a 31 ms late read at rest";
+  const double dt = 0.003;
+  const int n = static_cast<int>(std::ceil(std::log(3.0) / (exo::app::kPumaResidualGainPerS * dt)));
+  EXPECT_EQ(n, 19);
+  for (unsigned j = 0; j < 6; ++j) {
+    // The command written at reading k acts from reading k + 1 on (tau_written: the previous one's).
+    const auto [cause, k] = run(j, 1.5 * exo::app::kPumaResidualNm[j], true, true, 0.0);
+    EXPECT_EQ(cause, Fault::kPumaResponse) << j;
+    EXPECT_GE(k, n - 1) << j;
+    EXPECT_LE(k, n + 1) << j;
+    EXPECT_EQ(run(j, 0.9 * exo::app::kPumaResidualNm[j], true, true, 0.0).first, Fault::kCount) << j << ": under it";
+  }
+  EXPECT_EQ(run(2, 30.0, false, true, 0.0).first, Fault::kCount) << "unpowered: not watched";
+  EXPECT_EQ(run(2, 30.0, true, false, 0.0).first, Fault::kCount) << "the hand's wrench unknown: not watched";
+}

@@ -207,6 +207,13 @@ TEST(SimPlatform, PlantStepsAtTenKilohertzInLockstepAndHoldsTheDacs) {
   EXPECT_EQ(r.plat->plant_steps(), 10u);
   r.plat->on_tick(1'250'000);  // real time, off the grid: steps whole 100 us, keeps the rest
   EXPECT_EQ(r.plat->plant_steps(), 12u);
+  // The PUMA's encoders show the arm's state of its last 1 ms step (PlantParams::arm_step_s):
+  // that step's time is the joints' sample time, whatever the clock said at the read.
+  EXPECT_EQ(r.plat->puma_sample_ns(1'250'000), 1'000'000u);
+  r.plat->on_tick(2'950'000);
+  EXPECT_EQ(r.plat->puma_sample_ns(2'950'123), 2'000'000u);
+  r.plat->on_tick(3'000'000);
+  EXPECT_EQ(r.plat->puma_sample_ns(3'000'000), 3'000'000u) << "on the 1 ms grid (lockstep): the wake itself";
   r.close();
 }
 
