@@ -329,6 +329,39 @@ MatrixCase puma_encoder_frozen(unsigned j) {
   return {names[j], Fault::kPumaResponse, kFrozenBudgetMs, true, puma_drive_on(d, {}),
           [d](SensorFrame& s) { s.puma_q_rad[d->joint] = d->frozen_rad; }, puma_drive(d), {}, false, j != 0};
 }
+// The residual's thresholds against every shipped scenario that injects no fault and needs no
+// image option (in process, each for its duration, up to a latch its [expect] names): the largest
+// |r| per joint stays under half its threshold, and no run latches "PUMA response" (docs/safety.md
+// has the figures; the image prints the same peaks at exit).
+TEST(FaultTable, NoNominalScenarioNearsThePumaResidualThresholds) {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator("scenarios")) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() != ".toml" || name.rfind("fault_", 0) == 0) continue;
+    std::FILE* f = std::fopen(e.path().string().c_str(), "r");
+    ASSERT_NE(f, nullptr);
+    std::string text(1 << 16, '\0');
+    text.resize(std::fread(text.data(), 1, text.size(), f));
+    std::fclose(f);
+    if (text.find("image_args") == std::string::npos) files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  EXPECT_GE(files.size(), 20u);
+  control::puma::Vec6 peak = control::puma::Vec6::Zero();
+  for (const std::string& f : files) {
+    Rig r(f.c_str());
+    ASSERT_TRUE(r.ok) << f;
+    const auto n = static_cast<std::uint32_t>(r.a->platform.default_duration_s() * 1000.0);
+    for (std::uint32_t i = 0; i < n && !r.a->supervisor.safe_stop(); ++i) r.tick();
+    EXPECT_FALSE(r.a->supervisor.faults().has(Fault::kPumaResponse)) << f;
+    for (unsigned j = 0; j < 6; ++j) {
+      EXPECT_LT(r.a->puma.residual.peak_nm[j], 0.5 * kPumaResidualNm[j]) << f << ", joint " << j + 1;
+      peak[j] = std::max(peak[j], r.a->puma.residual.peak_nm[j]);
+    }
+  }
+  std::printf("largest torque residual per joint: %.2f %.2f %.2f %.2f %.2f %.2f N m\n", peak[0], peak[1], peak[2],
+              peak[3], peak[4], peak[5]);
+}
 // ---- end of the PUMA torque residual cells ----
 
 std::function<void(Rig&, std::uint32_t)> overruns(std::uint64_t late_ns) {
