@@ -316,10 +316,12 @@ MatrixCase puma_dac_ignored(unsigned j) {
 }
 // PUMA encoder j frozen (reads its onset value) while the joint is driven by 1.5x the threshold.
 // Not driven (the arm at rest, nothing commanded to move it) a frozen encoder reads what the joint
-// does and no detector can tell: no cell. In ACTIVE (the admittance and the computed torque react
-// to what the other encoders and the F/T see; not analysed further) it is slower, measured:
-// encoders 1 and 2 latch in 160-171 ms (kFrozenBudgetMs); encoder 0's residual peaks at 37 N m of
-// its 50 in 1 s and never latches: no ACTIVE cell for it (docs/safety.md).
+// does and no detector can tell: no cell. In ACTIVE the controller takes the drive back: the arm
+// turns into the hand, the admittance follows the hand's reaction (the F/T) and the computed
+// torque, seeing no motion on the frozen joint, drives against it (joint 0: its own output from 0
+// to its -97.6 N m limit in ~105 ms, the written torque from +75 to -22.6 N m, the arm at rest
+// against the hand). Measured: encoders 1 and 2 latch in 160-171 ms (kFrozenBudgetMs); encoder 0's
+// residual peaks at 37 N m of its 50 (~45 ms in) and never latches: no ACTIVE cell for it.
 constexpr std::uint32_t kFrozenBudgetMs = 200;
 MatrixCase puma_encoder_frozen(unsigned j) {
   auto d = std::make_shared<PumaDrive>();
