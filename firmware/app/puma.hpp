@@ -83,7 +83,7 @@ PumaMode puma_next_mode(PumaMode current, const PumaModeInputs& in);
 // of its last 1 ms step) made false velocity changes, and 4 latched integ_puma_link_lift in 5 of 6
 // runs. With the joints' sample time (board::Platform::puma_sample_ns), at 4: puma_lift on the RT
 // clock peaks at 0.22-0.37 of the bound in 10 runs at a load average of 4-8 on 2 cores, and
-// integ_puma_link_lift passed 4 of 4 (one in a make test at a load average of 8-10).
+// integ_puma_link_lift passed 7 of 7 (one in a make test at a load average of 8-10).
 inline constexpr double kPumaResponseCounts = 4.0;
 struct PumaResponseWatch {
   control::puma::Vec6 q1 = control::puma::Vec6::Zero(), q2 = control::puma::Vec6::Zero();
