@@ -90,8 +90,10 @@ void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<doubl
     const double ext_nm = j == 0 ? -coil_n * rig::kExoCoilRadiusM : 0.0;
     o.integral += (motor_nm - lim_.exo_viscous_nms[j] * w - g[j] + ext_nm + o.r) * dt_s;
     o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);
-    if (tracking) exo_max_.model = std::fmax(exo_max_.model, std::fabs(o.r) / lim_.exo_model_nm);
-    if (tracking && std::fabs(o.r) > lim_.exo_model_nm) {
+    const bool field_edge = j == 0 && (s.psd_saturated[0] || std::fabs(s.psd_err_m[0]) > lim_.exo_model_field_m);
+    const double bound = lim_.exo_model_nm + (field_edge ? std::fabs(ext_nm) : 0.0);
+    if (tracking) exo_max_.model = std::fmax(exo_max_.model, std::fabs(o.r) / bound);
+    if (tracking && std::fabs(o.r) > bound) {
       exo_max_.model_streak = std::max(exo_max_.model_streak, ++o.streak);
       if (o.streak >= lim_.exo_model_streak) sup.report(Fault::kExoResponse);
     } else {

@@ -159,6 +159,11 @@ struct SafetyLimits {
   double exo_model_nm = 0.05;
   std::uint32_t exo_model_streak = 20;
   double exo_model_stop_margin_rad = 0.02;
+  // The coil's reaction is the monitored current times rig::kCoilNPerA only while the coil sits in
+  // the magnet's uniform field: 3 mm of PSD error either side [A] (the sim's field_halfwidth_m);
+  // beyond it the force falls off, unknown to the firmware, so the proximal joint's residual is
+  // allowed that reaction on top of exo_model_nm.
+  double exo_model_field_m = 3e-3;
   // A PSD reading that repeats bit for bit psd_stuck_streak READY/ACTIVE ticks in a row (in range)
   // is a stuck ADC channel or amplifier: the PSD's noise (2 mV rms [A], 0.4 LSB of the 12-bit
   // +-10 V input) and the finger's tremor change the code nearly every tick. Latches "PSD out of

@@ -15,7 +15,13 @@ the wall's law at the logged finger state, the coil's current follows its comman
 100 Hz telemetry log (the finger rests 2 mm deep in a 1000 N/m wall: 2 N; unflooded runs on this loaded machine
 peak at 2-6 N when the image is stalled for up to 100 ms by other processes and the plant runs
 on), short of the coil's 9.4 N clamp the harm guarded against drove it to; an unstable loop also
-latches PSD out of range or the passivity guard, which the ACTIVE check catches."""
+latches PSD out of range or the passivity guard, which the ACTIVE check catches. So does a long
+scheduling stall of the image (this machine's load; the image runs with --stall-ms 1000, where
+the rig's 5 ms bound would latch "controller stall" first): the plant runs on with the outputs
+held, the finger drifts off the stalled yoke (the held coil force is one tick's, its damping term
+included) and the wall pushes it back when the image resumes; in process, 100 ms stalls leave the
+PSD 3.6 mm off (its range 5.7 mm) and repeated 20-100 ms stalls latch PSD out of range. Each run
+prints its latest tick, to tell such a run from a flood's harm."""
 import csv, json, os, random, subprocess, sys, tempfile, threading, time
 
 sys.path.insert(0, os.path.join(os.environ["EXO_ROOT"], "tests", "support"))
@@ -101,6 +107,7 @@ def run(kind):
     fa = max((abs(float(r["force_act_n"])) for r in rows), default=0.0)
     fc = max((abs(float(r["force_cmd_n"])) for r in rows), default=0.0)
     return dict(ok=ok, sent=sent, st=st, ticks=s.get("ticks_run", 0), missed=s.get("missed_ticks", -1), fa=fa, fc=fc,
+                late_ms=s.get("max_late_us", 0.0) / 1000.0,
                 **over_scene(rows))
 
 
@@ -130,8 +137,9 @@ def over_scene(rows):
 
 def baseline(when):
     b = run("none")
-    print("without a flood (%s): %d ticks, %d missed, max |force| act %.3f N cmd %.3f N; off the wall's law %.1e N, "
-          "coil over the commands %.3f N" % (when, b["ticks"], b["missed"], b["fa"], b["fc"], b["law_dev"], b["act_over"]))
+    print("without a flood (%s): %d ticks, %d missed, the latest tick %.1f ms late, max |force| act %.3f N cmd %.3f N; "
+          "off the wall's law %.1e N, coil over the commands %.3f N"
+          % (when, b["ticks"], b["missed"], b["late_ms"], b["fa"], b["fc"], b["law_dev"], b["act_over"]))
     check("the unflooded run (%s): scene pushed, ACTIVE, a force rendered (below 8 N), ticks counted" % when,
           b["ok"] and b["st"].get("state") == "ACTIVE" and 0.5 < b["fc"] < 8.0 and b["fa"] < 8.0 and b["ticks"] > 0
           and b["missed"] >= 0 and b["law_dev"] < 1e-6, b["st"])
@@ -144,8 +152,8 @@ after = baseline("after")
 base = dict(base, missed=max(base["missed"], after["missed"]), f=max(base["fc"], after["fc"], base["fa"], after["fa"]))
 for kind, r in results.items():
     allow = max(100, int(0.05 * base["ticks"]))
-    print("%-16s %6d lines: %d ticks, %d missed (allowance %d over %d), max |force| act %.3f cmd %.3f N, link: %s"
-          % (kind, r["sent"], r["ticks"], r["missed"], allow, base["missed"], r["fa"], r["fc"],
+    print("%-16s %6d lines: %d ticks, %d missed (allowance %d over %d), the latest tick %.1f ms late, max |force| act %.3f cmd %.3f N, link: %s"
+          % (kind, r["sent"], r["ticks"], r["missed"], allow, base["missed"], r["late_ms"], r["fa"], r["fc"],
              {k: r["st"].get("counters", {}).get(k) for k in ("malformed_lines", "unknown_ids", "bad_lengths", "budget_exhausted", "time_budget_exhausted", "sdo_aborts", "answers_suppressed")}))
     want = 0.8 * RATE * SECONDS if kind != "over-long lines" else 0.2 * RATE * SECONDS
     check("%s: flooded at up to %d lines/s (%d sent)" % (kind, RATE, r["sent"]), r["sent"] >= want)
