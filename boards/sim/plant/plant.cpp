@@ -162,12 +162,16 @@ void Plant::update_faults() {
   }
   if (a.has(InjectedFault::kFtStuck) && !active.has(InjectedFault::kFtStuck)) ft_frozen_ = ft_reading_live();
   // A freeze keeps the value the sensor showed when it began (glitches in force then included).
-  for (unsigned ch = 0; ch < 2; ++ch)
-    if (((a.exo_frozen_mask & ~active.exo_frozen_mask) >> ch) & 1u) exo_frozen_edges_[ch] = exo_encoder_edges(ch);
-  for (unsigned j = 0; j < 6; ++j)
-    if (((a.puma_frozen_mask & ~active.puma_frozen_mask) >> j) & 1u) puma_frozen_counts_[j] = puma_encoder_counts(j);
-  for (unsigned ch = 0; ch < mio_stuck_v_.size(); ++ch)
-    if (((a.mio_stuck_mask & ~active.mio_stuck_mask) >> ch) & 1u) mio_stuck_v_[ch] = mio_live_volts(ch);
+  // (Each loop only when something begins now: this runs every plant step.)
+  if (const std::uint32_t begins = a.exo_frozen_mask & ~active.exo_frozen_mask; begins != 0)
+    for (unsigned ch = 0; ch < 2; ++ch)
+      if ((begins >> ch) & 1u) exo_frozen_edges_[ch] = exo_encoder_edges(ch);
+  if (const std::uint32_t begins = a.puma_frozen_mask & ~active.puma_frozen_mask; begins != 0)
+    for (unsigned j = 0; j < 6; ++j)
+      if ((begins >> j) & 1u) puma_frozen_counts_[j] = puma_encoder_counts(j);
+  if (const std::uint32_t begins = a.mio_stuck_mask & ~active.mio_stuck_mask; begins != 0)
+    for (unsigned ch = 0; ch < mio_stuck_v_.size(); ++ch)
+      if ((begins >> ch) & 1u) mio_stuck_v_[ch] = mio_live_volts(ch);
   active = a;
   injected_ever |= a.bits;
   for (unsigned i = 0; i < 2; ++i) {
