@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fcntl.h>
+#include <random>
 #include <filesystem>
 #include <linux/can.h>
 #include <sys/socket.h>
@@ -28,6 +30,7 @@
 #include "firmware/control/puma_control.hpp"
 #include "firmware/exec/virtual_clock.hpp"
 #include "firmware/link/emcy_reporter.hpp"
+#include "firmware/link/slcan_stream.hpp"
 #include "firmware/link/socketcan.hpp"
 #include "firmware/rig/rig.hpp"
 #include "tests/support/generated_doc.hpp"
@@ -767,6 +770,134 @@ std::string card_matrix_md() {
   return t;
 }
 
+// ------------------------------------------------------------------ link floods: nothing latches
+// A flood of each input kind at 100x the nominal input (110 frames/s: 11 lines a tick) over SLCAN
+// (a stream socketpair in place of the pty) into the composed image for 0.5 s, in READY and in
+// ACTIVE, on the virtual clock: nothing may latch, and the outputs written every tick must be the
+// same bits as a twin run's whose line is open and silent (the link cannot reach the loop). The
+// real-time side (missed ticks against unflooded runs, unpinned) is integ_link_flood's.
+struct FloodKind {
+  const char* name;
+  std::string line;  // one line, CR included
+};
+const std::vector<FloodKind>& flood_kinds() {
+  static const std::vector<FloodKind> kinds = {
+      {"junk (20 random characters of the SLCAN alphabet)", ""},
+      {"over-long lines (300 characters)", std::string(300, 'A') + "\r"},
+      {"valid frames with unknown ids (RPDO2, 8 bytes)", "t301800000000000000000\r"},
+      {"bad lengths (RPDO1 with 5 bytes)", "t20150102030405\r"},
+      {"SDO requests (upload 0x1000)", "t60184000100000000000\r"},
+  };
+  return kinds;
+}
+
+struct SlcanPeer {
+  int peer = -1;
+  std::unique_ptr<link::SlcanStreamTransport> t =
+      std::make_unique<link::SlcanStreamTransport>(link::SlcanStreamTransport::Role::kDevice);
+  SlcanPeer() {
+    int sv[2];
+    if (::socketpair(AF_UNIX, SOCK_STREAM, 0, sv) != 0) return;
+    if (t->adopt(sv[0]) != Status::kOk) return;
+    peer = sv[1];
+    const int fl = ::fcntl(peer, F_GETFL);
+    (void)::fcntl(peer, F_SETFL, fl | O_NONBLOCK);
+    (void)::write(peer, "O\r", 2);
+  }
+  ~SlcanPeer() {
+    t->close();
+    if (peer >= 0) ::close(peer);
+  }
+  void drain() {
+    char b[4096];
+    while (::read(peer, b, sizeof b) > 0) {}
+  }
+};
+
+struct FloodResult {
+  const FloodKind* kind;
+  SupervisorState state;
+  std::uint32_t ticks = 0, lines = 0, differing_ticks = 0;
+  bool latched = false;
+  std::uint32_t counted = 0;  // what the transport read: frames, malformed and over-long lines
+};
+
+bool same_outputs(const ActuatorFrame& a, const ActuatorFrame& b) {
+  return std::memcmp(&a.coil_current_a, &b.coil_current_a, sizeof(double)) == 0 && a.exo_torque_nm == b.exo_torque_nm &&
+         a.puma_torque_nm == b.puma_torque_nm && a.arm_power_enable == b.arm_power_enable;
+}
+
+FloodResult run_flood(const FloodKind& kind, SupervisorState st) {
+  FloodResult res{&kind, st};
+  Rig flooded(kScenario), twin(kScenario);
+  SlcanPeer fp, tp;
+  EXPECT_TRUE(flooded.ok && twin.ok && fp.peer >= 0 && tp.peer >= 0) << kind.name;
+  if (!(flooded.ok && twin.ok && fp.peer >= 0 && tp.peer >= 0)) return res;
+  link::LinkSpec spec;
+  spec.kind = link::LinkSpec::Kind::kPty;
+  flooded.a->link.attach(*fp.t, spec);
+  twin.a->link.attach(*tp.t, spec);
+  enter(flooded, st, 200);
+  enter(twin, st, 200);
+  std::mt19937 rng(1);
+  const char alphabet[] = "0123456789ABCDEFtTrRxyz ";
+  for (std::uint32_t n = 0; n < 500; ++n) {
+    std::string chunk;
+    for (int i = 0; i < 11; ++i) {
+      if (kind.line.empty()) {
+        for (int c = 0; c < 20; ++c) chunk += alphabet[rng() % (sizeof alphabet - 1)];
+        chunk += '\r';
+      } else {
+        chunk += kind.line;
+      }
+    }
+    const ssize_t w = ::write(fp.peer, chunk.data(), chunk.size());  // a full line is the writer's loss
+    if (w > 0) res.lines += 11u * static_cast<std::uint32_t>(w) / static_cast<std::uint32_t>(chunk.size());
+    flooded.tick();
+    twin.tick();
+    fp.drain();
+    tp.drain();
+    ++res.ticks;
+    if (!same_outputs(flooded.a->actuators, twin.a->actuators)) ++res.differing_ticks;
+  }
+  res.latched = flooded.a->supervisor.safe_stop() || flooded.a->supervisor.faults().any();
+  const link::TransportCounters& c = fp.t->counters();
+  res.counted = c.rx_frames + c.malformed_lines + c.overlong_lines;
+  return res;
+}
+
+const std::vector<FloodResult>& flood_results() {
+  static const std::vector<FloodResult> results = [] {
+    std::vector<FloodResult> v;
+    for (const FloodKind& k : flood_kinds())
+      for (SupervisorState st : {SupervisorState::kReady, SupervisorState::kActive}) v.push_back(run_flood(k, st));
+    return v;
+  }();
+  return results;
+}
+
+TEST(FaultMatrix, NoLinkFloodLatchesOrReachesTheOutputs) {
+  for (const FloodResult& r : flood_results()) {
+    const std::string where = std::string(r.kind->name) + " in " + to_string(r.state);
+    EXPECT_EQ(r.ticks, 500u) << where;
+    EXPECT_FALSE(r.latched) << where;
+    EXPECT_EQ(r.differing_ticks, 0u) << where << ": the outputs differ from the silent line's run";
+    EXPECT_GT(r.lines, 500u) << where << ": the flood got onto the line";
+    EXPECT_GT(r.counted, 0u) << where << ": the link saw it";
+  }
+  EXPECT_EQ(flood_results().size(), 10u);
+}
+
+std::string flood_matrix_md() {
+  std::string t =
+      "| flood, 11 lines a tick (100x) for 500 ms | state | latched | ticks whose outputs differ from the silent line's run |\n"
+      "|---|---|---|---|\n";
+  for (const FloodResult& r : flood_results())
+    t += std::string("| ") + r.kind->name + " | " + to_string(r.state) + " | " + (r.latched ? "yes (wrong)" : "nothing") + " | " +
+         std::to_string(r.differing_ticks) + " of " + std::to_string(r.ticks) + " |\n";
+  return t;
+}
+
 TEST(FaultTable, RowsAreCompleteAndCodesAreCiA301) {
   for (const FaultInfo& f : kFaultTable) {
     EXPECT_NE(std::string_view(f.name), "") << static_cast<int>(f.fault);
@@ -824,6 +955,7 @@ TEST(SafetyDoc, FaultTableIsFresh) {
   exo::test::check_generated_section("docs/safety.md", "fault-table", fault_table_md(), "safety-doc");
   exo::test::check_generated_section("docs/safety.md", "fault-matrix", fault_matrix_md(), "safety-doc");
   exo::test::check_generated_section("docs/safety.md", "card-matrix", card_matrix_md(), "safety-doc");
+  exo::test::check_generated_section("docs/safety.md", "flood-matrix", flood_matrix_md(), "safety-doc");
 }
 
 }  // namespace
