@@ -29,7 +29,8 @@ class PlantSignals final : public sim::CardSignals {
   std::int64_t enc_edges(unsigned ch) override { return plant_.exo_encoder_edges(ch); }
   std::int64_t puma_counts(unsigned j) override { return plant_.puma_encoder_counts(j); }
   void puma_counts_all(std::array<std::int64_t, 6>& counts) override { plant_.puma_encoder_counts_all(counts); }
-  double trc_adc_volts(unsigned) override { return 0.0; }  // nothing wired to the TRC004 ADC [A]
+  // Channels 0-5: the joints' pots (rig.hpp); 6, 7 wired to nothing [A].
+  double trc_adc_volts(unsigned ch) override { return ch < 6 ? plant_.puma_pot_volts(ch) : 0.0; }
   bool arm_power_switch() override { return arm_switch; }
   void ft_sample(std::array<std::int16_t, 6>& counts, std::uint16_t& saturation) override;
   bool ft_fault() override { return false; }

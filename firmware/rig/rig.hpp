@@ -168,6 +168,28 @@ inline constexpr unsigned kPumaPowerOffReads = 3;
 // (2047 / 84.80 counts per N m = 24.14 N m). The dissertation's Fig. 2-14 circle needs up to
 // 101 N m on joint 2 (docs/dynamics.md); half these figures saturated it.
 inline constexpr std::array<double, 6> kPumaTorqueLimitNm{97.6, 186.4, 89.4, 24.1, 20.1, 21.3};
+// Joint potentiometers (the PUMA 560 has one on every joint) on TRC004 ADC channels 0-5, joint j
+// on channel j [S ROBOT.C: its ADC read option is named POT, "Read a single ADC"]. Scale, offset
+// and linearity are not public [A]: each pot linear in its joint angle, the joint range spanning
+// kPumaPotLowV..kPumaPotHighV (inside the ADC's 0-20 V word, 4.88 mV per 12-bit step), noise
+// kPumaPotNoiseV rms per conversion. The glue averages kPumaPotConversions conversions per reading,
+// as ROBOT.C does.
+inline constexpr double kPumaPotLowV = 1.0;    // [A] at kPumaJointMinRad
+inline constexpr double kPumaPotHighV = 9.0;   // [A] at kPumaJointMaxRad
+inline constexpr double kPumaPotNoiseV = 0.01;  // [A] ~2 ADC steps rms per conversion
+inline constexpr unsigned kPumaPotConversions = 3;  // [S ROBOT.C averages 3]
+constexpr std::array<double, 6> pot_volts_per_rad() {
+  std::array<double, 6> k{};
+  for (std::size_t j = 0; j < 6; ++j) k[j] = (kPumaPotHighV - kPumaPotLowV) / (kPumaJointMaxRad[j] - kPumaJointMinRad[j]);
+  return k;
+}
+inline constexpr std::array<double, 6> kPumaPotVoltsPerRad = pot_volts_per_rad();  // [A]
+constexpr double pot_volts(std::size_t j, double q_rad) {
+  return kPumaPotLowV + (q_rad - kPumaJointMinRad[j]) * kPumaPotVoltsPerRad[j];
+}
+constexpr double pot_rad(std::size_t j, double volts) {
+  return kPumaJointMinRad[j] + (volts - kPumaPotLowV) / kPumaPotVoltsPerRad[j];
+}
 
 // ------------------------------------------------------------------ ATI Gamma F/T
 // Ranges and resolutions [D 5.1]: 133 N (x, y), 266 N (z), 11.3 N m; 0.11 N, 0.22 N, 0.0006 N m.

@@ -7,6 +7,8 @@
 #include <vector>
 
 #if __has_include("emu/cards.hpp")
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -214,6 +216,49 @@ TEST(SimPlatform, PlantStepsAtTenKilohertzInLockstepAndHoldsTheDacs) {
   EXPECT_EQ(r.plat->puma_sample_ns(2'950'123), 2'000'000u);
   r.plat->on_tick(3'000'000);
   EXPECT_EQ(r.plat->puma_sample_ns(3'000'000), 3'000'000u) << "on the 1 ms grid (lockstep): the wake itself";
+  r.close();
+}
+
+// The TRC004's ADC channels 0-5 read the joints' pots (rig.hpp's line from the arm's true angle,
+// kPumaPotNoiseV rms, the 12-bit word): the mean of 200 conversions within 3 standard errors plus
+// half a step of the line, their spread within 30 % of the noise. A frozen encoder (the plant's
+// encoder_frozen on the card) leaves its pot reading the joint: turned 0.1 rad, the count stays,
+// the pot follows.
+TEST(SimPlatform, TrcAdcReadsEachJointsPotAndAFrozenEncoderLeavesItAlone) {
+  SimRun r;
+  ASSERT_TRUE(r.open("scenarios/wall_push.toml", "pots.csv"));
+  exo::sim::Plant& p = r.plat->plant();
+  const double lsb = 16 * exo::drivers::trc004::kAdcVoltsPerLsb16;
+  auto mean_sd = [&](unsigned j, double& sd) {
+    double s1 = 0.0, s2 = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      const auto w = r.fw->trc_.read_adc(j);
+      EXPECT_TRUE(w.ok());
+      const double v = exo::drivers::trc004::Trc004::adc_volts(w.value);
+      s1 += v;
+      s2 += v * v;
+    }
+    sd = std::sqrt(std::max(0.0, s2 / 200 - (s1 / 200) * (s1 / 200)));
+    return s1 / 200;
+  };
+  for (unsigned j = 0; j < 6; ++j) {
+    double sd = 0.0;
+    const double m = mean_sd(j, sd);
+    EXPECT_NEAR(m, exo::rig::pot_volts(j, p.puma.s.q_rad[j]), 3 * exo::rig::kPumaPotNoiseV / std::sqrt(200.0) + lsb / 2) << j;
+    EXPECT_NEAR(sd, std::hypot(exo::rig::kPumaPotNoiseV, lsb / std::sqrt(12.0)), 0.3 * exo::rig::kPumaPotNoiseV) << j;
+  }
+  exo::sim::FaultSpec f{};
+  f.kind = InjectedFault::kEncoderFrozen;
+  f.card = exo::sim::Card::kTrc;
+  f.channel = 0;
+  f.t_s = p.time_s();
+  p.faults[p.fault_count++] = f;
+  r.plat->on_tick(1'000'000);
+  const std::int64_t frozen = p.puma_encoder_counts(0);
+  p.puma.s.q_rad[0] += 0.1;
+  EXPECT_EQ(p.puma_encoder_counts(0), frozen);
+  double sd = 0.0;
+  EXPECT_NEAR(mean_sd(0, sd), exo::rig::pot_volts(0, p.puma.s.q_rad[0]), 3 * exo::rig::kPumaPotNoiseV / std::sqrt(200.0) + lsb / 2);
   r.close();
 }
 

@@ -95,6 +95,7 @@ double Plant::finger_axis_m() const { return dot(axis_w_, sub(finger_world_m(), 
 void Plant::reset(std::uint64_t seed) {
   rng.reseed(seed);
   tremor_rng.reseed(seed ^ 0x5DEECE66Dull);
+  pot_rng.reseed(seed ^ 0x9E3779B97F4A7C15ull);
   tremor_n_ = 0.0;
   t_s_ = 0.0;
   steps_ = 0;
@@ -330,6 +331,11 @@ std::int64_t Plant::exo_encoder_edges(unsigned ch) const {
   const double motor_rad = (exo.s.theta_rad[ch] - rig::kExoHomeRad[ch]) * exo.p.gear_ratio[ch];
   return round_i64(rig::kExoEncoderSign[ch] * motor_rad / kTwoPi * rig::kExoEncoderCountsPerMotorRev) +
          active.exo_glitch_edges[ch];
+}
+
+double Plant::puma_pot_volts(unsigned j) {
+  if (j >= 6) return 0.0;
+  return rig::pot_volts(j, puma.s.q_rad[j]) + rig::kPumaPotNoiseV * pot_rng.normal();
 }
 
 std::int64_t Plant::puma_encoder_counts(unsigned j) const {

@@ -128,6 +128,7 @@ class Plant {
   HandParams hand{};
   Rng rng{1};         // sensor noise (PSDs, monitor, F/T)
   Rng tremor_rng{2};  // the hand's tremor: its own stream, so sensor reads do not change it
+  Rng pot_rng{3};     // the PUMA pots' noise: its own stream, so pot reads change no other noise
 
   IntentScript<1> finger_intent{};
   IntentScript<1> distal_intent{};
@@ -156,6 +157,9 @@ class Plant {
   std::int64_t exo_encoder_edges(unsigned ch) const;   // x4 edges since home, glitches included
   std::int64_t puma_encoder_counts(unsigned j) const;  // raw TRC004 count (before 16-bit wrap)
   void puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const;  // the six at once
+  // Joint j's potentiometer (TRC004 ADC channel j) for one conversion: the arm's true angle of its
+  // last step through rig.hpp's pot line, plus kPumaPotNoiseV rms. A frozen encoder leaves it alone.
+  double puma_pot_volts(unsigned j);
   std::array<double, 6> ft_reading();                  // what the F/T sensor measures (N, N m, sensor frame)
 
   // ---- truth, for the plant log and the tests
