@@ -45,6 +45,7 @@ void collect_app_counters(const App& app, AppCounterValues& out) {
   set(C::kPumaLimitFaults, app.puma.limit_faults);
   set(C::kPumaSaturations, app.puma.saturations);
   set(C::kPumaPowerOffReads, app.puma.power_off_reads);
+  set(C::kPumaPotMismatches, app.puma.pot.mismatches);
 }
 
 void print_app_counters(const App& app, std::FILE* out) {

@@ -139,6 +139,34 @@ bool watch_puma_residual(PumaResidualWatch& w, const control::puma::Vec6& q, std
                          const control::puma::Vec6& tau_written, const std::array<double, 6>& ft, bool ft_valid,
                          const control::puma::Mat3& R_6s, bool armed, Supervisor& sup);
 
+// PUMA encoder against its joint's potentiometer (also fault 15, "PUMA response"): the redundant
+// position sensing real arms use (the dVRK checks |pot - encoder| with a distance and a latency). A
+// frozen, slipped or miscounted encoder on a joint nothing drives is invisible to the model-based
+// checks above; its pot still reads where the joint is. Each PUMA read converts one joint's pot
+// (round-robin: each joint every 6 reads, 18 ms; RigIo::read_puma), and the glue compares it with
+// the encoder's angle of the same read through rig.hpp's pot line: over kPumaPotToleranceV on
+// kPumaPotReadings readings of that joint in a row, reported. The tolerance covers the pot's noise
+// (kPumaPotNoiseV per conversion, 3 averaged: 5.8 mV rms), the 12-bit step (4.9 mV) and the lag
+// between the encoder read and the conversions (<= 30 us of bus time at the rig's top joint speed
+// 4 rad/s: 0.3 mV), against the largest |pot - encoder| of every shipped nominal scenario in
+// lockstep (docs/safety.md), with margin. Watched while the arm is powered and was asked to be; an
+// uncalibrated arm (its encoders preset to 0 at init) gives no pot readings. The streaks restart
+// after each clear and after each report. Detection: the reading that crosses the tolerance and
+// the next kPumaPotReadings - 1 of that joint, 36-54 ms after the disagreement passes it.
+inline constexpr double kPumaPotToleranceV = 0.06;
+inline constexpr unsigned kPumaPotReadings = 3;
+struct PumaPotWatch {
+  std::array<std::uint8_t, 6> over{};  // readings of each joint in a row over the tolerance
+  std::uint32_t clears_seen = 0;
+  std::array<double, 6> peak_v{};     // the largest |pot - encoder's pot volts| per joint seen
+  Counter mismatches{};               // readings over the tolerance (app counter puma_pot_mismatches)
+  Counter trips{};
+};
+// q: the encoders' joint angles; pot_joint, pot_v: this read's pot (SensorFrame::kNoPot: none).
+// True when it reported the fault now.
+bool watch_puma_pot(PumaPotWatch& w, const control::puma::Vec6& q, std::uint8_t pot_joint, double pot_v, bool armed,
+                    Supervisor& sup);
+
 struct PumaApp {
   control::puma::PumaLoop loop{};
   PumaMode mode = PumaMode::kStart;
@@ -157,6 +185,7 @@ struct PumaApp {
   Counter power_off_reads{};
   PumaResponseWatch response{};
   PumaResidualWatch residual{};
+  PumaPotWatch pot{};
 
   // The admittance without a scene mass (capped by the rig's tool speed limit). New parameters
   // apply at once; walls are measured from the engage position.

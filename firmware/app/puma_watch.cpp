@@ -119,4 +119,26 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   return true;
 }
 
+bool watch_puma_pot(PumaPotWatch& w, const cp::Vec6& q, std::uint8_t pot_joint, double pot_v, bool armed,
+                    Supervisor& sup) {
+  if (sup.clear_count() != w.clears_seen || !armed) {
+    w.clears_seen = sup.clear_count();
+    w.over = {};
+  }
+  if (!armed || pot_joint >= 6 || !std::isfinite(pot_v) || !q.allFinite()) return false;
+  const unsigned j = pot_joint;
+  const double d = std::fabs(pot_v - rig::pot_volts(j, q[j]));
+  if (d > w.peak_v[j]) w.peak_v[j] = d;
+  if (!(d > kPumaPotToleranceV)) {
+    w.over[j] = 0;
+    return false;
+  }
+  w.mismatches.inc();
+  if (++w.over[j] < kPumaPotReadings) return false;
+  w.over = {};  // reported once; the streaks restart
+  w.trips.inc();
+  sup.report(Fault::kPumaResponse /* encoder against pot */);
+  return true;
+}
+
 }  // namespace exo::app

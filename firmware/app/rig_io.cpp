@@ -122,6 +122,21 @@ void RigIo::read_puma(SensorFrame& s) {
   const auto status = trc.read_status();
   note_read(status.status, s);
   s.arm_power_on = status.ok() && (status.value & drivers::u16(drivers::trc004::StatusBit::kArmPowerOn)) != 0;
+  // The pot right after the encoders: the two are read ~10-30 us of bus time apart. An uncalibrated
+  // arm's encoders were preset to 0 at init: they and the pots differ by its pose, no comparison.
+  s.puma_pot_joint = SensorFrame::kNoPot;
+  if (!trc.calibrated_at_init()) return;
+  const unsigned j = pot_next_;
+  pot_next_ = (pot_next_ + 1) % 6;
+  double sum_v = 0.0;
+  for (unsigned c = 0; c < rig::kPumaPotConversions; ++c) {
+    const auto w = trc.read_adc(j);  // bounded: kAdcPolls status polls
+    note_read(w.status, s);
+    if (!w.ok()) return;
+    sum_v += drivers::trc004::Trc004::adc_volts(w.value);
+  }
+  s.puma_pot_joint = static_cast<std::uint8_t>(j);
+  s.puma_pot_v = sum_v / rig::kPumaPotConversions;
 }
 
 void RigIo::read_ft(SensorFrame& s) {

@@ -39,7 +39,10 @@ class RigIo {
   Status init(ports::PortIo& io, std::FILE* err);
 
   void read_exo(SensorFrame& s);   // 5312B encoders, AT-MIO-16 PSDs and coil monitor
-  void read_puma(SensorFrame& s);  // TRC004 encoders (unwrapped every call) and status
+  // TRC004 encoders (unwrapped every call), status, and one joint's pot (round-robin over the six,
+  // rig::kPumaPotConversions conversions averaged; the first failed conversion ends the reading:
+  // counted, s.puma_pot_joint = kNoPot).
+  void read_puma(SensorFrame& s);
   void read_ft(SensorFrame& s);    // ADAC 5532: six axes through the calibration matrix
   void write_exo(const ActuatorFrame& a);   // AT-AO-10: coil current and the two motors
   void write_puma(const ActuatorFrame& a);  // TRC004: six torques and arm power
@@ -76,6 +79,7 @@ class RigIo {
   static constexpr unsigned kFtFrozenReads = 20;
   std::array<std::int32_t, 6> ft_last_counts_{};
   unsigned ft_same_reads_ = 0;
+  unsigned pot_next_ = 0;  // the joint whose pot the next read_puma converts
   bool ready_ = false;
   bool arm_power_written_ = false;
   bool arm_power_state_ = false;

@@ -17,6 +17,11 @@ struct SensorFrame {
   // PUMA 560
   std::array<double, 6> puma_q_rad{};
   bool arm_power_on = false;
+  // One joint's potentiometer per PUMA read, round-robin (RigIo::read_puma): which joint
+  // (kNoPot: none this read, or its conversion failed) and the average of its conversions [V].
+  static constexpr std::uint8_t kNoPot = 0xFF;
+  std::uint8_t puma_pot_joint = kNoPot;
+  double puma_pot_v = 0.0;
   // Wrist force/torque sensor, sensor frame: Fx, Fy, Fz [N], Tx, Ty, Tz [N m]
   std::array<double, 6> ft{};
   bool ft_valid = false;

@@ -27,7 +27,8 @@ enum class Fault : std::uint8_t {
   kCoilCurrent = 13,   // the coil's current monitor does not follow the command (dead DAC, amplifier)
   kExoResponse = 14,   // an exoskeleton joint jumps, runs away, or does not follow its motor command
   kPumaResponse = 15,  // a PUMA joint's motion no torque within the limits can cause (encoder jump), or
-                       // that its written torque does not explain (the torque residual)
+                       // that its written torque does not explain (the torque residual), or an
+                       // encoder that disagrees with its joint's pot
   kCount = 16,
 };
 
@@ -113,7 +114,9 @@ inline constexpr FaultInfo kFaultTable[] = {
      "PUMA glue, arm powered: a joint's velocity change between two reads (their measured times) over the abbreviated "
      "model's bound 2 sum|M^-1| (tau_max + |g|) dt + 4 counts (jump: 4 ms); or the torque residual (a momentum observer "
      "on the abbreviated model, K_O 20/s, the F/T's hand wrench through J^T, F/T valid) over 50, 35, 15, 3, 3, 1.5 N m on "
-     "joints 1-6 (a torque error 1.5x that: 60 ms; a frozen encoder on a driven joint: 171 ms)",
+     "joints 1-6 (a torque error 1.5x that: 60 ms; a frozen encoder on a driven joint: 171 ms); or the encoder against "
+     "its joint's pot (TRC004 ADC, one joint per read round-robin, 3 conversions averaged) over 60 mV (26-70 mrad by "
+     "joint) on 3 readings of the joint in a row (36-54 ms once past it)",
      200, cia301::kFollowingError, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kBrake, fault_detail::kReset},
 };
 

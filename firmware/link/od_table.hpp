@@ -65,7 +65,7 @@ struct Entry {
 
 inline constexpr std::uint8_t kErrorHistoryLen = 8;
 inline constexpr std::uint8_t kLinkCounterCount = 23;  // = LinkCounter::kCount (static_assert in od_table.cpp)
-inline constexpr std::uint8_t kAppCounterCount = 25;   // = AppCounter::kCount
+inline constexpr std::uint8_t kAppCounterCount = 26;   // = AppCounter::kCount
 inline constexpr std::uint32_t kProfileNone = 0;       // 0x1000: no CiA device profile fits a haptic rig
 inline constexpr std::uint32_t kVendorId = 0;          // 0x1018:1: no CiA-assigned vendor ID [A]
 inline constexpr std::uint32_t kRevision = 0x00020000; // 0x1018:3: link protocol 2.0 (major << 16 | minor)

@@ -268,6 +268,7 @@ const char* to_string(AppCounter c) {
     case AppCounter::kPumaLimitFaults: return "puma_limit_faults";
     case AppCounter::kPumaSaturations: return "puma_saturations";
     case AppCounter::kPumaPowerOffReads: return "puma_power_off_reads";
+    case AppCounter::kPumaPotMismatches: return "puma_pot_mismatches";
     case AppCounter::kCount: break;
   }
   return "?";

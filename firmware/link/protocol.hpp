@@ -401,6 +401,7 @@ enum class AppCounter : std::uint8_t {
   kPumaLimitFaults,
   kPumaSaturations,     // control periods with a torque at its limit
   kPumaPowerOffReads,   // status reads with the arm's power off while commanded on
+  kPumaPotMismatches,   // PUMA pot readings over the encoder's angle by more than the tolerance
   kCount,
 };
 const char* to_string(AppCounter c);

@@ -72,7 +72,7 @@ try:
     check("the refusals are counted", st.get("scenes_refused", 0) >= 1 and st["counters"]["crc_errors"] == 1, p.stdout)
     app = st.get("app_counters", {})
     check("the application counters come with the status (%d of them)" % len(app),
-          len(app) == 25 and app.get("scenes_installed") == 1 and app.get("scenes_refused", 0) >= 1
+          len(app) == 26 and app.get("scenes_installed") == 1 and app.get("scenes_refused", 0) >= 1
           and app.get("surface_updates", 0) > 0, p.stdout)
 
     # hapticctl sdo on any object, names and sizes from the object table.

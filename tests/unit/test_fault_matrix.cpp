@@ -321,18 +321,71 @@ MatrixCase puma_dac_ignored(unsigned j) {
 // Not driven (the arm at rest, nothing commanded to move it) a frozen encoder reads what the joint
 // does and no detector can tell: no cell. In ACTIVE the controller takes the drive back: the arm
 // turns into the hand, the admittance follows the hand's reaction (the F/T) and the computed
-// torque, seeing no motion on the frozen joint, drives against it (joint 0: its own output from 0
-// to its -97.6 N m limit in ~105 ms, the written torque from +75 to -22.6 N m, the arm at rest
-// against the hand). Measured: encoders 1 and 2 latch in 160-171 ms (kFrozenBudgetMs); encoder 0's
-// residual peaks at 37 N m of its 50 (~45 ms in) and never latches: no ACTIVE cell for it.
+// torque, seeing no motion on the frozen joint, drives against it. Encoder 0 so (the drive alone)
+// came to rest 23 mrad (33 mV of its pot) from the frozen reading, the residual at 37 of its 50 N m:
+// caught by neither the residual nor the pot check (60 mV). So its cell also has the hand walk the
+// grip 50 mm about the base axis in 0.1 s from the onset (back again in the second round); the
+// residual then latches (the hand's push on a joint the controller cannot see move) before the
+// joint has turned past the pot's tolerance. Encoders 1 and 2 latch in 160-171 ms (kFrozenBudgetMs).
 constexpr std::uint32_t kFrozenBudgetMs = 200;
+std::function<void(Rig&, std::uint32_t)> hand_walks_about_the_base() {
+  return [](Rig& r, std::uint32_t n) {
+    if (n != 0) return;
+    sim::Plant& p = plant(r);
+    const control::puma::Vec3 tool = r.a->puma.tool_pos_m;
+    const double rho = std::hypot(tool.x(), tool.y());
+    const double t = p.time_s();
+    const auto h0 = p.hand_intent.value(t);
+    const bool back = std::hypot(h0[0], h0[1]) > 0.025;
+    const double ux = rho > 0.05 ? -tool.y() / rho : 0.0, uy = rho > 0.05 ? tool.x() / rho : 1.0;
+    p.hand_intent.clear();
+    (void)p.hand_intent.add({t, h0, false});
+    (void)p.hand_intent.add({t + 0.1, back ? std::array<double, 3>{0.0, 0.0, h0[2]}
+                                           : std::array<double, 3>{h0[0] + 0.05 * ux, h0[1] + 0.05 * uy, h0[2]},
+                             false});
+  };
+}
 MatrixCase puma_encoder_frozen(unsigned j) {
   auto d = std::make_shared<PumaDrive>();
   d->joint = j;
-  static char names[6][80];
-  std::snprintf(names[j], sizeof names[j], "PUMA encoder %u frozen, the joint driven 1.5x the residual threshold", j);
-  return {names[j], Fault::kPumaResponse, kFrozenBudgetMs, true, puma_drive_on(d, {}),
-          [d](SensorFrame& s) { s.puma_q_rad[d->joint] = d->frozen_rad; }, puma_drive(d), {}, false, j != 0};
+  static char names[6][128];
+  if (j == 0)
+    std::snprintf(names[j], sizeof names[j], "PUMA encoder %u frozen, the joint driven 1.5x the residual threshold, the hand 50 mm about the base", j);
+  else
+    std::snprintf(names[j], sizeof names[j], "PUMA encoder %u frozen, the joint driven 1.5x the residual threshold", j);
+  return {names[j], Fault::kPumaResponse, kFrozenBudgetMs, true, puma_drive_on(d, j == 0 ? hand_walks_about_the_base() : nullptr),
+          [d](SensorFrame& s) { s.puma_q_rad[d->joint] = d->frozen_rad; }, puma_drive(d)};
+}
+// ---- PUMA encoder against its pot (fault 15's pot check, puma_watch.cpp) ----
+// The card's counter for joint j frozen (the plant's encoder_frozen: its pot still reads the
+// joint) while the joint is turned 0.1 rad in 0.1 s from the onset by an outside hand (the test
+// sets the arm's angle, back again in the second round), nothing commanded: the encoder shows no
+// motion and the controller's torques stay what they were, so no model-based check sees it. The
+// pot's reading passes the tolerance (kPumaPotToleranceV over its volts per radian, 26-70 mrad by
+// joint) 26-70 ms in; then kPumaPotReadings readings of the joint, each 18 ms apart. Measured: in
+// READY every joint by its pot (63-120 ms); in ACTIVE joints 3-5 by the pot (63-120 ms), joints 0-2
+// by the torque residual first (62-81 ms: the grip leaves the hand, the F/T sees its spring and the
+// admittance drives a joint whose encoder shows no motion). Without the pot check (no-pot-check)
+// the READY cells and the ACTIVE wrist cells never latch.
+std::function<void(Rig&, std::uint32_t)> puma_turned_by_hand(unsigned j) {
+  auto q0 = std::make_shared<double>(0.0);
+  auto sign = std::make_shared<double>(1.0);
+  return [j, q0, sign](Rig& r, std::uint32_t n) {
+    sim::Plant& p = plant(r);
+    if (n == 0) {
+      plant_fault(spec(sim::InjectedFault::kEncoderFrozen, sim::Card::kTrc, j))(r, 0);
+      *q0 = p.puma.s.q_rad[j];
+      *sign = *q0 + 0.1 < rig::kPumaJointMaxRad[j] - 0.2 ? 1.0 : -1.0;
+    }
+    // From the tick after the onset: the counter freezes at the joint's onset angle.
+    p.puma.s.q_rad[j] = *q0 + *sign * 0.1 * std::min(1.0, n / 100.0);
+    p.puma.s.qd_radps[j] = 0.0;
+  };
+}
+MatrixCase puma_pot_disagrees(unsigned j) {
+  static char names[6][112];
+  std::snprintf(names[j], sizeof names[j], "PUMA encoder %u frozen (its counter), the joint turned 0.1 rad by hand", j);
+  return {names[j], Fault::kPumaResponse, kFrozenBudgetMs, true, puma_turned_by_hand(j)};
 }
 // The residual's thresholds against every shipped scenario that injects no fault and needs no
 // image option (in process, each for its duration, up to a latch its [expect] names): the largest
@@ -352,7 +405,7 @@ TEST(FaultTable, NoNominalScenarioNearsThePumaResidualThresholds) {
   }
   std::sort(files.begin(), files.end());
   EXPECT_GE(files.size(), 20u);
-  control::puma::Vec6 peak = control::puma::Vec6::Zero();
+  control::puma::Vec6 peak = control::puma::Vec6::Zero(), pot_peak = control::puma::Vec6::Zero();
   for (const std::string& f : files) {
     Rig r(f.c_str());
     ASSERT_TRUE(r.ok) << f;
@@ -362,8 +415,14 @@ TEST(FaultTable, NoNominalScenarioNearsThePumaResidualThresholds) {
     for (unsigned j = 0; j < 6; ++j) {
       EXPECT_LT(r.a->puma.residual.peak_nm[j], 0.5 * kPumaResidualNm[j]) << f << ", joint " << j + 1;
       peak[j] = std::max(peak[j], r.a->puma.residual.peak_nm[j]);
+      // The encoder against its pot (docs/safety.md): under half the tolerance.
+      EXPECT_LT(r.a->puma.pot.peak_v[j], 0.5 * kPumaPotToleranceV) << f << ", joint " << j + 1;
+      pot_peak[j] = std::max(pot_peak[j], r.a->puma.pot.peak_v[j]);
     }
+    EXPECT_EQ(r.a->puma.pot.mismatches.n, 0u) << f;
   }
+  std::printf("largest |pot - encoder| per joint: %.1f %.1f %.1f %.1f %.1f %.1f mV\n", 1e3 * pot_peak[0],
+              1e3 * pot_peak[1], 1e3 * pot_peak[2], 1e3 * pot_peak[3], 1e3 * pot_peak[4], 1e3 * pot_peak[5]);
   std::printf("largest torque residual per joint: %.2f %.2f %.2f %.2f %.2f %.2f N m\n", peak[0], peak[1], peak[2],
               peak[3], peak[4], peak[5]);
 }
@@ -419,6 +478,7 @@ const std::vector<MatrixCase>& matrix_cases() {
     // The PUMA torque residual's cells.
     for (unsigned j = 0; j < 6; ++j) v.push_back(puma_dac_ignored(j));
     for (unsigned j = 0; j < 6; ++j) v.push_back(puma_encoder_frozen(j));
+    for (unsigned j = 0; j < 6; ++j) v.push_back(puma_pot_disagrees(j));
     return v;
   }();
   return cases;
@@ -666,8 +726,8 @@ TEST(FaultMatrix, CoilI2tLatchesAgainAfterTheReset) {
 
 TEST(FaultMatrix, EveryInjectionInEveryState) {
   const auto& v = matrix_results();
-  EXPECT_EQ(v.size(), 38u + 18u + 23u) << "20 + 9 + 12 injections, in READY and ACTIVE but the two F/T ones (the F/T is "
-                                          "read only ACTIVE) and PUMA encoder 0 frozen (READY only)";
+  EXPECT_EQ(v.size(), 50u + 18u + 24u) << "26 + 9 + 12 injections, in READY and ACTIVE but the two F/T ones (the F/T is "
+                                          "read only ACTIVE)";
 }
 
 // The thresholds of the exoskeleton's model residual and of the stuck PSD against every shipped

@@ -466,3 +466,46 @@ TEST(PumaApp, TorqueResidualOfAnIgnoredTorqueCommand) {
   EXPECT_EQ(run(2, 30.0, false, true, 0.0).first, Fault::kCount) << "unpowered: not watched";
   EXPECT_EQ(run(2, 30.0, true, false, 0.0).first, Fault::kCount) << "the hand's wrench unknown: not watched";
 }
+
+// The encoder against its pot (fault 15, watch_puma_pot): a joint whose pot reads over
+// kPumaPotToleranceV from its encoder's angle on kPumaPotReadings of its readings in a row is
+// reported on the last of them, on every joint; 0.9x the tolerance never; a reading in between
+// that agrees restarts the streak; unpowered, nothing; the other joints' readings do not count.
+TEST(PumaApp, PotDisagreeingWithItsEncoderLatchesPumaResponse) {
+  const Vec6 q = home();
+  for (unsigned j = 0; j < 6; ++j) {
+    for (double factor : {1.1, 0.9}) {
+      Supervisor sup;
+      sup.init_done();
+      exo::app::PumaPotWatch w;
+      const double v = exo::rig::pot_volts(j, q[j]) + factor * exo::app::kPumaPotToleranceV;
+      unsigned n = 0;
+      for (; n < 20 && !sup.safe_stop(); ++n) {
+        const unsigned other = (j + 1) % 6;
+        if (n == 1)
+          EXPECT_FALSE(exo::app::watch_puma_pot(w, q, static_cast<std::uint8_t>(other), exo::rig::pot_volts(other, q[other]), true, sup));
+        else exo::app::watch_puma_pot(w, q, static_cast<std::uint8_t>(j), v, true, sup);
+      }
+      if (factor > 1.0) {
+        EXPECT_EQ(n, exo::app::kPumaPotReadings + 1) << "joint " << j;  // the other joint's reading in between
+        EXPECT_EQ(sup.first_cause(), Fault::kPumaResponse) << "joint " << j;
+        EXPECT_EQ(w.trips.n, 1u);
+      } else {
+        EXPECT_FALSE(sup.safe_stop()) << "joint " << j;
+        EXPECT_EQ(w.mismatches.n, 0u);
+      }
+    }
+  }
+  Supervisor sup;
+  sup.init_done();
+  exo::app::PumaPotWatch w;
+  const double bad = exo::rig::pot_volts(0, q[0]) + 2.0 * exo::app::kPumaPotToleranceV;
+  for (int k = 0; k < 10; ++k) {
+    exo::app::watch_puma_pot(w, q, 0, bad, true, sup);
+    exo::app::watch_puma_pot(w, q, 0, exo::rig::pot_volts(0, q[0]), true, sup);  // agrees: streak restarts
+    exo::app::watch_puma_pot(w, q, 0, bad, false, sup);                          // unpowered
+    exo::app::watch_puma_pot(w, q, SensorFrame::kNoPot, bad, true, sup);         // no reading
+  }
+  EXPECT_FALSE(sup.safe_stop());
+  EXPECT_EQ(w.mismatches.n, 10u);
+}
