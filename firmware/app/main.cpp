@@ -170,6 +170,10 @@ int main(int argc, char** argv) {
                 pk[0], pk[1], pk[2], pk[3], pk[4], pk[5], app::kPumaResidualNm[0], app::kPumaResidualNm[1],
                 app::kPumaResidualNm[2], app::kPumaResidualNm[3], app::kPumaResidualNm[4], app::kPumaResidualNm[5],
                 a.puma.response.max_ratio);
+    const auto& pv = a.puma.pot.peak_v;
+    std::printf("puma pots: peak |pot - encoder| %.1f %.1f %.1f %.1f %.1f %.1f mV (tolerance %.0f), %u readings over it\n",
+                1e3 * pv[0], 1e3 * pv[1], 1e3 * pv[2], 1e3 * pv[3], 1e3 * pv[4], 1e3 * pv[5], 1e3 * app::kPumaPotToleranceV,
+                a.puma.pot.mismatches.n);
   }
   if (opt.puma_circle_mode >= 0 || opt.puma_sine_axis >= 0) {
     // When the trajectory started, on the run's clock (the reference is a function of the time
