@@ -210,7 +210,7 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   // a.puma_torque_nm on entry: the torques written last period, held by the DACs since.
   watch_puma_residual(p.residual, q, s.puma_read_ns, Eigen::Map<const cp::Vec6>(a.puma_torque_nm.data()), s.ft,
                       s.ft_valid, p.loop.ft().config().R_6s, armed, sup);
-  watch_puma_pot(p.pot, q, s.puma_pot_joint, s.puma_pot_v, armed, sup);
+  watch_puma_pot(p.pot, q, s.puma_pot_joint, s.puma_pot_v, s.puma_pot_failed, armed, sup);
   // Braked: the power was lost now, or a latched cause's fault-table row brakes the PUMA.
   in.power_lost = watch_arm_power(p, s, a, sup) || sup.puma_braked();
   in.state = sup.state();

@@ -152,7 +152,10 @@ bool watch_puma_residual(PumaResidualWatch& w, const control::puma::Vec6& q, std
 // lockstep (docs/safety.md), with margin. Watched while the arm is powered and was asked to be; an
 // uncalibrated arm (its encoders preset to 0 at init) gives no pot readings. The streaks restart
 // after each clear and after each report. Detection: the reading that crosses the tolerance and
-// the next kPumaPotReadings - 1 of that joint, 36-54 ms after the disagreement passes it.
+// the next kPumaPotReadings - 1 of that joint, 36-54 ms after the disagreement passes it. The
+// pot's own failure (a conversion that timed out: counted as a read error by the rig I/O) on
+// kPumaPotReadings PUMA reads in a row reports kDriverError (7-9 ms; the safety monitor's
+// 3-ticks-in-a-row rule cannot see a read that runs every third tick), whatever the arm's power.
 inline constexpr double kPumaPotToleranceV = 0.06;
 inline constexpr unsigned kPumaPotReadings = 3;
 struct PumaPotWatch {
@@ -161,11 +164,12 @@ struct PumaPotWatch {
   std::array<double, 6> peak_v{};     // the largest |pot - encoder's pot volts| per joint seen
   Counter mismatches{};               // readings over the tolerance (app counter puma_pot_mismatches)
   Counter trips{};
+  std::uint8_t failed = 0;            // failed pot readings in a row
 };
-// q: the encoders' joint angles; pot_joint, pot_v: this read's pot (SensorFrame::kNoPot: none).
-// True when it reported the fault now.
-bool watch_puma_pot(PumaPotWatch& w, const control::puma::Vec6& q, std::uint8_t pot_joint, double pot_v, bool armed,
-                    Supervisor& sup);
+// q: the encoders' joint angles; pot_joint, pot_v: this read's pot (SensorFrame::kNoPot: none);
+// pot_failed: its conversion failed. True when it reported a fault now.
+bool watch_puma_pot(PumaPotWatch& w, const control::puma::Vec6& q, std::uint8_t pot_joint, double pot_v,
+                    bool pot_failed, bool armed, Supervisor& sup);
 
 struct PumaApp {
   control::puma::PumaLoop loop{};

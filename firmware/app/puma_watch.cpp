@@ -119,11 +119,19 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   return true;
 }
 
-bool watch_puma_pot(PumaPotWatch& w, const cp::Vec6& q, std::uint8_t pot_joint, double pot_v, bool armed,
-                    Supervisor& sup) {
+bool watch_puma_pot(PumaPotWatch& w, const cp::Vec6& q, std::uint8_t pot_joint, double pot_v, bool pot_failed,
+                    bool armed, Supervisor& sup) {
   if (sup.clear_count() != w.clears_seen || !armed) {
+    if (sup.clear_count() != w.clears_seen) w.failed = 0;
     w.clears_seen = sup.clear_count();
     w.over = {};
+  }
+  // The pot itself: its ADC failing is a driver error (the reading is already counted).
+  w.failed = pot_failed ? static_cast<std::uint8_t>(w.failed + 1) : 0;
+  if (w.failed >= kPumaPotReadings) {
+    w.failed = 0;
+    sup.report(Fault::kDriverError /* the pots' ADC */);
+    return true;
   }
   if (!armed || pot_joint >= 6 || !std::isfinite(pot_v) || !q.allFinite()) return false;
   const unsigned j = pot_joint;

@@ -125,6 +125,7 @@ void RigIo::read_puma(SensorFrame& s) {
   // The pot right after the encoders: the two are read ~10-30 us of bus time apart. An uncalibrated
   // arm's encoders were preset to 0 at init: they and the pots differ by its pose, no comparison.
   s.puma_pot_joint = SensorFrame::kNoPot;
+  s.puma_pot_failed = false;
   if (!trc.calibrated_at_init()) return;
   const unsigned j = pot_next_;
   pot_next_ = (pot_next_ + 1) % 6;
@@ -132,7 +133,10 @@ void RigIo::read_puma(SensorFrame& s) {
   for (unsigned c = 0; c < rig::kPumaPotConversions; ++c) {
     const auto w = trc.read_adc(j);  // bounded: kAdcPolls status polls
     note_read(w.status, s);
-    if (!w.ok()) return;
+    if (!w.ok()) {
+      s.puma_pot_failed = true;
+      return;
+    }
     sum_v += drivers::trc004::Trc004::adc_volts(w.value);
   }
   s.puma_pot_joint = static_cast<std::uint8_t>(j);

@@ -41,7 +41,7 @@ class RigIo {
   void read_exo(SensorFrame& s);   // 5312B encoders, AT-MIO-16 PSDs and coil monitor
   // TRC004 encoders (unwrapped every call), status, and one joint's pot (round-robin over the six,
   // rig::kPumaPotConversions conversions averaged; the first failed conversion ends the reading:
-  // counted, s.puma_pot_joint = kNoPot).
+  // counted, s.puma_pot_joint = kNoPot, s.puma_pot_failed).
   void read_puma(SensorFrame& s);
   void read_ft(SensorFrame& s);    // ADAC 5532: six axes through the calibration matrix
   void write_exo(const ActuatorFrame& a);   // AT-AO-10: coil current and the two motors

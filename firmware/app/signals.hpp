@@ -22,6 +22,7 @@ struct SensorFrame {
   static constexpr std::uint8_t kNoPot = 0xFF;
   std::uint8_t puma_pot_joint = kNoPot;
   double puma_pot_v = 0.0;
+  bool puma_pot_failed = false;  // this read's conversion failed (timeout, not ready): counted
   // Wrist force/torque sensor, sensor frame: Fx, Fy, Fz [N], Tx, Ty, Tz [N m]
   std::array<double, 6> ft{};
   bool ft_valid = false;

@@ -387,6 +387,14 @@ MatrixCase puma_pot_disagrees(unsigned j) {
   std::snprintf(names[j], sizeof names[j], "PUMA encoder %u frozen (its counter), the joint turned 0.1 rad by hand", j);
   return {names[j], Fault::kPumaResponse, kFrozenBudgetMs, true, puma_turned_by_hand(j)};
 }
+// The TRC004's ADC never converting (the emulator's adc_stuck: every pot conversion times out
+// after the driver's kAdcPolls): a counted read error on each PUMA read, a driver error on the
+// third in a row (7-9 ms).
+MatrixCase puma_pot_adc_stuck() {
+  return {"TRC004 ADC never converts (the PUMA pots)", Fault::kDriverError, 9, true,
+          [](Rig& r, std::uint32_t) { r.a->platform.bus().trc.adc_stuck = true; }, {}, {},
+          [](Rig& r) { r.a->platform.bus().trc.adc_stuck = false; }};
+}
 // The residual's thresholds against every shipped scenario that injects no fault and needs no
 // image option (in process, each for its duration, up to a latch its [expect] names): the largest
 // |r| per joint stays under half its threshold, and no run latches "PUMA response" (docs/safety.md
@@ -479,6 +487,7 @@ const std::vector<MatrixCase>& matrix_cases() {
     for (unsigned j = 0; j < 6; ++j) v.push_back(puma_dac_ignored(j));
     for (unsigned j = 0; j < 6; ++j) v.push_back(puma_encoder_frozen(j));
     for (unsigned j = 0; j < 6; ++j) v.push_back(puma_pot_disagrees(j));
+    v.push_back(puma_pot_adc_stuck());
     return v;
   }();
   return cases;
@@ -726,7 +735,7 @@ TEST(FaultMatrix, CoilI2tLatchesAgainAfterTheReset) {
 
 TEST(FaultMatrix, EveryInjectionInEveryState) {
   const auto& v = matrix_results();
-  EXPECT_EQ(v.size(), 50u + 18u + 24u) << "26 + 9 + 12 injections, in READY and ACTIVE but the two F/T ones (the F/T is "
+  EXPECT_EQ(v.size(), 52u + 18u + 24u) << "27 + 9 + 12 injections, in READY and ACTIVE but the two F/T ones (the F/T is "
                                           "read only ACTIVE)";
 }
 

@@ -483,8 +483,8 @@ TEST(PumaApp, PotDisagreeingWithItsEncoderLatchesPumaResponse) {
       for (; n < 20 && !sup.safe_stop(); ++n) {
         const unsigned other = (j + 1) % 6;
         if (n == 1)
-          EXPECT_FALSE(exo::app::watch_puma_pot(w, q, static_cast<std::uint8_t>(other), exo::rig::pot_volts(other, q[other]), true, sup));
-        else exo::app::watch_puma_pot(w, q, static_cast<std::uint8_t>(j), v, true, sup);
+          EXPECT_FALSE(exo::app::watch_puma_pot(w, q, static_cast<std::uint8_t>(other), exo::rig::pot_volts(other, q[other]), false, true, sup));
+        else exo::app::watch_puma_pot(w, q, static_cast<std::uint8_t>(j), v, false, true, sup);
       }
       if (factor > 1.0) {
         EXPECT_EQ(n, exo::app::kPumaPotReadings + 1) << "joint " << j;  // the other joint's reading in between
@@ -501,11 +501,35 @@ TEST(PumaApp, PotDisagreeingWithItsEncoderLatchesPumaResponse) {
   exo::app::PumaPotWatch w;
   const double bad = exo::rig::pot_volts(0, q[0]) + 2.0 * exo::app::kPumaPotToleranceV;
   for (int k = 0; k < 10; ++k) {
-    exo::app::watch_puma_pot(w, q, 0, bad, true, sup);
-    exo::app::watch_puma_pot(w, q, 0, exo::rig::pot_volts(0, q[0]), true, sup);  // agrees: streak restarts
-    exo::app::watch_puma_pot(w, q, 0, bad, false, sup);                          // unpowered
-    exo::app::watch_puma_pot(w, q, SensorFrame::kNoPot, bad, true, sup);         // no reading
+    exo::app::watch_puma_pot(w, q, 0, bad, false, true, sup);
+    exo::app::watch_puma_pot(w, q, 0, exo::rig::pot_volts(0, q[0]), false, true, sup);  // agrees: streak restarts
+    exo::app::watch_puma_pot(w, q, 0, bad, false, false, sup);                   // unpowered
+    exo::app::watch_puma_pot(w, q, SensorFrame::kNoPot, bad, false, true, sup);  // no reading
   }
   EXPECT_FALSE(sup.safe_stop());
   EXPECT_EQ(w.mismatches.n, 10u);
+}
+
+// The pots' ADC failing (a conversion that timed out) on kPumaPotReadings PUMA reads in a row is a
+// driver error, powered or not; one good reading in between restarts the count.
+TEST(PumaApp, PotAdcFailingOnThreeReadsInARowIsADriverError) {
+  const Vec6 q = home();
+  for (bool armed : {true, false}) {
+    Supervisor sup;
+    sup.init_done();
+    exo::app::PumaPotWatch w;
+    const auto none = SensorFrame::kNoPot;
+    for (int k = 0; k < 10; ++k) {
+      for (unsigned n = 1; n < exo::app::kPumaPotReadings; ++n) EXPECT_FALSE(exo::app::watch_puma_pot(w, q, none, 0.0, true, armed, sup));
+      EXPECT_FALSE(exo::app::watch_puma_pot(w, q, 0, exo::rig::pot_volts(0, q[0]), false, armed, sup));
+    }
+    EXPECT_FALSE(sup.safe_stop());
+    unsigned n = 0;
+    while (!sup.safe_stop() && n < 10) {
+      exo::app::watch_puma_pot(w, q, none, 0.0, true, armed, sup);
+      ++n;
+    }
+    EXPECT_EQ(n, exo::app::kPumaPotReadings);
+    EXPECT_EQ(sup.first_cause(), Fault::kDriverError);
+  }
 }
