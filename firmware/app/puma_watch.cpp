@@ -65,11 +65,12 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   cp::Vec6 ext = cp::Vec6::Zero();
   const cp::Vec6 f = Eigen::Map<const cp::Vec6>(ft.data());
   if (f.allFinite()) {  // valid readings are finite; a non-finite one counts as no hand
-    const cp::Mat3 R0s = cp::forward(q).R * R_6s;
+    const cp::Frames fr = cp::forward_frames(q);  // one evaluation for R06 and J
+    const cp::Mat3 R0s = fr.R[5] * R_6s;
     cp::Vec6 w0;
     w0.head<3>() = R0s * f.head<3>();
     w0.tail<3>() = R0s * f.tail<3>();
-    ext = cp::jacobian(q).transpose() * w0;
+    ext = cp::jacobian(fr).transpose() * w0;
   }
   cp::Vec6 tau = tau_written;  // what the rig I/O writes: clamped to the rig's limits
   for (unsigned j = 0; j < 6; ++j)

@@ -131,6 +131,7 @@ const Pose& ForwardMemo::operator()(const Vec6& q) {
 }
 
 Mat6 jacobian(const Vec6& q) { return jacobian_of(forward_frames(q)); }
+Mat6 jacobian(const Frames& f) { return jacobian_of(f); }
 
 Vec6 jacobian_dot_qd(const Vec6& q, const Vec6& qd) { return jacobian_dot_qd_of(Links(q), qd); }
 

@@ -46,6 +46,7 @@ class ForwardMemo {
 
 // Geometric Jacobian of frame 6 in the base: [v; w] = J qd.
 Mat6 jacobian(const Vec6& q);
+Mat6 jacobian(const Frames& f);  // of frames already computed (forward_frames(q)): the same numbers
 // Jdot qd: the tool's [linear; angular] acceleration at qdd = 0, in the base.
 Vec6 jacobian_dot_qd(const Vec6& q, const Vec6& qd);
 

@@ -979,6 +979,24 @@ TEST(FaultTable, RowsAreCompleteAndCodesAreCiA301) {
   EXPECT_EQ(fault_info(Fault::kPumaPowerLost).puma, PumaStop::kBrake);
 }
 
+// Row 15's text (firmware/core, which sees no app constant) names the PUMA glue's thresholds: it
+// is docs/safety.md's table, so a changed constant must change it too.
+TEST(FaultTable, PumaResponseRowNamesTheGluesThresholds) {
+  const std::string_view text = fault_info(Fault::kPumaResponse).detector;
+  char b[96];
+  std::snprintf(b, sizeof b, "+ %g counts", kPumaResponseCounts);
+  EXPECT_NE(text.find(b), std::string_view::npos) << b;
+  std::snprintf(b, sizeof b, "over %g, %g, %g, %g, %g, %g N m", kPumaResidualNm[0], kPumaResidualNm[1],
+                kPumaResidualNm[2], kPumaResidualNm[3], kPumaResidualNm[4], kPumaResidualNm[5]);
+  EXPECT_NE(text.find(b), std::string_view::npos) << b;
+  std::snprintf(b, sizeof b, "K_O %g/s", kPumaResidualGainPerS);
+  EXPECT_NE(text.find(b), std::string_view::npos) << b;
+  std::snprintf(b, sizeof b, "over %g mV", 1e3 * kPumaPotToleranceV);
+  EXPECT_NE(text.find(b), std::string_view::npos) << b;
+  std::snprintf(b, sizeof b, "on %u readings", kPumaPotReadings);
+  EXPECT_NE(text.find(b), std::string_view::npos) << b;
+}
+
 // docs/safety.md's fault table, generated from kFaultTable (`make safety-doc` rewrites it; this
 // test fails while the committed one is stale).
 std::string hex4(unsigned v) {
