@@ -122,11 +122,12 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
 
 bool watch_puma_pot(PumaPotWatch& w, const cp::Vec6& q, std::uint8_t pot_joint, double pot_v, bool pot_failed,
                     bool armed, Supervisor& sup) {
-  if (sup.clear_count() != w.clears_seen || !armed) {
-    if (sup.clear_count() != w.clears_seen) w.failed = 0;
+  if (sup.clear_count() != w.clears_seen) {
     w.clears_seen = sup.clear_count();
+    w.failed = 0;
     w.over = {};
   }
+  if (!armed) w.over = {};  // the pot failures still count: a failing ADC is a fault unpowered too
   // The pot itself: its ADC failing is a driver error (the reading is already counted).
   w.failed = pot_failed ? static_cast<std::uint8_t>(w.failed + 1) : 0;
   if (w.failed >= kPumaPotReadings) {
