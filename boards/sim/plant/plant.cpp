@@ -42,7 +42,7 @@ V3 sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 V3 scale(double k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }
 double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-V3 rot(const double R[9], V3 v) {
+[[gnu::always_inline]] inline V3 rot(const double R[9], V3 v) {
   return {R[0] * v.x + R[1] * v.y + R[2] * v.z, R[3] * v.x + R[4] * v.y + R[5] * v.z,
           R[6] * v.x + R[7] * v.y + R[8] * v.z};
 }
@@ -51,7 +51,7 @@ V3 rot_t(const double R[9], V3 v) {
           R[2] * v.x + R[5] * v.y + R[8] * v.z};
 }
 // Velocity of a point p fixed to link 6: column i of Jv + Jw x (p - p6), times qd.
-V3 point_velocity(const double Jv[18], const double Jw[18], V3 r, const Vec6& qd) {
+[[gnu::always_inline]] inline V3 point_velocity(const double Jv[18], const double Jw[18], V3 r, const Vec6& qd) {
   V3 v{};
   for (unsigned i = 0; i < 6; ++i) {
     const V3 w{Jw[i], Jw[6 + i], Jw[12 + i]};
@@ -60,7 +60,7 @@ V3 point_velocity(const double Jv[18], const double Jw[18], V3 r, const Vec6& qd
   return v;
 }
 // Adds J_p^T f to tau for a force f (base frame) at the point p6 + r fixed to link 6.
-void add_point_force(const double Jv[18], const double Jw[18], V3 r, V3 f, Vec6& tau) {
+[[gnu::always_inline]] inline void add_point_force(const double Jv[18], const double Jw[18], V3 r, V3 f, Vec6& tau) {
   for (unsigned i = 0; i < 6; ++i) {
     const V3 w{Jw[i], Jw[6 + i], Jw[12 + i]};
     tau[i] += dot(add(V3{Jv[i], Jv[6 + i], Jv[12 + i]}, cross(w, r)), f);

@@ -29,7 +29,11 @@ using M3 = PumaMat3;
 
 using Chain = PumaChain;
 
+// The loops over the six joints (and the Cholesky's triangles) carry `#pragma GCC unroll 6`: GCC at
+// -O2 kept them as loops with their index arithmetic. Unrolled, the same operations in the same
+// order (the same numbers), without the loop overhead.
 void build_chain(const PumaParams& p, const Vec6& q, Chain& c) {
+  #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     const unsigned u = static_cast<unsigned>(i);
     const double ca = p.cos_alpha[u], sa = p.sin_alpha[u];
@@ -59,6 +63,7 @@ Vec6 rne(const PumaParams& p, const Chain& c, const Vec6& qd, const Vec6& qdd, d
   V3 w{}, wd{}, vd{0, 0, g};
   V3 F[6], N[6];
   const V3 z{0, 0, 1};
+  #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     const unsigned u = static_cast<unsigned>(i);
     const V3 w_prev = mul_t(c.R[i], w);
@@ -76,6 +81,7 @@ Vec6 rne(const PumaParams& p, const Chain& c, const Vec6& qd, const Vec6& qdd, d
   }
   Vec6 tau{};
   V3 f{}, n{};
+  #pragma GCC unroll 6
   for (int i = 5; i >= 0; --i) {
     V3 Rf{}, Rn{}, Pn{};
     if (i < 5) {
@@ -94,26 +100,34 @@ Vec6 rne(const PumaParams& p, const Chain& c, const Vec6& qd, const Vec6& qdd, d
 
 bool cholesky_solve(double A[36], const Vec6& b, Vec6& x) {
   // In-place lower Cholesky factor of the symmetric positive-definite A.
+  #pragma GCC unroll 6
   for (int j = 0; j < 6; ++j) {
     double s = A[j * 6 + j];
+    #pragma GCC unroll 6
     for (int k = 0; k < j; ++k) s -= A[j * 6 + k] * A[j * 6 + k];
     if (!(s > 0)) return false;
     const double djj = std::sqrt(s);
     A[j * 6 + j] = djj;
+    #pragma GCC unroll 6
     for (int i = j + 1; i < 6; ++i) {
       double t = A[i * 6 + j];
+      #pragma GCC unroll 6
       for (int k = 0; k < j; ++k) t -= A[i * 6 + k] * A[j * 6 + k];
       A[i * 6 + j] = t / djj;
     }
   }
   double y[6];
+  #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     double t = b[static_cast<unsigned>(i)];
+    #pragma GCC unroll 6
     for (int k = 0; k < i; ++k) t -= A[i * 6 + k] * y[k];
     y[i] = t / A[i * 6 + i];
   }
+  #pragma GCC unroll 6
   for (int i = 5; i >= 0; --i) {
     double t = y[i];
+    #pragma GCC unroll 6
     for (int k = i + 1; k < 6; ++k) t -= A[k * 6 + i] * x[static_cast<unsigned>(k)];
     x[static_cast<unsigned>(i)] = t / A[i * 6 + i];
   }
@@ -127,6 +141,7 @@ void mass_matrix_of(const PumaParams& p, const Chain& c, double M[36]) {
   double mc = 0;  // composite of links j..6 in frame j: mass, centre of mass, inertia about it
   V3 cc{};
   M3 Ic{};
+  #pragma GCC unroll 6
   for (int j = 5; j >= 0; --j) {
     if (j < 5) {  // bring the composite of j+1.. into frame j
       const M3& R = c.R[j + 1];
@@ -174,6 +189,7 @@ void mass_matrix_of(const PumaParams& p, const Chain& c, double M[36]) {
     V3 f{-mc * cc.y, mc * cc.x, 0};
     V3 n{Io.m[2], Io.m[5], Io.m[8]};
     M[j * 6 + j] = n.z;
+    #pragma GCC unroll 6
     for (int i = j - 1; i >= 0; --i) {
       const V3 fr = mul(c.R[i + 1], f);
       n = mul(c.R[i + 1], n) + cross(c.P[i + 1], fr);
@@ -183,6 +199,7 @@ void mass_matrix_of(const PumaParams& p, const Chain& c, double M[36]) {
     }
   }
   if (p.motor_inertia)
+    #pragma GCC unroll 6
     for (unsigned i = 0; i < 6; ++i) M[i * 6 + i] += p.rotor_inertia_kgm2[i] * p.gear_ratio[i] * p.gear_ratio[i];
 }
 
@@ -254,6 +271,7 @@ void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18], double* Jw)
   M3 Rc{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
   V3 o{};
   V3 origins[6], axes[6];
+  #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     o = o + mul(Rc, c.P[i]);
     Rc = mul(Rc, c.R[i]);
@@ -261,7 +279,9 @@ void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18], double* Jw)
     axes[i] = V3{Rc.m[2], Rc.m[5], Rc.m[8]};
   }
   pos = o;
+  #pragma GCC unroll 6
   for (int k = 0; k < 9; ++k) R[k] = Rc.m[k];
+  #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     const V3 col = cross(axes[i], o - origins[i]);
     Jv[0 * 6 + i] = col.x;
