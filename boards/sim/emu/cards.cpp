@@ -244,8 +244,16 @@ void TrcEmu::power_up() {
 
 void TrcEmu::sync(CardSignals& sig) {
   if (!powered_) power_up();
-  std::array<std::int64_t, 6> counts{};
+  std::array<std::int64_t, 6> counts;
   sig.puma_counts_all(counts);
+  // Most accesses see the counts of the last one (the arm moves between ticks): nothing to do.
+  if (synced_ && ((counts[0] == pos_[0]) & (counts[1] == pos_[1]) & (counts[2] == pos_[2]) &
+                  (counts[3] == pos_[3]) & (counts[4] == pos_[4]) & (counts[5] == pos_[5])))
+    return;
+  moved(counts);
+}
+
+void TrcEmu::moved(const std::array<std::int64_t, 6>& counts) {
   for (unsigned j = 0; j < 6; ++j) {
     const std::int64_t now = counts[j];
     if (synced_ && (discrete_ & (b(trc::Discrete::kIndexArm0) << j)) && !((index_seen_ >> j) & 1u)) {

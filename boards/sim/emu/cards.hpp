@@ -130,6 +130,7 @@ class TrcEmu {
 
  private:
   void sync(CardSignals& sig);
+  void moved(const std::array<std::int64_t, 6>& counts);  // sync's update when a count changed
   std::uint16_t counter(unsigned j) const;
   std::array<std::int64_t, 6> pos_{}, ref_{};
   std::array<std::uint16_t, 6> preset_{}, index_latch_{};

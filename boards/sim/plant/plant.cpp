@@ -1,6 +1,7 @@
 #include "boards/sim/plant/plant.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "firmware/rig/rig.hpp"
 
@@ -345,7 +346,7 @@ std::int64_t Plant::puma_encoder_counts(unsigned j) const {
   return c[j];
 }
 
-void Plant::puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const {
+void Plant::refresh_live_counts() const {
   // Inverse of the firmware's conversion (rig.hpp, ROBOT.C order): a_j = (count - offset) *
   // rad_per_count; q6 = a6 - c1 a4 - c2 a5 (joint 5 before its own correction);
   // q5 = a5 - c0 a4; q_j = that + joint offset.
@@ -354,10 +355,20 @@ void Plant::puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const {
   for (unsigned i = 0; i < 6; ++i) a[i] = q[i] - rig::kPumaJointOffsetRad[i];
   a[4] = a[4] + rig::kPumaWristCoupling[0] * a[3];
   a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];
-  for (unsigned j = 0; j < 6; ++j)
-    counts[j] = (active.puma_frozen_mask >> j) & 1u
-                    ? puma_frozen_counts_[j]
-                    : round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j] + active.puma_glitch_counts[j];
+  for (unsigned j = 0; j < 6; ++j) live_counts_[j] = round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j];
+  counts_q_ = q;
+  counts_valid_ = true;
+}
+
+void Plant::puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const {
+  // The TRC004 samples all six at every access and the arm moves once per arm step: the live
+  // counts are recomputed only when the joint angles differ from the last call's.
+  // (Bit for bit: equal bits give equal counts; a -0.0 for a 0.0 only recomputes.)
+  if (!counts_valid_ || std::memcmp(puma.s.q_rad.data(), counts_q_.data(), sizeof counts_q_) != 0) refresh_live_counts();
+  for (unsigned j = 0; j < 6; ++j) counts[j] = live_counts_[j] + active.puma_glitch_counts[j];
+  if (const std::uint32_t frozen = active.puma_frozen_mask; frozen != 0)
+    for (unsigned j = 0; j < 6; ++j)
+      if ((frozen >> j) & 1u) counts[j] = puma_frozen_counts_[j];
 }
 
 std::array<double, 6> Plant::ft_reading_live() {

@@ -206,6 +206,11 @@ class Plant {
   // What a frozen encoder or stuck ADC channel keeps showing: its value at the onset.
   std::array<std::int64_t, 2> exo_frozen_edges_{};
   std::array<std::int64_t, 6> puma_frozen_counts_{};
+  // puma_encoder_counts_all's live counts (no fault) of the joint angles counts_q_.
+  void refresh_live_counts() const;
+  mutable Vec6 counts_q_{};
+  mutable std::array<std::int64_t, 6> live_counts_{};
+  mutable bool counts_valid_ = false;
   std::array<double, 16> mio_stuck_v_{};
   double mio_live_volts(unsigned channel);
   Vec6 applied_tau_{};
