@@ -8,22 +8,26 @@
 namespace exo::control::puma {
 
 namespace {
-struct Trig {
-  double s[6], c[6];
-  explicit Trig(const Vec6& q) {
-    for (int i = 0; i < 6; ++i) {
-      s[i] = std::sin(q[i]);
-      c[i] = std::cos(q[i]);
-    }
-  }
-};
 void to_array(const Vec6& v, double (&a)[6]) {
   for (int i = 0; i < 6; ++i) a[i] = v[i];
 }
 }  // namespace
 
-Vec6 abbrev_torque(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
-  const Trig t(q);
+JointTrig joint_trig(const Vec6& q) {
+  JointTrig t;
+  for (int i = 0; i < 6; ++i) {
+    t.s[i] = std::sin(q[i]);
+    t.c[i] = std::cos(q[i]);
+  }
+  return t;
+}
+
+Vec6 abbrev_torque(const Vec6& q, const Vec6& qd, const Vec6& qdd) { return abbrev_torque(joint_trig(q), qd, qdd); }
+Vec6 abbrev_gravity(const Vec6& q) { return abbrev_gravity(joint_trig(q)); }
+Mat6 abbrev_mass_matrix(const Vec6& q) { return abbrev_mass_matrix(joint_trig(q)); }
+Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd) { return abbrev_coriolis(joint_trig(q), qd); }
+
+Vec6 abbrev_torque(const JointTrig& t, const Vec6& qd, const Vec6& qdd) {
   double a[6], b[6], tau[6];
   to_array(qd, a);
   to_array(qdd, b);
@@ -31,15 +35,13 @@ Vec6 abbrev_torque(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
   return Eigen::Map<Vec6>(tau);
 }
 
-Vec6 abbrev_gravity(const Vec6& q) {
-  const Trig t(q);
+Vec6 abbrev_gravity(const JointTrig& t) {
   double g[6];
   abbrev::gravity(abbrev::trig_terms(t.s, t.c), g);
   return Eigen::Map<Vec6>(g);
 }
 
-Mat6 abbrev_mass_matrix(const Vec6& q) {
-  const Trig t(q);
+Mat6 abbrev_mass_matrix(const JointTrig& t) {
   double H[6][6];
   abbrev::mass_matrix(abbrev::trig_terms(t.s, t.c), H);
   Mat6 m;
@@ -48,8 +50,7 @@ Mat6 abbrev_mass_matrix(const Vec6& q) {
   return m;
 }
 
-Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd) {
-  const Trig t(q);
+Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd) {
   double a[6], c[6];
   to_array(qd, a);
   abbrev::coriolis(abbrev::trig_terms(t.s, t.c), a, c);
@@ -84,6 +85,11 @@ Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
 }
 
 CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd) {
+  TrigMemo trig;
+  return update(ref_in, q, qd, trig);
+}
+
+CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd, TrigMemo& trig) {
   CtOutput out;
   if (!q.allFinite() || !qd.allFinite() || !ref_in.q.allFinite() || !ref_in.qd.allFinite() ||
       !ref_in.qdd.allFinite()) {
@@ -109,7 +115,7 @@ CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec
     case CtMode::kComputedTorqueAbbrev:
     case CtMode::kComputedTorqueFull: {
       const Vec6 qdd_cmd = ref.qdd + cfg_.kv_per_s.cwiseProduct(ed) + cfg_.kp_per_s2.cwiseProduct(e);
-      tau = cfg_.mode == CtMode::kComputedTorqueAbbrev ? abbrev_torque(q, qd, qdd_cmd) : rne(q, qd, qdd_cmd);
+      tau = cfg_.mode == CtMode::kComputedTorqueAbbrev ? abbrev_torque(trig(q), qd, qdd_cmd) : rne(q, qd, qdd_cmd);
       if (cfg_.friction_compensation) tau += friction_feedforward(ref.qd, cfg_.coulomb_ramp_radps);
       break;
     }
@@ -117,7 +123,7 @@ CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec
       tau = cfg_.pd_kp_nm_per_rad.cwiseProduct(e) + cfg_.pd_kd_nms_per_rad.cwiseProduct(ed);
       break;
     case CtMode::kJointPdGravity:
-      tau = cfg_.pd_kp_nm_per_rad.cwiseProduct(e) + cfg_.pd_kd_nms_per_rad.cwiseProduct(ed) + abbrev_gravity(q);
+      tau = cfg_.pd_kp_nm_per_rad.cwiseProduct(e) + cfg_.pd_kd_nms_per_rad.cwiseProduct(ed) + abbrev_gravity(trig(q));
       break;
   }
   for (int i = 0; i < 6; ++i) {

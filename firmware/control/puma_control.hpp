@@ -9,11 +9,40 @@
 
 namespace exo::control::puma {
 
+// sin q_i and cos q_i (std::sin, std::cos): the abbreviated model's inputs.
+struct JointTrig {
+  double s[kDof], c[kDof];
+};
+JointTrig joint_trig(const Vec6& q);
+// joint_trig(q) once per distinct q: the period's users of the measured joints (the response
+// watch, the torque residual, the computed torque) share one evaluation.
+class TrigMemo {
+ public:
+  const JointTrig& operator()(const Vec6& q) {
+    if (!valid_ || !same_bits(q, q_)) {
+      trig_ = joint_trig(q);
+      q_ = q;
+      valid_ = true;
+    }
+    return trig_;
+  }
+
+ private:
+  Vec6 q_ = Vec6::Zero();
+  JointTrig trig_{};
+  bool valid_ = false;
+};
+
 // Abbreviated tau = H qdd + C qd + G in double (the generated header, evaluated once per call).
+// Each of q, or of its joint_trig(q) (the same numbers).
 Vec6 abbrev_torque(const Vec6& q, const Vec6& qd, const Vec6& qdd);
 Vec6 abbrev_gravity(const Vec6& q);
 Mat6 abbrev_mass_matrix(const Vec6& q);
 Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd);
+Vec6 abbrev_torque(const JointTrig& t, const Vec6& qd, const Vec6& qdd);
+Vec6 abbrev_gravity(const JointTrig& t);
+Mat6 abbrev_mass_matrix(const JointTrig& t);
+Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd);
 // The same model evaluated in q16_16 (inputs rounded to q16_16, sin/cos from its table).
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd);
 
@@ -68,6 +97,8 @@ class ComputedTorque {
 
   // q, qd: measured joint state. Non-finite inputs give zero torque and overspeed = true.
   CtOutput update(const JointRef& ref, const Vec6& q, const Vec6& qd);
+  // The same, the model's trig terms of q taken from (and left in) a memo shared with other users of q.
+  CtOutput update(const JointRef& ref, const Vec6& q, const Vec6& qd, TrigMemo& trig);
 
   std::uint32_t saturation_count() const { return saturations_; }
   std::uint32_t velocity_limit_count() const { return velocity_limits_; }

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 namespace exo::control::puma {
@@ -121,12 +120,18 @@ Pose forward(const Vec6& q) {
   return Pose{f.R[5], f.p[5]};
 }
 
-const Pose& ForwardMemo::operator()(const Vec6& q) {
-  if (!valid_ || std::memcmp(q.data(), q_.data(), sizeof(double) * kDof) != 0) {
-    pose_ = forward(q);
+const Frames& ForwardMemo::frames(const Vec6& q) {
+  if (!valid_ || !same_bits(q, q_)) {
+    frames_ = forward_frames(q);
+    pose_ = Pose{frames_.R[5], frames_.p[5]};
     q_ = q;
     valid_ = true;
   }
+  return frames_;
+}
+
+const Pose& ForwardMemo::operator()(const Vec6& q) {
+  frames(q);
   return pose_;
 }
 

@@ -31,15 +31,17 @@ struct Frames {
 };
 Frames forward_frames(const Vec6& q);
 Pose forward(const Vec6& q);
-// forward(q) once per distinct q: the tick's users of the measured joints (the estimator's
-// flange, the tool watch, the loop) share one evaluation. Keyed on q's bits, so it returns what
-// forward(q) returns for every input.
+// forward(q) and forward_frames(q) once per distinct q: the tick's users of the measured joints
+// (the estimator's flange, the tool watch, the loop, the torque residual) share one evaluation.
+// Keyed on q's bits, so it returns what forward(q) / forward_frames(q) return for every input.
 class ForwardMemo {
  public:
   const Pose& operator()(const Vec6& q);
+  const Frames& frames(const Vec6& q);
 
  private:
   Vec6 q_ = Vec6::Zero();
+  Frames frames_{};
   Pose pose_{};
   bool valid_ = false;
 };

@@ -16,7 +16,7 @@ bool PumaLoop::engage(const Vec6& q, const std::array<double, 6>& ft) {
 }
 
 PumaLoopOutput PumaLoop::control(const Vec6& q, PumaLoopOutput out) {
-  const CtOutput c = ct_.update(ref_, q, vel_.velocity());
+  const CtOutput c = ct_.update(ref_, q, vel_.velocity(), trig_);
   out.tau_nm = c.tau_nm;
   out.overspeed = c.overspeed;
   out.saturated = c.saturated;
