@@ -35,6 +35,9 @@ struct App {
   // A PUMA reading arrived this tick (read_puma) and its flange pose, for eq. 5.1 (estimate).
   bool puma_fresh = false;
   FlangePose flange{};
+  // Eq. 2.4-2.5 at this tick's measured exoskeleton joints (estimate): evaluated once for the
+  // tracker's feedforward (control_haptics) and the supervisor's drive model (supervise).
+  std::array<double, 2> exo_gravity_nm{};
   std::uint32_t overrun_streak_limit = 10;  // --overrun-streak, read by init()
   std::uint64_t stall_ns = 5'000'000;        // --stall-ms, read by init()
   GainOverrides gains{};                     // --gain, read by init()

@@ -294,6 +294,15 @@ void Haptics::render(bool active) {
 }
 
 void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track) {
+  control_with(s, a, active, track, nullptr);
+}
+void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
+                      const std::array<double, 2>& exo_gravity_nm) {
+  control_with(s, a, active, track, &exo_gravity_nm);
+}
+
+void Haptics::control_with(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
+                           const std::array<double, 2>* exo_gravity_nm) {
   // A PSD at its rail says nothing about where the coil is: the tracker keeps the last in-range
   // error instead of chasing the rail (that drove the joint at over 12 rad/s, a step the
   // exoskeleton-response watch latches); "PSD out of range" latches if the rail stays.
@@ -305,6 +314,10 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool 
       last_psd_m_[i] = psd[i];
     }
   }
+  auto track_exo = [&](const std::array<double, 2>& feedforward_nm) {
+    return exo_gravity_nm ? tracker_.update_given_gravity(*exo_gravity_nm, psd, s.exo_theta_rad, feedforward_nm, dt_s_)
+                          : tracker_.update(geom_, psd, s.exo_theta_rad, feedforward_nm, dt_s_);
+  };
   if (!active) {
     // No rendering: no coil current. The exoskeleton still follows the finger while tracking
     // (READY): a yoke left to gravity falls off the coil within ~50 ms, and the first ACTIVE
@@ -312,7 +325,7 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool 
     coil_.reset();
     a.coil_current_a = 0.0;
     if (track) {
-      a.exo_torque_nm = tracker_.update(geom_, psd, s.exo_theta_rad, {0.0, 0.0}, dt_s_);
+      a.exo_torque_nm = track_exo({0.0, 0.0});
     } else {
       tracker_.reset(psd, s.exo_theta_rad);
       a.exo_torque_nm = {0.0, 0.0};
@@ -323,7 +336,7 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool 
   a.coil_current_a = coil_.update(force_n_, in_field_);
   if (coil_.clamped()) counters_.force_clamped.inc();
   // The coil's reaction on the yoke, -F at the coil radius, is cancelled by the proximal motor.
-  a.exo_torque_nm = tracker_.update(geom_, psd, s.exo_theta_rad, {coil_.force() * cfg_.coil_radius_m, 0.0}, dt_s_);
+  a.exo_torque_nm = track_exo({coil_.force() * cfg_.coil_radius_m, 0.0});
 }
 
 unsigned Haptics::button_clicks() const {

@@ -117,6 +117,10 @@ class Haptics {
   void render(bool active);
   // track: the exoskeleton follows the finger (READY and ACTIVE); active: the coil renders.
   void control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track);
+  // The same with eq. 2.4-2.5 at s.exo_theta_rad evaluated by the caller (the app's, once per
+  // tick for the tracker and the supervisor's drive model).
+  void control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
+               const std::array<double, 2>& exo_gravity_nm);
 
   // Not in a task (reads and parses a file, allocates): the start-up scene, installed at once.
   // false with a message naming file, line and field (or the admission limit) on err.
@@ -195,6 +199,9 @@ class Haptics {
   control::FilteredDifferentiator<double> finger_vel_{};
   control::CoilCommand<double> coil_{};
   control::ExoTracker<double> tracker_{};
+  // control()'s body; exo_gravity_nm: nullptr, the tracker evaluates it.
+  void control_with(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
+                    const std::array<double, 2>* exo_gravity_nm);
   control::PassivityGuard<double> guard_{};
   bool estimate_primed_ = false;
   static constexpr double kPumaJumpM = 0.01;  // 10 mm between two readings (3.3 m/s): not a motion

@@ -29,7 +29,8 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
   }
 }
 
-void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup) {
+void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,
+                              const std::array<double, 2>& gravity_nm) {
   // The time since the previous reading as measured (a late or skipped tick moved the joints for
   // longer); the nominal period where the reads carry no time.
   const double dt = have_exo_ && s.read_ns > last_exo_ns_ && last_exo_ns_ != 0
@@ -38,7 +39,7 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
   last_exo_ns_ = s.read_ns;
   std::array<double, 2> speeds{};
   for (unsigned j = 0; j < 2; ++j) speeds[j] = have_exo_ ? (s.exo_theta_rad[j] - last_exo_rad_[j]) / dt : 0.0;
-  check_exo_model(s, speeds, dt, tracking, sup);
+  check_exo_model(s, speeds, dt, tracking, sup, gravity_nm);
   for (unsigned j = 0; j < 2; ++j) {
     const double speed = speeds[j];
     last_exo_rad_[j] = s.exo_theta_rad[j];
@@ -66,8 +67,7 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
 }
 
 void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<double, 2>& speed_radps, double dt_s,
-                                    bool tracking, Supervisor& sup) {
-  const std::array<double, 2> g = control::exo_gravity(rig::kExoGeometry, s.exo_theta_rad[0], s.exo_theta_rad[1]);
+                                    bool tracking, Supervisor& sup, const std::array<double, 2>& g) {
   const double coil_n = rig::kCoilNPerA * (lim_.has_current_monitor ? s.coil_current_a : written_coil_a_);
   for (unsigned j = 0; j < 2; ++j) {
     ExoObserver& o = exo_obs_[j];
@@ -103,6 +103,11 @@ void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<doubl
 }
 
 void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup) {
+  check(s, cmd, tracking, sup, control::exo_gravity(rig::kExoGeometry, s.exo_theta_rad[0], s.exo_theta_rad[1]));
+}
+
+void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,
+                          const std::array<double, 2>& exo_gravity_nm) {
   follow_clears(sup);
   auto pick = [&sup](Fault f) { sup.report(f); };
   if (s.read_errors > 0) {
@@ -132,7 +137,7 @@ void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool t
   }
   if (!thermal_.update(i, lim_.dt_s)) pick(Fault::kCoilI2t);
   check_coil(s, sup);
-  check_exo(s, cmd, tracking, sup);
+  check_exo(s, cmd, tracking, sup, exo_gravity_nm);
 }
 
 void SafetyMonitor::on_overrun(std::uint32_t streak, std::uint64_t late_ns, Supervisor& sup) {

@@ -181,6 +181,10 @@ class SafetyMonitor {
   // Reports every cause it finds this tick to sup. tracking: the exoskeleton's motors are driven
   // after the PSD (READY or ACTIVE).
   void check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup);
+  // The same with eq. 2.4-2.5 at s.exo_theta_rad evaluated by the caller (rig::kExoGeometry: the
+  // app's, once per tick for the supervisor's drive model and the tracker).
+  void check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,
+             const std::array<double, 2>& exo_gravity_nm);
   // What was written to the DACs this tick (after SAFE_STOP's replacement): the next tick's
   // monitor reading is compared with it.
   void note_written(const ActuatorFrame& a);
@@ -214,9 +218,10 @@ class SafetyMonitor {
     thermal_.rearm();  // the trip was sticky: a cleared I^2 t fault latched again on every tick
   }
   void check_coil(const SensorFrame& s, Supervisor& sup);
-  void check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup);
+  void check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,
+                 const std::array<double, 2>& gravity_nm);
   void check_exo_model(const SensorFrame& s, const std::array<double, 2>& speed_radps, double dt_s, bool tracking,
-                       Supervisor& sup);
+                       Supervisor& sup, const std::array<double, 2>& gravity_nm);
   SafetyLimits lim_{};
   control::CoilThermal thermal_{};
   std::uint32_t driver_streak_ = 0, psd_streak_ = 0, oc_streak_ = 0;

@@ -3,6 +3,7 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/app_counters.hpp"
+#include "firmware/control/exo.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/core/alloc_guard.hpp"
 #include "firmware/rig/exo_geometry.hpp"
@@ -27,8 +28,10 @@ void read_puma(App& app) {
 }
 bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorState::kActive; }
 // Eq. 5.1 takes the flange pose of a PUMA reading the tick it arrives (forward kinematics of the
-// measured joints); the other ticks run on the PUMA term's prediction.
+// measured joints); the other ticks run on the PUMA term's prediction. The exoskeleton's gravity
+// (eq. 2.4-2.5) at its measured joints, once for control_haptics and supervise.
 void estimate(App& app) {
+  app.exo_gravity_nm = control::exo_gravity(rig::kExoGeometry, app.sensors.exo_theta_rad[0], app.sensors.exo_theta_rad[1]);
   const FlangePose* flange = nullptr;
   if (app.puma_fresh) {
     app.puma_fresh = false;
@@ -50,7 +53,7 @@ bool tracking_on(const App& app) {
   return app.supervisor.state() == SupervisorState::kActive || app.supervisor.state() == SupervisorState::kReady;
 }
 void control_haptics(App& app) {
-  app.haptics.control(app.sensors, app.actuators, haptics_on(app), tracking_on(app));
+  app.haptics.control(app.sensors, app.actuators, haptics_on(app), tracking_on(app), app.exo_gravity_nm);
 }
 void control_puma(App& app) {
   puma_follow_scene(app.puma, app.haptics.has_scene() ? &app.haptics.active_scene() : nullptr,
@@ -67,7 +70,7 @@ void set_safe_outputs(App& app) {
 
 void supervise(App& app) {
   if (alloc_guard::after_arm_count() > 0) app.supervisor.report(Fault::kAllocAfterStart);
-  app.safety.check(app.sensors, app.actuators, tracking_on(app), app.supervisor);
+  app.safety.check(app.sensors, app.actuators, tracking_on(app), app.supervisor, app.exo_gravity_nm);
   // A refused upload is answered (SDO abort) and counted; the running scene keeps running. Only
   // a refusal that leaves ACTIVE without any scene to render is a fault.
   if (app.haptics.take_refusal() && haptics_on(app) && !app.haptics.has_scene())

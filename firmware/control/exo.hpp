@@ -40,8 +40,16 @@ struct ExoPoints {
 // Forward kinematics. P1 and P2 follow eq. 2.2-2.3 as printed. The yoke centre is taken at the end
 // of the three driven links b, f, k (angles theta1, theta1 + theta2, theta1 + 1.5 theta2) above the
 // base offset a - d [assumption: Figure 2-6(a) is not reproduced in the text].
+namespace detail {
+// exo_forward's points and the two cosines eq. 2.4-2.5 take again (cos theta1, cos(theta1 +
+// theta2)): exo_gravity evaluates each angle's trigonometry once.
 template <class T>
-ExoPoints<T> exo_forward(const ExoGeometry& g, T th1, T th2) {
+struct ExoForwardTrig {
+  ExoPoints<T> p;
+  T c1, c12;
+};
+template <class T>
+ExoForwardTrig<T> exo_forward_trig(const ExoGeometry& g, T th1, T th2) {
   using scalar::cos;
   using scalar::sin;
   const T th3 = T(1.5) * th2;
@@ -65,7 +73,13 @@ ExoPoints<T> exo_forward(const ExoGeometry& g, T th1, T th2) {
            T(g.k_m - g.l_m) * s13 - T(g.m_m) * c12p + lcp * s13p;
   p.tip.x = T(g.b_m) * c1 + T(g.f_m) * c12 + T(g.k_m) * c13;
   p.tip.y = base_y + T(g.b_m) * s1 + T(g.f_m) * s12 + T(g.k_m) * s13;
-  return p;
+  return {p, c1, c12};
+}
+}  // namespace detail
+
+template <class T>
+ExoPoints<T> exo_forward(const ExoGeometry& g, T th1, T th2) {
+  return detail::exo_forward_trig(g, th1, th2).p;
 }
 
 // Gravity compensation torques [N m], eq. 2.4-2.5, with the virtual link lengths d1 = |P1| (eq. 2.2)
@@ -73,9 +87,9 @@ ExoPoints<T> exo_forward(const ExoGeometry& g, T th1, T th2) {
 // is meant). m1, m2: the link masses at P1, P2.
 template <class T>
 std::array<T, 2> exo_gravity(const ExoGeometry& g, T th1, T th2) {
-  using scalar::cos;
   using scalar::sqrt;
-  const ExoPoints<T> p = exo_forward(g, th1, th2);
+  const detail::ExoForwardTrig<T> f = detail::exo_forward_trig(g, th1, th2);
+  const ExoPoints<T>& p = f.p;
   const T d1 = sqrt(p.p1.x * p.p1.x + p.p1.y * p.p1.y);
   const T dx = p.p2.x - p.p1.x;
   const T dy = p.p2.y - p.p1.y;
@@ -83,8 +97,8 @@ std::array<T, 2> exo_gravity(const ExoGeometry& g, T th1, T th2) {
   const T m1 = T(g.p1_mass_fraction * g.link1_mass_kg);
   const T m2 = T(g.p2_mass_fraction * g.link2_mass_kg);
   const T gr = T(g.gravity_mps2);
-  const T g2 = d2 * m2 * cos(th1 + th2) * gr;
-  const T g1 = d1 * (m1 + m2) * cos(th1) * gr + g2;
+  const T g2 = d2 * m2 * f.c12 * gr;
+  const T g1 = d1 * (m1 + m2) * f.c1 * gr + g2;
   return {g1, g2};
 }
 
@@ -129,9 +143,17 @@ class ExoTracker {
   // since the previous tick as measured (the rates' differences); 0: the configured period.
   std::array<T, 2> update(const ExoGeometry& g, const std::array<T, 2>& psd_err_m, const std::array<T, 2>& theta_rad,
                           const std::array<T, 2>& feedforward_nm = {}, double dt_s = 0.0) {
-    std::array<T, 2> tau{};
     const std::array<T, 2> grav = p_.gravity_compensation ? exo_gravity(g, theta_rad[0], theta_rad[1])
                                                            : std::array<T, 2>{};
+    return update_given_gravity(grav, psd_err_m, theta_rad, feedforward_nm, dt_s);
+  }
+  // The same with eq. 2.4-2.5 at theta_rad evaluated by the caller (exo_gravity(g, theta_rad[0],
+  // theta_rad[1]), which the firmware's supervisor shares); ignored without gravity_compensation.
+  std::array<T, 2> update_given_gravity(const std::array<T, 2>& gravity_nm, const std::array<T, 2>& psd_err_m,
+                                        const std::array<T, 2>& theta_rad, const std::array<T, 2>& feedforward_nm = {},
+                                        double dt_s = 0.0) {
+    std::array<T, 2> tau{};
+    const std::array<T, 2> grav = p_.gravity_compensation ? gravity_nm : std::array<T, 2>{};
     for (int i = 0; i < 2; ++i) {
       const T e = psd_err_m[i];
       const T de = err_rate_[i].update(psd_err_m[i], dt_s);
