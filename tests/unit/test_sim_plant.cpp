@@ -4,6 +4,7 @@
 // The plant is part of the sim board only; with another board this file tests nothing.
 #if __has_include("plant/plant.hpp")
 #include <cmath>
+#include <vector>
 
 #include "boards/sim/plant/plant.hpp"
 #include "firmware/control/puma_rne.hpp"
@@ -15,6 +16,62 @@ constexpr double kPi = 3.14159265358979323846;
 struct Vec2p {
   double x, y;
 };
+
+// IntentScript remembers the segment of its last lookup (a hint it checks): in any order of
+// times (forward, backward, on the keys, keys sharing a time, a mode change, before and after the
+// script, NaN) value, force_mode and sample give what the definition gives: the first key before
+// the first key, the last after the last, else the straight line between the keys around t (a
+// step at a mode change) and the mode of the last key at or before t, found here by a plain search.
+TEST(SimIntent, TheRememberedSegmentGivesTheDefinitionsValueAtAnyTime) {
+  IntentScript<1> s;
+  const double kt[] = {0.5, 1.0, 1.0, 2.0, 3.0, 3.0, 4.5};
+  const double kv[] = {0.1, 0.3, -0.2, 0.4, 0.4, 1.5, 0.0};
+  const bool km[] = {false, false, false, true, false, false, true};
+  const std::size_t n = sizeof kt / sizeof kt[0];
+  for (std::size_t i = 0; i < n; ++i) ASSERT_TRUE(s.add({kt[i], {kv[i]}, km[i]}));
+  s.set_sine({0.01}, 2.0, 1.5);
+  const auto want = [&](double t, bool& mode) {
+    mode = km[0];
+    for (std::size_t i = 0; i < n && kt[i] <= t; ++i) mode = km[i];
+    double v = kv[n - 1];
+    if (t <= kt[0]) {
+      v = kv[0];
+    } else {
+      for (std::size_t i = 1; i < n; ++i)
+        if (t < kt[i]) {
+          v = km[i - 1] != km[i] ? kv[i - 1] : kv[i - 1] + (t - kt[i - 1]) / (kt[i] - kt[i - 1]) * (kv[i] - kv[i - 1]);
+          break;
+        }
+    }
+    if (t >= 1.5) v += 0.01 * std::sin(2 * kPi * 2.0 * (t - 1.5));
+    return v;
+  };
+  std::vector<double> times;
+  for (double t = -0.25; t < 5.0; t += 0.125) times.push_back(t);       // forward
+  for (double t = 5.0; t > -0.5; t -= 0.3) times.push_back(t);          // backward
+  for (double t : kt) times.insert(times.end(), {t, 5.0, t, 0.0, t});   // on the keys, jumping
+  times.push_back(std::nan(""));
+  for (double t : times) {
+    bool mode = false;
+    const double v = want(t, mode);
+    const auto smp = s.sample(t);
+    if (std::isnan(t)) {
+      EXPECT_TRUE(std::isnan(s.value(t)[0]) || s.value(t)[0] == kv[n - 1]);
+      EXPECT_EQ(s.force_mode(t), km[0]);
+      continue;
+    }
+    EXPECT_NEAR(s.value(t)[0], v, 1e-15) << "t=" << t;
+    EXPECT_EQ(s.force_mode(t), mode) << "t=" << t;
+    EXPECT_EQ(smp.value[0], s.value(t)[0]) << "t=" << t;
+    EXPECT_EQ(smp.force_mode, mode) << "t=" << t;
+  }
+  s.clear();
+  EXPECT_EQ(s.value(2.0)[0], 0.01 * std::sin(2 * kPi * 2.0 * 0.5));
+  EXPECT_FALSE(s.force_mode(2.0));
+  ASSERT_TRUE(s.add({1.0, {2.0}, true}));
+  EXPECT_EQ(s.sample(2.0).value[0], 2.0 + 0.01 * std::sin(2 * kPi * 2.0 * 0.5));
+  EXPECT_TRUE(s.sample(2.0).force_mode);
+}
 
 TEST(SimFinger, ForceStepOfTheMassDamperMatchesTheAnalyticResponse) {
   // m x'' = F - B x' from rest: v = F/B (1 - e^{-t/T}), x = F/B (t - T (1 - e^{-t/T})), T = m/B.

@@ -34,9 +34,19 @@ std::int64_t round_i64(double x) {
   const double frac = x - static_cast<double>(t);
   return frac >= 0.5 ? t + 1 : (frac <= -0.5 ? t - 1 : t);
 }
-// a == b element by element (std::array's ==, unrolled without the early exits).
-bool same(const Vec6& a, const Vec6& b) {
-  return (a[0] == b[0]) & (a[1] == b[1]) & (a[2] == b[2]) & (a[3] == b[3]) & (a[4] == b[4]) & (a[5] == b[5]);
+// a == b and c == d element by element (std::array's ==: 0.0 equals -0.0, a NaN equals
+// nothing), two elements per compare (GCC's vector extension: SSE2's cmpeqpd on x86-64).
+bool same(const Vec6& a, const Vec6& b, const Vec6& c, const Vec6& d) {
+  using D2 = double __attribute__((vector_size(16)));
+  using L2 = long long __attribute__((vector_size(16)));
+  const auto at = [](const Vec6& v, unsigned i) {
+    D2 x;
+    std::memcpy(&x, v.data() + i, sizeof x);
+    return x;
+  };
+  const L2 eq = (at(a, 0) == at(b, 0)) & (at(a, 2) == at(b, 2)) & (at(a, 4) == at(b, 4)) & (at(c, 0) == at(d, 0)) &
+                (at(c, 2) == at(d, 2)) & (at(c, 4) == at(d, 4));
+  return (eq[0] & eq[1]) != 0;
 }
 V3 add(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 V3 sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
@@ -275,14 +285,14 @@ void Plant::step() {
     tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
   }
   // The flange as of the arm's last step (again if someone set the arm's state meanwhile).
-  if (!flange_valid_ || !same(puma.s.q_rad, flange_q_) || !same(puma.s.qd_radps, flange_qd_)) refresh_flange();
+  if (!flange_valid_ || !same(puma.s.q_rad, flange_q_, puma.s.qd_radps, flange_qd_)) refresh_flange();
 
-  const double f_int = finger_intent.value(t_s_)[0];
-  const bool f_mode = finger_intent.force_mode(t_s_);
+  const auto f_int = finger_intent.sample(t_s_);
   // The muscles' push (tremor included) at the start of the step; its reaction is on the palm.
-  muscle_n_ = finger.muscle_force_n(f_int, f_mode) + tremor_n_;
-  finger.step(dt, coil_force_n_ + tremor_n_ - finger.p.mass_kg * base_acc_, f_int, f_mode);
-  distal.step(dt, 0.0, distal_intent.value(t_s_)[0], distal_intent.force_mode(t_s_));
+  muscle_n_ = finger.muscle_force_n(f_int.value[0], f_int.force_mode) + tremor_n_;
+  finger.step(dt, coil_force_n_ + tremor_n_ - finger.p.mass_kg * base_acc_, f_int.value[0], f_int.force_mode);
+  const auto d_int = distal_intent.sample(t_s_);
+  distal.step(dt, 0.0, d_int.value[0], d_int.force_mode);
 
   // Exoskeleton: its motors (a reversed motor's leads drive it the other way), gravity (once per
   // arm step: the angles move by a few mrad in it), and the coil force's reaction on the yoke.
@@ -298,7 +308,17 @@ void Plant::step() {
   t_s_ = static_cast<double>(steps_) * dt;  // no drift from summing dt
   if (++arm_sub_ >= arm_every_) step_arm();  // the PUMA with the hand on its grip
   ft_stepped_ = true;
-  update_faults();                          // the faults in force from now to the next step
+  // The faults in force from now to the next step. None scheduled and none in force (the common
+  // case): nothing changes but the PSDs' flags. (active.bits == 0 means all of active is zero:
+  // update_faults sets each of its fields only with its kind's bit.)
+  if (fault_count != 0 || active.bits != 0) {
+    update_faults();
+  } else {
+    for (Psd& s : psd) {
+      s.forced_saturation = false;
+      s.forced_sign = 1.0;
+    }
+  }
 }
 
 void Plant::set_ao_volts(unsigned channel, double v) {
