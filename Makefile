@@ -108,7 +108,7 @@ DEB_PKGS := g++ clang libclang-rt-14-dev make binutils libgtest-dev libgmock-dev
 DEPS_STAMP := $(BUILD)/.deps-ok
 
 .PHONY: all image run test test-build bench latency fuzz flash dyngen eds frames clean deps host help sizes \
-        image-relink check-generated bench-sim-vs-base experiments experiments-doc safety-doc sim-steps-doc fuzz-long mutate
+        image-relink check-generated bench-sim-vs-base sim-logs-same experiments experiments-doc safety-doc sim-steps-doc fuzz-long mutate
 .DEFAULT_GOAL := image
 .SECONDARY:
 all: image host
@@ -321,6 +321,14 @@ bench: $(BENCH_BINS) $(IMAGE)
 SIM_VS_BASE_ARGS ?=
 bench-sim-vs-base: | $(DEPS_STAMP)
 	@BUILD=$(BUILD) PYTHON=$(PYTHON) tests/bench/sim_vs_base.sh $(SIM_VS_BASE_ARGS)
+
+# Every shipped scenario through this tree's image and a base commit's (default HEAD, built in a
+# temporary worktree under $(BUILD)/), their logs compared byte for byte (tests/bench/logs_same.py):
+# how a speed-up shows it changed no result. LOGS_SAME_ARGS e.g. --base <commit>.
+LOGS_SAME_ARGS ?=
+sim-logs-same: $(IMAGE) | $(DEPS_STAMP)
+	@$(if $(filter sim,$(BOARD)),,echo "sim-logs-same: the scenarios run on the sim board (BOARD=sim)"; exit 2)
+	@BUILD=$(BUILD) $(PYTHON) tests/bench/logs_same.py --image-b $(IMAGE) $(LOGS_SAME_ARGS)
 
 # The image's wake latency against cyclictest's, back to back on the same clock settings
 # (tests/bench/latency.py; LATENCY_ARGS e.g. --seconds 30 --cpu 1).
