@@ -29,48 +29,51 @@ constexpr std::int64_t k24 = std::int64_t{1} << 24;
 }  // namespace
 
 // ================================================================ AT-MIO-16
-void MioEmu::settle(const BusClock& clk) {
-  if (!pending_ || clk.now_ns < done_at_) return;
-  pending_ = false;
-  if (count_ == kFifoDepth) {
-    overflow_ = true;  // the FIFO had no room: the result is lost
-    return;
-  }
-  fifo_[(head_ + count_) % kFifoDepth] = pending_code_;
-  ++count_;
-  ++conversions_;
+void MioEmu::refresh_status() {
+  status_ = static_cast<std::uint16_t>((count_ > 0 ? b(mio::StatusBit::kConvAvail) : 0u) |
+                                       (overflow_ ? b(mio::StatusBit::kAdOverflow) : 0u) |
+                                       (overrun_ ? b(mio::StatusBit::kAdOverrun) : 0u));
 }
 
-std::uint16_t MioEmu::read(std::uint16_t off, const BusClock& clk) {
-  settle(clk);
-  if (off == b(mio::Reg::kStatus)) {
-    std::uint16_t st = 0;
-    if (count_ > 0) st |= b(mio::StatusBit::kConvAvail);
-    if (overflow_ || force_overflow) st |= b(mio::StatusBit::kAdOverflow);
-    if (overrun_) st |= b(mio::StatusBit::kAdOverrun);
-    return st;
+void MioEmu::settle() {
+  if (!pending_) return;  // (settle_at_ is never unless pending: only at the clock's end)
+  pending_ = false;
+  settle_at_ = UINT64_MAX;
+  if (count_ == kFifoDepth) {
+    overflow_ = true;  // the FIFO had no room: the result is lost
+  } else {
+    fifo_[(head_ + count_) % kFifoDepth] = pending_code_;
+    ++count_;
+    ++conversions_;
   }
-  if (off == b(mio::Reg::kAdFifo)) {
-    if (count_ == 0) return 0;  // an empty FIFO reads stale data; 0 here
-    const std::uint16_t v = fifo_[head_];
-    head_ = (head_ + 1) % kFifoDepth;
-    --count_;
-    return v;
-  }
-  return 0;
+  refresh_status();
+}
+
+std::uint16_t MioEmu::pop() {
+  if (count_ == 0) return 0;  // an empty FIFO reads stale data; 0 here
+  const std::uint16_t v = fifo_[head_];
+  head_ = (head_ + 1) % kFifoDepth;
+  --count_;
+  refresh_status();
+  return v;
 }
 
 void MioEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
-  settle(clk);
+  if (clk.now_ns >= settle_at_) settle();
   switch (off) {
     case b(mio::Reg::kCommand1): cmd1_ = v; break;
     case b(mio::Reg::kMuxGain): mux_ = v; break;
     case b(mio::Reg::kAdClear):
       head_ = count_ = 0;
       overflow_ = overrun_ = pending_ = false;
+      settle_at_ = UINT64_MAX;
+      refresh_status();
       break;
     case b(mio::Reg::kStartConvert): {
-      if (pending_) overrun_ = true;  // started before the previous conversion finished
+      if (pending_) {
+        overrun_ = true;  // started before the previous conversion finished
+        refresh_status();
+      }
       const unsigned ch = mux_ & b(mio::MuxGain::kChannelMask);
       const unsigned gi = (mux_ & b(mio::MuxGain::kGainMask)) >> mio::kGainShift;
       // Track and hold: the input is sampled when the conversion starts.
@@ -81,7 +84,7 @@ void MioEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, Card
       const bool straight = bit == rig::kMioCodingBitSetForStraight;
       pending_code_ = static_cast<std::uint16_t>(straight ? c + 2048 : (c & 0x0FFF));
       pending_ = true;
-      done_at_ = stuck ? UINT64_MAX : clk.now_ns + kConvertNs;
+      settle_at_ = stuck ? UINT64_MAX : clk.now_ns + kConvertNs;  // stuck: never completes
       break;
     }
     default: break;  // command 2, mux counter, DACs, timer: accepted, not modelled
@@ -373,40 +376,49 @@ std::uint32_t card_bit(const char* id) {
 
 namespace {
 // The card (index into rig::kRegions) that decodes each port of the ISA I/O space (10 bits), or
-// kNone: one lookup per access instead of a search of the regions.
+// kNone, and the port's offset in that card's region: one lookup per access instead of a search
+// of the regions.
 constexpr unsigned kIsaPorts = 0x400;
-constexpr std::array<std::int8_t, kIsaPorts> kDecode = [] {
-  std::array<std::int8_t, kIsaPorts> t{};
+struct Decoded {
+  std::int8_t card;
+  std::uint8_t off;
+};
+constexpr bool regions_decoded() {
+  for (const auto& r : rig::kRegions)
+    if (r.base + r.extent > kIsaPorts || r.extent > 0x100) return false;
+  return true;
+}
+static_assert(regions_decoded(), "cards: a card's region beyond the ISA I/O space the table decodes (or over 256 ports)");
+constexpr std::array<Decoded, kIsaPorts> kDecode = [] {
+  std::array<Decoded, kIsaPorts> t{};
   for (unsigned p = 0; p < kIsaPorts; ++p) {
-    t[p] = kNone;
+    t[p] = {kNone, 0};
     for (std::size_t i = 0; i < rig::kRegions.size(); ++i)
-      if (p >= rig::kRegions[i].base && p < rig::kRegions[i].base + rig::kRegions[i].extent) t[p] = static_cast<std::int8_t>(i);
+      if (p >= rig::kRegions[i].base && p < rig::kRegions[i].base + rig::kRegions[i].extent)
+        t[p] = {static_cast<std::int8_t>(i), static_cast<std::uint8_t>(p - rig::kRegions[i].base)};
   }
   return t;
 }();
-constexpr bool regions_decoded() {
-  for (const auto& r : rig::kRegions)
-    if (r.base + r.extent > kIsaPorts) return false;
-  return true;
-}
-static_assert(regions_decoded(), "cards: a card's region beyond the ISA I/O space the table decodes");
 }  // namespace
 
 int CardBus::decoded(ports::Port p, std::uint16_t& off) const {
-  const int i = p < kIsaPorts ? static_cast<int>(kDecode[p]) : static_cast<int>(kNone);
-  if (i == kNone || ((removed >> static_cast<unsigned>(i)) & 1u)) return kNone;
-  off = static_cast<std::uint16_t>(p - rig::kRegions[static_cast<std::size_t>(i)].base);
-  return i;
+  if (p >= kIsaPorts) return kNone;
+  const Decoded d = kDecode[p];
+  if (d.card == kNone || ((removed >> static_cast<unsigned>(d.card)) & 1u)) return kNone;
+  off = d.off;
+  return d.card;
 }
 
 std::uint8_t CardBus::in8(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
   std::uint16_t off = 0;
-  const int r = decoded(p, off);
-  if (r == kEnc) return enc.read8(off, *sig_);
-  if (r == kAo) return 0;
-  if (r == kMio) return static_cast<std::uint8_t>(mio.read(off, clock));
+  switch (decoded(p, off)) {
+    case kEnc: return enc.read8(off, *sig_);
+    case kAo: return 0;
+    case kMio: return static_cast<std::uint8_t>(mio.read(off, clock));
+    default: break;
+  }
   ++unmapped_;
   return 0xFF;  // nothing decodes the address: the ISA bus floats high
 }
@@ -415,12 +427,14 @@ std::uint16_t CardBus::in16(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
   std::uint16_t off = 0;
-  const int r = decoded(p, off);
-  if (r == kMio) return mio.read(off, clock);
-  if (r == kAo) return ao.read(off);
-  if (r == kTrc) return trc.read(off, clock, *sig_);
-  if (r == kFt) return ft.read(off, clock, *sig_);
-  if (r == kEnc) return static_cast<std::uint16_t>(0xFF00u | enc.read8(off, *sig_));  // 8-bit card: low byte only
+  switch (decoded(p, off)) {
+    case kMio: return mio.read(off, clock);
+    case kAo: return ao.read(off);
+    case kTrc: return trc.read(off, clock, *sig_);
+    case kFt: return ft.read(off, clock, *sig_);
+    case kEnc: return static_cast<std::uint16_t>(0xFF00u | enc.read8(off, *sig_));  // 8-bit card: low byte only
+    default: break;
+  }
   ++unmapped_;
   return 0xFFFF;
 }
@@ -429,9 +443,11 @@ void CardBus::out8(ports::Port p, std::uint8_t v) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
   std::uint16_t off = 0;
-  const int r = decoded(p, off);
-  if (r == kEnc) return enc.write8(off, v, *sig_);
-  if (r == kAo) return ao.write8(off, v);
+  switch (decoded(p, off)) {
+    case kEnc: return enc.write8(off, v, *sig_);
+    case kAo: return ao.write8(off, v);
+    default: break;
+  }
   ++unmapped_;
 }
 
@@ -439,11 +455,13 @@ void CardBus::out16(ports::Port p, std::uint16_t v) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
   std::uint16_t off = 0;
-  const int r = decoded(p, off);
-  if (r == kMio) return mio.write(off, v, clock, *sig_);
-  if (r == kAo) return ao.write(off, v, *sig_);
-  if (r == kTrc) return trc.write(off, v, clock, *sig_);
-  if (r == kFt) return ft.write(off, v, clock, *sig_);
+  switch (decoded(p, off)) {
+    case kMio: return mio.write(off, v, clock, *sig_);
+    case kAo: return ao.write(off, v, *sig_);
+    case kTrc: return trc.write(off, v, clock, *sig_);
+    case kFt: return ft.write(off, v, clock, *sig_);
+    default: break;
+  }
   ++unmapped_;
 }
 

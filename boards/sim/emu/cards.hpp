@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "firmware/drivers/at_ao10/at_ao10_regs.hpp"
+#include "firmware/drivers/at_mio16/at_mio16_regs.hpp"
 #include "firmware/ports/port_io.hpp"
 
 namespace exo::sim {
@@ -51,18 +52,28 @@ class MioEmu {
   bool stuck = false;           // fault: conversions never complete
   bool force_overflow = false;  // test hook: status shows A/D overflow
 
-  std::uint16_t read(std::uint16_t off, const BusClock& clk);
+  // (Here: the status polls, ten or so a conversion, read the flags kept as the register's bits.)
+  std::uint16_t read(std::uint16_t off, const BusClock& clk) {
+    namespace mio = drivers::at_mio16;
+    if (clk.now_ns >= settle_at_) settle();  // the pending conversion is done
+    if (off == static_cast<std::uint16_t>(mio::Reg::kStatus))
+      return force_overflow ? static_cast<std::uint16_t>(status_ | static_cast<std::uint16_t>(mio::StatusBit::kAdOverflow)) : status_;
+    return off == static_cast<std::uint16_t>(mio::Reg::kAdFifo) ? pop() : 0;
+  }
   void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);
   std::uint32_t conversions() const { return conversions_; }
 
  private:
-  void settle(const BusClock& clk);
+  std::uint16_t pop();    // the FIFO's oldest result
+  void settle();          // the pending conversion completes (the clock reached settle_at_)
+  void refresh_status();  // status_ from the FIFO count and the error flags
   std::uint16_t cmd1_ = 0, mux_ = 0;
   std::array<std::uint16_t, kFifoDepth> fifo_{};
   unsigned head_ = 0, count_ = 0;
   bool overflow_ = false, overrun_ = false;
   bool pending_ = false;
-  std::uint64_t done_at_ = 0;
+  std::uint16_t status_ = 0;               // the status register's bits but the overflow test hook
+  std::uint64_t settle_at_ = UINT64_MAX;   // when the pending conversion completes (never: none, or stuck)
   std::uint16_t pending_code_ = 0;
   std::uint32_t conversions_ = 0;
 };

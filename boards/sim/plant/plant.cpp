@@ -385,8 +385,9 @@ void Plant::puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const {
   // counts are recomputed only when the joint angles differ from the last call's.
   // (Bit for bit: equal bits give equal counts; a -0.0 for a 0.0 only recomputes.)
   if (!counts_valid_ || std::memcmp(puma.s.q_rad.data(), counts_q_.data(), sizeof counts_q_) != 0) refresh_live_counts();
+#pragma GCC unroll 6
   for (unsigned j = 0; j < 6; ++j) counts[j] = live_counts_[j] + active.puma_glitch_counts[j];
-  if (const std::uint32_t frozen = active.puma_frozen_mask; frozen != 0)
+  if (const std::uint32_t frozen = active.puma_frozen_mask; frozen != 0) [[unlikely]]
     for (unsigned j = 0; j < 6; ++j)
       if ((frozen >> j) & 1u) counts[j] = puma_frozen_counts_[j];
 }
