@@ -153,9 +153,14 @@ std::int64_t EncEmu::value(const Chan& c) const {
   return c.base + floor_div((c.acc - c.acc_at_base) * static_cast<std::int64_t>(mult), 4);
 }
 
-void EncEmu::sync(unsigned ch, CardSignals& sig) {
+inline void EncEmu::sync(unsigned ch, CardSignals& sig) {
   Chan& c = ch_[ch];
   const std::int64_t now = sig.enc_edges(ch);
+  if (c.synced && now == c.last_edges) return;  // no edge since the last access
+  moved(c, now);
+}
+
+void EncEmu::moved(Chan& c, std::int64_t now) {
   if (!c.synced) {
     c.last_edges = now;
     c.synced = true;
@@ -179,7 +184,7 @@ std::uint8_t EncEmu::read8(std::uint16_t off, CardSignals& sig) {
   Chan& c = ch_[ch];
   if (off == enc::data_offset(ch)) {
     const auto byte = static_cast<std::uint8_t>(c.latch >> (8 * c.ptr));
-    c.ptr = (c.ptr + 1) % 3;
+    c.ptr = c.ptr == 2 ? 0 : c.ptr + 1;  // the three bytes in turn
     return byte;
   }
   const std::int64_t v = value(c);
@@ -245,14 +250,16 @@ void TrcEmu::power_up() {
   powered_ = true;
 }
 
-void TrcEmu::sync(CardSignals& sig) {
+inline void TrcEmu::sync(CardSignals& sig) {
   if (!powered_) power_up();
+  // With no index latch armed and waiting, the counters just follow their inputs.
+  const unsigned waiting = (discrete_ & b(trc::Discrete::kAllIndexArms)) & ~(static_cast<unsigned>(index_seen_) << 8);
+  if (synced_ && waiting == 0) {
+    sig.puma_counts_all(pos_);
+    return;
+  }
   std::array<std::int64_t, 6> counts;
   sig.puma_counts_all(counts);
-  // Most accesses see the counts of the last one (the arm moves between ticks): nothing to do.
-  if (synced_ && ((counts[0] == pos_[0]) & (counts[1] == pos_[1]) & (counts[2] == pos_[2]) &
-                  (counts[3] == pos_[3]) & (counts[4] == pos_[4]) & (counts[5] == pos_[5])))
-    return;
   moved(counts);
 }
 
@@ -329,12 +336,13 @@ void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, Card
 std::uint16_t FtEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
   if (off == b(ft::Reg::kStatus)) {
     std::uint16_t st = 0;
-    if (requested_ && !latched_ok_ && !never_ready && clk.now_ns >= ready_at_ && !sig.ft_fault()) {
+    const bool fault = sig.ft_fault();
+    if (requested_ && !latched_ok_ && !never_ready && clk.now_ns >= ready_at_ && !fault) {
       sig.ft_sample(latched_, sat_);  // the controller latches one sample per request
       latched_ok_ = true;
     }
     if (latched_ok_) st |= b(ft::StatusBit::kReady);
-    if (sig.ft_fault()) st |= b(ft::StatusBit::kFault);
+    if (fault) st |= b(ft::StatusBit::kFault);
     return st;
   }
   if (off >= ft::axis_offset(0) && off < ft::axis_offset(ft::kAxes) && (off & 1u) == 0)

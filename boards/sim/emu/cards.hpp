@@ -119,6 +119,7 @@ class EncEmu {
     bool synced = false;
   };
   void sync(unsigned ch, CardSignals& sig);
+  void moved(Chan& c, std::int64_t now);  // sync's update when the input moved (or the first)
   std::int64_t value(const Chan& c) const;
   std::array<Chan, kChannels> ch_{};
 };
@@ -141,7 +142,7 @@ class TrcEmu {
 
  private:
   void sync(CardSignals& sig);
-  void moved(const std::array<std::int64_t, 6>& counts);  // sync's update when a count changed
+  void moved(const std::array<std::int64_t, 6>& counts);  // sync's update with an index latch armed
   std::uint16_t counter(unsigned j) const;
   std::array<std::int64_t, 6> pos_{}, ref_{};
   std::array<std::uint16_t, 6> preset_{}, index_latch_{};

@@ -366,7 +366,15 @@ std::int64_t Plant::puma_encoder_counts(unsigned j) const {
   return c[j];
 }
 
-void Plant::refresh_live_counts() const {
+void Plant::fill_counts(std::array<std::int64_t, 6>& counts) const {
+#pragma GCC unroll 6
+  for (unsigned j = 0; j < 6; ++j) counts[j] = live_counts_[j] + active.puma_glitch_counts[j];
+  if (const std::uint32_t frozen = active.puma_frozen_mask; frozen != 0) [[unlikely]]
+    for (unsigned j = 0; j < 6; ++j)
+      if ((frozen >> j) & 1u) counts[j] = puma_frozen_counts_[j];
+}
+
+void Plant::refresh_counts(std::array<std::int64_t, 6>& counts) const {
   // Inverse of the firmware's conversion (rig.hpp, ROBOT.C order): a_j = (count - offset) *
   // rad_per_count; q6 = a6 - c1 a4 - c2 a5 (joint 5 before its own correction);
   // q5 = a5 - c0 a4; q_j = that + joint offset.
@@ -378,18 +386,15 @@ void Plant::refresh_live_counts() const {
   for (unsigned j = 0; j < 6; ++j) live_counts_[j] = round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j];
   counts_q_ = q;
   counts_valid_ = true;
+  fill_counts(counts);
 }
 
 void Plant::puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const {
   // The TRC004 samples all six at every access and the arm moves once per arm step: the live
   // counts are recomputed only when the joint angles differ from the last call's.
   // (Bit for bit: equal bits give equal counts; a -0.0 for a 0.0 only recomputes.)
-  if (!counts_valid_ || std::memcmp(puma.s.q_rad.data(), counts_q_.data(), sizeof counts_q_) != 0) refresh_live_counts();
-#pragma GCC unroll 6
-  for (unsigned j = 0; j < 6; ++j) counts[j] = live_counts_[j] + active.puma_glitch_counts[j];
-  if (const std::uint32_t frozen = active.puma_frozen_mask; frozen != 0) [[unlikely]]
-    for (unsigned j = 0; j < 6; ++j)
-      if ((frozen >> j) & 1u) counts[j] = puma_frozen_counts_[j];
+  if (!counts_valid_ || std::memcmp(puma.s.q_rad.data(), counts_q_.data(), sizeof counts_q_) != 0) return refresh_counts(counts);
+  fill_counts(counts);
 }
 
 std::array<double, 6> Plant::ft_reading_live() {

@@ -206,8 +206,10 @@ class Plant {
   // What a frozen encoder or stuck ADC channel keeps showing: its value at the onset.
   std::array<std::int64_t, 2> exo_frozen_edges_{};
   std::array<std::int64_t, 6> puma_frozen_counts_{};
-  // puma_encoder_counts_all's live counts (no fault) of the joint angles counts_q_.
-  void refresh_live_counts() const;
+  // puma_encoder_counts_all's live counts (no fault) of the joint angles counts_q_; refresh_counts
+  // recomputes them, fill_counts gives them with the faults in force.
+  void refresh_counts(std::array<std::int64_t, 6>& counts) const;
+  void fill_counts(std::array<std::int64_t, 6>& counts) const;
   mutable Vec6 counts_q_{};
   mutable std::array<std::int64_t, 6> live_counts_{};
   mutable bool counts_valid_ = false;
