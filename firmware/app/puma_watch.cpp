@@ -34,7 +34,7 @@ bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t 
     const cp::Vec6 dv = (q - w.q1) / dt1 - (w.q1 - w.q2) / dt0;
     const cp::JointTrig& t = trig(q);
     const cp::Vec6 tau = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data()) + cp::abbrev_gravity(t).cwiseAbs();
-    const cp::Vec6 qdd_max = 2.0 * (cp::abbrev_mass_matrix(t).inverse().cwiseAbs() * tau);
+    const cp::Vec6 qdd_max = 2.0 * (cp::spd_inverse(cp::abbrev_mass_matrix(t)).cwiseAbs() * tau);
     for (unsigned j = 0; j < 6; ++j) {
       const double quant = kPumaResponseCounts * std::fabs(rig::kPumaRadPerCount[j]) * (1.0 / dt1 + 1.0 / dt0);
       const double ratio = std::fabs(dv[j]) / (qdd_max[j] * 0.5 * (dt1 + dt0) + quant);

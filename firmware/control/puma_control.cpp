@@ -57,6 +57,41 @@ Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd) {
   return Eigen::Map<Vec6>(c);
 }
 
+Mat6 spd_inverse(const Mat6& m) {
+  double L[6][6] = {}, d[6];  // d: 1 / L(j, j)
+  for (int j = 0; j < 6; ++j) {
+    double a = m(j, j);
+    for (int k = 0; k < j; ++k) a -= L[j][k] * L[j][k];
+    if (!(a > 0.0) || !std::isfinite(a)) return m.inverse();
+    L[j][j] = std::sqrt(a);
+    d[j] = 1.0 / L[j][j];
+    for (int i = j + 1; i < 6; ++i) {
+      double b = m(i, j);
+      for (int k = 0; k < j; ++k) b -= L[i][k] * L[j][k];
+      L[i][j] = b * d[j];
+    }
+  }
+  // N = L^-1, lower triangular, column by column.
+  double N[6][6] = {};
+  for (int j = 0; j < 6; ++j) {
+    N[j][j] = d[j];
+    for (int i = j + 1; i < 6; ++i) {
+      double b = 0.0;
+      for (int k = j; k < i; ++k) b += L[i][k] * N[k][j];
+      N[i][j] = -b * d[i];
+    }
+  }
+  Mat6 inv;
+  for (int j = 0; j < 6; ++j)
+    for (int i = j; i < 6; ++i) {
+      double b = 0.0;
+      for (int k = i; k < 6; ++k) b += N[k][i] * N[k][j];
+      inv(i, j) = b;
+      inv(j, i) = b;
+    }
+  return inv;
+}
+
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
   q16_16 s[6], c[6], a[6], b[6], tau[6];
   for (int i = 0; i < 6; ++i) {

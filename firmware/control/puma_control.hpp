@@ -43,6 +43,11 @@ Vec6 abbrev_torque(const JointTrig& t, const Vec6& qd, const Vec6& qdd);
 Vec6 abbrev_gravity(const JointTrig& t);
 Mat6 abbrev_mass_matrix(const JointTrig& t);
 Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd);
+// The inverse of a symmetric positive definite M (the mass matrix) from its Cholesky factor L:
+// M^-1 = L^-T L^-1, about 1/10 of the LU inverse's instructions (M.inverse(), whose triangular
+// solves go through Eigen's blocked matrix kernels), equal to it within rounding. Only M's lower
+// triangle is read. Not positive definite (a pivot not > 0, or not finite): M.inverse().
+Mat6 spd_inverse(const Mat6& m);
 // The same model evaluated in q16_16 (inputs rounded to q16_16, sin/cos from its table).
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd);
 

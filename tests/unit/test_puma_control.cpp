@@ -34,6 +34,23 @@ TEST(PumaComputedTorque, OnTheReferenceItIsTheModelsInverseDynamics) {
   EXPECT_LT((abbr.update(ref, ref.q, ref.qd).tau_nm - puma::abbrev_torque(ref.q, ref.qd, ref.qdd)).norm(), 1e-12);
 }
 
+// The response watch's M^-1 (spd_inverse, by Cholesky): the LU inverse within rounding at poses
+// over the joint range, M M^-1 = I; a matrix that is not positive definite gets the LU inverse.
+TEST(PumaSpdInverse, IsTheInverseOfTheMassMatrix) {
+  for (int k = 0; k < 50; ++k) {
+    Vec6 q;
+    for (int j = 0; j < 6; ++j) q[j] = 3.0 * std::sin(1.7 * k + 0.9 * j + 0.3 * k * j);
+    const puma::Mat6 H = puma::abbrev_mass_matrix(q), inv = puma::spd_inverse(H);
+    const puma::Mat6 lu = H.inverse();
+    EXPECT_LT((inv - lu).cwiseAbs().maxCoeff(), 1e-12 * lu.cwiseAbs().maxCoeff()) << k;
+    EXPECT_LT((H * inv - puma::Mat6::Identity()).cwiseAbs().maxCoeff(), 1e-13) << k;
+    EXPECT_EQ(inv, inv.transpose());
+  }
+  puma::Mat6 indefinite = puma::Mat6::Identity();
+  indefinite(2, 2) = -4.0;
+  EXPECT_EQ(puma::spd_inverse(indefinite), indefinite.inverse());
+}
+
 TEST(PumaComputedTorque, OuterLoopIsEq32) {
   // tau = H (qdd_d + Kv ed + Kp e) + C + G: with the full model, H^-1 (tau - bias) gives back
   // the commanded acceleration.
