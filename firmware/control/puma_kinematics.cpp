@@ -3,11 +3,32 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace exo::control::puma {
 
 namespace {
 constexpr double kTwoPi = 2.0 * kPi;
+
+// Eigen's 3x3 products written out in its own order of operations (Eigen 3.4's; the same bits on
+// random inputs when this was written, and every scenario's logs unchanged), so that GCC inlines them: in a column of A B (and in A v) rows 0
+// and 1 are one SSE2 packet summed over k = 0, 1, 2, row 2 a scalar a0 b0 + (a1 b1 + a2 b2); each
+// entry of A^T v is summed over k = 0, 1, 2. Forced inline: GCC -O2 kept them as calls.
+[[gnu::always_inline]] inline double row01(const Mat3& a, int i, const Vec3& b) { return (a(i, 0) * b[0] + a(i, 1) * b[1]) + a(i, 2) * b[2]; }
+[[gnu::always_inline]] inline Vec3 mul(const Mat3& a, const Vec3& b) {
+  return Vec3(row01(a, 0, b), row01(a, 1, b), a(2, 0) * b[0] + (a(2, 1) * b[1] + a(2, 2) * b[2]));
+}
+[[gnu::always_inline]] inline Mat3 mul(const Mat3& a, const Mat3& b) {
+  Mat3 r;
+  for (int j = 0; j < 3; ++j) r.col(j) = mul(a, Vec3(b.col(j)));
+  return r;
+}
+[[gnu::always_inline]] inline Vec3 mul_t(const Mat3& a, const Vec3& b) {
+  return Vec3((a(0, 0) * b[0] + a(1, 0) * b[1]) + a(2, 0) * b[2], (a(0, 1) * b[0] + a(1, 1) * b[1]) + a(2, 1) * b[2],
+              (a(0, 2) * b[0] + a(1, 2) * b[1]) + a(2, 2) * b[2]);
+}
+// qd z (z the joint axis), as Eigen's scalar * (0, 0, 1) forms it.
+[[gnu::always_inline]] inline Vec3 along_z(double qd) { return Vec3(qd * 0.0, qd * 0.0, qd * 1.0); }
 
 double wrap_pi(double a) {
   // Already in (-pi, pi]: fmod would return a itself (it is exact) and no branch below applies.
@@ -30,16 +51,14 @@ Mat3 shoulder_rotation(double q1) {
   Mat3 Ri;
   Vec3 p;
   link_transform(1, q1, Ri, p);
-  Mat3 R = Mat3::Identity();
-  R = R * Ri;
-  return R;
+  return mul(Mat3::Identity(), Ri);
 }
 Mat3 arm_rotation(const Mat3& R01, const Vec6& q) {
   Mat3 R = R01, Ri;
   Vec3 p;
   for (int i = 2; i <= 3; ++i) {
     link_transform(i, q[i - 1], Ri, p);
-    R = R * Ri;
+    R = mul(R, Ri);
   }
   return R;
 }
@@ -59,8 +78,8 @@ Frames frames_of(const Links& l) {
   Mat3 R = Mat3::Identity();
   Vec3 p = Vec3::Zero();
   for (int i = 0; i < kDof; ++i) {
-    p = p + R * l.P[i];
-    R = R * l.R[i];
+    p = p + mul(R, l.P[i]);
+    R = mul(R, l.R[i]);
     f.R[static_cast<unsigned>(i)] = R;
     f.p[static_cast<unsigned>(i)] = p;
   }
@@ -78,26 +97,23 @@ Mat6 jacobian_of(const Frames& f) {
   return J;
 }
 
-Vec6 jacobian_dot_qd_of(const Links& l, const Vec6& qd) {
+// R06: frames_of(l).R[5] (the product of l.R in order).
+Vec6 jacobian_dot_qd_of(const Links& l, const Mat3& R06, const Vec6& qd) {
   // Craig's outward recursion with qdd = 0 and no gravity gives the tool's classical
   // acceleration in frame 6; rotate it to the base.
-  const Vec3 z(0.0, 0.0, 1.0);
   Vec3 w = Vec3::Zero(), wd = Vec3::Zero(), vd = Vec3::Zero();
-  Mat3 R0 = Mat3::Identity();
   for (int i = 0; i < kDof; ++i) {
     const Mat3& R = l.R[i];
     const Vec3& P = l.P[i];
-    const Mat3 Rt = R.transpose();
-    const Vec3 w_rot = Rt * w;
-    const Vec3 vd_new = Rt * (wd.cross(P) + w.cross(w.cross(P)) + vd);
-    wd = Rt * wd + w_rot.cross(qd[i] * z);
-    w = w_rot + qd[i] * z;
+    const Vec3 w_rot = mul_t(R, w);
+    const Vec3 vd_new = mul_t(R, Vec3(wd.cross(P) + w.cross(w.cross(P)) + vd));
+    wd = mul_t(R, wd) + w_rot.cross(along_z(qd[i]));
+    w = w_rot + along_z(qd[i]);
     vd = vd_new;
-    R0 = R0 * R;
   }
   Vec6 out;
-  out.head<3>() = R0 * vd;
-  out.tail<3>() = R0 * wd;
+  out.head<3>() = mul(R06, vd);
+  out.tail<3>() = mul(R06, wd);
   return out;
 }
 }  // namespace
@@ -138,7 +154,10 @@ const Pose& ForwardMemo::operator()(const Vec6& q) {
 Mat6 jacobian(const Vec6& q) { return jacobian_of(forward_frames(q)); }
 Mat6 jacobian(const Frames& f) { return jacobian_of(f); }
 
-Vec6 jacobian_dot_qd(const Vec6& q, const Vec6& qd) { return jacobian_dot_qd_of(Links(q), qd); }
+Vec6 jacobian_dot_qd(const Vec6& q, const Vec6& qd) {
+  const Links l(q);
+  return jacobian_dot_qd_of(l, frames_of(l).R[5], qd);
+}
 
 SingularityMargins singularity_margins(const Vec6& q) {
   const Mat6 J = jacobian(q);
@@ -342,14 +361,56 @@ bool arm_sigma_at_least_min(const Eigen::Matrix3d& A) {
   return svd.singularValues()[2] >= kArmSigmaMin_m;
 }
 
+// Eigen's PartialPivLU of a 3x3 and its solve, step for step (Eigen 3.4's; the same bits on random,
+// tied and singular inputs when this was written: the first largest |pivot|, the column divided by
+// it unless it is 0, the Schur update; the unit lower then the upper substitution), without its
+// permutation matrix and L1 norm, and inlined.
+struct Lu3 {
+  double m[3][3];
+  int t[3];
+  void compute(const Eigen::Matrix3d& a) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) m[i][j] = a(i, j);
+    for (int k = 0; k < 2; ++k) {
+      int p = k;
+      double big = std::fabs(m[k][k]);
+      for (int i = k + 1; i < 3; ++i)
+        if (std::fabs(m[i][k]) > big) {
+          big = std::fabs(m[i][k]);
+          p = i;
+        }
+      t[k] = p;
+      if (big != 0.0) {
+        if (p != k)
+          for (int j = 0; j < 3; ++j) std::swap(m[k][j], m[p][j]);
+        for (int i = k + 1; i < 3; ++i) m[i][k] /= m[k][k];
+      }
+      for (int i = k + 1; i < 3; ++i)
+        for (int j = k + 1; j < 3; ++j) m[i][j] -= m[i][k] * m[k][j];
+    }
+    t[2] = 2;
+  }
+  Eigen::Vector3d solve(const Eigen::Vector3d& b) const {
+    double y[3] = {b[0], b[1], b[2]};
+    for (int k = 0; k < 3; ++k) std::swap(y[k], y[t[k]]);
+    y[1] -= m[1][0] * y[0];
+    y[2] -= m[2][0] * y[0] + m[2][1] * y[1];
+    y[2] /= m[2][2];
+    y[1] = (y[1] - m[1][2] * y[2]) / m[1][1];
+    y[0] = (y[0] - (m[0][1] * y[1] + m[0][2] * y[2])) / m[0][0];
+    return Eigen::Vector3d(y[0], y[1], y[2]);
+  }
+};
+
 // J at one q, factorised once: the arm block's SVD check and the two LU factors. Block lower
 // triangular (joints 4-6 do not move the wrist centre): solve the arm, then the wrist.
 struct RateSolver {
   Links links;
+  Frames frames;
   Mat6 J;
-  Eigen::PartialPivLU<Eigen::Matrix3d> arm, wrist;
+  Lu3 arm, wrist;
   bool singular = false;
-  explicit RateSolver(const Vec6& q) : links(q), J(jacobian_of(frames_of(links))) {
+  explicit RateSolver(const Vec6& q) : links(q), frames(frames_of(links)), J(jacobian_of(frames)) {
     const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
     singular = !arm_sigma_at_least_min(A) || !(std::fabs(std::sin(q[4])) >= kWristSinMin);
     if (singular) return;
@@ -388,7 +449,7 @@ KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& 
   KinFault f = s.solve(twist, v);
   if (f != KinFault::kNone) return f;
   if (!accel.allFinite()) return KinFault::kBadInput;
-  const Vec6 t = accel - jacobian_dot_qd_of(s.links, v);
+  const Vec6 t = accel - jacobian_dot_qd_of(s.links, s.frames.R[5], v);
   if (!t.allFinite()) return KinFault::kBadInput;
   f = s.solve(t, a);
   if (f != KinFault::kNone) return f;
