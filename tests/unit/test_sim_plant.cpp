@@ -3,6 +3,7 @@
 
 // The plant is part of the sim board only; with another board this file tests nothing.
 #if __has_include("plant/plant.hpp")
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -16,6 +17,38 @@ constexpr double kPi = 3.14159265358979323846;
 struct Vec2p {
   double x, y;
 };
+
+// sincos_turns against the long-double library (the angle 2 pi x formed in long double, so the
+// reference carries no rounding of its own at this level): within 3e-16 (about one ulp of values
+// near 1) at quarter, eighth and finer points over four turns either side, uniform draws in (0, 1]
+// as the Box-Muller normal uses them, and beyond 2^48 turns (the library's own call). glibc's
+// std::sin(2 pi x) in double is itself up to ~7e-16 off there (the rounding of 2 pi x).
+TEST(SimTurns, SinCosOfTurnsMatchTheLongDoubleLibraryWithinAnUlp) {
+  const long double two_pi = 6.283185307179586476925286766559L;
+  double worst = 0.0;
+  const auto check = [&](double x) {
+    double s = 0.0, c = 0.0;
+    sincos_turns(x, s, c);
+    const long double a = two_pi * static_cast<long double>(x);
+    worst = std::max({worst, std::fabs(s - static_cast<double>(std::sin(a))), std::fabs(c - static_cast<double>(std::cos(a)))});
+    EXPECT_EQ(sin_turns(x), s);
+  };
+  for (int i = -4096; i <= 4096; ++i) check(i / 1024.0);
+  for (int i = -100000; i <= 100000; ++i) check(i * 4.0e-5 + 1e-7);
+  Rng rng(7);
+  for (int i = 0; i < 200000; ++i) check(rng.uniform());
+  EXPECT_LE(worst, 3e-16);
+  double s = 1.0, c = 0.0;
+  sincos_turns(0.25, s, c);
+  EXPECT_EQ(s, 1.0);
+  EXPECT_EQ(c, 0.0);
+  sincos_turns(-0.5, s, c);
+  EXPECT_EQ(c, -1.0);
+  sincos_turns(0x1p49, s, c);  // the library's path
+  EXPECT_EQ(s, std::sin(6.283185307179586 * 0x1p49));
+  sincos_turns(std::nan(""), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
 
 // IntentScript remembers the segment of its last lookup (a hint it checks): in any order of
 // times (forward, backward, on the keys, keys sharing a time, a mode change, before and after the
@@ -66,10 +99,10 @@ TEST(SimIntent, TheRememberedSegmentGivesTheDefinitionsValueAtAnyTime) {
     EXPECT_EQ(smp.force_mode, mode) << "t=" << t;
   }
   s.clear();
-  EXPECT_EQ(s.value(2.0)[0], 0.01 * std::sin(2 * kPi * 2.0 * 0.5));
+  EXPECT_NEAR(s.value(2.0)[0], 0.01 * std::sin(2 * kPi * 2.0 * 0.5), 1e-17);
   EXPECT_FALSE(s.force_mode(2.0));
   ASSERT_TRUE(s.add({1.0, {2.0}, true}));
-  EXPECT_EQ(s.sample(2.0).value[0], 2.0 + 0.01 * std::sin(2 * kPi * 2.0 * 0.5));
+  EXPECT_NEAR(s.sample(2.0).value[0], 2.0 + 0.01 * std::sin(2 * kPi * 2.0 * 0.5), 1e-15);
   EXPECT_TRUE(s.sample(2.0).force_mode);
 }
 

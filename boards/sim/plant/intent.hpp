@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstddef>
 
+#include "boards/sim/plant/turns.hpp"
+
 namespace exo::sim {
 
 template <std::size_t Dim>
@@ -95,7 +97,7 @@ class IntentScript {
   }
   std::array<double, Dim> add_sine(std::array<double, Dim> v, double t) const {
     if (sine_hz_ <= 0 || t < sine_t0_) return v;
-    const double s = std::sin(6.283185307179586 * sine_hz_ * (t - sine_t0_));
+    const double s = sin_turns(sine_hz_ * (t - sine_t0_));  // sin(2 pi f (t - t0))
     for (std::size_t d = 0; d < Dim; ++d) v[d] += sine_amp_[d] * s;
     return v;
   }

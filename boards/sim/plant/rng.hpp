@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "boards/sim/plant/turns.hpp"
+
 namespace exo::sim {
 
 class Rng {
@@ -45,10 +47,11 @@ class Rng {
     const double u1 = uniform();
     const double u2 = uniform();
     const double r = std::sqrt(-2.0 * std::log(u1));
-    constexpr double kTwoPi = 6.283185307179586;
-    spare_ = r * std::sin(kTwoPi * u2);
+    double s, c;
+    sincos_turns(u2, s, c);  // sin and cos of 2 pi u2
+    spare_ = r * s;
     have_spare_ = true;
-    return r * std::cos(kTwoPi * u2);
+    return r * c;
   }
 
  private:
