@@ -57,34 +57,46 @@ Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd) {
   return Eigen::Map<Vec6>(c);
 }
 
+// The loops unrolled (#pragma GCC unroll: GCC -O2 kept them as loops with their index arithmetic);
+// the sums in the same order as written.
 Mat6 spd_inverse(const Mat6& m) {
-  double L[6][6] = {}, d[6];  // d: 1 / L(j, j)
+  double L[6][6], d[6];  // d: 1 / L(j, j); only the lower triangle of L is used
+#pragma GCC unroll 6
   for (int j = 0; j < 6; ++j) {
     double a = m(j, j);
+#pragma GCC unroll 6
     for (int k = 0; k < j; ++k) a -= L[j][k] * L[j][k];
     if (!(a > 0.0) || !std::isfinite(a)) return m.inverse();
     L[j][j] = std::sqrt(a);
     d[j] = 1.0 / L[j][j];
+#pragma GCC unroll 6
     for (int i = j + 1; i < 6; ++i) {
       double b = m(i, j);
+#pragma GCC unroll 6
       for (int k = 0; k < j; ++k) b -= L[i][k] * L[j][k];
       L[i][j] = b * d[j];
     }
   }
   // N = L^-1, lower triangular, column by column.
-  double N[6][6] = {};
+  double N[6][6];
+#pragma GCC unroll 6
   for (int j = 0; j < 6; ++j) {
     N[j][j] = d[j];
+#pragma GCC unroll 6
     for (int i = j + 1; i < 6; ++i) {
       double b = 0.0;
+#pragma GCC unroll 6
       for (int k = j; k < i; ++k) b += L[i][k] * N[k][j];
       N[i][j] = -b * d[i];
     }
   }
   Mat6 inv;
+#pragma GCC unroll 6
   for (int j = 0; j < 6; ++j)
+#pragma GCC unroll 6
     for (int i = j; i < 6; ++i) {
       double b = 0.0;
+#pragma GCC unroll 6
       for (int k = i; k < 6; ++k) b += N[k][i] * N[k][j];
       inv(i, j) = b;
       inv(j, i) = b;
