@@ -61,43 +61,33 @@ V3 rot_t(const double R[9], V3 v) {
   return {R[0] * v.x + R[3] * v.y + R[6] * v.z, R[1] * v.x + R[4] * v.y + R[7] * v.z,
           R[2] * v.x + R[5] * v.y + R[8] * v.z};
 }
-// Velocity of a point p fixed to link 6: column i of Jv + Jw x (p - p6), times qd.
-[[gnu::always_inline]] inline V3 point_velocity(const double Jv[18], const double Jw[18], V3 r, const Vec6& qd) {
-  V3 v{};
-  for (unsigned i = 0; i < 6; ++i) {
-    const V3 w{Jw[i], Jw[6 + i], Jw[12 + i]};
-    v = add(v, scale(qd[i], add(V3{Jv[i], Jv[6 + i], Jv[12 + i]}, cross(w, r))));
-  }
-  return v;
-}
-// Adds J_p^T f to tau for a force f (base frame) at the point p6 + r fixed to link 6.
-[[gnu::always_inline]] inline void add_point_force(const double Jv[18], const double Jw[18], V3 r, V3 f, Vec6& tau) {
-  for (unsigned i = 0; i < 6; ++i) {
-    const V3 w{Jw[i], Jw[6 + i], Jw[12 + i]};
-    tau[i] += dot(add(V3{Jv[i], Jv[6 + i], Jv[12 + i]}, cross(w, r)), f);
-  }
-}
 }  // namespace
 
-void Plant::chain_point(const V3& p6, const double R6[9], double arc_m, V3& point, V3& tangent) const {
+void Plant::chain_point(double arc_m, V3& point, V3& tangent) const {
   const double r = p.coil_radius_m;
   const double a = arc_m / r;
   const double ca = std::cos(a), sa = std::sin(a);
+  const double* E = R6E_;  // the arc lies in the xy plane of frame E
+  point = add(add(p6_, knuckle_r_), V3{r * (E[0] * ca + E[1] * sa), r * (E[3] * ca + E[4] * sa), r * (E[6] * ca + E[7] * sa)});
+  tangent = V3{E[1] * ca - E[0] * sa, E[4] * ca - E[3] * sa, E[7] * ca - E[6] * sa};
+}
+
+void Plant::flange_frames() {
   const double* E = p.mount.rot_6e.data();
-  const V3 in_e{r * ca, r * sa, 0.0};
-  point = add(p6, rot(R6, add(p.mount.knuckle_in_6_m, rot(E, in_e))));
-  tangent = rot(R6, rot(E, V3{-sa, ca, 0.0}));
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R6E_[r * 3 + c] = R6_[r * 3] * E[c] + R6_[r * 3 + 1] * E[3 + c] + R6_[r * 3 + 2] * E[6 + c];
+  knuckle_r_ = rot(R6_, p.mount.knuckle_in_6_m);
 }
 
 V3 Plant::finger_world_m() const {
   V3 w, t;
-  chain_point(p6_, R6_, finger.s.pos_m, w, t);
+  chain_point(finger.s.pos_m, w, t);
   return w;
 }
 
 V3 Plant::yoke_world_m() const {
   V3 w, t;
-  chain_point(p6_, R6_, p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), w, t);
+  chain_point(p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), w, t);
   return w;
 }
 
@@ -117,8 +107,9 @@ void Plant::reset(std::uint64_t seed) {
   coil.s.temp_c = coil.p.ambient_c;
   puma.s.qd_radps = Vec6{};
   puma.wrist(puma.s.q_rad, p6_, R6_, Jv_, Jw_);
+  flange_frames();
   grip_start_ = p6_;
-  chain_point(p6_, R6_, 0.0, origin_w_, axis_w_);  // the rendered axis: home tangent at the start pose
+  chain_point(0.0, origin_w_, axis_w_);  // the rendered axis: home tangent at the start pose
   const double every = std::round(p.arm_step_s / p.step_s);
   arm_every_ = every >= 1.0 ? static_cast<unsigned>(every) : 1u;
   arm_sub_ = 0;
@@ -201,29 +192,33 @@ void Plant::refresh_flange() {
   const Vec6& q = puma.s.q_rad;
   const Vec6& qd = puma.s.qd_radps;
   puma.wrist(q, p6_, R6_, Jv_, Jw_);
+  flange_frames();
   flange_q_ = q;
   flange_qd_ = qd;
   flange_valid_ = true;
   const double dt_arm = static_cast<double>(arm_every_) * p.step_s;
   V3 coil_w, yoke_w, yoke_t;
-  chain_point(p6_, R6_, finger.s.pos_m, coil_w, coil_t_);
-  chain_point(p6_, R6_, p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), yoke_w, yoke_t);
-  knuckle_r_ = rot(R6_, p.mount.knuckle_in_6_m);
+  chain_point(finger.s.pos_m, coil_w, coil_t_);
+  chain_point(p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), yoke_w, yoke_t);
   yoke_r_ = sub(yoke_w, p6_);
-  // The finger's coordinate is relative to the hand: the hand's acceleration under the coil,
-  // along the arc, is an inertial force -m a on it (the point fixed to the hand, by difference
-  // over the arm's last step).
-  const V3 base_vel = point_velocity(Jv_, Jw_, sub(coil_w, p6_), qd);
-  base_acc_ = have_base_vel_ ? dot(sub(base_vel, base_vel_prev_), coil_t_) / dt_arm : 0.0;
-  base_vel_prev_ = base_vel;
-  have_base_vel_ = true;
-  // The hand pulls the grip toward its intended position through the arm impedance.
-  V3 vel{};
+  // The flange's velocity and angular velocity: Jv qd, Jw qd.
+  V3 vel{}, omega{};
   for (unsigned i = 0; i < 6; ++i) {
     vel.x += Jv_[i] * qd[i];
     vel.y += Jv_[6 + i] * qd[i];
     vel.z += Jv_[12 + i] * qd[i];
+    omega.x += Jw_[i] * qd[i];
+    omega.y += Jw_[6 + i] * qd[i];
+    omega.z += Jw_[12 + i] * qd[i];
   }
+  // The finger's coordinate is relative to the hand: the hand's acceleration under the coil,
+  // along the arc, is an inertial force -m a on it (the point fixed to the hand, by difference
+  // over the arm's last step).
+  const V3 base_vel = add(vel, cross(omega, sub(coil_w, p6_)));
+  base_acc_ = have_base_vel_ ? dot(sub(base_vel, base_vel_prev_), coil_t_) / dt_arm : 0.0;
+  base_vel_prev_ = base_vel;
+  have_base_vel_ = true;
+  // The hand pulls the grip toward its intended position through the arm impedance.
   const auto want = hand_intent.value(t_s_);
   const auto& h = hand;
   grip_force_ = V3{h.stiffness_npm[0] * (grip_start_.x + want[0] - p6_.x) - h.damping_nspm[0] * vel.x -
@@ -239,13 +234,17 @@ void Plant::step_arm() {
   // The forces on the flange over the plant steps since the last arm step, as their mean: the
   // hand's pull (held over the arm's step, explicit), the muscles' reaction on the palm (at the
   // knuckle) and the coil's reaction on the magnets (through the linkage, not the sensor).
+  // As one wrench on link 6 at the flange's origin: tau = tau_amp + Jv^T F + Jw^T G (the
+  // muscles' and the coil's reactions are both along the arc's tangent at the coil).
   const double n = static_cast<double>(arm_sub_);
+  const double muscle = -sum_muscle_n_ / n, coil_n = -sum_coil_n_ / n;
+  const V3 F = add(grip_force_, scale(muscle + coil_n, coil_t_));
+  const V3 G = cross(add(scale(muscle, knuckle_r_), scale(coil_n, yoke_r_)), coil_t_);
   Vec6 tau{};
   const Vec6 tau_amp = puma.applied_torque_nm(arm_power_ ? puma_tau_cmd_ : Vec6{});
   for (unsigned i = 0; i < 6; ++i)
-    tau[i] = tau_amp[i] + Jv_[i] * grip_force_.x + Jv_[6 + i] * grip_force_.y + Jv_[12 + i] * grip_force_.z;
-  add_point_force(Jv_, Jw_, knuckle_r_, scale(-sum_muscle_n_ / n, coil_t_), tau);
-  add_point_force(Jv_, Jw_, yoke_r_, scale(-sum_coil_n_ / n, coil_t_), tau);
+    tau[i] = tau_amp[i] + (Jv_[i] * F.x + Jv_[6 + i] * F.y + Jv_[12 + i] * F.z) +
+             (Jw_[i] * G.x + Jw_[6 + i] * G.y + Jw_[12 + i] * G.z);
   puma.step(n * p.step_s, tau, V3{}, !arm_power_);
   applied_tau_ = tau_amp;
   arm_sub_ = 0;

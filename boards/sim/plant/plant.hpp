@@ -181,8 +181,8 @@ class Plant {
   V3 axis_origin_world_m() const { return origin_w_; }
   double finger_axis_m() const;
   // The point at arc length arc_m (from home, at the coil radius) of the exoskeleton frame in the
-  // base frame for the flange pose (p6, R6), and the arc's unit tangent there.
-  void chain_point(const V3& p6, const double R6[9], double arc_m, V3& point, V3& tangent) const;
+  // base frame for the flange pose of the arm's last step, and the arc's unit tangent there.
+  void chain_point(double arc_m, V3& point, V3& tangent) const;
 
   double ao_volts(unsigned channel) const { return channel < ao_v_.size() ? ao_v_[channel] : 0.0; }
 
@@ -232,6 +232,8 @@ class Plant {
   Vec6 flange_q_{}, flange_qd_{};  // the arm state the flange below is of
   V3 p6_{};
   double R6_[9]{}, Jv_[18]{}, Jw_[18]{};
+  double R6E_[9]{};     // R6 times the exoskeleton mount's rotation: frame E in the base frame
+  void flange_frames();  // R6E_ and knuckle_r_ from R6_ (after each puma.wrist into p6_, R6_)
   V3 coil_t_{};         // the arc's tangent at the coil (held over the arm's step)
   V3 knuckle_r_{};      // knuckle - flange origin, base frame
   V3 yoke_r_{};         // yoke - flange origin, base frame

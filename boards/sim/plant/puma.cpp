@@ -1,133 +1,237 @@
 #include "boards/sim/plant/puma.hpp"
 
 #include <cmath>
-
+#include <utility>
 
 namespace exo::sim {
 namespace {
 
-using M3 = PumaMat3;
+namespace cp = control::puma;
+
 [[gnu::always_inline]] inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 [[gnu::always_inline]] inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 [[gnu::always_inline]] inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
 [[gnu::always_inline]] inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
 [[gnu::always_inline]] inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-[[gnu::always_inline]] inline V3 mul(const M3& R, V3 v) {
-  return {R.m[0] * v.x + R.m[1] * v.y + R.m[2] * v.z, R.m[3] * v.x + R.m[4] * v.y + R.m[5] * v.z,
-          R.m[6] * v.x + R.m[7] * v.y + R.m[8] * v.z};
+[[gnu::always_inline]] inline V3 v3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+[[gnu::always_inline]] inline V3 diag_mul(V3 I, V3 w) { return {I.x * w.x, I.y * w.y, I.z * w.z}; }
+
+// The PUMA's twists are exactly 0, -90 and +90 degrees (puma_params.hpp), so the joint rotation
+// R_{i-1,i} = Rx(alpha_i) Rz(q_i) is a planar rotation by q_i followed by a signed permutation of
+// the axes: 4 multiplications per vector instead of 9, and no products with cos(90 deg), which in
+// double is 6e-17, not 0. Everything below is written per joint with the joint index a template
+// argument, so each joint's rotation and offset are compiled for its own twist and DH lengths.
+enum class Twist { kZero, kMinus90, kPlus90 };
+constexpr Twist twist_of(double alpha) {
+  return alpha == 0.0 ? Twist::kZero : (alpha == -cp::kPi / 2 ? Twist::kMinus90 : Twist::kPlus90);
 }
-// Written out element by element (the compiler kept the loops): C_rc = A_r0 B_0c + A_r1 B_1c + A_r2 B_2c.
-[[gnu::always_inline]] inline M3 mul(const M3& A, const M3& B) {
-  const double* a = A.m;
-  const double* b = B.m;
-  return M3{{a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
-             a[0] * b[2] + a[1] * b[5] + a[2] * b[8], a[3] * b[0] + a[4] * b[3] + a[5] * b[6],
-             a[3] * b[1] + a[4] * b[4] + a[5] * b[7], a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
-             a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
-             a[6] * b[2] + a[7] * b[5] + a[8] * b[8]}};
+constexpr bool exact_twists() {
+  for (const auto& r : cp::kDh)
+    if (r.alpha_rad != 0.0 && r.alpha_rad != cp::kPi / 2 && r.alpha_rad != -cp::kPi / 2) return false;
+  return true;
+}
+static_assert(exact_twists(), "the PUMA's arm dynamics are written for twists of 0 and +-90 degrees");
+template <int I>
+inline constexpr Twist kTwist = twist_of(cp::kDh[I].alpha_rad);
+// Origin of frame i in frame i-1: (a, -sin(alpha) d, cos(alpha) d).
+template <int I>
+inline constexpr V3 kP = kTwist<I> == Twist::kZero      ? V3{cp::kDh[I].a_m, 0.0, cp::kDh[I].d_m}
+                         : kTwist<I> == Twist::kMinus90 ? V3{cp::kDh[I].a_m, cp::kDh[I].d_m, 0.0}
+                                                        : V3{cp::kDh[I].a_m, -cp::kDh[I].d_m, 0.0};
+
+// f(integral_constant<0>) ... f(integral_constant<N-1>), or from N-1 down to 0: the joint loops,
+// unrolled with the joint index known at compile time.
+template <int N, class F>
+[[gnu::always_inline]] inline void up_to(F&& f) {
+  [&]<int... K>(std::integer_sequence<int, K...>) { (f(std::integral_constant<int, K>{}), ...); }(std::make_integer_sequence<int, N>{});
+}
+template <int N, class F>
+[[gnu::always_inline]] inline void down_from(F&& f) {
+  [&]<int... K>(std::integer_sequence<int, K...>) { (f(std::integral_constant<int, N - 1 - K>{}), ...); }(std::make_integer_sequence<int, N>{});
 }
 
 using Chain = PumaChain;
 
-// The loops over the six joints (and the Cholesky's triangles) carry `#pragma GCC unroll 6`: GCC at
-// -O2 kept them as loops with their index arithmetic. Unrolled, the same operations in the same
-// order (the same numbers), without the loop overhead.
-void build_chain(const PumaParams& p, const Vec6& q, Chain& c) {
-  #pragma GCC unroll 6
-  for (int i = 0; i < 6; ++i) {
-    const unsigned u = static_cast<unsigned>(i);
-    const double ca = p.cos_alpha[u], sa = p.sin_alpha[u];
-    const double ct = std::cos(q[u]), st = std::sin(q[u]);
-    c.R[i] = M3{{ct, -st, 0, st * ca, ct * ca, -sa, st * sa, ct * sa, ca}};
-    c.P[i] = V3{p.a_m[u], -sa * p.d_m[u], ca * p.d_m[u]};
+// R_I v.
+template <int I>
+[[gnu::always_inline]] inline V3 rot(const Chain& ch, V3 v) {
+  const double c = ch.c[I], s = ch.s[I];
+  const double x = c * v.x - s * v.y, y = s * v.x + c * v.y;
+  if constexpr (kTwist<I> == Twist::kZero) return {x, y, v.z};
+  else if constexpr (kTwist<I> == Twist::kMinus90) return {x, v.z, -y};
+  else return {x, -v.z, y};
+}
+// R_I^T v.
+template <int I>
+[[gnu::always_inline]] inline V3 rot_t(const Chain& ch, V3 v) {
+  const double c = ch.c[I], s = ch.s[I];
+  V3 u = v;  // Rx(alpha)^T v
+  if constexpr (kTwist<I> == Twist::kMinus90) u = V3{v.x, -v.z, v.y};
+  else if constexpr (kTwist<I> == Twist::kPlus90) u = V3{v.x, v.z, -v.y};
+  return {c * u.x + s * u.y, c * u.y - s * u.x, u.z};
+}
+// A u - B v for constants A, B, without the products with a zero constant.
+template <double A, double B>
+[[gnu::always_inline]] inline double lin(double u, double v) {
+  if constexpr (A == 0.0 && B == 0.0) return 0.0;
+  else if constexpr (B == 0.0) return A * u;
+  else if constexpr (A == 0.0) return -(B * v);
+  else return A * u - B * v;
+}
+// a x P_I and P_I x b.
+template <int I>
+[[gnu::always_inline]] inline V3 cross_p(V3 a) {
+  constexpr V3 P = kP<I>;
+  return {lin<P.z, P.y>(a.y, a.z), lin<P.x, P.z>(a.z, a.x), lin<P.y, P.x>(a.x, a.y)};
+}
+template <int I>
+[[gnu::always_inline]] inline V3 p_cross(V3 b) {
+  constexpr V3 P = kP<I>;
+  return {lin<P.y, P.z>(b.z, b.y), lin<P.z, P.x>(b.x, b.z), lin<P.x, P.y>(b.y, b.x)};
+}
+// v + P_I.
+template <int I>
+[[gnu::always_inline]] inline V3 plus_p(V3 v) {
+  constexpr V3 P = kP<I>;
+  if constexpr (P.x != 0.0) v.x += P.x;
+  if constexpr (P.y != 0.0) v.y += P.y;
+  if constexpr (P.z != 0.0) v.z += P.z;
+  return v;
+}
+
+// A symmetric 3x3 (an inertia).
+struct Sym3 {
+  double xx = 0, yy = 0, zz = 0, xy = 0, xz = 0, yz = 0;
+};
+// R_I S R_I^T: the planar rotation of the xy block and of the (xz, yz) pair, then the twist's
+// signed permutation.
+template <int I>
+[[gnu::always_inline]] inline Sym3 rot_sym(const Chain& ch, const Sym3& S) {
+  const double c = ch.c[I], s = ch.s[I];
+  const double a0 = c * S.xx - s * S.xy, b0 = c * S.xy - s * S.yy;  // row 0 of Rz S
+  const double a1 = s * S.xx + c * S.xy, b1 = s * S.xy + c * S.yy;  // row 1
+  const Sym3 T{c * a0 - s * b0, s * a1 + c * b1, S.zz, s * a0 + c * b0, c * S.xz - s * S.yz, s * S.xz + c * S.yz};
+  if constexpr (kTwist<I> == Twist::kZero) return T;
+  else if constexpr (kTwist<I> == Twist::kMinus90) return Sym3{T.xx, T.zz, T.yy, T.xz, -T.xy, -T.yz};
+  else return Sym3{T.xx, T.zz, T.yy, -T.xz, T.xy, -T.yz};
+}
+// acc += K a (+ K2 b) for constants K, K2, the terms with a zero constant left out.
+template <double K>
+[[gnu::always_inline]] inline void acc1(double& acc, double a) {
+  if constexpr (K != 0.0) acc += K * a;
+}
+template <double K, double K2>
+[[gnu::always_inline]] inline void acc2(double& acc, double a, double b) {
+  if constexpr (K != 0.0 && K2 != 0.0) acc += K * a + K2 * b;
+  else if constexpr (K != 0.0) acc += K * a;
+  else if constexpr (K2 != 0.0) acc += K2 * b;
+}
+// A body of mass m whose inertia about the origin of frame I is S and whose first moment m c is
+// g (both already rotated into frame I-1): S becomes its inertia about the origin of frame I-1,
+// S + m (|P|^2 E - P P^T) + 2 (P.g) E - P g^T - g P^T, and the first moment g + m P.
+template <int I>
+[[gnu::always_inline]] inline void translate(Sym3& S, V3& g, double m) {
+  constexpr V3 P = kP<I>;
+  constexpr double pp = P.x * P.x + P.y * P.y + P.z * P.z;
+  acc1<pp - P.x * P.x>(S.xx, m);
+  acc1<pp - P.y * P.y>(S.yy, m);
+  acc1<pp - P.z * P.z>(S.zz, m);
+  acc1<-P.x * P.y>(S.xy, m);
+  acc1<-P.x * P.z>(S.xz, m);
+  acc1<-P.y * P.z>(S.yz, m);
+  acc2<2 * P.y, 2 * P.z>(S.xx, g.y, g.z);
+  acc2<2 * P.x, 2 * P.z>(S.yy, g.x, g.z);
+  acc2<2 * P.x, 2 * P.y>(S.zz, g.x, g.y);
+  acc2<-P.x, -P.y>(S.xy, g.y, g.x);
+  acc2<-P.x, -P.z>(S.xz, g.z, g.x);
+  acc2<-P.y, -P.z>(S.yz, g.z, g.y);
+  acc1<P.x>(g.x, m);
+  acc1<P.y>(g.y, m);
+  acc1<P.z>(g.z, m);
+}
+
+void build_chain(const Vec6& q, Chain& ch) {
+  for (unsigned i = 0; i < 6; ++i) {
+    ch.c[i] = std::cos(q[i]);
+    ch.s[i] = std::sin(q[i]);
   }
 }
 
-Chain make_chain(const PumaParams& p, const Vec6& q) {
-  Chain c{};
-  build_chain(p, q, c);
-  return c;
-}
-
-[[gnu::always_inline]] inline V3 v3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
-[[gnu::always_inline]] inline V3 diag_mul(V3 I, V3 w) { return {I.x * w.x, I.y * w.y, I.z * w.z}; }
-[[gnu::always_inline]] inline V3 mul_t(const M3& R, V3 v) {
-  return {R.m[0] * v.x + R.m[3] * v.y + R.m[6] * v.z, R.m[1] * v.x + R.m[4] * v.y + R.m[7] * v.z,
-          R.m[2] * v.x + R.m[5] * v.y + R.m[8] * v.z};
-}
-
-
-
-// Craig's recursive Newton-Euler over precomputed joint transforms (rotors excluded).
-Vec6 rne(const PumaParams& p, const Chain& c, const Vec6& qd, const Vec6& qdd, double g) {
-  V3 w{}, wd{}, vd{0, 0, g};
+// Craig's recursive Newton-Euler over the joint transforms, qdd = 0 (rotors excluded). Link 0
+// turns about the base's z axis, which is along gravity (twist 0, origin at the base's): from
+// rest w = qd0 z, wd = 0 and vd = g z there, and its own inertial forces have no moment about z
+// (its inertia is principal in its frame) and reach no other joint, so the recursion starts at
+// link 1.
+static_assert(kTwist<0> == Twist::kZero && kP<0>.x == 0.0 && kP<0>.y == 0.0 && kP<0>.z == 0.0);
+Vec6 rne(const PumaParams& p, const Chain& ch, const Vec6& qd, double g) {
+  V3 w{0, 0, qd[0]}, wd{}, vd{0, 0, g};
   V3 F[6], N[6];
-  const V3 z{0, 0, 1};
-  #pragma GCC unroll 6
-  for (int i = 0; i < 6; ++i) {
-    const unsigned u = static_cast<unsigned>(i);
-    const V3 w_prev = mul_t(c.R[i], w);
-    const V3 wi = w_prev + qd[u] * z;
-    const V3 wdi = mul_t(c.R[i], wd) + cross(w_prev, qd[u] * z) + qdd[u] * z;
-    const V3 vdi = mul_t(c.R[i], cross(wd, c.P[i]) + cross(w, cross(w, c.P[i])) + vd);
-    const V3 pc = v3(p.com_m[u]);
-    const V3 I = v3(p.inertia_kgm2[u]);
+  up_to<5>([&](auto K) {
+    constexpr int i = K + 1;
+    const V3 w_prev = rot_t<i>(ch, w);
+    const double qdi = qd[i];
+    const V3 wi{w_prev.x, w_prev.y, w_prev.z + qdi};
+    const V3 wdi = rot_t<i>(ch, wd) + V3{w_prev.y * qdi, -(w_prev.x * qdi), 0.0};  // + w_prev x qd z
+    const V3 vdi = rot_t<i>(ch, cross_p<i>(wd) + cross(w, cross_p<i>(w)) + vd);
+    const V3 pc = v3(p.com_m[i]);
+    const V3 I = v3(p.inertia_kgm2[i]);
     const V3 vc = cross(wdi, pc) + cross(wi, cross(wi, pc)) + vdi;
-    F[i] = p.mass_kg[u] * vc;
+    F[i] = p.mass_kg[i] * vc;
     N[i] = diag_mul(I, wdi) + cross(wi, diag_mul(I, wi));
     w = wi;
     wd = wdi;
     vd = vdi;
-  }
+  });
   Vec6 tau{};
   V3 f{}, n{};
-  #pragma GCC unroll 6
-  for (int i = 5; i >= 0; --i) {
-    V3 Rf{}, Rn{}, Pn{};
-    if (i < 5) {
-      Rf = mul(c.R[i + 1], f);
-      Rn = mul(c.R[i + 1], n);
-      Pn = c.P[i + 1];
+  down_from<6>([&](auto J) {
+    constexpr int i = J;
+    if constexpr (i == 5) {
+      f = F[i];
+      n = N[i] + cross(v3(p.com_m[i]), F[i]);
+    } else if constexpr (i > 0) {
+      const V3 Rf = rot<i + 1>(ch, f);
+      n = N[i] + rot<i + 1>(ch, n) + cross(v3(p.com_m[i]), F[i]) + p_cross<i + 1>(Rf);
+      f = Rf + F[i];
+    } else {
+      n = rot<1>(ch, n) + p_cross<1>(rot<1>(ch, f));
     }
-    const V3 fi = Rf + F[i];
-    const V3 ni = N[i] + Rn + cross(v3(p.com_m[static_cast<unsigned>(i)]), F[i]) + cross(Pn, Rf);
-    f = fi;
-    n = ni;
-    tau[static_cast<unsigned>(i)] = ni.z;
-  }
+    tau[i] = n.z;
+  });
   return tau;
 }
 
+// In-place lower Cholesky factor of the symmetric positive-definite A, then the two triangular
+// solves (unrolled: GCC -O2 kept the triangles as loops with their index arithmetic).
 bool cholesky_solve(double A[36], const Vec6& b, Vec6& x) {
-  // In-place lower Cholesky factor of the symmetric positive-definite A.
-  #pragma GCC unroll 6
+#pragma GCC unroll 6
   for (int j = 0; j < 6; ++j) {
     double s = A[j * 6 + j];
-    #pragma GCC unroll 6
+#pragma GCC unroll 6
     for (int k = 0; k < j; ++k) s -= A[j * 6 + k] * A[j * 6 + k];
     if (!(s > 0)) return false;
     const double djj = std::sqrt(s);
     A[j * 6 + j] = djj;
-    #pragma GCC unroll 6
+#pragma GCC unroll 6
     for (int i = j + 1; i < 6; ++i) {
       double t = A[i * 6 + j];
-      #pragma GCC unroll 6
+#pragma GCC unroll 6
       for (int k = 0; k < j; ++k) t -= A[i * 6 + k] * A[j * 6 + k];
       A[i * 6 + j] = t / djj;
     }
   }
   double y[6];
-  #pragma GCC unroll 6
+#pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     double t = b[static_cast<unsigned>(i)];
-    #pragma GCC unroll 6
+#pragma GCC unroll 6
     for (int k = 0; k < i; ++k) t -= A[i * 6 + k] * y[k];
     y[i] = t / A[i * 6 + i];
   }
-  #pragma GCC unroll 6
+#pragma GCC unroll 6
   for (int i = 5; i >= 0; --i) {
     double t = y[i];
-    #pragma GCC unroll 6
+#pragma GCC unroll 6
     for (int k = i + 1; k < 6; ++k) t -= A[k * 6 + i] * x[static_cast<unsigned>(k)];
     x[static_cast<unsigned>(i)] = t / A[i * 6 + i];
   }
@@ -136,91 +240,100 @@ bool cholesky_solve(double A[36], const Vec6& b, Vec6& x) {
 
 // Composite-rigid-body algorithm: column j of M is the joint torque needed to give links j..6,
 // rigid together, unit angular acceleration about z_j from rest (no gravity). Same numbers as
-// six unit-acceleration RNE passes (a test checks it) at a fraction of the cost.
-void mass_matrix_of(const PumaParams& p, const Chain& c, double M[36]) {
-  double mc = 0;  // composite of links j..6 in frame j: mass, centre of mass, inertia about it
-  V3 cc{};
-  M3 Ic{};
-  #pragma GCC unroll 6
-  for (int j = 5; j >= 0; --j) {
-    if (j < 5) {  // bring the composite of j+1.. into frame j
-      const M3& R = c.R[j + 1];
-      cc = mul(R, cc) + c.P[j + 1];
-      // R Ic R^T, using the symmetry of the result (half the multiplications).
-      const M3 T = mul(R, Ic);
-      const double* t = T.m;
-      const double* q = R.m;
-      const double s00 = t[0] * q[0] + t[1] * q[1] + t[2] * q[2], s01 = t[0] * q[3] + t[1] * q[4] + t[2] * q[5];
-      const double s02 = t[0] * q[6] + t[1] * q[7] + t[2] * q[8], s11 = t[3] * q[3] + t[4] * q[4] + t[5] * q[5];
-      const double s12 = t[3] * q[6] + t[4] * q[7] + t[5] * q[8], s22 = t[6] * q[6] + t[7] * q[7] + t[8] * q[8];
-      Ic = M3{{s00, s01, s02, s01, s11, s12, s02, s12, s22}};
+// six unit-acceleration RNE passes (a test checks it) at a fraction of the cost. The composite is
+// kept as its mass, first moment and inertia about the origin of frame j (no centre of mass to
+// divide out, no shifts to and from it).
+void mass_matrix_of(const PumaParams& p, const Chain& ch, double M[36]) {
+  double m = 0;  // composite of links j..6 in frame j: mass, first moment, inertia about origin j
+  V3 h{};
+  Sym3 S{};
+  down_from<6>([&](auto J) {
+    constexpr int j = J;
+    if constexpr (j < 5) {  // bring the composite of j+1.. into frame j
+      h = rot<j + 1>(ch, h);
+      S = rot_sym<j + 1>(ch, S);
+      translate<j + 1>(S, h, m);
     }
-    const unsigned u = static_cast<unsigned>(j);
-    const double ml = p.mass_kg[u];
-    const V3 cl = v3(p.com_m[u]);
-    const double m = mc + ml;
-    const V3 cn = m > 0 ? (1.0 / m) * (mc * cc + ml * cl) : V3{};
-    auto shift = [](M3& I, double mass, V3 d) {  // parallel axis: add mass (|d|^2 E - d d^T)
-      const double dd = dot(d, d);
-      // Element by element; an off-diagonal term as 0 - d_r d_k, the sign of a zero kept.
-      const double oxy = mass * (0.0 - d.x * d.y), oxz = mass * (0.0 - d.x * d.z), oyz = mass * (0.0 - d.y * d.z);
-      I.m[0] += mass * (dd - d.x * d.x);
-      I.m[1] += oxy;
-      I.m[2] += oxz;
-      I.m[3] += oxy;
-      I.m[4] += mass * (dd - d.y * d.y);
-      I.m[5] += oyz;
-      I.m[6] += oxz;
-      I.m[7] += oyz;
-      I.m[8] += mass * (dd - d.z * d.z);
-    };
-    M3 In = Ic;
-    shift(In, mc, cc - cn);
-    In.m[0] += p.inertia_kgm2[u][0];
-    In.m[4] += p.inertia_kgm2[u][1];
-    In.m[8] += p.inertia_kgm2[u][2];
-    shift(In, ml, cl - cn);
-    mc = m;
-    cc = cn;
-    Ic = In;
+    // Link j: its principal inertia about its centre of mass, moved to origin j.
+    const double ml = p.mass_kg[j];
+    const V3 cl = v3(p.com_m[j]);
+    const double dd = dot(cl, cl);
+    m += ml;
+    h = h + ml * cl;
+    S.xx += p.inertia_kgm2[j][0] + ml * (dd - cl.x * cl.x);
+    S.yy += p.inertia_kgm2[j][1] + ml * (dd - cl.y * cl.y);
+    S.zz += p.inertia_kgm2[j][2] + ml * (dd - cl.z * cl.z);
+    S.xy -= ml * (cl.x * cl.y);
+    S.xz -= ml * (cl.x * cl.z);
+    S.yz -= ml * (cl.y * cl.z);
     // Column j: force and moment at origin j for unit angular acceleration about z_j.
-    M3 Io = Ic;
-    shift(Io, mc, cc);
-    V3 f{-mc * cc.y, mc * cc.x, 0};
-    V3 n{Io.m[2], Io.m[5], Io.m[8]};
+    V3 f{-h.y, h.x, 0};
+    V3 n{S.xz, S.yz, S.zz};
     M[j * 6 + j] = n.z;
-    #pragma GCC unroll 6
-    for (int i = j - 1; i >= 0; --i) {
-      const V3 fr = mul(c.R[i + 1], f);
-      n = mul(c.R[i + 1], n) + cross(c.P[i + 1], fr);
+    down_from<j>([&](auto K) {
+      constexpr int i = K;
+      const V3 fr = rot<i + 1>(ch, f);
+      n = rot<i + 1>(ch, n) + p_cross<i + 1>(fr);
       f = fr;
       M[i * 6 + j] = n.z;
       M[j * 6 + i] = n.z;
-    }
-  }
+    });
+  });
   if (p.motor_inertia)
-    #pragma GCC unroll 6
     for (unsigned i = 0; i < 6; ++i) M[i * 6 + i] += p.rotor_inertia_kgm2[i] * p.gear_ratio[i] * p.gear_ratio[i];
+}
+
+// The frames of the chain in the base frame: frame i's axes (the columns of R_0i) and origin.
+struct BaseFrames {
+  V3 x[6], y[6], z[6], o[6];
+};
+void base_frames(const Chain& ch, BaseFrames& b) {
+  V3 cx{1, 0, 0}, cy{0, 1, 0}, cz{0, 0, 1}, o{};
+  up_to<6>([&](auto J) {
+    constexpr int i = J;
+    constexpr V3 P = kP<i>;  // o += R_0,i-1 P_i
+    if constexpr (P.x != 0.0) o = o + P.x * cx;
+    if constexpr (P.y != 0.0) o = o + P.y * cy;
+    if constexpr (P.z != 0.0) o = o + P.z * cz;
+    // R_0,i-1 Rx(alpha): the twist's signed permutation of the columns; then Rz(q).
+    V3 ax = cx, ay = cy, az = cz;
+    if constexpr (kTwist<i> == Twist::kMinus90) {
+      ay = V3{-cz.x, -cz.y, -cz.z};
+      az = cy;
+    } else if constexpr (kTwist<i> == Twist::kPlus90) {
+      ay = cz;
+      az = V3{-cy.x, -cy.y, -cy.z};
+    }
+    const double c = ch.c[i], s = ch.s[i];
+    cx = c * ax + s * ay;
+    cy = c * ay - s * ax;
+    cz = az;
+    b.x[i] = cx;
+    b.y[i] = cy;
+    b.z[i] = cz;
+    b.o[i] = o;
+  });
 }
 
 }  // namespace
 
 const PumaChain& Puma::chain_for(const Vec6& q) const {
   if (!chain_valid_ || q != chain_q_) {
-    build_chain(p, q, chain_);
+    build_chain(q, chain_);
     chain_q_ = q;
     chain_valid_ = true;
   }
   return chain_;
 }
 
-Vec6 Puma::bias_nm(const Vec6& q, const Vec6& qd) const { return rne(p, chain_for(q), qd, Vec6{}, p.gravity_mps2); }
+Vec6 Puma::bias_nm(const Vec6& q, const Vec6& qd) const { return rne(p, chain_for(q), qd, p.gravity_mps2); }
 
 void Puma::mass_matrix(const Vec6& q, double M[36]) const { mass_matrix_of(p, chain_for(q), M); }
 
-Vec6 Puma::friction_nm(const Vec6& qd) const {
-  Vec6 f{};
-  if (!p.friction) return f;
+namespace {
+// The joint friction and, when slope is given, its derivative dF/dqd (per joint), in one pass.
+[[gnu::always_inline]] inline void friction_of(const PumaParams& p, const Vec6& qd, Vec6& f, Vec6* slope) {
+  if (!p.friction) return;
   for (unsigned i = 0; i < 6; ++i) {
     const double G = p.gear_ratio[i];
     const double motor_w = G * qd[i];
@@ -228,24 +341,28 @@ Vec6 Puma::friction_nm(const Vec6& qd) const {
     // Motor-side friction torque, reflected to the joint through the gear (tau_j = G tau_m).
     // sign(qd) replaced by a linear ramp within +-coulomb_smoothing_radps of rest (cheap, and
     // no chattering at the 10 kHz step).
-    double ramp = motor_w / (p.coulomb_smoothing_radps * std::fabs(G));
+    const double w = p.coulomb_smoothing_radps * std::fabs(G);
+    double ramp = motor_w / w;
     ramp = ramp > 1.0 ? 1.0 : (ramp < -1.0 ? -1.0 : ramp);
     const double tm = p.viscous_motor_nms[i] * motor_w + coul * ramp;
     f[i] = G * tm;
+    if (slope) {
+      (*slope)[i] = G * G * p.viscous_motor_nms[i];
+      if (std::fabs(motor_w) < w) (*slope)[i] += std::fabs(G) * coul / p.coulomb_smoothing_radps;
+    }
   }
+}
+}  // namespace
+
+Vec6 Puma::friction_nm(const Vec6& qd) const {
+  Vec6 f{};
+  friction_of(p, qd, f, nullptr);
   return f;
 }
 
 Vec6 Puma::friction_slope(const Vec6& qd) const {
-  Vec6 c{};
-  if (!p.friction) return c;
-  for (unsigned i = 0; i < 6; ++i) {
-    const double G = p.gear_ratio[i];
-    const double motor_w = G * qd[i];
-    c[i] = G * G * p.viscous_motor_nms[i];
-    const double w = p.coulomb_smoothing_radps * std::fabs(G);
-    if (std::fabs(motor_w) < w) c[i] += std::fabs(G) * (motor_w >= 0 ? p.coulomb_pos_motor_nm[i] : -p.coulomb_neg_motor_nm[i]) / p.coulomb_smoothing_radps;
-  }
+  Vec6 f{}, c{};
+  friction_of(p, qd, f, &c);
   return c;
 }
 
@@ -253,12 +370,11 @@ Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, doub
   const Chain& c = chain_for(q);
   double M[36];
   mass_matrix_of(p, c, M);
-  if (implicit_dt > 0) {
-    const Vec6 slope = friction_slope(qd);
+  Vec6 fr{}, slope{};
+  friction_of(p, qd, fr, implicit_dt > 0 ? &slope : nullptr);
+  if (implicit_dt > 0)
     for (unsigned i = 0; i < 6; ++i) M[i * 6 + i] += implicit_dt * slope[i];
-  }
-  const Vec6 h = rne(p, c, qd, Vec6{}, p.gravity_mps2);
-  const Vec6 fr = friction_nm(qd);
+  const Vec6 h = rne(p, c, qd, p.gravity_mps2);
   Vec6 rhs{};
   for (unsigned i = 0; i < 6; ++i) rhs[i] = tau[i] - h[i] - fr[i];
   Vec6 qdd{};
@@ -267,49 +383,41 @@ Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, doub
 }
 
 void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18], double* Jw) const {
-  const Chain& c = chain_for(q);
-  M3 Rc{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
-  V3 o{};
-  V3 origins[6], axes[6];
-  #pragma GCC unroll 6
-  for (int i = 0; i < 6; ++i) {
-    o = o + mul(Rc, c.P[i]);
-    Rc = mul(Rc, c.R[i]);
-    origins[i] = o;
-    axes[i] = V3{Rc.m[2], Rc.m[5], Rc.m[8]};
-  }
+  BaseFrames b;
+  base_frames(chain_for(q), b);
+  const V3 o = b.o[5];
   pos = o;
-  #pragma GCC unroll 6
-  for (int k = 0; k < 9; ++k) R[k] = Rc.m[k];
-  #pragma GCC unroll 6
+  const double Rc[9] = {b.x[5].x, b.y[5].x, b.z[5].x, b.x[5].y, b.y[5].y, b.z[5].y, b.x[5].z, b.y[5].z, b.z[5].z};
+  for (int k = 0; k < 9; ++k) R[k] = Rc[k];
+#pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
-    const V3 col = cross(axes[i], o - origins[i]);
+    const V3 col = cross(b.z[i], o - b.o[i]);
     Jv[0 * 6 + i] = col.x;
     Jv[1 * 6 + i] = col.y;
     Jv[2 * 6 + i] = col.z;
     if (Jw) {
-      Jw[0 * 6 + i] = axes[i].x;
-      Jw[1 * 6 + i] = axes[i].y;
-      Jw[2 * 6 + i] = axes[i].z;
+      Jw[0 * 6 + i] = b.z[i].x;
+      Jw[1 * 6 + i] = b.z[i].y;
+      Jw[2 * 6 + i] = b.z[i].z;
     }
   }
 }
 
 double Puma::energy_j(const Vec6& q, const Vec6& qd) const {
-  const Chain c = make_chain(p, q);
+  Chain c{};
+  build_chain(q, c);
   double M[36];
   mass_matrix_of(p, c, M);
   double ke = 0;
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j) ke += 0.5 * qd[static_cast<unsigned>(i)] * M[i * 6 + j] * qd[static_cast<unsigned>(j)];
-  M3 Rc{{1, 0, 0, 0, 1, 0, 0, 0, 1}};
-  V3 o{};
+  BaseFrames b;
+  base_frames(c, b);
   double pe = 0;
-  for (int i = 0; i < 6; ++i) {
-    o = o + mul(Rc, c.P[i]);
-    Rc = mul(Rc, c.R[i]);
-    const V3 pc = o + mul(Rc, v3(p.com_m[static_cast<unsigned>(i)]));
-    pe += p.mass_kg[static_cast<unsigned>(i)] * p.gravity_mps2 * pc.z;
+  for (unsigned i = 0; i < 6; ++i) {
+    const V3 com = v3(p.com_m[i]);
+    const double z = b.o[i].z + b.x[i].z * com.x + b.y[i].z * com.y + b.z[i].z * com.z;
+    pe += p.mass_kg[i] * p.gravity_mps2 * z;
   }
   return ke + pe;
 }

@@ -5,8 +5,11 @@
 // external wrist force entering as J^T F.
 // Forward dynamics: M(q) by the composite-rigid-body algorithm (4x cheaper than six RNE passes)
 // and the bias from one RNE pass, both over one set of joint transforms per step, solved by
-// Cholesky. Tests hold both equal to firmware/control/puma_rne (the controller's model). The integrator is selectable: semi-implicit Euler for the board (cheap, good
-// long-term energy behaviour) or classical RK4 (the energy test).
+// Cholesky. Both are written for the PUMA's twists of exactly 0 and +-90 degrees (each joint's
+// rotation a planar rotation and a signed permutation of the axes, the DH offsets compiled in).
+// Tests hold both equal to firmware/control/puma_rne (the controller's model). The integrator is
+// selectable: semi-implicit Euler for the board (cheap, good long-term energy behaviour) or
+// classical RK4 (the energy test).
 #pragma once
 #include <array>
 #include <cmath>
@@ -20,19 +23,17 @@ using Vec6 = std::array<double, 6>;
 struct V3 {
   double x = 0, y = 0, z = 0;
 };
-struct PumaMat3 {
-  double m[9];  // row-major
-};
-// The joint transforms of one configuration: R_{i-1,i} and the origin of frame i in frame i-1.
+// The joint transforms of one configuration: cos and sin of each joint angle (the twists and the
+// DH lengths are fixed: control::puma::kDh, compiled into the recursions).
 struct PumaChain {
-  PumaMat3 R[6];
-  V3 P[6];
+  double c[6], s[6];
 };
 
 // Rigid-body and motor parameters come from firmware/control/puma_params.hpp (one source for
 // the plant and the controller's model); a scenario may override them per run.
+// The geometry (twists, DH lengths) is control::puma::kDh, not a parameter: the recursions are
+// written for its twists of 0 and +-90 degrees.
 struct PumaParams {
-  std::array<double, 6> alpha_rad{}, a_m{}, d_m{};
   // The arm carries the exoskeleton: link 6 with the payload merged (puma_params.hpp).
   std::array<double, 6> mass_kg = control::puma::kLoadedArm.mass_kg;
   std::array<std::array<double, 3>, 6> com_m = control::puma::kLoadedArm.com_m;
@@ -51,18 +52,6 @@ struct PumaParams {
   double gravity_mps2 = control::puma::kGravity_mps2;
   bool friction = true;
   bool motor_inertia = true;
-
-  std::array<double, 6> cos_alpha{}, sin_alpha{};  // of alpha_rad (fixed: the geometry is not overridable)
-
-  PumaParams() {
-    for (unsigned i = 0; i < 6; ++i) {
-      alpha_rad[i] = control::puma::kDh[i].alpha_rad;
-      a_m[i] = control::puma::kDh[i].a_m;
-      d_m[i] = control::puma::kDh[i].d_m;
-      cos_alpha[i] = std::cos(alpha_rad[i]);
-      sin_alpha[i] = std::sin(alpha_rad[i]);
-    }
-  }
 };
 
 struct PumaState {
