@@ -4,9 +4,8 @@
 
 namespace exo::control::puma {
 
-Wrench FtConditioner::grip_weight_sensor(const Mat3& R06) const {
+Wrench FtConditioner::grip_weight_sensor(const Mat3& R0s) const {
   // Gravity on the grip, expressed in the sensor frame: R_s0 (0, 0, -m g).
-  const Mat3 R0s = R06 * cfg_.R_6s;
   Wrench w;
   w.force_n = R0s.transpose() * Vec3(0.0, 0.0, -cfg_.grip_mass_kg * kGravity_mps2);
   w.torque_nm = cfg_.grip_com_m.cross(w.force_n);
@@ -19,7 +18,7 @@ bool FtConditioner::capture_bias(const std::array<double, 6>& ft, const Mat3& R0
     faults_.inc();
     return false;
   }
-  const Wrench g = grip_weight_sensor(R06);
+  const Wrench g = grip_weight_sensor(R06 * cfg_.R_6s);
   bias_.head<3>() = raw.head<3>() - g.force_n;
   bias_.tail<3>() = raw.tail<3>() - g.torque_nm;
   return true;
@@ -31,14 +30,14 @@ bool FtConditioner::hand_wrench_base(const std::array<double, 6>& ft, const Mat3
     faults_.inc();
     return false;
   }
-  const Wrench g = grip_weight_sensor(R06);
+  const Mat3 R0s = R06 * cfg_.R_6s;
+  const Wrench g = grip_weight_sensor(R0s);
   Vec3 f = raw.head<3>() - bias_.head<3>() - g.force_n;
   Vec3 t = raw.tail<3>() - bias_.tail<3>() - g.torque_nm;
   // Dead-band on the magnitude: below it no force, above it the force unchanged (so a held
   // weight reads its full m g, not m g minus the band).
   if (f.norm() < cfg_.deadband_force_n) f.setZero();
   if (t.norm() < cfg_.deadband_torque_nm) t.setZero();
-  const Mat3 R0s = R06 * cfg_.R_6s;
   out.force_n = R0s * f;
   out.torque_nm = R0s * t;
   return true;

@@ -50,7 +50,7 @@ class FtConditioner {
   const FtConfig& config() const { return cfg_; }
 
  private:
-  Wrench grip_weight_sensor(const Mat3& R06) const;
+  Wrench grip_weight_sensor(const Mat3& R0s) const;  // R0s = R06 R_6s
   FtConfig cfg_;
   Vec6 bias_ = Vec6::Zero();
   Counter faults_{};

@@ -321,11 +321,14 @@ KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, con
   Vec6 sols[4][2];
   int count[4] = {};
   count[first] = ik_branch(target, sh[first / 2], q3[first], sols[first], 0);
+  // The first branch's candidates, weighed once: for the bound and again in order below.
+  Vec6 first_q[2];
+  double first_d[2] = {};
+  bool first_ok[2] = {};
   double bound = std::numeric_limits<double>::infinity();
   for (int k = 0; k < count[first]; ++k) {
-    Vec6 qs;
-    double d = 0.0;
-    if (ik_candidate(sols[first][k], q_ref, lim, qs, d)) bound = std::min(bound, d);
+    first_ok[k] = ik_candidate(sols[first][k], q_ref, lim, first_q[k], first_d[k]);
+    if (first_ok[k]) bound = std::min(bound, first_d[k]);
   }
   for (int b = 0; b < 4; ++b)
     if (b != first && reach[b] && !(lb[b] > bound + 1e-9)) count[b] = ik_branch(target, sh[b / 2], q3[b], sols[b], 0);
@@ -336,7 +339,13 @@ KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, con
     for (int k = 0; k < count[b]; ++k) {
       Vec6 qs;
       double d = 0.0;
-      if (!ik_candidate(sols[b][k], q_ref, lim, qs, d)) continue;
+      if (b == first) {
+        if (!first_ok[k]) continue;
+        qs = first_q[k];
+        d = first_d[k];
+      } else if (!ik_candidate(sols[b][k], q_ref, lim, qs, d)) {
+        continue;
+      }
       if (!found || d < best) {
         best = d;
         best_q = qs;
