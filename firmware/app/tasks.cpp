@@ -10,6 +10,9 @@
 #include "firmware/rig/rig.hpp"
 
 namespace exo::app {
+namespace {
+const control::ExoModel<double> kExoModel(rig::kExoGeometry);  // eq. 2.2-2.5 of the rig's linkage
+}  // namespace
 namespace tasks {
 
 void read_exo(App& app) {
@@ -31,7 +34,7 @@ bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorSta
 // measured joints); the other ticks run on the PUMA term's prediction. The exoskeleton's gravity
 // (eq. 2.4-2.5) at its measured joints, once for control_haptics and supervise.
 void estimate(App& app) {
-  app.exo_gravity_nm = control::exo_gravity(rig::kExoGeometry, app.sensors.exo_theta_rad[0], app.sensors.exo_theta_rad[1]);
+  app.exo_gravity_nm = kExoModel.gravity(app.sensors.exo_theta_rad[0], app.sensors.exo_theta_rad[1]);
   const FlangePose* flange = nullptr;
   if (app.puma_fresh) {
     app.puma_fresh = false;

@@ -7,6 +7,7 @@
 #pragma once
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "firmware/control/filters.hpp"
 #include "firmware/core/fixed_point.hpp"
@@ -37,69 +38,115 @@ struct ExoPoints {
   Vec2<T> tip;  // centre of the distal yoke (where the finger coil sits)
 };
 
-// Forward kinematics. P1 and P2 follow eq. 2.2-2.3 as printed. The yoke centre is taken at the end
-// of the three driven links b, f, k (angles theta1, theta1 + theta2, theta1 + 1.5 theta2) above the
-// base offset a - d [assumption: Figure 2-6(a) is not reproduced in the text].
 namespace detail {
-// exo_forward's points and the two cosines eq. 2.4-2.5 take again (cos theta1, cos(theta1 +
-// theta2)): exo_gravity evaluates each angle's trigonometry once.
+// An angle's cosine and sine, and the angle-sum identities.
 template <class T>
-struct ExoForwardTrig {
-  ExoPoints<T> p;
-  T c1, c12;
+struct CosSin {
+  T c, s;
 };
 template <class T>
-ExoForwardTrig<T> exo_forward_trig(const ExoGeometry& g, T th1, T th2) {
-  using scalar::cos;
-  using scalar::sin;
-  const T th3 = T(1.5) * th2;
-  const T phi1 = T(g.phi1_rad);
-  const T phi2 = T(g.phi2_rad);
-  const T c1 = cos(th1), s1 = sin(th1);
-  const T c12 = cos(th1 + th2), s12 = sin(th1 + th2);
-  const T c13 = cos(th1 + th3), s13 = sin(th1 + th3);
-  const T c1p = cos(th1 - phi1), s1p = sin(th1 - phi1);
-  const T c12p2 = cos(th1 + th2 + phi2), s12p2 = sin(th1 + th2 + phi2);
-  const T c12p = cos(th1 + th2 - phi1), s12p = sin(th1 + th2 - phi1);
-  const T c13p = cos(th1 + th3 - phi1), s13p = sin(th1 + th3 - phi1);
-  const T base_y = T(g.a_m - g.d_m);
-  const T lcp = T(g.l_m * std::cos(g.phi1_rad));
-  ExoPoints<T> p;
-  p.p1.x = T(g.b_m - g.c_m) * c1 + T(g.e_m) * c1p;
-  p.p1.y = base_y + T(g.b_m - g.c_m) * s1 + T(g.e_m) * s1p;
-  p.p2.x = T(g.b_m) * c1 + T(g.f_m - g.g_m) * c12 + T(g.h_m) * s1p + T(g.j_m) * c12p2 + T(g.k_m - g.l_m) * c13 +
-           T(g.m_m) * s12p + lcp * c13p;
-  p.p2.y = base_y + T(g.b_m) * s1 + T(g.f_m - g.g_m) * s12 - T(g.h_m) * c1p + T(g.j_m) * s12p2 +
-           T(g.k_m - g.l_m) * s13 - T(g.m_m) * c12p + lcp * s13p;
-  p.tip.x = T(g.b_m) * c1 + T(g.f_m) * c12 + T(g.k_m) * c13;
-  p.tip.y = base_y + T(g.b_m) * s1 + T(g.f_m) * s12 + T(g.k_m) * s13;
-  return {p, c1, c12};
+CosSin<T> angle_sum(const CosSin<T>& a, const CosSin<T>& b) {
+  return {a.c * b.c - a.s * b.s, a.s * b.c + a.c * b.s};
+}
+template <class T>
+CosSin<T> angle_difference(const CosSin<T>& a, const CosSin<T>& b) {
+  return {a.c * b.c + a.s * b.s, a.s * b.c - a.c * b.s};
 }
 }  // namespace detail
 
+// Eq. 2.2-2.5 for one geometry, its constant trigonometry (phi1, phi2) evaluated once: the
+// firmware keeps one for its per-tick evaluation; exo_forward and exo_gravity below build one per
+// call. Trigonometry once per joint: sin/cos of theta1 and of theta2 / 2 (theta2 = 2 (theta2 / 2),
+// theta3 = 1.5 theta2 = theta2 + theta2 / 2); every sum of angles by the identities above
+// (rounding aside, the same as each sum's own sin/cos).
+template <class T>
+class ExoModel {
+ public:
+  explicit ExoModel(const ExoGeometry& g)
+      : g_(g),
+        phi1_{T(std::cos(g.phi1_rad)), T(std::sin(g.phi1_rad))},
+        phi2_{T(std::cos(g.phi2_rad)), T(std::sin(g.phi2_rad))},
+        lcp_(T(g.l_m * std::cos(g.phi1_rad))) {}
+
+  // Forward kinematics. P1 and P2 follow eq. 2.2-2.3 as printed. The yoke centre is taken at the
+  // end of the three driven links b, f, k (angles theta1, theta1 + theta2, theta1 + 1.5 theta2)
+  // above the base offset a - d [assumption: Figure 2-6(a) is not reproduced in the text].
+  ExoPoints<T> forward(T th1, T th2) const { return forward_trig(th1, th2).p; }
+
+  // Gravity compensation torques [N m], eq. 2.4-2.5, with the virtual link lengths d1 = |P1|
+  // (eq. 2.2) and d2 = |P2 - P1| (eq. 2.3; the printed second term repeats the x difference, the
+  // y difference is meant). m1, m2: the link masses at P1, P2.
+  std::array<T, 2> gravity(T th1, T th2) const {
+    using scalar::sqrt;
+    const ForwardTrig f = forward_trig(th1, th2);
+    const ExoPoints<T>& p = f.p;
+    const T d1 = sqrt(p.p1.x * p.p1.x + p.p1.y * p.p1.y);
+    const T dx = p.p2.x - p.p1.x;
+    const T dy = p.p2.y - p.p1.y;
+    const T d2 = sqrt(dx * dx + dy * dy);
+    const T m1 = T(g_.p1_mass_fraction * g_.link1_mass_kg);
+    const T m2 = T(g_.p2_mass_fraction * g_.link2_mass_kg);
+    const T gr = T(g_.gravity_mps2);
+    const T g2 = d2 * m2 * f.c12 * gr;
+    const T g1 = d1 * (m1 + m2) * f.c1 * gr + g2;
+    return {g1, g2};
+  }
+
+ private:
+  // The points and the two cosines eq. 2.4-2.5 take again (cos theta1, cos(theta1 + theta2)).
+  struct ForwardTrig {
+    ExoPoints<T> p;
+    T c1, c12;
+  };
+  ForwardTrig forward_trig(T th1, T th2) const {
+    using detail::angle_difference;
+    using detail::angle_sum;
+    using scalar::cos;
+    using scalar::sin;
+    const ExoGeometry& g = g_;
+    const T half2 = T(0.5) * th2;
+    const detail::CosSin<T> a1{cos(th1), sin(th1)};
+    const detail::CosSin<T> ah{cos(half2), sin(half2)};
+    const detail::CosSin<T> a2{T(1.0) - T(2.0) * ah.s * ah.s, T(2.0) * ah.s * ah.c};
+    const detail::CosSin<T> a12 = angle_sum(a1, a2);
+    const detail::CosSin<T> a13 = angle_sum(a1, angle_sum(a2, ah));
+    const detail::CosSin<T> a1p = angle_difference(a1, phi1_);
+    const detail::CosSin<T> a12p2 = angle_sum(a12, phi2_);
+    const detail::CosSin<T> a12p = angle_difference(a12, phi1_);
+    const detail::CosSin<T> a13p = angle_difference(a13, phi1_);
+    const T c1 = a1.c, s1 = a1.s;
+    const T c12 = a12.c, s12 = a12.s;
+    const T c13 = a13.c, s13 = a13.s;
+    const T c1p = a1p.c, s1p = a1p.s;
+    const T c12p2 = a12p2.c, s12p2 = a12p2.s;
+    const T c12p = a12p.c, s12p = a12p.s;
+    const T c13p = a13p.c, s13p = a13p.s;
+    const T base_y = T(g.a_m - g.d_m);
+    const T lcp = lcp_;
+    ExoPoints<T> p;
+    p.p1.x = T(g.b_m - g.c_m) * c1 + T(g.e_m) * c1p;
+    p.p1.y = base_y + T(g.b_m - g.c_m) * s1 + T(g.e_m) * s1p;
+    p.p2.x = T(g.b_m) * c1 + T(g.f_m - g.g_m) * c12 + T(g.h_m) * s1p + T(g.j_m) * c12p2 + T(g.k_m - g.l_m) * c13 +
+             T(g.m_m) * s12p + lcp * c13p;
+    p.p2.y = base_y + T(g.b_m) * s1 + T(g.f_m - g.g_m) * s12 - T(g.h_m) * c1p + T(g.j_m) * s12p2 +
+             T(g.k_m - g.l_m) * s13 - T(g.m_m) * c12p + lcp * s13p;
+    p.tip.x = T(g.b_m) * c1 + T(g.f_m) * c12 + T(g.k_m) * c13;
+    p.tip.y = base_y + T(g.b_m) * s1 + T(g.f_m) * s12 + T(g.k_m) * s13;
+    return {p, c1, c12};
+  }
+
+  ExoGeometry g_;
+  detail::CosSin<T> phi1_, phi2_;
+  T lcp_;  // l cos phi1
+};
+
 template <class T>
 ExoPoints<T> exo_forward(const ExoGeometry& g, T th1, T th2) {
-  return detail::exo_forward_trig(g, th1, th2).p;
+  return ExoModel<T>(g).forward(th1, th2);
 }
-
-// Gravity compensation torques [N m], eq. 2.4-2.5, with the virtual link lengths d1 = |P1| (eq. 2.2)
-// and d2 = |P2 - P1| (eq. 2.3; the printed second term repeats the x difference, the y difference
-// is meant). m1, m2: the link masses at P1, P2.
 template <class T>
 std::array<T, 2> exo_gravity(const ExoGeometry& g, T th1, T th2) {
-  using scalar::sqrt;
-  const detail::ExoForwardTrig<T> f = detail::exo_forward_trig(g, th1, th2);
-  const ExoPoints<T>& p = f.p;
-  const T d1 = sqrt(p.p1.x * p.p1.x + p.p1.y * p.p1.y);
-  const T dx = p.p2.x - p.p1.x;
-  const T dy = p.p2.y - p.p1.y;
-  const T d2 = sqrt(dx * dx + dy * dy);
-  const T m1 = T(g.p1_mass_fraction * g.link1_mass_kg);
-  const T m2 = T(g.p2_mass_fraction * g.link2_mass_kg);
-  const T gr = T(g.gravity_mps2);
-  const T g2 = d2 * m2 * f.c12 * gr;
-  const T g1 = d1 * (m1 + m2) * f.c1 * gr + g2;
-  return {g1, g2};
+  return ExoModel<T>(g).gravity(th1, th2);
 }
 
 // PSD tracking (section 2.2.4, Fig. 2-11): a PD loop on the coil-to-yoke misalignment. P acts
