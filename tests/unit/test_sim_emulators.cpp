@@ -173,6 +173,30 @@ TEST(SimTrc, IndexPulseLatchesTheCountOncePerMotorRevolutionWhenArmed) {
   EXPECT_EQ(t.read_index(2).value, 1000);
 }
 
+TEST(SimTrc, AnArmedIndexLatchSeesAPassThatEveryOtherAccessSamples) {
+  // While a latch waits, each access samples the counters (the card counts continuously): a pass
+  // over the index and back between two status reads, seen only by a DAC write in between, latches
+  // the count where it passed (the emulator skips the samples only while no latch waits).
+  EmulatorHarness h;
+  trc::Trc004 t(rig::kTrcRegion.base);
+  ASSERT_EQ(t.init(h.io()), Status::kOk);
+  h.set_puma_counts(2, 900);
+  h.io().out16(at(rig::kTrcRegion, u16(trc::Reg::kDiscrete)), static_cast<std::uint16_t>(u16(trc::Discrete::kIndexArm0) << 2));
+  h.set_puma_counts(2, 1100);
+  h.io().out16(at(rig::kTrcRegion, trc::dac_offset(0)), trc::kDacZero);
+  h.set_puma_counts(2, 900);
+  EXPECT_NE(t.read_status().value & (u16(trc::StatusBit::kIndexSeen0) << 2), 0);
+  EXPECT_EQ(t.read_index(2).value, 1000);
+  // Unarmed, the counter shows its input at the read whatever came between.
+  h.io().out16(at(rig::kTrcRegion, u16(trc::Reg::kDiscrete)), 0);
+  h.set_puma_counts(2, 5000);
+  (void)t.read_status();
+  h.set_puma_counts(2, 1234);
+  std::array<std::int64_t, trc::kJoints> q{};
+  ASSERT_EQ(t.read_encoders(q), Status::kOk);
+  EXPECT_EQ(q[2], 1234);
+}
+
 TEST(SimBus, EveryAccessCostsOneMicrosecondAndUnmappedPortsFloatHigh) {
   EmulatorHarness h;
   const auto t0 = h.bus().clock.now_ns;

@@ -250,12 +250,18 @@ void TrcEmu::power_up() {
   powered_ = true;
 }
 
+// The index latches armed and waiting for their pulse, as the discrete word's arm bits.
+constexpr unsigned waiting_arms(std::uint16_t discrete, std::uint16_t index_seen) {
+  return (discrete & b(trc::Discrete::kAllIndexArms)) & ~(static_cast<unsigned>(index_seen) << 8);
+}
+
+// The counters sampled. Only the counter registers, a load and an index latch see them, so an
+// access samples them when it reads or loads a counter, arms an index latch, or while a latch waits
+// (then every access, so the latch sees each movement): with none waiting, the samples skipped
+// in between would only have set the positions the next sample sets.
 inline void TrcEmu::sync(CardSignals& sig) {
-  if (!powered_) power_up();
-  // With no index latch armed and waiting, the counters just follow their inputs.
-  const unsigned waiting = (discrete_ & b(trc::Discrete::kAllIndexArms)) & ~(static_cast<unsigned>(index_seen_) << 8);
-  if (synced_ && waiting == 0) {
-    sig.puma_counts_all(pos_);
+  if (synced_ && waiting_arms(discrete_, index_seen_) == 0) {
+    sig.puma_counts_all(pos_);  // the counters just follow their inputs
     return;
   }
   std::array<std::int64_t, 6> counts;
@@ -291,7 +297,9 @@ double TrcEmu::dac_volts(unsigned j) const {
 }
 
 std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
-  sync(sig);
+  if (!powered_) power_up();
+  const bool count = off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0;
+  if (count || waiting_arms(discrete_, index_seen_) != 0) sync(sig);
   if (adc_busy_ && clk.now_ns >= adc_done_at_) adc_busy_ = false;
   if (off == b(trc::Reg::kStatus)) {
     std::uint16_t st = static_cast<std::uint16_t>(index_seen_ << 8);
@@ -301,14 +309,19 @@ std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& 
     return st;
   }
   if (off < 0x0C && (off & 1u) == 0) return index_latch_[off / 2u];
-  if (off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0) return counter((off - trc::count_offset(0)) / 2u);
+  if (count) return counter((off - trc::count_offset(0)) / 2u);
   if (off == b(trc::Reg::kAdcValue)) return adc_word_;
   return 0;
 }
 
 void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
-  sync(sig);
-  if (off >= trc::load_offset(0) && off < trc::load_offset(6) && (off & 1u) == 0) {
+  if (!powered_) power_up();
+  const bool load = off >= trc::load_offset(0) && off < trc::load_offset(6) && (off & 1u) == 0;
+  const std::uint16_t disarmed = static_cast<std::uint16_t>(~v & discrete_ & b(trc::Discrete::kAllIndexArms));
+  const auto seen_after = static_cast<std::uint16_t>(index_seen_ & ~(disarmed >> 8));
+  const bool arms = off == b(trc::Reg::kDiscrete) && waiting_arms(v, seen_after) != 0;
+  if (load || arms || waiting_arms(discrete_, index_seen_) != 0) sync(sig);
+  if (load) {
     const unsigned j = (off - trc::load_offset(0)) / 2u;
     preset_[j] = v;
     ref_[j] = pos_[j];
@@ -318,8 +331,7 @@ void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, Card
     dac_[j] = static_cast<std::uint16_t>(v & 0x0FFF);
     sig.on_puma_dac(j, dac_[j]);
   } else if (off == b(trc::Reg::kDiscrete)) {
-    const std::uint16_t disarmed = static_cast<std::uint16_t>(~v & discrete_ & b(trc::Discrete::kAllIndexArms));
-    index_seen_ = static_cast<std::uint16_t>(index_seen_ & ~(disarmed >> 8));
+    index_seen_ = seen_after;  // a disarmed latch forgets its pulse
     discrete_ = v;
     if (v & b(trc::Discrete::kCalibrated)) calibrated_ = true;  // the marker survives until power-off
     sig.on_arm_power_enable((v & b(trc::Discrete::kArmPowerEnable)) != 0);

@@ -23,8 +23,8 @@ class CardSignals {
   virtual double mio_volts(unsigned ch) = 0;             // AT-MIO-16 input (before the gain)
   virtual std::int64_t enc_edges(unsigned ch) = 0;       // 5312B input: x4 edges since power-up
   virtual std::int64_t puma_counts(unsigned joint) = 0;  // TRC004: counts since power-up
-  // All six at once (the TRC004 samples every counter at each access): a signal source that
-  // computes them together overrides it.
+  // All six at once (the TRC004 samples its six counters together: TrcEmu::sync says when): a
+  // signal source that computes them together overrides it.
   virtual void puma_counts_all(std::array<std::int64_t, 6>& counts) {
     for (unsigned j = 0; j < 6; ++j) counts[j] = puma_counts(j);
   }
