@@ -50,9 +50,9 @@ TEST(SimTurns, SinCosOfTurnsMatchTheLongDoubleLibraryWithinAnUlp) {
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
 }
 
-// IntentScript remembers the segment of its last lookup (a hint it checks): in any order of
+// IntentScript remembers the segment of its last lookup (checked at every use): in any order of
 // times (forward, backward, on the keys, keys sharing a time, a mode change, before and after the
-// script, NaN) value, force_mode and sample give what the definition gives: the first key before
+// script, NaN) and after a key is added, value, force_mode and sample give what the definition gives: the first key before
 // the first key, the last after the last, else the straight line between the keys around t (a
 // step at a mode change) and the mode of the last key at or before t, found here by a plain search.
 TEST(SimIntent, TheRememberedSegmentGivesTheDefinitionsValueAtAnyTime) {
@@ -98,6 +98,11 @@ TEST(SimIntent, TheRememberedSegmentGivesTheDefinitionsValueAtAnyTime) {
     EXPECT_EQ(smp.value[0], s.value(t)[0]) << "t=" << t;
     EXPECT_EQ(smp.force_mode, mode) << "t=" << t;
   }
+  // A key added after a lookup: the segment after the old last key is one between keys now.
+  const double sine6 = 0.01 * std::sin(2 * kPi * 2.0 * (6.0 - 1.5));
+  EXPECT_NEAR(s.value(6.0)[0], kv[n - 1] + sine6, 1e-15);
+  ASSERT_TRUE(s.add({7.0, {1.0}, true}));
+  EXPECT_NEAR(s.sample(6.0).value[0], kv[n - 1] + (6.0 - 4.5) / 2.5 * (1.0 - kv[n - 1]) + sine6, 1e-15);
   s.clear();
   EXPECT_NEAR(s.value(2.0)[0], 0.01 * std::sin(2 * kPi * 2.0 * 0.5), 1e-17);
   EXPECT_FALSE(s.force_mode(2.0));

@@ -26,11 +26,12 @@ class IntentScript {
     if (n_ == Cap) return false;
     if (n_ > 0 && k.t_s < keys_[n_ - 1].t_s) return false;  // times must not go backwards
     keys_[n_++] = k;
+    seg_ = Segment{};
     return true;
   }
   void clear() {
     n_ = 0;
-    seg_ = 1;
+    seg_ = Segment{};
   }
   std::size_t size() const { return n_; }
 
@@ -45,14 +46,14 @@ class IntentScript {
   std::array<double, Dim> value(double t) const {
     if (n_ == 0) return add_sine(std::array<double, Dim>{}, t);
     if (t <= keys_[0].t_s) return add_sine(keys_[0].value, t);
-    return interpolate(segment(t), t);
+    return add_sine(in_segment(t), t);
   }
 
   // Whether the intent is a force at time t: the mode of the last key at or before t (of the
   // first key before it).
   bool force_mode(double t) const {
     if (n_ == 0) return false;
-    if (t > keys_[0].t_s) return keys_[segment(t) - 1].force_mode;
+    if (t > keys_[0].t_s) return segment(t).mode;
     bool m = keys_[0].force_mode;  // at the first key's time (keys may share it) or before it
     for (std::size_t i = 0; i < n_ && keys_[i].t_s <= t; ++i) m = keys_[i].force_mode;
     return m;
@@ -65,35 +66,56 @@ class IntentScript {
   };
   Sample sample(double t) const {
     if (n_ == 0 || !(t > keys_[0].t_s)) return {value(t), force_mode(t)};
-    const std::size_t i = segment(t);
-    return {interpolate(i, t), keys_[i - 1].force_mode};
+    const std::array<double, Dim> v = in_segment(t);
+    return {add_sine(v, t), seg_.mode};
   }
 
  private:
-  // For t after the first key: the first i in [1, n) with t < keys_[i].t_s (t in the segment from
-  // key i - 1 to key i), n when there is none (t at or after the last key). The segment of the
-  // last call is tried first (time moves forward, so it is nearly always the one); on a miss, the
-  // keys are searched from the start.
-  std::size_t segment(double t) const {
-    const std::size_t c = seg_;
-    if (c < n_ && t < keys_[c].t_s && (c == 1 || keys_[c - 1].t_s <= t)) return c;  // c >= 1 always
-    if (c == n_ && keys_[n_ - 1].t_s <= t) return c;
+  // The segment t is in, for t after the first key: from key i - 1 to key i for the first i in
+  // [1, n) with t < keys_[i].t_s, else after the last key; what the value there takes from the
+  // keys. That of the last call is kept (time moves forward, so it is nearly always the one) and
+  // checked at every use: lo <= t < hi (for i = 1, t > keys_[0].t_s is the caller's); on a miss,
+  // the keys are searched from the start.
+  struct Segment {
+    double lo = 1.0, hi = 0.0;  // empty: no t is in it
+    double t0 = 0.0, span = 0.0;
+    std::array<double, Dim> a{}, dv{};  // key i - 1's value and key i's minus it
+    bool held = true;   // a mode change (a step) or after the last key: the value is a
+    bool mode = false;  // key i - 1's force_mode
+  };
+  const Segment& segment(double t) const {
+    if (!(seg_.lo <= t && t < seg_.hi)) locate(t);
+    return seg_;
+  }
+  void locate(double t) const {
     std::size_t i = 1;
     while (i < n_ && !(t < keys_[i].t_s)) ++i;
-    seg_ = i;
-    return i;
-  }
-  // The value in segment i (of segment(t)) at t, the sine added.
-  std::array<double, Dim> interpolate(std::size_t i, double t) const {
-    if (i == n_) return add_sine(keys_[n_ - 1].value, t);
     const Key& a = keys_[i - 1];
-    const Key& b = keys_[i];
-    if (a.force_mode != b.force_mode) return add_sine(a.value, t);  // a mode change is a step
-    const double span = b.t_s - a.t_s;
-    const double w = span > 0 ? (t - a.t_s) / span : 1.0;
-    std::array<double, Dim> v{};
-    for (std::size_t d = 0; d < Dim; ++d) v[d] = a.value[d] + w * (b.value[d] - a.value[d]);
-    return add_sine(v, t);
+    Segment s{};
+    s.lo = a.t_s;
+    s.a = a.value;
+    s.mode = a.force_mode;
+    if (i == n_) {
+      s.hi = HUGE_VAL;
+    } else {
+      const Key& b = keys_[i];
+      s.hi = b.t_s;
+      s.t0 = a.t_s;
+      s.span = b.t_s - a.t_s;  // > 0: a.t_s < t < b.t_s (no span-0 segment holds a t)
+      s.held = a.force_mode != b.force_mode;
+      for (std::size_t d = 0; d < Dim; ++d) s.dv[d] = b.value[d] - a.value[d];
+    }
+    seg_ = s;
+  }
+  // The straight line between the keys around t (t after the first key), the sine not added.
+  std::array<double, Dim> in_segment(double t) const {
+    const Segment& s = segment(t);
+    std::array<double, Dim> v = s.a;
+    if (!s.held) {
+      const double w = (t - s.t0) / s.span;
+      for (std::size_t d = 0; d < Dim; ++d) v[d] = s.a[d] + w * s.dv[d];
+    }
+    return v;
   }
   std::array<double, Dim> add_sine(std::array<double, Dim> v, double t) const {
     if (sine_hz_ <= 0 || t < sine_t0_) return v;
@@ -103,7 +125,7 @@ class IntentScript {
   }
   std::array<Key, Cap> keys_{};
   std::size_t n_ = 0;
-  mutable std::size_t seg_ = 1;  // segment()'s last answer, in [1, n] (a hint: checked at every use)
+  mutable Segment seg_{};  // segment()'s last answer
   std::array<double, Dim> sine_amp_{};
   double sine_hz_ = 0.0;
   double sine_t0_ = 0.0;
