@@ -446,6 +446,10 @@ std::uint8_t CardBus::in8(ports::Port p) {
 std::uint16_t CardBus::in16(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
+  // The AT-MIO-16's status register before the table: its polls, ten or so a conversion, are
+  // most of the bus's reads.
+  constexpr ports::Port kMioStatus = rig::kMioRegion.base + b(mio::Reg::kStatus);
+  if (p == kMioStatus && ((removed >> kMio) & 1u) == 0) return mio.read(b(mio::Reg::kStatus), clock);
   std::uint16_t off = 0;
   switch (decoded(p, off)) {
     case kMio: return mio.read(off, clock);
