@@ -206,11 +206,11 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   const cp::Vec6 q = joints(s);
   // a.arm_power_enable on entry: what the previous period asked for.
   const bool armed = s.arm_power_on && a.arm_power_enable && p.mode != PumaMode::kBraked;
-  // The watches share the loop's memos of q's trig terms and frames (one evaluation per period).
-  watch_puma_response(p.response, q, s.puma_read_ns, armed, sup, p.loop.trig_memo());
+  // The watches share the loop's memo of q's trig terms, frames, M and g (one evaluation per period).
+  watch_puma_response(p.response, q, s.puma_read_ns, armed, sup, p.loop.memo());
   // a.puma_torque_nm on entry: the torques written last period, held by the DACs since.
   watch_puma_residual(p.residual, q, s.puma_read_ns, Eigen::Map<const cp::Vec6>(a.puma_torque_nm.data()), s.ft,
-                      s.ft_valid, p.loop.ft().config().R_6s, armed, sup, p.loop.forward_memo(), p.loop.trig_memo());
+                      s.ft_valid, p.loop.ft().config().R_6s, armed, sup, p.loop.memo());
   watch_puma_pot(p.pot, q, s.puma_pot_joint, s.puma_pot_v, s.puma_pot_failed, armed, sup);
   // Braked: the power was lost now, or a latched cause's fault-table row brakes the PUMA.
   in.power_lost = watch_arm_power(p, s, a, sup) || sup.puma_braked();

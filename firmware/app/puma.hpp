@@ -96,9 +96,9 @@ struct PumaResponseWatch {
 // True when it reported the fault now.
 bool watch_puma_response(PumaResponseWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns, bool armed,
                          Supervisor& sup);
-// The same, the model's trig terms of q from the period's memo (the loop's).
+// The same, the model's terms of q from the period's memo (the loop's).
 bool watch_puma_response(PumaResponseWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns, bool armed,
-                         Supervisor& sup, control::puma::TrigMemo& trig);
+                         Supervisor& sup, control::puma::JointMemo& memo);
 
 // PUMA torque residual (reported as fault 15, "PUMA response": the wire's fault bit sets are 16 bits
 // wide, protocol.cpp): every torque command checked against the joints' response by
@@ -125,6 +125,7 @@ inline constexpr std::array<double, 6> kPumaResidualNm{50.0, 35.0, 15.0, 3.0, 3.
 struct PumaResidualWatch {
   control::puma::Vec6 q1 = control::puma::Vec6::Zero();  // the last reading
   control::puma::JointTrig trig1{};                        // its joint_trig
+  control::puma::Vec6 g1 = control::puma::Vec6::Zero();   // its abbrev_gravity
   control::puma::Vec6 v_a = control::puma::Vec6::Zero();  // qd over the last interval
   control::puma::Vec6 tau_a = control::puma::Vec6::Zero();  // the torque written over it
   control::puma::Vec6 ext1 = control::puma::Vec6::Zero();  // tau_ext at the last reading
@@ -142,11 +143,10 @@ struct PumaResidualWatch {
 bool watch_puma_residual(PumaResidualWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns,
                          const control::puma::Vec6& tau_written, const std::array<double, 6>& ft, bool ft_valid,
                          const control::puma::Mat3& R_6s, bool armed, Supervisor& sup);
-// The same, q's frames and trig terms from the period's memos (the loop's).
+// The same, q's frames and model terms from the period's memo (the loop's).
 bool watch_puma_residual(PumaResidualWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns,
                          const control::puma::Vec6& tau_written, const std::array<double, 6>& ft, bool ft_valid,
-                         const control::puma::Mat3& R_6s, bool armed, Supervisor& sup,
-                         control::puma::ForwardMemo& fk, control::puma::TrigMemo& trig);
+                         const control::puma::Mat3& R_6s, bool armed, Supervisor& sup, control::puma::JointMemo& memo);
 
 // PUMA encoder against its joint's potentiometer (also fault 15, "PUMA response"): the redundant
 // position sensing real arms use (the dVRK checks |pot - encoder| with a distance and a latency). A

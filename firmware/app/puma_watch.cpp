@@ -14,12 +14,12 @@ namespace exo::app {
 namespace cp = control::puma;
 
 bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t read_ns, bool armed, Supervisor& sup) {
-  cp::TrigMemo trig;
-  return watch_puma_response(w, q, read_ns, armed, sup, trig);
+  cp::JointMemo memo;
+  return watch_puma_response(w, q, read_ns, armed, sup, memo);
 }
 
 bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t read_ns, bool armed, Supervisor& sup,
-                         cp::TrigMemo& trig) {
+                         cp::JointMemo& memo) {
   if (sup.clear_count() != w.clears_seen) {
     w.clears_seen = sup.clear_count();
     w.readings = 0;
@@ -32,9 +32,8 @@ bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t 
   if (w.readings >= 2) {
     const double dt1 = static_cast<double>(read_ns - w.ns1) * 1e-9, dt0 = static_cast<double>(w.ns1 - w.ns2) * 1e-9;
     const cp::Vec6 dv = (q - w.q1) / dt1 - (w.q1 - w.q2) / dt0;
-    const cp::JointTrig& t = trig(q);
-    const cp::Vec6 tau = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data()) + cp::abbrev_gravity(t).cwiseAbs();
-    const cp::Vec6 qdd_max = 2.0 * (cp::spd_inverse(cp::abbrev_mass_matrix(t)).cwiseAbs() * tau);
+    const cp::Vec6 tau = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data()) + memo.gravity(q).cwiseAbs();
+    const cp::Vec6 qdd_max = 2.0 * (cp::spd_inverse(memo.mass_matrix(q)).cwiseAbs() * tau);
     for (unsigned j = 0; j < 6; ++j) {
       const double quant = kPumaResponseCounts * std::fabs(rig::kPumaRadPerCount[j]) * (1.0 / dt1 + 1.0 / dt0);
       const double ratio = std::fabs(dv[j]) / (qdd_max[j] * 0.5 * (dt1 + dt0) + quant);
@@ -57,14 +56,13 @@ bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t 
 bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t read_ns, const cp::Vec6& tau_written,
                          const std::array<double, 6>& ft, bool ft_valid, const cp::Mat3& R_6s, bool armed,
                          Supervisor& sup) {
-  cp::ForwardMemo fk;
-  cp::TrigMemo trig;
-  return watch_puma_residual(w, q, read_ns, tau_written, ft, ft_valid, R_6s, armed, sup, fk, trig);
+  cp::JointMemo memo;
+  return watch_puma_residual(w, q, read_ns, tau_written, ft, ft_valid, R_6s, armed, sup, memo);
 }
 
 bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t read_ns, const cp::Vec6& tau_written,
                          const std::array<double, 6>& ft, bool ft_valid, const cp::Mat3& R_6s, bool armed,
-                         Supervisor& sup, cp::ForwardMemo& fk, cp::TrigMemo& trig) {
+                         Supervisor& sup, cp::JointMemo& memo) {
   if (sup.clear_count() != w.clears_seen) {
     w.clears_seen = sup.clear_count();
     w.readings = 0;
@@ -80,7 +78,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   cp::Vec6 ext = cp::Vec6::Zero();
   const cp::Vec6 f = Eigen::Map<const cp::Vec6>(ft.data());
   if (f.allFinite()) {  // valid readings are finite; a non-finite one counts as no hand
-    const cp::Frames& fr = fk.frames(q);  // one evaluation for R06 and J (and the loop's pose)
+    const cp::Frames& fr = memo.frames(q);  // one evaluation for R06 and J (and the loop's pose)
     const cp::Mat3 R0s = fr.R[5] * R_6s;
     cp::Vec6 w0;
     w0.head<3>() = R0s * f.head<3>();
@@ -102,7 +100,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
       const cp::Vec6 v = 0.5 * (w.v_a + v_b);
       const cp::Vec6 tau_bar = (0.5 * dt_a * w.tau_a + 0.5 * dt_b * tau) / dt;
       const cp::Vec6 dp = m_b * v_b - w.m_a * w.v_a;
-      const cp::Vec6 e = (dp - (m_b - w.m_a) * v) / dt + cp::abbrev_coriolis(w.trig1, v) + cp::abbrev_gravity(w.trig1) +
+      const cp::Vec6 e = (dp - (m_b - w.m_a) * v) / dt + cp::abbrev_coriolis(w.trig1, v) + w.g1 +
                          cp::friction_feedforward(v, kPumaResidualFrictionRampRadS) - tau_bar - w.ext1;
       if (w.readings >= 3) {
         w.r += (1.0 - std::exp(-kPumaResidualGainPerS * dt)) * (e - w.r);
@@ -126,7 +124,8 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   }
   w.tau_a = tau;
   w.q1 = q;
-  w.trig1 = trig(q);
+  w.trig1 = memo.trig(q);
+  w.g1 = memo.gravity(q);
   w.ns1 = read_ns;
   w.ext1 = ext;
   if (!trip) return false;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "firmware/control/puma_abbrev_dynamics.hpp"
+#include "firmware/control/puma_kinematics.hpp"
 #include "firmware/core/fixed_point.hpp"
 
 namespace exo::control::puma {
@@ -33,6 +34,17 @@ Vec6 abbrev_torque(const JointTrig& t, const Vec6& qd, const Vec6& qdd) {
   to_array(qdd, b);
   abbrev::torque(t.s, t.c, a, b, tau);
   return Eigen::Map<Vec6>(tau);
+}
+
+// abbrev::torque's sum, term for term.
+Vec6 abbrev_torque(const Mat6& H, const Vec6& cqd, const Vec6& g, const Vec6& qdd) {
+  Vec6 tau;
+  for (int i = 0; i < 6; ++i) {
+    double acc = cqd[i] + g[i];
+    for (int j = 0; j < 6; ++j) acc = acc + H(i, j) * qdd[j];
+    tau[i] = acc;
+  }
+  return tau;
 }
 
 Vec6 abbrev_gravity(const JointTrig& t) {
@@ -132,11 +144,11 @@ Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
 }
 
 CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd) {
-  TrigMemo trig;
-  return update(ref_in, q, qd, trig);
+  JointMemo memo;
+  return update(ref_in, q, qd, memo);
 }
 
-CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd, TrigMemo& trig) {
+CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd, JointMemo& memo) {
   CtOutput out;
   if (!q.allFinite() || !qd.allFinite() || !ref_in.q.allFinite() || !ref_in.qd.allFinite() ||
       !ref_in.qdd.allFinite()) {
@@ -162,7 +174,8 @@ CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec
     case CtMode::kComputedTorqueAbbrev:
     case CtMode::kComputedTorqueFull: {
       const Vec6 qdd_cmd = ref.qdd + cfg_.kv_per_s.cwiseProduct(ed) + cfg_.kp_per_s2.cwiseProduct(e);
-      tau = cfg_.mode == CtMode::kComputedTorqueAbbrev ? abbrev_torque(trig(q), qd, qdd_cmd) : rne(q, qd, qdd_cmd);
+      tau = cfg_.mode == CtMode::kComputedTorqueAbbrev ? abbrev_torque(memo.mass_matrix(q), abbrev_coriolis(memo.trig(q), qd), memo.gravity(q), qdd_cmd)
+                                                           : rne(q, qd, qdd_cmd);
       if (cfg_.friction_compensation) tau += friction_feedforward(ref.qd, cfg_.coulomb_ramp_radps);
       break;
     }
@@ -170,7 +183,7 @@ CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec
       tau = cfg_.pd_kp_nm_per_rad.cwiseProduct(e) + cfg_.pd_kd_nms_per_rad.cwiseProduct(ed);
       break;
     case CtMode::kJointPdGravity:
-      tau = cfg_.pd_kp_nm_per_rad.cwiseProduct(e) + cfg_.pd_kd_nms_per_rad.cwiseProduct(ed) + abbrev_gravity(trig(q));
+      tau = cfg_.pd_kp_nm_per_rad.cwiseProduct(e) + cfg_.pd_kd_nms_per_rad.cwiseProduct(ed) + memo.gravity(q);
       break;
   }
   for (int i = 0; i < 6; ++i) {

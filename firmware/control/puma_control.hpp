@@ -14,24 +14,7 @@ struct JointTrig {
   double s[kDof], c[kDof];
 };
 JointTrig joint_trig(const Vec6& q);
-// joint_trig(q) once per distinct q: the period's users of the measured joints (the response
-// watch, the torque residual, the computed torque) share one evaluation.
-class TrigMemo {
- public:
-  const JointTrig& operator()(const Vec6& q) {
-    if (!valid_ || !same_bits(q, q_)) {
-      trig_ = joint_trig(q);
-      q_ = q;
-      valid_ = true;
-    }
-    return trig_;
-  }
-
- private:
-  Vec6 q_ = Vec6::Zero();
-  JointTrig trig_{};
-  bool valid_ = false;
-};
+class JointMemo;  // puma_kinematics.hpp: the period's terms of one q, shared
 
 // Abbreviated tau = H qdd + C qd + G in double (the generated header, evaluated once per call).
 // Each of q, or of its joint_trig(q) (the same numbers).
@@ -43,6 +26,9 @@ Vec6 abbrev_torque(const JointTrig& t, const Vec6& qd, const Vec6& qdd);
 Vec6 abbrev_gravity(const JointTrig& t);
 Mat6 abbrev_mass_matrix(const JointTrig& t);
 Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd);
+// tau = H qdd + C qd + G from H, C qd and G already evaluated (abbrev_mass_matrix,
+// abbrev_coriolis, abbrev_gravity of one q): what abbrev_torque(q, qd, qdd) returns.
+Vec6 abbrev_torque(const Mat6& H, const Vec6& cqd, const Vec6& g, const Vec6& qdd);
 // The inverse of a symmetric positive definite M (the mass matrix) from its Cholesky factor L:
 // M^-1 = L^-T L^-1, about 1/10 of the LU inverse's instructions (M.inverse(), whose triangular
 // solves go through Eigen's blocked matrix kernels), equal to it within rounding. Only M's lower
@@ -102,8 +88,8 @@ class ComputedTorque {
 
   // q, qd: measured joint state. Non-finite inputs give zero torque and overspeed = true.
   CtOutput update(const JointRef& ref, const Vec6& q, const Vec6& qd);
-  // The same, the model's trig terms of q taken from (and left in) a memo shared with other users of q.
-  CtOutput update(const JointRef& ref, const Vec6& q, const Vec6& qd, TrigMemo& trig);
+  // The same, the model's terms of q taken from (and left in) a memo shared with q's other users.
+  CtOutput update(const JointRef& ref, const Vec6& q, const Vec6& qd, JointMemo& memo);
 
   std::uint32_t saturation_count() const { return saturations_; }
   std::uint32_t velocity_limit_count() const { return velocity_limits_; }

@@ -71,6 +71,9 @@ struct Links {
   explicit Links(const Vec6& q) {
     for (int i = 0; i < kDof; ++i) link_transform(i + 1, q[i], R[i], P[i]);
   }
+  explicit Links(const JointTrig& t) {  // the same: link_transform's cos and sin are these
+    for (int i = 0; i < kDof; ++i) link_transform(i + 1, t.c[i], t.s[i], R[i], P[i]);
+  }
 };
 
 Frames frames_of(const Links& l) {
@@ -136,19 +139,52 @@ Pose forward(const Vec6& q) {
   return Pose{f.R[5], f.p[5]};
 }
 
-const Frames& ForwardMemo::frames(const Vec6& q) {
-  if (!valid_ || !same_bits(q, q_)) {
-    frames_ = forward_frames(q);
-    pose_ = Pose{frames_.R[5], frames_.p[5]};
-    q_ = q;
-    valid_ = true;
-  }
-  return frames_;
+void JointMemo::key(const Vec6& q) {
+  if (valid_ && same_bits(q, q_)) return;
+  q_ = q;
+  valid_ = true;
+  have_trig_ = have_frames_ = have_mass_ = have_gravity_ = false;
 }
 
-const Pose& ForwardMemo::operator()(const Vec6& q) {
+namespace {
+// value, evaluated by f the first time it is asked for since the key changed.
+template <class T, class F>
+const T& once(bool& have, T& value, F f) {
+  if (!have) {
+    value = f();
+    have = true;
+  }
+  return value;
+}
+}  // namespace
+
+const JointTrig& JointMemo::trig(const Vec6& q) {
+  key(q);
+  return once(have_trig_, trig_, [&] { return joint_trig(q); });
+}
+
+const Frames& JointMemo::frames(const Vec6& q) {
+  key(q);
+  return once(have_frames_, frames_, [&] {
+    const Frames f = frames_of(Links(trig(q)));
+    pose_ = Pose{f.R[5], f.p[5]};
+    return f;
+  });
+}
+
+const Pose& JointMemo::pose(const Vec6& q) {
   frames(q);
   return pose_;
+}
+
+const Mat6& JointMemo::mass_matrix(const Vec6& q) {
+  key(q);
+  return once(have_mass_, mass_, [&] { return abbrev_mass_matrix(trig(q)); });
+}
+
+const Vec6& JointMemo::gravity(const Vec6& q) {
+  key(q);
+  return once(have_gravity_, gravity_, [&] { return abbrev_gravity(trig(q)); });
 }
 
 Mat6 jacobian(const Vec6& q) { return jacobian_of(forward_frames(q)); }

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 
+#include "firmware/control/puma_control.hpp"
 #include "firmware/control/puma_rne.hpp"
 
 namespace exo::control::puma {
@@ -31,19 +32,29 @@ struct Frames {
 };
 Frames forward_frames(const Vec6& q);
 Pose forward(const Vec6& q);
-// forward(q) and forward_frames(q) once per distinct q: the tick's users of the measured joints
-// (the estimator's flange, the tool watch, the loop, the torque residual) share one evaluation.
-// Keyed on q's bits, so it returns what forward(q) / forward_frames(q) return for every input.
-class ForwardMemo {
+// What the users of the measured joints in one PUMA period share (the estimator's flange, the
+// tool watch, the loop, the computed torque, the response and residual watches), each term
+// evaluated once per distinct q when first asked for: joint_trig(q), forward_frames(q) (its link
+// transforms from joint_trig(q): the same std::cos and std::sin), forward(q),
+// abbrev_mass_matrix(q), abbrev_gravity(q). Keyed on q's bits, so each returns what its function
+// returns for every input.
+class JointMemo {
  public:
-  const Pose& operator()(const Vec6& q);
+  const JointTrig& trig(const Vec6& q);
   const Frames& frames(const Vec6& q);
+  const Pose& pose(const Vec6& q);
+  const Mat6& mass_matrix(const Vec6& q);
+  const Vec6& gravity(const Vec6& q);
 
  private:
+  void key(const Vec6& q);
   Vec6 q_ = Vec6::Zero();
+  bool valid_ = false, have_trig_ = false, have_frames_ = false, have_mass_ = false, have_gravity_ = false;
+  JointTrig trig_{};
   Frames frames_{};
   Pose pose_{};
-  bool valid_ = false;
+  Mat6 mass_ = Mat6::Zero();
+  Vec6 gravity_ = Vec6::Zero();
 };
 
 // Geometric Jacobian of frame 6 in the base: [v; w] = J qd.

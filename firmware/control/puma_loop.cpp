@@ -4,7 +4,7 @@ namespace exo::control::puma {
 
 bool PumaLoop::engage(const Vec6& q, const std::array<double, 6>& ft) {
   if (!q.allFinite()) return false;
-  const Pose p = forward_(q);
+  const Pose p = memo_.pose(q);
   if (!ft_.capture_bias(ft, p.R)) return false;
   R_hold_ = p.R;
   adm_.engage(p.p);
@@ -16,7 +16,7 @@ bool PumaLoop::engage(const Vec6& q, const std::array<double, 6>& ft) {
 }
 
 PumaLoopOutput PumaLoop::control(const Vec6& q, PumaLoopOutput out) {
-  const CtOutput c = ct_.update(ref_, q, vel_.velocity(), trig_);
+  const CtOutput c = ct_.update(ref_, q, vel_.velocity(), memo_);
   out.tau_nm = c.tau_nm;
   out.overspeed = c.overspeed;
   out.saturated = c.saturated;
@@ -27,7 +27,7 @@ PumaLoopOutput PumaLoop::step(const Vec6& q, const std::array<double, 6>& ft, bo
   PumaLoopOutput out;
   vel_.update(q, dt_s);
   if (!engaged_) engage(q, ft);
-  const Pose p = forward_(q);
+  const Pose p = memo_.pose(q);
   Wrench w;
   if (!ft_valid || !ft_.hand_wrench_base(ft, p.R, w)) {
     out.ft_fault = true;

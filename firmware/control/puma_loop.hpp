@@ -56,11 +56,10 @@ class PumaLoop {
   const Wrench& hand_wrench() const { return hand_; }
   const Vec6& velocity() const { return vel_.velocity(); }
   bool engaged() const { return engaged_; }
-  // forward(q), forward_frames(q) and joint_trig(q), evaluated once per distinct q for the loop and
-  // the app's other users of the measured joints in the same period (ForwardMemo, TrigMemo).
-  const Pose& pose_of(const Vec6& q) { return forward_(q); }
-  ForwardMemo& forward_memo() { return forward_; }
-  TrigMemo& trig_memo() { return trig_; }
+  // forward(q) and the other terms of q, evaluated once per distinct q for the loop and the app's
+  // other users of the measured joints in the same period (JointMemo).
+  const Pose& pose_of(const Vec6& q) { return memo_.pose(q); }
+  JointMemo& memo() { return memo_; }
 
  private:
   PumaLoopOutput control(const Vec6& q, PumaLoopOutput out);
@@ -74,8 +73,7 @@ class PumaLoop {
   Wrench hand_{};
   Vec6 q_hold_ = Vec6::Zero();
   bool engaged_ = false, hold_armed_ = false;
-  ForwardMemo forward_{};
-  TrigMemo trig_{};
+  JointMemo memo_{};
 };
 
 }  // namespace exo::control::puma

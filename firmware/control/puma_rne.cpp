@@ -16,10 +16,11 @@ const std::array<DhTwist, kDof> kDhTwist = [] {
 }();
 }  // namespace
 
-void link_transform(int i, double q, Mat3& R, Vec3& p) {
+void link_transform(int i, double q, Mat3& R, Vec3& p) { link_transform(i, std::cos(q), std::sin(q), R, p); }
+
+void link_transform(int i, double ct, double st, Mat3& R, Vec3& p) {
   const DhRow& row = kDh[static_cast<unsigned>(i - 1)];
   const double ca = kDhTwist[static_cast<unsigned>(i - 1)].ca, sa = kDhTwist[static_cast<unsigned>(i - 1)].sa;
-  const double ct = std::cos(q), st = std::sin(q);
   R << ct, -st, 0.0, st * ca, ct * ca, -sa, st * sa, ct * sa, ca;
   p << row.a_m, -sa * row.d_m, ca * row.d_m;
 }

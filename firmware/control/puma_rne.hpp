@@ -51,5 +51,7 @@ Vec6 friction(const Vec6& qd);
 
 // Transform frame i-1 -> i (i = 1..6) for joint angle q (modified DH).
 void link_transform(int i, double q, Mat3& R, Vec3& p);
+// The same from cos q and sin q.
+void link_transform(int i, double cos_q, double sin_q, Mat3& R, Vec3& p);
 
 }  // namespace exo::control::puma
