@@ -1,6 +1,9 @@
 // The task table and the task bodies. One tick runs, in this order: read, estimate, render,
 // control, supervise, write, link; slower tasks at fixed phases (see docs/architecture.md).
 
+#include <bit>
+#include <cstdint>
+
 #include "firmware/app/app.hpp"
 #include "firmware/app/app_counters.hpp"
 #include "firmware/control/exo.hpp"
@@ -12,6 +15,10 @@
 namespace exo::app {
 namespace {
 const control::ExoModel<double> kExoModel(rig::kExoGeometry);  // eq. 2.2-2.5 of the rig's linkage
+bool same_bits(const std::array<double, 2>& a, const std::array<double, 2>& b) {
+  return std::bit_cast<std::uint64_t>(a[0]) == std::bit_cast<std::uint64_t>(b[0]) &&
+         std::bit_cast<std::uint64_t>(a[1]) == std::bit_cast<std::uint64_t>(b[1]);
+}
 }  // namespace
 namespace tasks {
 
@@ -34,7 +41,12 @@ bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorSta
 // measured joints); the other ticks run on the PUMA term's prediction. The exoskeleton's gravity
 // (eq. 2.4-2.5) at its measured joints, once for control_haptics and supervise.
 void estimate(App& app) {
-  app.exo_gravity_nm = kExoModel.gravity(app.sensors.exo_theta_rad[0], app.sensors.exo_theta_rad[1]);
+  const std::array<double, 2>& th = app.sensors.exo_theta_rad;
+  if (!app.exo_gravity_valid || !same_bits(th, app.exo_gravity_at_rad)) {
+    app.exo_gravity_nm = kExoModel.gravity(th[0], th[1]);
+    app.exo_gravity_at_rad = th;
+    app.exo_gravity_valid = true;
+  }
   const FlangePose* flange = nullptr;
   if (app.puma_fresh) {
     app.puma_fresh = false;
