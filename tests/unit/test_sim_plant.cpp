@@ -267,6 +267,12 @@ TEST(SimExo, GravityTermsAreEquations2_4And2_5) {
   e.step(1e-6, {0.0, 0.0}, {0.0, 0.0});
   EXPECT_NEAR(e.s.omega_radps[0] / 1e-6 * e.joint_inertia(0), -G1, 1e-9);
   EXPECT_NEAR(e.s.omega_radps[1] / 1e-6 * e.joint_inertia(1), -G2, 1e-9);
+  // The plant keeps the control side's model of its geometry: a changed geometry is taken at the
+  // next evaluation, the same numbers as exo_gravity's.
+  EXPECT_EQ(e.gravity_nm(), exo::control::exo_gravity<double>(e.p.geom, e.s.theta_rad[0], e.s.theta_rad[1]));
+  e.p.geom.link2_mass_kg *= 2.0;
+  e.p.geom.phi1_rad += 0.1;
+  EXPECT_EQ(e.gravity_nm(), exo::control::exo_gravity<double>(e.p.geom, e.s.theta_rad[0], e.s.theta_rad[1]));
 }
 
 TEST(SimExo, MotorStallTorquePerVoltIsTheRigsScale) {

@@ -59,6 +59,12 @@ class Exo {
             const std::array<double, 2>& gravity_nm);
   // Eq. 2.4-2.5 at the current angles.
   std::array<double, 2> gravity_nm() const;
+
+ private:
+  // The control side's model of p.geom (its constant trigonometry evaluated once), rebuilt when
+  // p.geom is not the geometry it was built from: the same numbers as exo_gravity(p.geom, ...).
+  mutable control::ExoModel<double> model_{p.geom};
+  mutable ExoGeometry model_geom_ = p.geom;
 };
 
 // Inline: the plant calls it every step (10 kHz).
