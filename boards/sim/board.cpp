@@ -9,6 +9,16 @@
 
 namespace exo::board {
 
+namespace {
+// The sensor's range in whole counts per axis: floor(range / resolution) (positive, so the
+// truncation is the floor).
+constexpr std::array<double, 6> kFtRangeCounts = [] {
+  std::array<double, 6> lim{};
+  for (unsigned k = 0; k < 6; ++k) lim[k] = static_cast<double>(static_cast<std::int64_t>(rig::kFtRange[k] / rig::kFtResolution[k]));
+  return lim;
+}();
+}  // namespace
+
 void PlantSignals::ft_sample(std::array<std::int16_t, 6>& counts, std::uint16_t& saturation) {
   // The controller resolves the gauges into one resolution step per count (rig.hpp's diagonal
   // calibration), saturating at the sensor's range.
@@ -16,7 +26,7 @@ void PlantSignals::ft_sample(std::array<std::int16_t, 6>& counts, std::uint16_t&
   saturation = 0;
   for (unsigned k = 0; k < 6; ++k) {
     double c = std::floor(r[k] / rig::kFtResolution[k] + 0.5);
-    const double lim = std::floor(rig::kFtRange[k] / rig::kFtResolution[k]);
+    const double lim = kFtRangeCounts[k];
     if (c > lim || c < -lim) {
       c = c > 0 ? lim : -lim;
       saturation = static_cast<std::uint16_t>(saturation | (1u << k));
@@ -86,6 +96,8 @@ Status Platform::open(std::FILE* err) {
   step_ns_ = static_cast<std::uint64_t>(std::llround(plant_.p.step_s * 1e9));
   const double per_row = 1.0 / (sc_.log_rate_hz * plant_.p.step_s);
   log_every_ = per_row < 1.0 ? 1 : static_cast<std::uint64_t>(std::llround(per_row));
+  to_log_ = log_every_;
+  max_catch_up_ = 100'000'000 / step_ns_;
   if (plant_log_path_ && !log_.open(plant_log_path_, sc_.log_groups, err)) return Status::kIoError;
   started_ = false;
   steps_ = skips_ = 0;
@@ -112,10 +124,9 @@ void Platform::on_tick(std::uint64_t now_ns) {
   }
   const std::uint64_t target = now_ns - t0_ns_;
   // Real-time runs may arrive late: catch up at most 100 ms, then jump (counted).
-  const std::uint64_t max_steps = 100'000'000 / step_ns_;
   std::uint64_t n = 0;
   while (plant_ns_ + step_ns_ <= target) {
-    if (n == max_steps) {
+    if (n == max_catch_up_) {
       plant_ns_ = target;
       ++skips_;
       break;
@@ -124,7 +135,10 @@ void Platform::on_tick(std::uint64_t now_ns) {
     plant_ns_ += step_ns_;
     ++steps_;
     ++n;
-    if (steps_ % log_every_ == 0) log_.push(plant_);
+    if (--to_log_ == 0) {  // every log_every_-th step since open()
+      to_log_ = log_every_;
+      log_.push(plant_);
+    }
   }
   apply_faults_to_cards();
   if (bus_.clock.now_ns < now_ns) bus_.clock.now_ns = now_ns;

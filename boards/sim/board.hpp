@@ -115,6 +115,8 @@ class Platform {
   std::uint64_t t0_ns_ = 0, plant_ns_ = 0, step_ns_ = 100'000;
   std::uint64_t steps_ = 0, skips_ = 0;
   std::uint64_t log_every_ = 100;
+  std::uint64_t to_log_ = 100;          // plant steps to the next log row
+  std::uint64_t max_catch_up_ = 1'000;  // plant steps in 100 ms
   std::uint32_t injected_reported_ = 0;
 };
 
