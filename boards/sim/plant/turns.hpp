@@ -18,26 +18,40 @@ constexpr double coef(int n) {
   for (int i = 1; i <= n; ++i) c *= kHalfPi / i;
   return (n / 2) % 2 ? -c : c;
 }
+inline constexpr double kCoef[17] = {coef(0),  coef(1),  coef(2),  coef(3),  coef(4),  coef(5),
+                                     coef(6),  coef(7),  coef(8),  coef(9),  coef(10), coef(11),
+                                     coef(12), coef(13), coef(14), coef(15), coef(16)};
+// sin(pi/2 f) and cos(pi/2 f) on |f| <= 1/2, by Horner.
+inline double sin_quarter(double f, double z) {
+  return f * (kCoef[1] + z * (kCoef[3] + z * (kCoef[5] + z * (kCoef[7] + z * (kCoef[9] + z * (kCoef[11] + z * (kCoef[13] + z * kCoef[15])))))));
+}
+inline double cos_quarter(double z) {
+  return kCoef[0] + z * (kCoef[2] + z * (kCoef[4] + z * (kCoef[6] + z * (kCoef[8] + z * (kCoef[10] + z * (kCoef[12] + z * (kCoef[14] + z * kCoef[16])))))));
+}
+// The nearest whole quarter turn q to 4 x (the 1.5 * 2^52 shift rounds to nearest in double) and
+// the rest, f = 4 x - q in [-1/2, 1/2] quarter turns: both exact. False beyond 2^50 quarter turns
+// (no fraction of a turn is left there), for NaN and inf.
+inline bool quarters(double x, double& q, double& f) {
+  const double x4 = 4.0 * x;  // exact
+  if (!(std::fabs(x4) < 0x1p50)) return false;
+  q = (x4 + 0x1.8p52) - 0x1.8p52;
+  f = x4 - q;
+  return true;
+}
 }  // namespace turns_detail
 
 // s = sin(2 pi x), c = cos(2 pi x).
 inline void sincos_turns(double x, double& s, double& c) {
   using namespace turns_detail;
-  const double x4 = 4.0 * x;  // quarter turns (exact)
-  if (!(std::fabs(x4) < 0x1p50)) {  // beyond that a turn has no fraction left (and NaN, inf)
+  double q, f;
+  if (!quarters(x, q, f)) {
     s = std::sin(6.283185307179586 * x);
     c = std::cos(6.283185307179586 * x);
     return;
   }
-  // The nearest whole quarter turn (the 1.5 * 2^52 shift rounds to nearest in double) and the
-  // rest, f in [-1/2, 1/2] quarter turns: both exact.
-  const double q = (x4 + 0x1.8p52) - 0x1.8p52;
-  const double f = x4 - q;
   const double z = f * f;
-  const double sf =
-      f * (coef(1) + z * (coef(3) + z * (coef(5) + z * (coef(7) + z * (coef(9) + z * (coef(11) + z * (coef(13) + z * coef(15))))))));
-  const double cf =
-      coef(0) + z * (coef(2) + z * (coef(4) + z * (coef(6) + z * (coef(8) + z * (coef(10) + z * (coef(12) + z * (coef(14) + z * coef(16))))))));
+  const double sf = sin_quarter(f, z);
+  const double cf = cos_quarter(z);
   switch (static_cast<std::int64_t>(q) & 3) {
     case 0: s = sf, c = cf; break;
     case 1: s = cf, c = -sf; break;
@@ -46,10 +60,14 @@ inline void sincos_turns(double x, double& s, double& c) {
   }
 }
 
+// sin(2 pi x): sincos_turns's s, only the polynomial it takes evaluated.
 inline double sin_turns(double x) {
-  double s, c;
-  sincos_turns(x, s, c);
-  return s;
+  using namespace turns_detail;
+  double q, f;
+  if (!quarters(x, q, f)) return std::sin(6.283185307179586 * x);
+  const std::int64_t k = static_cast<std::int64_t>(q) & 3;
+  const double r = (k & 1) ? cos_quarter(f * f) : sin_quarter(f, f * f);
+  return (k & 2) ? -r : r;
 }
 
 }  // namespace exo::sim
