@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "boards/sim/plant/plant.hpp"
+#include "boards/sim/plant/sincos.hpp"
 #include "firmware/control/puma_rne.hpp"
 #include "firmware/rig/rig.hpp"
 
@@ -48,6 +49,28 @@ TEST(SimTurns, SinCosOfTurnsMatchTheLongDoubleLibraryWithinAnUlp) {
   EXPECT_EQ(s, std::sin(6.283185307179586 * 0x1p49));
   sincos_turns(std::nan(""), s, c);
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
+
+TEST(SimSinCos, SinCosOfRadiansWithinAnUlpOfTheExactValue) {
+  // The arm step's trig (sincos.hpp) against the long-double library, whose error is far below a
+  // double's ulp: each value within 0.8 ulp of the exact one over +-20 rad (the joints and arcs
+  // take a few radians), through all quadrants and at the quarter-turn edges.
+  const auto ulp = [](double v) { return std::nextafter(std::fabs(v), INFINITY) - std::fabs(v); };
+  double worst_ulp = 0.0;
+  const auto check = [&](double x) {
+    const SinCos t = sin_cos(x);
+    const long double s = std::sin(static_cast<long double>(x)), c = std::cos(static_cast<long double>(x));
+    worst_ulp = std::max({worst_ulp, static_cast<double>(std::fabs(t.sin - s)) / ulp(static_cast<double>(s)),
+                          static_cast<double>(std::fabs(t.cos - c)) / ulp(static_cast<double>(c))});
+  };
+  for (int i = -200000; i <= 200000; ++i) check(i * 1.0000001e-4);
+  for (int k = -12; k <= 12; ++k)
+    for (int e = -3; e <= 3; ++e) check(k * (kPi / 4) + e * 4e-16 * (1 + std::abs(k)));
+  EXPECT_LE(worst_ulp, 0.8);
+  EXPECT_EQ(sin_cos(0.0).cos, 1.0);
+  EXPECT_TRUE(std::signbit(sin_cos(-0.0).sin));
+  EXPECT_EQ(sin_cos(3e6).sin, std::sin(3e6));  // the library's path
+  EXPECT_TRUE(std::isnan(sin_cos(std::nan("")).sin));
 }
 
 // IntentScript remembers the segment of its last lookup (checked at every use): in any order of

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "boards/sim/plant/sincos.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace exo::sim {
@@ -66,7 +67,8 @@ V3 rot_t(const double R[9], V3 v) {
 void Plant::chain_point(double arc_m, V3& point, V3& tangent) const {
   const double r = p.coil_radius_m;
   const double a = arc_m / r;
-  const double ca = std::cos(a), sa = std::sin(a);
+  const SinCos t = sin_cos(a);
+  const double ca = t.cos, sa = t.sin;
   const double* E = R6E_;  // the arc lies in the xy plane of frame E
   point = add(add(p6_, knuckle_r_), V3{r * (E[0] * ca + E[1] * sa), r * (E[3] * ca + E[4] * sa), r * (E[6] * ca + E[7] * sa)});
   tangent = V3{E[1] * ca - E[0] * sa, E[4] * ca - E[3] * sa, E[7] * ca - E[6] * sa};
@@ -74,7 +76,9 @@ void Plant::chain_point(double arc_m, V3& point, V3& tangent) const {
 
 void Plant::flange_frames() {
   const double* E = p.mount.rot_6e.data();
+#pragma GCC unroll 3
   for (int r = 0; r < 3; ++r)
+#pragma GCC unroll 3
     for (int c = 0; c < 3; ++c) R6E_[r * 3 + c] = R6_[r * 3] * E[c] + R6_[r * 3 + 1] * E[3 + c] + R6_[r * 3 + 2] * E[6 + c];
   knuckle_r_ = rot(R6_, p.mount.knuckle_in_6_m);
 }

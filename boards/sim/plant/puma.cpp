@@ -3,6 +3,8 @@
 #include <cmath>
 #include <utility>
 
+#include "boards/sim/plant/sincos.hpp"
+
 namespace exo::sim {
 namespace {
 
@@ -151,9 +153,11 @@ template <int I>
 }
 
 void build_chain(const Vec6& q, Chain& ch) {
+#pragma GCC unroll 6
   for (unsigned i = 0; i < 6; ++i) {
-    ch.c[i] = std::cos(q[i]);
-    ch.s[i] = std::sin(q[i]);
+    const SinCos t = sin_cos(q[i]);
+    ch.c[i] = t.cos;
+    ch.s[i] = t.sin;
   }
 }
 
