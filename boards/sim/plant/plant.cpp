@@ -207,6 +207,7 @@ void Plant::refresh_flange() {
   yoke_r_ = sub(yoke_w, p6_);
   // The flange's velocity and angular velocity: Jv qd, Jw qd.
   V3 vel{}, omega{};
+#pragma GCC unroll 6
   for (unsigned i = 0; i < 6; ++i) {
     vel.x += Jv_[i] * qd[i];
     vel.y += Jv_[6 + i] * qd[i];
@@ -246,6 +247,7 @@ void Plant::step_arm() {
   const V3 G = cross(add(scale(muscle, knuckle_r_), scale(coil_n, yoke_r_)), coil_t_);
   Vec6 tau{};
   const Vec6 tau_amp = puma.applied_torque_nm(arm_power_ ? puma_tau_cmd_ : Vec6{});
+#pragma GCC unroll 6
   for (unsigned i = 0; i < 6; ++i)
     tau[i] = tau_amp[i] + (Jv_[i] * F.x + Jv_[6 + i] * F.y + Jv_[12 + i] * F.z) +
              (Jw_[i] * G.x + Jw_[6 + i] * G.y + Jw_[12 + i] * G.z);

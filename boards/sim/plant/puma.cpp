@@ -284,6 +284,7 @@ void mass_matrix_of(const PumaParams& p, const Chain& ch, double M[36]) {
     });
   });
   if (p.motor_inertia)
+#pragma GCC unroll 6
     for (unsigned i = 0; i < 6; ++i) M[i * 6 + i] += p.rotor_inertia_kgm2[i] * p.gear_ratio[i] * p.gear_ratio[i];
 }
 
@@ -338,6 +339,7 @@ namespace {
 // The joint friction and, when slope is given, its derivative dF/dqd (per joint), in one pass.
 [[gnu::always_inline]] inline void friction_of(const PumaParams& p, const Vec6& qd, Vec6& f, Vec6* slope) {
   if (!p.friction) return;
+#pragma GCC unroll 6
   for (unsigned i = 0; i < 6; ++i) {
     const double G = p.gear_ratio[i];
     const double motor_w = G * qd[i];
@@ -377,9 +379,11 @@ Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, doub
   Vec6 fr{}, slope{};
   friction_of(p, qd, fr, implicit_dt > 0 ? &slope : nullptr);
   if (implicit_dt > 0)
+#pragma GCC unroll 6
     for (unsigned i = 0; i < 6; ++i) M[i * 6 + i] += implicit_dt * slope[i];
   const Vec6 h = rne(p, c, qd, p.gravity_mps2);
   Vec6 rhs{};
+#pragma GCC unroll 6
   for (unsigned i = 0; i < 6; ++i) rhs[i] = tau[i] - h[i] - fr[i];
   Vec6 qdd{};
   if (!cholesky_solve(M, rhs, qdd)) return Vec6{};
@@ -428,6 +432,7 @@ double Puma::energy_j(const Vec6& q, const Vec6& qd) const {
 
 Vec6 Puma::applied_torque_nm(const Vec6& tau_cmd_nm) const {
   Vec6 t{};
+#pragma GCC unroll 6
   for (unsigned i = 0; i < 6; ++i) {
     const double lim = p.torque_limit_nm[i];
     t[i] = tau_cmd_nm[i] > lim ? lim : (tau_cmd_nm[i] < -lim ? -lim : tau_cmd_nm[i]);
@@ -445,6 +450,7 @@ void Puma::step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool
     V3 pos;
     double R[9], Jv[18];
     wrist(s.q_rad, pos, R, Jv);
+#pragma GCC unroll 6
     for (unsigned i = 0; i < 6; ++i)
       tau[i] += Jv[i] * wrist_force_n.x + Jv[6 + i] * wrist_force_n.y + Jv[12 + i] * wrist_force_n.z;
   }
@@ -468,11 +474,13 @@ void Puma::step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool
     }
   } else {
     const Vec6 acc = forward_dynamics(s.q_rad, s.qd_radps, tau, dt);
+#pragma GCC unroll 6
     for (unsigned i = 0; i < 6; ++i) {
       s.qd_radps[i] += dt * acc[i];
       s.q_rad[i] += dt * s.qd_radps[i];
     }
   }
+#pragma GCC unroll 6
   for (unsigned i = 0; i < 6; ++i) {
     if (s.q_rad[i] > p.q_max_rad[i]) {
       s.q_rad[i] = p.q_max_rad[i];
