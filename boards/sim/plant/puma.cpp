@@ -91,6 +91,10 @@ template <int I>
   constexpr V3 P = kP<I>;
   return {lin<P.y, P.z>(b.z, b.y), lin<P.z, P.x>(b.x, b.z), lin<P.x, P.y>(b.y, b.x)};
 }
+// Whether frame I's origin is frame I-1's (the wrist's joints): then the terms with P_I are zero
+// and left out.
+template <int I>
+inline constexpr bool kAtOrigin = kP<I>.x == 0.0 && kP<I>.y == 0.0 && kP<I>.z == 0.0;
 // v + P_I.
 template <int I>
 [[gnu::always_inline]] inline V3 plus_p(V3 v) {
@@ -176,7 +180,9 @@ Vec6 rne(const PumaParams& p, const Chain& ch, const Vec6& qd, double g) {
     const double qdi = qd[i];
     const V3 wi{w_prev.x, w_prev.y, w_prev.z + qdi};
     const V3 wdi = rot_t<i>(ch, wd) + V3{w_prev.y * qdi, -(w_prev.x * qdi), 0.0};  // + w_prev x qd z
-    const V3 vdi = rot_t<i>(ch, cross_p<i>(wd) + cross(w, cross_p<i>(w)) + vd);
+    V3 vdi;
+    if constexpr (kAtOrigin<i>) vdi = rot_t<i>(ch, vd);
+    else vdi = rot_t<i>(ch, cross_p<i>(wd) + cross(w, cross_p<i>(w)) + vd);
     const V3 pc = v3(p.com_m[i]);
     const V3 I = v3(p.inertia_kgm2[i]);
     const V3 vc = cross(wdi, pc) + cross(wi, cross(wi, pc)) + vdi;
@@ -195,7 +201,8 @@ Vec6 rne(const PumaParams& p, const Chain& ch, const Vec6& qd, double g) {
       n = N[i] + cross(v3(p.com_m[i]), F[i]);
     } else if constexpr (i > 0) {
       const V3 Rf = rot<i + 1>(ch, f);
-      n = N[i] + rot<i + 1>(ch, n) + cross(v3(p.com_m[i]), F[i]) + p_cross<i + 1>(Rf);
+      n = N[i] + rot<i + 1>(ch, n) + cross(v3(p.com_m[i]), F[i]);
+      if constexpr (!kAtOrigin<i + 1>) n = n + p_cross<i + 1>(Rf);
       f = Rf + F[i];
     } else {
       n = rot<1>(ch, n) + p_cross<1>(rot<1>(ch, f));
@@ -277,7 +284,8 @@ void mass_matrix_of(const PumaParams& p, const Chain& ch, double M[36]) {
     down_from<j>([&](auto K) {
       constexpr int i = K;
       const V3 fr = rot<i + 1>(ch, f);
-      n = rot<i + 1>(ch, n) + p_cross<i + 1>(fr);
+      n = rot<i + 1>(ch, n);
+      if constexpr (!kAtOrigin<i + 1>) n = n + p_cross<i + 1>(fr);
       f = fr;
       M[i * 6 + j] = n.z;
       M[j * 6 + i] = n.z;
