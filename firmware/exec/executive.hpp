@@ -1,8 +1,9 @@
 // The cyclic executive: one thread, one constexpr task table, a fixed base tick.
 //
 // Each tick: sleep to the absolute deadline, note the wake latency, call the tick-start hook,
-// run every due task in table order (the table puts reads first and writes last), and time
-// each task on the meter clock. Overrun policy: a tick that ends after the next deadline is an
+// run every due task (slot % period == phase: each task's remainder follows the slot, no division
+// per task and tick) in table order (the table puts reads first and writes last), and time each
+// task on the meter clock. Overrun policy: a tick that ends after the next deadline is an
 // overrun; the next tick then runs at once, slots whose time has wholly passed are counted as
 // missed and skipped (never replayed in a burst). Every overrun is reported to the overrun hook
 // (the streak so far, how late the tick ended, the slots skipped); the executive keeps no fault
@@ -67,6 +68,7 @@ class Executive {
   void start() {
     next_deadline_ = sched_.now_ns();
     slot_ = 0;
+    slot_mod_.fill(0);
   }
 
   // Runs one tick (sleeping until it is due). Returns the tick's information.
@@ -79,7 +81,7 @@ class Executive {
 
     for (std::size_t i = 0; i < N; ++i) {
       const Task<Ctx>& t = table_[i];
-      if (!t.due(slot_)) continue;
+      if (slot_mod_[i] != t.phase_ticks) continue;  // t.due(slot_), without a division
       const std::uint64_t a = meter_.now_ns();
       t.fn(ctx);
       const std::uint64_t dt = meter_.now_ns() - a;
@@ -100,13 +102,13 @@ class Executive {
       if (counters_.overrun_streak > counters_.max_overrun_streak) counters_.max_overrun_streak = counters_.overrun_streak;
       const std::uint64_t missed = (end - following) / cfg_.period_ns;
       counters_.missed_ticks += missed;
-      slot_ += 1 + missed;
+      advance(1 + missed);
       next_deadline_ = following + missed * cfg_.period_ns;  // already past: runs at once
       if (end - following > counters_.max_late_ns) counters_.max_late_ns = end - following;
       if (hooks_.overrun) hooks_.overrun(ctx, OverrunReport{counters_.overrun_streak, end - following, missed});
     } else {
       counters_.overrun_streak = 0;
-      slot_ += 1;
+      advance(1);
       next_deadline_ = following;
     }
     return info;
@@ -126,6 +128,19 @@ class Executive {
   const ExecConfig& config() const { return cfg_; }
 
  private:
+  // The slot moves on by n (1, or more after missed slots); each task's slot_ % period follows
+  // it: a compare per task on the common step, the divisions only after missed slots.
+  void advance(std::uint64_t n) {
+    slot_ += n;
+    if (n != 1) {
+      for (std::size_t i = 0; i < N; ++i) slot_mod_[i] = static_cast<std::uint16_t>(slot_ % table_[i].period_ticks);
+      return;
+    }
+    for (std::size_t i = 0; i < N; ++i) {
+      const unsigned next = slot_mod_[i] + 1u;
+      slot_mod_[i] = static_cast<std::uint16_t>(next == table_[i].period_ticks ? 0u : next);
+    }
+  }
   const Table& table_;
   Clock& sched_;
   Clock& meter_;
@@ -133,6 +148,7 @@ class Executive {
   Hooks<Ctx> hooks_;
   std::uint64_t next_deadline_ = 0;
   std::uint64_t slot_ = 0;
+  std::array<std::uint16_t, N> slot_mod_{};  // slot_ % each task's period
   ExecCounters counters_{};
   std::array<TimingStats, N> task_stats_{};
   std::array<std::uint64_t, N> over_budget_{};

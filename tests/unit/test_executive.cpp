@@ -102,6 +102,36 @@ TEST(Executive, CountsOverrunsSkipsMissedSlotsWithoutBurstAndReportsEachOverrun)
   EXPECT_EQ(ctx.overruns[7].streak, 5u);
 }
 
+void on_tick_logged(Ctx& c, const exo::exec::TickInfo& t) {
+  c.slots.push_back(t.slot);
+  c.log.push_back("tick");
+}
+
+// Across skipped slots (overruns of 1.5 to 4.2 periods) every task still runs exactly on the
+// slots with slot % period == phase: the executive follows each period's phase as the slot
+// moves on by one or by several.
+TEST(Executive, KeepsPeriodsAndPhasesAcrossSkippedSlots) {
+  constexpr Task<Ctx> table[] = {{"slow", &slow, 1, 0, 500}, {"c3", &c3, 3, 1, 10}, {"d10", &d10, 10, 5, 10}};
+  VirtualClock clk;
+  Ctx ctx;
+  ctx.clock = &clk;
+  Executive<Ctx, 3> ex(table, clk, clk, ExecConfig{}, {&on_tick_logged, &on_overrun});
+  ex.start();
+  for (int k = 0; k < 400; ++k) {
+    ctx.work_ns = k % 7 == 3 ? 2'500'000u : k % 11 == 5 ? 4'200'000u : 0u;
+    ex.run_one(ctx);
+  }
+  EXPECT_GT(ex.counters().missed_ticks, 100u);
+  std::vector<std::string> want;
+  for (const std::uint64_t slot : ctx.slots) {
+    want.push_back("tick");
+    if (slot % 3 == 1) want.push_back("c3");
+    if (slot % 10 == 5) want.push_back("d10");
+  }
+  EXPECT_EQ(ctx.log, want);
+  EXPECT_EQ(ctx.slots.size(), 400u);
+}
+
 TEST(Executive, ASingleLongTickIsOneOverrunAsLateAsItWas) {
   constexpr Task<Ctx> table[] = {{"slow", &slow, 1, 0, 500}};
   VirtualClock clk;
