@@ -298,6 +298,53 @@ TEST(SimExo, GravityTermsAreEquations2_4And2_5) {
   EXPECT_EQ(e.gravity_nm(), exo::control::exo_gravity<double>(e.p.geom, e.s.theta_rad[0], e.s.theta_rad[1]));
 }
 
+TEST(SimExo, AStepIsEachJointsSemiImplicitEulerWithItsCurrentLimitAndHardStops) {
+  // Both joints stepped at once (exo.hpp): joint by joint the same numbers as the scalar step
+  // written out here, through the amplifiers' current limit and the hard stops at either end
+  // (theta held at the stop, the velocity toward it zeroed, away from it kept).
+  Exo e;
+  const ExoParams& p = e.p;
+  Rng rng(11);
+  int limited = 0, stopped = 0;
+  for (int n = 0; n < 20000; ++n) {
+    ExoState s0{};
+    for (unsigned i = 0; i < 2; ++i) {
+      const double span = p.theta_max_rad[i] - p.theta_min_rad[i];
+      s0.theta_rad[i] = p.theta_min_rad[i] + (1.2 * rng.uniform() - 0.1) * span;
+      s0.omega_radps[i] = 40.0 * (rng.uniform() - 0.5);
+    }
+    const std::array<double, 2> dac{20.0 * (rng.uniform() - 0.5), 20.0 * (rng.uniform() - 0.5)};
+    const std::array<double, 2> ext{0.2 * rng.normal(), 0.2 * rng.normal()};
+    const std::array<double, 2> grav{0.1 * rng.normal(), 0.1 * rng.normal()};
+    const double dt = n % 2 ? 1e-4 : 1e-2;
+    e.s = s0;
+    e.step(dt, dac, ext, grav);
+    for (unsigned i = 0; i < 2; ++i) {
+      double w = s0.omega_radps[i], th = s0.theta_rad[i];
+      double cur = (p.amp_gain_v_per_v[i] * dac[i] - p.torque_const_nm_per_a[i] * (w * p.gear_ratio[i])) / p.winding_ohm[i];
+      if (cur > p.current_limit_a[i] || cur < -p.current_limit_a[i]) ++limited;
+      cur = std::min(std::max(cur, -p.current_limit_a[i]), p.current_limit_a[i]);
+      const double tau = p.gear_ratio[i] * p.torque_const_nm_per_a[i] * cur - p.viscous_nms[i] * w - grav[i] + ext[i];
+      w += dt * tau / (p.link_inertia_kgm2[i] + p.gear_ratio[i] * p.gear_ratio[i] * p.rotor_inertia_kgm2[i]);
+      th += dt * w;
+      if (th > p.theta_max_rad[i]) {
+        th = p.theta_max_rad[i];
+        w = std::min(w, 0.0);
+        ++stopped;
+      } else if (th < p.theta_min_rad[i]) {
+        th = p.theta_min_rad[i];
+        w = std::max(w, 0.0);
+        ++stopped;
+      }
+      ASSERT_EQ(e.s.motor_current_a[i], cur) << n << " " << i;
+      ASSERT_EQ(e.s.omega_radps[i], w) << n << " " << i;
+      ASSERT_EQ(e.s.theta_rad[i], th) << n << " " << i;
+    }
+  }
+  EXPECT_GT(limited, 1000);
+  EXPECT_GT(stopped, 1000);
+}
+
 TEST(SimExo, MotorStallTorquePerVoltIsTheRigsScale) {
   // Held at the home pose with gravity off: the joint torque per DAC volt at stall is the
   // rig's kExoNmPerVolt (gain / R * kt * gear).

@@ -5,6 +5,7 @@
 // reflected rotor inertia dominates) [A].
 #pragma once
 #include <array>
+#include <cstring>
 
 #include "firmware/control/exo.hpp"
 #include "firmware/rig/exo_geometry.hpp"
@@ -67,29 +68,42 @@ class Exo {
   mutable ExoGeometry model_geom_ = p.geom;
 };
 
-// Inline: the plant calls it every step (10 kHz).
+// Inline: the plant calls it every step (10 kHz). Both joints at once, lane i joint i (GCC's
+// vector extension, SSE2 on x86-64): per lane the same operations in the same order as
+//   motor_w = omega gear;  cur = (amp dac - kt motor_w) / R, clamped to +-limit;
+//   tau = gear kt cur - viscous omega - gravity + external;  omega += dt tau / J;
+//   theta += dt omega, at a hard stop theta held there and omega toward it zeroed.
 inline void Exo::step(double dt, const std::array<double, 2>& dac_v, const std::array<double, 2>& ext_torque_nm,
                       const std::array<double, 2>& grav) {
-  for (unsigned i = 0; i < 2; ++i) {
-    // Voltage-driven winding (its inductance is far faster than the mechanics): the back-EMF
-    // is what makes the unpowered motor a damper.
-    const double motor_w = s.omega_radps[i] * p.gear_ratio[i];
-    double cur = (p.amp_gain_v_per_v[i] * dac_v[i] - p.torque_const_nm_per_a[i] * motor_w) / p.winding_ohm[i];
-    if (cur > p.current_limit_a[i]) cur = p.current_limit_a[i];
-    if (cur < -p.current_limit_a[i]) cur = -p.current_limit_a[i];
-    s.motor_current_a[i] = cur;
-    const double tau = p.gear_ratio[i] * p.torque_const_nm_per_a[i] * cur - p.viscous_nms[i] * s.omega_radps[i] -
-                       grav[i] + ext_torque_nm[i];
-    s.omega_radps[i] += dt * tau / joint_inertia(i);
-    s.theta_rad[i] += dt * s.omega_radps[i];
-    if (s.theta_rad[i] > p.theta_max_rad[i]) {
-      s.theta_rad[i] = p.theta_max_rad[i];
-      if (s.omega_radps[i] > 0) s.omega_radps[i] = 0;
-    } else if (s.theta_rad[i] < p.theta_min_rad[i]) {
-      s.theta_rad[i] = p.theta_min_rad[i];
-      if (s.omega_radps[i] < 0) s.omega_radps[i] = 0;
-    }
-  }
+  using D2 = double __attribute__((vector_size(16)));
+  const auto ld = [](const std::array<double, 2>& a) {
+    D2 v;
+    std::memcpy(&v, a.data(), sizeof v);
+    return v;
+  };
+  const auto st = [](std::array<double, 2>& a, D2 v) { std::memcpy(a.data(), &v, sizeof v); };
+  const D2 gear = ld(p.gear_ratio), kt = ld(p.torque_const_nm_per_a), lim = ld(p.current_limit_a);
+  D2 omega = ld(s.omega_radps);
+  // Voltage-driven winding (its inductance is far faster than the mechanics): the back-EMF
+  // is what makes the unpowered motor a damper.
+  const D2 motor_w = omega * gear;
+  D2 cur = (ld(p.amp_gain_v_per_v) * ld(dac_v) - kt * motor_w) / ld(p.winding_ohm);
+  cur = cur > lim ? lim : cur;
+  cur = cur < -lim ? -lim : cur;
+  st(s.motor_current_a, cur);
+  const D2 tau = gear * kt * cur - ld(p.viscous_nms) * omega - ld(grav) + ld(ext_torque_nm);
+  const D2 inertia = ld(p.link_inertia_kgm2) + gear * gear * ld(p.rotor_inertia_kgm2);  // joint_inertia(i)
+  const D2 dt2 = {dt, dt};
+  omega += dt2 * tau / inertia;
+  D2 theta = ld(s.theta_rad) + dt2 * omega;
+  const D2 zero = {0.0, 0.0};
+  const D2 max = ld(p.theta_max_rad), min = ld(p.theta_min_rad);
+  const auto hi = theta > max;
+  const auto lo = ~hi & (theta < min);
+  theta = hi ? max : (lo ? min : theta);
+  omega = (hi & (omega > zero)) | (lo & (omega < zero)) ? zero : omega;
+  st(s.theta_rad, theta);
+  st(s.omega_radps, omega);
 }
 
 }  // namespace exo::sim
