@@ -27,6 +27,12 @@ constexpr double kTwoPi = 2.0 * kPi;
   return Vec3((a(0, 0) * b[0] + a(1, 0) * b[1]) + a(2, 0) * b[2], (a(0, 1) * b[0] + a(1, 1) * b[1]) + a(2, 1) * b[2],
               (a(0, 2) * b[0] + a(1, 2) * b[1]) + a(2, 2) * b[2]);
 }
+// A^T B: each entry summed over k = 0, 1, 2, as Eigen sums it.
+[[gnu::always_inline]] inline Mat3 mul_t(const Mat3& a, const Mat3& b) {
+  Mat3 r;
+  for (int j = 0; j < 3; ++j) r.col(j) = mul_t(a, Vec3(b.col(j)));
+  return r;
+}
 // qd z (z the joint axis), as Eigen's scalar * (0, 0, 1) forms it.
 [[gnu::always_inline]] inline Vec3 along_z(double qd) { return Vec3(qd * 0.0, qd * 0.0, qd * 1.0); }
 
@@ -53,14 +59,13 @@ Mat3 shoulder_rotation(double q1) {
   link_transform(1, q1, Ri, p);
   return mul(Mat3::Identity(), Ri);
 }
-Mat3 arm_rotation(const Mat3& R01, const Vec6& q) {
-  Mat3 R = R01, Ri;
+// cos_q3, sin_q3: std::cos(q3), std::sin(q3), which link_transform would take of q3.
+Mat3 arm_rotation(const Mat3& R01, double q2, double cos_q3, double sin_q3) {
+  Mat3 R2, R3;
   Vec3 p;
-  for (int i = 2; i <= 3; ++i) {
-    link_transform(i, q[i - 1], Ri, p);
-    R = mul(R, Ri);
-  }
-  return R;
+  link_transform(2, q2, R2, p);
+  link_transform(3, cos_q3, sin_q3, R3, p);
+  return mul(mul(R01, R2), R3);
 }
 
 // The six joint transforms of q (link_transform), for the functions that need several things of
@@ -257,8 +262,9 @@ double ik_q3(const IkGeometry& g, const IkShoulder& sh, int elbow) {
 // Writes branch (shoulder sh, elbow angle q3)'s solutions to out from index n; returns the new
 // count.
 int ik_branch(const Pose& target, IkShoulder& sh, double q3, Vec6* out, int n) {
-  const double X = kA2 + kA3 * std::cos(q3) + kD4 * std::sin(q3);
-  const double Y = kA3 * std::sin(q3) - kD4 * std::cos(q3);
+  const double c3 = std::cos(q3), s3 = std::sin(q3);
+  const double X = kA2 + kA3 * c3 + kD4 * s3;
+  const double Y = kA3 * s3 - kD4 * c3;
   const double q2 = sh.elevation - std::atan2(Y, X);
   Vec6 qa;
   qa << sh.q1, q2, q3, 0.0, 0.0, 0.0;
@@ -267,7 +273,7 @@ int ik_branch(const Pose& target, IkShoulder& sh, double q3, Vec6* out, int n) {
     sh.have_R01 = true;
   }
   // R36 = R03^T R06 = [[., ., s5 c4], [s5 c6, -s5 s6, -c5], [., ., s5 s4]].
-  const Mat3 M = arm_rotation(sh.R01, qa).transpose() * target.R;
+  const Mat3 M = mul_t(arm_rotation(sh.R01, q2, c3, s3), target.R);
   for (int flip = 0; flip < 2; ++flip) {
     const double sg = flip == 0 ? 1.0 : -1.0;
     const double s5 = sg * std::hypot(M(0, 2), M(2, 2));
@@ -457,7 +463,8 @@ struct RateSolver {
   bool singular = false;
   explicit RateSolver(const Vec6& q) : links(q), frames(frames_of(links)), J(jacobian_of(frames)) {
     const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
-    singular = !arm_sigma_at_least_min(A) || !(std::fabs(std::sin(q[4])) >= kWristSinMin);
+    // |sin q5|: link 5's R(0, 1) is -sin q5 (link_transform's std::sin, negated exactly).
+    singular = !arm_sigma_at_least_min(A) || !(std::fabs(links.R[4](0, 1)) >= kWristSinMin);
     if (singular) return;
     arm.compute(A);
     wrist.compute(J.block<3, 3>(3, 3));
