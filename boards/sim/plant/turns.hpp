@@ -1,8 +1,8 @@
 // sin and cos of an angle given in turns (2 pi x), without the library call: the plant's two
 // periodic uses take their angle in turns (the Box-Muller normal's 2 pi u, the intent's sine
 // 2 pi f (t - t0)), so the reduction to the nearest quarter turn is exact and what is left is
-// one polynomial on [-pi/4, pi/4]. Within 4e-16 of std::sin/std::cos (test_sim_plant's
-// SimTurns), about a quarter of glibc's sincos in instructions.
+// one polynomial on [-pi/4, pi/4]. Within 3e-16 of the long-double library's sin/cos
+// (test_sim_plant's SimTurns), about 40 % of glibc's sin or sincos in instructions (callgrind).
 #pragma once
 #include <cmath>
 #include <cstdint>
