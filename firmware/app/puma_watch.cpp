@@ -87,7 +87,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   }
   cp::Vec6 tau = tau_written;  // what the rig I/O writes: clamped to the rig's limits
   for (unsigned j = 0; j < 6; ++j)
-    tau[j] = std::fmax(-rig::kPumaTorqueLimitNm[j], std::fmin(rig::kPumaTorqueLimitNm[j], tau[j]));
+    tau[j] = cp::clamp_between(-rig::kPumaTorqueLimitNm[j], rig::kPumaTorqueLimitNm[j], tau[j]);
   bool trip = false;
   if (w.readings >= 1) {
     const std::uint64_t dt_b_ns = read_ns - w.ns1;

@@ -136,7 +136,7 @@ Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
   for (int i = 0; i < 6; ++i) {
     const unsigned u = static_cast<unsigned>(i);
     const double g = kGearRatio[u];
-    const double ramp = ramp_radps > 0.0 ? std::fmax(-1.0, std::fmin(1.0, qd[i] / ramp_radps)) : (qd[i] > 0 ? 1.0 : -1.0);
+    const double ramp = ramp_radps > 0.0 ? clamp_between(-1.0, 1.0, qd[i] / ramp_radps) : (qd[i] > 0 ? 1.0 : -1.0);
     const double coul = (ramp >= 0.0 ? kMotorCoulombPos[u] : -kMotorCoulombNeg[u]) * std::fabs(g);
     t[i] = kMotorViscous[u] * g * g * qd[i] + coul * ramp;
   }
