@@ -39,7 +39,7 @@ class Rng {
   // Uniform in (0, 1]: never 0, so log() below is finite.
   double uniform() { return (static_cast<double>(next_u64() >> 11) + 1.0) * (1.0 / 9007199254740992.0); }
 
-  double normal() {
+  [[gnu::always_inline]] double normal() {
     if (have_spare_) {
       have_spare_ = false;
       return spare_;
