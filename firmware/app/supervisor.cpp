@@ -8,13 +8,20 @@
 #include "firmware/rig/rig.hpp"
 
 namespace exo::app {
+namespace {
+// std::fmax and std::fmin, the same results (the larger, the smaller; of equal ones the second;
+// a NaN argument gives the other) without the libm call GCC makes for them (it inlines them only
+// with -ffinite-math-only).
+double max_of(double a, double b) { return a > b || b != b ? a : b; }
+double min_of(double a, double b) { return a < b || b != b ? a : b; }
+}  // namespace
 
 void SafetyMonitor::note_written(const ActuatorFrame& a) {
   const double i = std::isfinite(a.coil_current_a) ? a.coil_current_a : 0.0;  // RigIo writes 0 for NaN
-  written_coil_a_ = std::fmax(-lim_.coil_limit_a, std::fmin(lim_.coil_limit_a, i));
+  written_coil_a_ = max_of(-lim_.coil_limit_a, min_of(lim_.coil_limit_a, i));
   for (unsigned j = 0; j < 2; ++j) {  // as RigIo::write_exo clamps them
     const double t = std::isfinite(a.exo_torque_nm[j]) ? a.exo_torque_nm[j] : 0.0;
-    written_exo_nm_[j] = std::fmax(-lim_.exo_torque_limit_nm[j], std::fmin(lim_.exo_torque_limit_nm[j], t));
+    written_exo_nm_[j] = max_of(-lim_.exo_torque_limit_nm[j], min_of(lim_.exo_torque_limit_nm[j], t));
   }
   have_written_ = true;
 }
@@ -43,7 +50,7 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
   for (unsigned j = 0; j < 2; ++j) {
     const double speed = speeds[j];
     last_exo_rad_[j] = s.exo_theta_rad[j];
-    exo_max_.step = std::fmax(exo_max_.step, std::fabs(speed) / lim_.exo_jump_radps);
+    exo_max_.step = max_of(exo_max_.step, std::fabs(speed) / lim_.exo_jump_radps);
     if (std::fabs(speed) > lim_.exo_jump_radps) sup.report(Fault::kExoResponse);
     // Away from the finger: the PSD error (finger minus yoke) and the joint's speed of opposite
     // signs. A PSD at its rail keeps its last in-range error: the coil left on that side.
@@ -85,14 +92,14 @@ void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<doubl
       continue;
     }
     // The interval just measured ran on the command written the tick before.
-    const double motor_nm = std::fmax(-lim_.exo_current_limit_nm[j],
-                                      std::fmin(lim_.exo_current_limit_nm[j], written_exo_nm_[j] - lim_.exo_bemf_nms[j] * w));
+    const double motor_nm = max_of(-lim_.exo_current_limit_nm[j],
+                                      min_of(lim_.exo_current_limit_nm[j], written_exo_nm_[j] - lim_.exo_bemf_nms[j] * w));
     const double ext_nm = j == 0 ? -coil_n * rig::kExoCoilRadiusM : 0.0;
     o.integral += (motor_nm - lim_.exo_viscous_nms[j] * w - g[j] + ext_nm + o.r) * dt_s;
     o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);
     const bool field_edge = j == 0 && (s.psd_saturated[0] || std::fabs(s.psd_err_m[0]) > lim_.exo_model_field_m);
     const double bound = lim_.exo_model_nm + (field_edge ? std::fabs(ext_nm) : 0.0);
-    if (tracking) exo_max_.model = std::fmax(exo_max_.model, std::fabs(o.r) / bound);
+    if (tracking) exo_max_.model = max_of(exo_max_.model, std::fabs(o.r) / bound);
     if (tracking && std::fabs(o.r) > bound) {
       exo_max_.model_streak = std::max(exo_max_.model_streak, ++o.streak);
       if (o.streak >= lim_.exo_model_streak) sup.report(Fault::kExoResponse);
