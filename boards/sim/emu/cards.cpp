@@ -49,6 +49,11 @@ void MioEmu::settle() {
   refresh_status();
 }
 
+__attribute__((noinline)) std::uint16_t MioEmu::read_settled(std::uint16_t off) {
+  settle();
+  return read_now(off);
+}
+
 std::uint16_t MioEmu::pop() {
   if (count_ == 0) return 0;  // an empty FIFO reads stale data; 0 here
   const std::uint16_t v = fifo_[head_];
@@ -382,11 +387,21 @@ void FtEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardS
 static_assert(kCardIds.size() == rig::kRegions.size());
 namespace {
 // Indices into rig::kRegions (and bits of CardBus::removed).
-enum Card : int { kNone = -1, kMio = 0, kAo, kEnc, kTrc, kFt };
+enum Card : int { kMio = 0, kAo, kEnc, kTrc, kFt };
 static_assert(rig::kRegions[kMio].base == rig::kMioRegion.base && rig::kRegions[kAo].base == rig::kAoRegion.base &&
               rig::kRegions[kEnc].base == rig::kEncRegion.base && rig::kRegions[kTrc].base == rig::kTrcRegion.base &&
               rig::kRegions[kFt].base == rig::kFtRegion.base);
 }  // namespace
+
+// Card `card` is in its slot and decodes p (its offset in `off`). The regions do not overlap
+// (rig.hpp), so at most one card decodes a port; the accessors ask the cards in the order of
+// their share of the accesses.
+template <int card>
+inline bool CardBus::decodes(ports::Port p, std::uint16_t& off) const {
+  constexpr ports::Region r = rig::kRegions[card];
+  off = static_cast<std::uint16_t>(p - r.base);
+  return off < r.extent && ((removed >> card) & 1u) == 0;
+}
 
 std::uint32_t card_bit(const char* id) {
   for (std::size_t i = 0; i < kCardIds.size(); ++i)
@@ -394,71 +409,34 @@ std::uint32_t card_bit(const char* id) {
   return 0;
 }
 
-namespace {
-// The card (index into rig::kRegions) that decodes each port of the ISA I/O space (10 bits), or
-// kNone, and the port's offset in that card's region: one lookup per access instead of a search
-// of the regions.
-constexpr unsigned kIsaPorts = 0x400;
-struct Decoded {
-  std::int8_t card;
-  std::uint8_t off;
-};
-constexpr bool regions_decoded() {
-  for (const auto& r : rig::kRegions)
-    if (r.base + r.extent > kIsaPorts || r.extent > 0x100) return false;
-  return true;
-}
-static_assert(regions_decoded(), "cards: a card's region beyond the ISA I/O space the table decodes (or over 256 ports)");
-constexpr std::array<Decoded, kIsaPorts> kDecode = [] {
-  std::array<Decoded, kIsaPorts> t{};
-  for (unsigned p = 0; p < kIsaPorts; ++p) {
-    t[p] = {kNone, 0};
-    for (std::size_t i = 0; i < rig::kRegions.size(); ++i)
-      if (p >= rig::kRegions[i].base && p < rig::kRegions[i].base + rig::kRegions[i].extent)
-        t[p] = {static_cast<std::int8_t>(i), static_cast<std::uint8_t>(p - rig::kRegions[i].base)};
-  }
-  return t;
-}();
-}  // namespace
-
-int CardBus::decoded(ports::Port p, std::uint16_t& off) const {
-  if (p >= kIsaPorts) return kNone;
-  const Decoded d = kDecode[p];
-  if (d.card == kNone || ((removed >> static_cast<unsigned>(d.card)) & 1u)) return kNone;
-  off = d.off;
-  return d.card;
-}
-
 std::uint8_t CardBus::in8(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
   std::uint16_t off = 0;
-  switch (decoded(p, off)) {
-    case kEnc: return enc.read8(off, *sig_);
-    case kAo: return 0;
-    case kMio: return static_cast<std::uint8_t>(mio.read(off, clock));
-    default: break;
-  }
+  if (decodes<kEnc>(p, off)) return enc.read8(off, *sig_);
+  if (decodes<kAo>(p, off)) return 0;
+  if (decodes<kMio>(p, off)) return static_cast<std::uint8_t>(mio.read(off, clock));
   ++unmapped_;
-  return 0xFF;  // nothing decodes the address: the ISA bus floats high
+  return 0xFF;  // nothing decodes the address (or a 16-bit card's): the ISA bus floats high
 }
 
 std::uint16_t CardBus::in16(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
-  // The AT-MIO-16's status register before the table: its polls, ten or so a conversion, are
-  // most of the bus's reads.
+  // The AT-MIO-16's status register first: its polls, ten or so a conversion, are most of the
+  // bus's reads.
   constexpr ports::Port kMioStatus = rig::kMioRegion.base + b(mio::Reg::kStatus);
-  if (p == kMioStatus && ((removed >> kMio) & 1u) == 0) return mio.read(b(mio::Reg::kStatus), clock);
+  if (p == kMioStatus && ((removed >> kMio) & 1u) == 0) [[likely]] return mio.read(b(mio::Reg::kStatus), clock);
+  return in16_decoded(p);
+}
+
+__attribute__((noinline)) std::uint16_t CardBus::in16_decoded(ports::Port p) {
   std::uint16_t off = 0;
-  switch (decoded(p, off)) {
-    case kMio: return mio.read(off, clock);
-    case kAo: return ao.read(off);
-    case kTrc: return trc.read(off, clock, *sig_);
-    case kFt: return ft.read(off, clock, *sig_);
-    case kEnc: return static_cast<std::uint16_t>(0xFF00u | enc.read8(off, *sig_));  // 8-bit card: low byte only
-    default: break;
-  }
+  if (decodes<kTrc>(p, off)) return trc.read(off, clock, *sig_);
+  if (decodes<kFt>(p, off)) return ft.read(off, clock, *sig_);
+  if (decodes<kMio>(p, off)) return mio.read(off, clock);
+  if (decodes<kAo>(p, off)) return ao.read(off);
+  if (decodes<kEnc>(p, off)) return static_cast<std::uint16_t>(0xFF00u | enc.read8(off, *sig_));  // 8-bit card: low byte only
   ++unmapped_;
   return 0xFFFF;
 }
@@ -467,11 +445,8 @@ void CardBus::out8(ports::Port p, std::uint8_t v) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
   std::uint16_t off = 0;
-  switch (decoded(p, off)) {
-    case kEnc: return enc.write8(off, v, *sig_);
-    case kAo: return ao.write8(off, v);
-    default: break;
-  }
+  if (decodes<kEnc>(p, off)) return enc.write8(off, v, *sig_);
+  if (decodes<kAo>(p, off)) return ao.write8(off, v);
   ++unmapped_;
 }
 
@@ -479,13 +454,10 @@ void CardBus::out16(ports::Port p, std::uint16_t v) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
   std::uint16_t off = 0;
-  switch (decoded(p, off)) {
-    case kMio: return mio.write(off, v, clock, *sig_);
-    case kAo: return ao.write(off, v, *sig_);
-    case kTrc: return trc.write(off, v, clock, *sig_);
-    case kFt: return ft.write(off, v, clock, *sig_);
-    default: break;
-  }
+  if (decodes<kMio>(p, off)) return mio.write(off, v, clock, *sig_);
+  if (decodes<kAo>(p, off)) return ao.write(off, v, *sig_);
+  if (decodes<kTrc>(p, off)) return trc.write(off, v, clock, *sig_);
+  if (decodes<kFt>(p, off)) return ft.write(off, v, clock, *sig_);
   ++unmapped_;
 }
 

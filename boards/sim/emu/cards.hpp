@@ -52,18 +52,23 @@ class MioEmu {
   bool stuck = false;           // fault: conversions never complete
   bool force_overflow = false;  // test hook: status shows A/D overflow
 
-  // (Here: the status polls, ten or so a conversion, read the flags kept as the register's bits.)
+  // (Here: the status polls, ten or so a conversion, read the flags kept as the register's bits;
+  // the read that finds the conversion done goes out of line, so a poll needs no stack frame.)
   std::uint16_t read(std::uint16_t off, const BusClock& clk) {
-    namespace mio = drivers::at_mio16;
-    if (clk.now_ns >= settle_at_) settle();  // the pending conversion is done
-    if (off == static_cast<std::uint16_t>(mio::Reg::kStatus))
-      return force_overflow ? static_cast<std::uint16_t>(status_ | static_cast<std::uint16_t>(mio::StatusBit::kAdOverflow)) : status_;
-    return off == static_cast<std::uint16_t>(mio::Reg::kAdFifo) ? pop() : 0;
+    if (clk.now_ns >= settle_at_) [[unlikely]] return read_settled(off);  // the pending conversion is done
+    return read_now(off);
   }
   void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);
   std::uint32_t conversions() const { return conversions_; }
 
  private:
+  std::uint16_t read_now(std::uint16_t off) {
+    namespace mio = drivers::at_mio16;
+    if (off == static_cast<std::uint16_t>(mio::Reg::kStatus))
+      return force_overflow ? static_cast<std::uint16_t>(status_ | static_cast<std::uint16_t>(mio::StatusBit::kAdOverflow)) : status_;
+    return off == static_cast<std::uint16_t>(mio::Reg::kAdFifo) ? pop() : 0;
+  }
+  std::uint16_t read_settled(std::uint16_t off);  // settle(), then read_now(off)
   std::uint16_t pop();    // the FIFO's oldest result
   void settle();          // the pending conversion completes (the clock reached settle_at_)
   void refresh_status();  // status_ from the FIFO count and the error flags
@@ -198,9 +203,11 @@ class CardBus final : public ports::PortIo {
   std::uint32_t unmapped() const { return unmapped_; }
 
  private:
-  // The index in rig::kRegions of the card in its slot that decodes p (its offset in `off`),
-  // or -1: nothing decodes p.
-  int decoded(ports::Port p, std::uint16_t& off) const;
+  // The card with index `card` in rig::kRegions is in its slot and decodes p (its offset in `off`).
+  template <int card>
+  bool decodes(ports::Port p, std::uint16_t& off) const;
+  // in16 but the AT-MIO-16's status polls (out of line: the polls need no stack frame).
+  std::uint16_t in16_decoded(ports::Port p);
   CardSignals* sig_;
   std::uint64_t accesses_ = 0;
   std::uint32_t unmapped_ = 0;
