@@ -265,10 +265,15 @@ constexpr unsigned waiting_arms(std::uint16_t discrete, std::uint16_t index_seen
 // (then every access, so the latch sees each movement): with none waiting, the samples skipped
 // in between would only have set the positions the next sample sets.
 inline void TrcEmu::sync(CardSignals& sig) {
-  if (synced_ && waiting_arms(discrete_, index_seen_) == 0) {
+  if (synced_ && waiting_arms(discrete_, index_seen_) == 0) [[likely]] {
     sig.puma_counts_all(pos_);  // the counters just follow their inputs
     return;
   }
+  sync_moved(sig);
+}
+
+// (Out of line: an access that needs no index latch keeps a small stack frame.)
+__attribute__((noinline)) void TrcEmu::sync_moved(CardSignals& sig) {
   std::array<std::int64_t, 6> counts;
   sig.puma_counts_all(counts);
   moved(counts);
@@ -303,9 +308,13 @@ double TrcEmu::dac_volts(unsigned j) const {
 
 std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
   if (!powered_) power_up();
-  const bool count = off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0;
-  if (count || waiting_arms(discrete_, index_seen_) != 0) sync(sig);
   if (adc_busy_ && clk.now_ns >= adc_done_at_) adc_busy_ = false;
+  // A counter always samples (then nothing else to do); any other register while a latch waits.
+  if (off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0) {
+    sync(sig);
+    return counter((off - trc::count_offset(0)) / 2u);
+  }
+  if (waiting_arms(discrete_, index_seen_) != 0) sync(sig);
   if (off == b(trc::Reg::kStatus)) {
     std::uint16_t st = static_cast<std::uint16_t>(index_seen_ << 8);
     if (calibrated_) st |= b(trc::StatusBit::kCalibrated);
@@ -314,33 +323,42 @@ std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& 
     return st;
   }
   if (off < 0x0C && (off & 1u) == 0) return index_latch_[off / 2u];
-  if (count) return counter((off - trc::count_offset(0)) / 2u);
   if (off == b(trc::Reg::kAdcValue)) return adc_word_;
   return 0;
 }
 
 void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
   if (!powered_) power_up();
-  const bool load = off >= trc::load_offset(0) && off < trc::load_offset(6) && (off & 1u) == 0;
-  const std::uint16_t disarmed = static_cast<std::uint16_t>(~v & discrete_ & b(trc::Discrete::kAllIndexArms));
-  const auto seen_after = static_cast<std::uint16_t>(index_seen_ & ~(disarmed >> 8));
-  const bool arms = off == b(trc::Reg::kDiscrete) && waiting_arms(v, seen_after) != 0;
-  if (load || arms || waiting_arms(discrete_, index_seen_) != 0) sync(sig);
-  if (load) {
-    const unsigned j = (off - trc::load_offset(0)) / 2u;
-    preset_[j] = v;
-    ref_[j] = pos_[j];
-  } else if (off >= trc::dac_offset(0) && off < trc::dac_offset(6) && (off & 1u) == 0) {
+  // By register, each with the sync it needs before it acts (sync's comment): a load always, the
+  // discrete word when it arms a latch, any access while a latch waits.
+  const bool waiting = waiting_arms(discrete_, index_seen_) != 0;
+  if (off >= trc::dac_offset(0) && off < trc::dac_offset(6) && (off & 1u) == 0) {
+    if (waiting) sync(sig);
     const unsigned j = (off - trc::dac_offset(0)) / 2u;
     if ((ignored_mask >> j) & 1u) return;
     dac_[j] = static_cast<std::uint16_t>(v & 0x0FFF);
     sig.on_puma_dac(j, dac_[j]);
-  } else if (off == b(trc::Reg::kDiscrete)) {
+    return;
+  }
+  if (off == b(trc::Reg::kDiscrete)) {
+    const std::uint16_t disarmed = static_cast<std::uint16_t>(~v & discrete_ & b(trc::Discrete::kAllIndexArms));
+    const auto seen_after = static_cast<std::uint16_t>(index_seen_ & ~(disarmed >> 8));
+    if (waiting || waiting_arms(v, seen_after) != 0) sync(sig);
     index_seen_ = seen_after;  // a disarmed latch forgets its pulse
     discrete_ = v;
     if (v & b(trc::Discrete::kCalibrated)) calibrated_ = true;  // the marker survives until power-off
     sig.on_arm_power_enable((v & b(trc::Discrete::kArmPowerEnable)) != 0);
-  } else if (off == b(trc::Reg::kAdcMux)) {
+    return;
+  }
+  if (off >= trc::load_offset(0) && off < trc::load_offset(6) && (off & 1u) == 0) {
+    sync(sig);
+    const unsigned j = (off - trc::load_offset(0)) / 2u;
+    preset_[j] = v;
+    ref_[j] = pos_[j];
+    return;
+  }
+  if (waiting) sync(sig);
+  if (off == b(trc::Reg::kAdcMux)) {
     const unsigned ch = (v >> trc::kAdcMuxShift) & 0x07u;
     adc_busy_ = true;
     adc_done_at_ = adc_stuck ? UINT64_MAX : clk.now_ns + kAdcNs;

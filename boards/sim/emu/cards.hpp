@@ -147,6 +147,7 @@ class TrcEmu {
 
  private:
   void sync(CardSignals& sig);
+  void sync_moved(CardSignals& sig);  // sync's sample with an index latch armed (or the first)
   void moved(const std::array<std::int64_t, 6>& counts);  // sync's update with an index latch armed
   std::uint16_t counter(unsigned j) const;
   std::array<std::int64_t, 6> pos_{}, ref_{};
