@@ -109,8 +109,9 @@ bool watch_puma_response(PumaResponseWatch& w, const control::puma::Vec6& q, std
 //   e_k = [p_b - p_a - (M_b - M_a) qd_bar] / dt + C(q_k, qd_bar) qd_bar + g(q_k) + F(qd_bar) - tau_bar - tau_ext,
 // over the interval between the midpoints a, b of the two read intervals around reading q_k
 // (qd over each interval: the difference of its readings over their measured times; M at its
-// midpoint; C^T qd = Mdot qd - C qd, Mdot from M's change), tau_bar the written torques over it
-// (each one holds until the next write), tau_ext = J(q_k)^T [R06 R_6s f; R06 R_6s m] of the wrist
+// midpoint as the mean of M at its two readings, O(dq^2) off M of the midpoint's q; C^T qd =
+// Mdot qd - C qd, Mdot from M's change), tau_bar the written torques over it (each one holds
+// until the next write), tau_ext = J(q_k)^T [R06 R_6s f; R06 R_6s m] of the wrist
 // F/T reading (the hand's pull), F the controller's friction model. e is the first-order filter's
 // input: a torque that is not what was written (a DAC that ignores its writes, a dead amplifier, a
 // frozen or wrong encoder on a driven joint) shows in r with the time constant 1/K_O. Over
@@ -126,10 +127,11 @@ struct PumaResidualWatch {
   control::puma::Vec6 q1 = control::puma::Vec6::Zero();  // the last reading
   control::puma::JointTrig trig1{};                        // its joint_trig
   control::puma::Vec6 g1 = control::puma::Vec6::Zero();   // its abbrev_gravity
+  control::puma::Mat6 m1 = control::puma::Mat6::Zero();   // its abbrev_mass_matrix
   control::puma::Vec6 v_a = control::puma::Vec6::Zero();  // qd over the last interval
   control::puma::Vec6 tau_a = control::puma::Vec6::Zero();  // the torque written over it
   control::puma::Vec6 ext1 = control::puma::Vec6::Zero();  // tau_ext at the last reading
-  control::puma::Mat6 m_a = control::puma::Mat6::Zero();  // M at the last interval's midpoint
+  control::puma::Mat6 m_a = control::puma::Mat6::Zero();  // M at the last interval's midpoint (the mean)
   control::puma::Vec6 r = control::puma::Vec6::Zero();     // the residual [N m]
   std::uint64_t ns1 = 0, dt_a_ns = 0;
   unsigned readings = 0;  // 0: none, 1: q1, 2: also the last interval, 3: r running

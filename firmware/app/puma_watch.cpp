@@ -93,7 +93,9 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
     const std::uint64_t dt_b_ns = read_ns - w.ns1;
     const double dt_b = static_cast<double>(dt_b_ns) * 1e-9;
     const cp::Vec6 v_b = (q - w.q1) / dt_b;
-    const cp::Mat6 m_b = cp::abbrev_mass_matrix(0.5 * (q + w.q1));
+    // M at the interval's midpoint as the mean of M at its two readings (O(dq^2) off M of the
+    // midpoint's q): q's from the period's memo (the computed torque's), q1's kept from the last.
+    const cp::Mat6 m_b = 0.5 * (memo.mass_matrix(q) + w.m1);
     if (w.readings >= 2) {
       // Between the midpoints of the last interval (a) and this one (b), around reading q1.
       const double dt_a = static_cast<double>(w.dt_a_ns) * 1e-9, dt = 0.5 * (dt_a + dt_b);
@@ -126,6 +128,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   w.q1 = q;
   w.trig1 = memo.trig(q);
   w.g1 = memo.gravity(q);
+  w.m1 = memo.mass_matrix(q);
   w.ns1 = read_ns;
   w.ext1 = ext;
   if (!trip) return false;
