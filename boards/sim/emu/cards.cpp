@@ -63,7 +63,7 @@ std::uint16_t MioEmu::pop() {
   return v;
 }
 
-void MioEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
+void MioEmu::write_settled(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
   if (clk.now_ns >= settle_at_) settle();
   switch (off) {
     case b(mio::Reg::kCommand1): cmd1_ = v; break;

@@ -58,7 +58,15 @@ class MioEmu {
     if (clk.now_ns >= settle_at_) [[unlikely]] return read_settled(off);  // the pending conversion is done
     return read_now(off);
   }
-  void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);
+  // (The mux/gain write before every conversion inline, the other writes, and one that finds a
+  // conversion done, out of line.)
+  void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
+    if (off == static_cast<std::uint16_t>(drivers::at_mio16::Reg::kMuxGain) && clk.now_ns < settle_at_) {
+      mux_ = v;
+      return;
+    }
+    write_settled(off, v, clk, sig);
+  }
   std::uint32_t conversions() const { return conversions_; }
 
  private:
@@ -69,6 +77,7 @@ class MioEmu {
     return off == static_cast<std::uint16_t>(mio::Reg::kAdFifo) ? pop() : 0;
   }
   std::uint16_t read_settled(std::uint16_t off);  // settle(), then read_now(off)
+  void write_settled(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);  // settles if due, writes
   std::uint16_t pop();    // the FIFO's oldest result
   void settle();          // the pending conversion completes (the clock reached settle_at_)
   void refresh_status();  // status_ from the FIFO count and the error flags
