@@ -216,12 +216,16 @@ bool within_limits(const Vec6& q, const JointLimits& lim) {
 }
 
 namespace {
-// The analytic inverse in its parts: the geometry every branch shares, each shoulder's angle and
-// reach, each (shoulder, elbow) branch's up to two wrist flips. inverse_all runs them all in
-// order; inverse_nearest only the branches that can hold the nearest solution.
+// The analytic inverse in its parts: the geometry every branch shares (the wrist centre's reach
+// and azimuth, and the elbow's two angles: k depends on r^2 = rho^2 alone, so both shoulders have
+// the same q3 and the same std::cos and std::sin of it), each shoulder's angle and elevation, each
+// (shoulder, elbow) branch's arm and R36, and its up to two wrist flips. inverse_all runs them all
+// in order; inverse_nearest only the parts that can hold the nearest solution.
 struct IkGeometry {
-  bool ok = false;
-  double rho = 0, ra = 0, phi = 0, azimuth = 0;
+  bool ok = false, reach = false;  // reach: the elbow can reach the wrist centre
+  double rho = 0, azimuth = 0;
+  double q3[2] = {}, c3[2] = {}, s3[2] = {};  // elbow e's angle; its cos and sin once asked for
+  bool have_trig3[2] = {};
 };
 IkGeometry ik_geometry(const Pose& target) {
   IkGeometry g;
@@ -230,72 +234,87 @@ IkGeometry ik_geometry(const Pose& target) {
   const double rho2 = p.x() * p.x() + p.y() * p.y() - kDd * kDd;
   if (rho2 < 0.0) return g;
   g.rho = std::sqrt(rho2);
-  g.ra = std::sqrt(kA3 * kA3 + kD4 * kD4);
-  g.phi = std::atan2(kD4, kA3);
   g.azimuth = std::atan2(p.y(), p.x());
   g.ok = true;
+  const double ra = std::sqrt(kA3 * kA3 + kD4 * kD4), phi = std::atan2(kD4, kA3);
+  // r^2 of either shoulder (r = +-rho: the same product).
+  const double k = (g.rho * g.rho + p.z() * p.z() - kA2 * kA2 - kA3 * kA3 - kD4 * kD4) / (2.0 * kA2);
+  const double ck = k / ra;
+  if (ck > 1.0 || ck < -1.0) return g;
+  const double acos_ck = std::acos(ck);
+  for (int e = 0; e < 2; ++e) g.q3[e] = phi + (e == 0 ? 1.0 : -1.0) * acos_ck;
+  g.reach = true;
   return g;
 }
 
 struct IkShoulder {
-  bool reach = false;  // the elbow can reach the wrist centre
-  double r = 0, q1 = 0, elevation = 0, acos_ck = 0;
+  double r = 0, q1 = 0, elevation = 0;
+  bool have_elevation = false, have_R01 = false;
   Mat3 R01;
-  bool have_R01 = false;
 };
-IkShoulder ik_shoulder(const IkGeometry& g, const Vec3& p, int shoulder) {
+IkShoulder ik_shoulder(const IkGeometry& g, int shoulder) {
   IkShoulder sh;
   sh.r = shoulder == 0 ? g.rho : -g.rho;
   sh.q1 = g.azimuth - std::atan2(kDd, sh.r);
-  sh.elevation = std::atan2(-p.z(), sh.r);
-  const double k = (sh.r * sh.r + p.z() * p.z() - kA2 * kA2 - kA3 * kA3 - kD4 * kD4) / (2.0 * kA2);
-  const double ck = k / g.ra;
-  if (ck > 1.0 || ck < -1.0) return sh;
-  sh.acos_ck = std::acos(ck);
-  sh.reach = true;
   return sh;
 }
-double ik_q3(const IkGeometry& g, const IkShoulder& sh, int elbow) {
-  return g.phi + (elbow == 0 ? 1.0 : -1.0) * sh.acos_ck;
-}
 
-// Writes branch (shoulder sh, elbow angle q3)'s solutions to out from index n; returns the new
-// count.
-int ik_branch(const Pose& target, IkShoulder& sh, double q3, Vec6* out, int n) {
-  const double c3 = std::cos(q3), s3 = std::sin(q3);
+// Branch (shoulder sh, elbow e)'s arm angles and R36 = R03^T R06 = [[., ., s5 c4],
+// [s5 c6, -s5 s6, -c5], [., ., s5 s4]], with h = |s5| = hypot(M02, M22).
+struct IkArm {
+  Vec6 qa;
+  Mat3 M;
+  double h = 0;
+};
+IkArm ik_arm(const Pose& target, IkGeometry& g, IkShoulder& sh, int e) {
+  if (!g.have_trig3[e]) {
+    const double c3 = std::cos(g.q3[e]), s3 = std::sin(g.q3[e]);
+    g.c3[e] = c3;
+    g.s3[e] = s3;
+    g.have_trig3[e] = true;
+  }
+  if (!sh.have_elevation) {
+    sh.elevation = std::atan2(-target.p.z(), sh.r);
+    sh.have_elevation = true;
+  }
+  const double c3 = g.c3[e], s3 = g.s3[e];
   const double X = kA2 + kA3 * c3 + kD4 * s3;
   const double Y = kA3 * s3 - kD4 * c3;
   const double q2 = sh.elevation - std::atan2(Y, X);
-  Vec6 qa;
-  qa << sh.q1, q2, q3, 0.0, 0.0, 0.0;
+  IkArm a;
+  a.qa << sh.q1, q2, g.q3[e], 0.0, 0.0, 0.0;
   if (!sh.have_R01) {
     sh.R01 = shoulder_rotation(sh.q1);
     sh.have_R01 = true;
   }
-  // R36 = R03^T R06 = [[., ., s5 c4], [s5 c6, -s5 s6, -c5], [., ., s5 s4]].
-  const Mat3 M = mul_t(arm_rotation(sh.R01, q2, c3, s3), target.R);
-  for (int flip = 0; flip < 2; ++flip) {
-    const double sg = flip == 0 ? 1.0 : -1.0;
-    const double s5 = sg * std::hypot(M(0, 2), M(2, 2));
-    Vec6 qs = qa;
-    qs[4] = std::atan2(s5, -M(1, 2));
-    if (std::fabs(s5) < 1e-9) {
-      // Wrist singularity: only q4 + q6 is defined; q4 = 0 here, inverse_nearest fixes it.
-      // c5 = 1: M00 = cos(q4 + q6), M01 = -sin(q4 + q6); c5 = -1: M00 = -cos(q4 - q6),
-      // M01 = -sin(q4 - q6).
-      const double c5 = -M(1, 2) > 0 ? 1.0 : -1.0;
-      qs[3] = 0.0;
-      qs[5] = c5 > 0 ? std::atan2(-M(0, 1), M(0, 0)) : -std::atan2(-M(0, 1), -M(0, 0));
-      if (flip == 1) continue;
-    } else {
-      qs[3] = std::atan2(sg * M(2, 2), sg * M(0, 2));
-      qs[5] = std::atan2(-sg * M(1, 1), sg * M(1, 0));
-    }
-    for (int i = 0; i < kDof; ++i) qs[i] = wrap_pi(qs[i]);
-    out[n] = qs;
-    ++n;
+  a.M = mul_t(arm_rotation(sh.R01, q2, c3, s3), target.R);
+  a.h = std::hypot(a.M(0, 2), a.M(2, 2));
+  return a;
+}
+
+// The arm's wrist flip (0: s5 = h, 1: s5 = -h) as a solution in (-pi, pi]; false for flip 1 at
+// the wrist singularity (there it is flip 0's).
+bool ik_flip(const IkArm& a, int flip, Vec6& qs) {
+  const Mat3& M = a.M;
+  const double sg = flip == 0 ? 1.0 : -1.0;
+  const double s5 = sg * a.h;
+  const bool singular = std::fabs(s5) < 1e-9;
+  if (singular && flip == 1) return false;
+  qs = a.qa;
+  qs[4] = std::atan2(s5, -M(1, 2));
+  if (singular) {
+    // Wrist singularity: only q4 + q6 is defined; q4 = 0 here, inverse_nearest fixes it.
+    // c5 = 1: M00 = cos(q4 + q6), M01 = -sin(q4 + q6); c5 = -1: M00 = -cos(q4 - q6),
+    // M01 = -sin(q4 - q6).
+    const double c5 = -M(1, 2) > 0 ? 1.0 : -1.0;
+    qs[3] = 0.0;
+    qs[5] = c5 > 0 ? std::atan2(-M(0, 1), M(0, 0)) : -std::atan2(-M(0, 1), -M(0, 0));
+  } else {
+    qs[3] = std::atan2(sg * M(2, 2), sg * M(0, 2));
+    qs[5] = std::atan2(-sg * M(1, 1), sg * M(1, 0));
   }
-  return n;
+  for (int i = 0; i < kDof; ++i) qs[i] = wrap_pi(qs[i]);
+  return true;
 }
 
 // A solution as inverse_nearest weighs it: each angle the 2 pi representative closest to q_ref
@@ -323,13 +342,16 @@ bool ik_candidate(Vec6 qs, const Vec6& q_ref, const JointLimits& lim, Vec6& q_ou
 
 IkSolutions inverse_all(const Pose& target) {
   IkSolutions out;
-  const IkGeometry g = ik_geometry(target);
-  if (!g.ok) return out;
+  IkGeometry g = ik_geometry(target);
+  if (!g.ok || !g.reach) return out;
   int n = 0;
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
-    IkShoulder sh = ik_shoulder(g, target.p, shoulder);
-    if (!sh.reach) continue;
-    for (int elbow = 0; elbow < 2; ++elbow) n = ik_branch(target, sh, ik_q3(g, sh, elbow), out.q.data(), n);
+    IkShoulder sh = ik_shoulder(g, shoulder);
+    for (int elbow = 0; elbow < 2; ++elbow) {
+      const IkArm a = ik_arm(target, g, sh, elbow);
+      for (int flip = 0; flip < 2; ++flip)
+        if (ik_flip(a, flip, out.q[static_cast<unsigned>(n)])) ++n;
+    }
   }
   for (int i = 0; i < n; ++i) out.valid[static_cast<unsigned>(i)] = true;
   out.count = n;
@@ -338,62 +360,62 @@ IkSolutions inverse_all(const Pose& target) {
 
 KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, const JointLimits& lim) {
   if (!q_ref.allFinite() || !target.p.allFinite() || !target.R.allFinite()) return KinFault::kBadInput;
-  const IkGeometry g = ik_geometry(target);
-  if (!g.ok) return KinFault::kUnreachable;
+  IkGeometry g = ik_geometry(target);
+  if (!g.ok || !g.reach) return KinFault::kUnreachable;
   // The nearest over inverse_all's solutions in its order (the first of equal distances), with
-  // the branches that cannot hold it left out: a branch's q1 and q3 alone put its solutions at
-  // least lb = max(|wrap(q1 - q_ref1)|, |wrap(q3 - q_ref3)|) away (a 2 pi shift for the limits
-  // only moves further), so a branch whose lb exceeds a distance already found (by far more than
-  // rounding) holds no nearest solution. The branch of the smallest lb is solved first.
+  // the parts that cannot hold it left out. A branch's q1 and q3 alone put its solutions at least
+  // lb = max(|wrap(q1 - q_ref1)|, |wrap(q3 - q_ref3)|) away (a 2 pi shift for the limits only
+  // moves further), and a wrist flip's q5 (flip 1's is flip 0's negated, to rounding) at least
+  // |wrap(q5 - q_ref5)|: a part whose bound exceeds a distance already found (by far more than
+  // rounding) holds no nearest solution. Shoulder 1's q1 for its bound is azimuth - (pi -
+  // atan2(dd, rho)) (dd > 0: atan2(dd, -rho) to rounding), its own atan2 taken only when it is
+  // solved. The branch of the smallest bound is solved first.
   IkShoulder sh[2];
-  double q3[4] = {}, lb[4] = {};
-  bool reach[4] = {};
-  int first = -1;
-  for (int s = 0; s < 2; ++s) {
-    sh[s] = ik_shoulder(g, target.p, s);
-    for (int e = 0; e < 2 && sh[s].reach; ++e) {
-      const int b = 2 * s + e;
-      q3[b] = ik_q3(g, sh[s], e);
-      reach[b] = true;
-      lb[b] = std::max(std::fabs(wrap_pi(wrap_pi(sh[s].q1) - q_ref[0])), std::fabs(wrap_pi(wrap_pi(q3[b]) - q_ref[2])));
-      if (first < 0 || lb[b] < lb[first]) first = b;
-    }
+  bool have_sh[2] = {};
+  sh[0] = ik_shoulder(g, 0);
+  have_sh[0] = true;
+  const double atan2_dd_rho = g.azimuth - sh[0].q1;  // to rounding
+  const double q1_bound[2] = {sh[0].q1, g.azimuth - (kPi - atan2_dd_rho)};
+  double lb[4] = {};
+  int first = 0;
+  for (int b = 0; b < 4; ++b) {
+    lb[b] = std::max(std::fabs(wrap_pi(wrap_pi(q1_bound[b / 2]) - q_ref[0])),
+                     std::fabs(wrap_pi(wrap_pi(g.q3[b % 2]) - q_ref[2])));
+    if (lb[b] < lb[first]) first = b;
   }
-  if (first < 0) return KinFault::kUnreachable;
-  Vec6 sols[4][2];
-  int count[4] = {};
-  count[first] = ik_branch(target, sh[first / 2], q3[first], sols[first], 0);
-  // The first branch's candidates, weighed once: for the bound and again in order below.
-  Vec6 first_q[2];
-  double first_d[2] = {};
-  bool first_ok[2] = {};
-  double bound = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < count[first]; ++k) {
-    first_ok[k] = ik_candidate(sols[first][k], q_ref, lim, first_q[k], first_d[k]);
-    if (first_ok[k]) bound = std::min(bound, first_d[k]);
-  }
-  for (int b = 0; b < 4; ++b)
-    if (b != first && reach[b] && !(lb[b] > bound + 1e-9)) count[b] = ik_branch(target, sh[b / 2], q3[b], sols[b], 0);
-  double best = 0.0;
+  double bound = std::numeric_limits<double>::infinity(), best = 0.0;
+  int best_order = 0;
   bool found = false;
   Vec6 best_q;
-  for (int b = 0; b < 4; ++b)
-    for (int k = 0; k < count[b]; ++k) {
-      Vec6 qs;
-      double d = 0.0;
-      if (b == first) {
-        if (!first_ok[k]) continue;
-        qs = first_q[k];
-        d = first_d[k];
-      } else if (!ik_candidate(sols[b][k], q_ref, lim, qs, d)) {
-        continue;
-      }
-      if (!found || d < best) {
-        best = d;
-        best_q = qs;
-        found = true;
-      }
+  // Solution `order` (2 branch + flip: inverse_all's order) weighed.
+  const auto weigh = [&](const Vec6& qs, int order) {
+    Vec6 qc;
+    double d = 0.0;
+    if (!ik_candidate(qs, q_ref, lim, qc, d)) return;
+    bound = std::min(bound, d);
+    if (!found || d < best || (d == best && order < best_order)) {
+      best = d;
+      best_q = qc;
+      best_order = order;
+      found = true;
     }
+  };
+  const auto solve = [&](int b) {
+    const int s = b / 2;
+    if (!have_sh[s]) {
+      sh[s] = ik_shoulder(g, s);
+      have_sh[s] = true;
+    }
+    const IkArm a = ik_arm(target, g, sh[s], b % 2);
+    Vec6 qs;
+    if (!ik_flip(a, 0, qs)) return;
+    weigh(qs, 2 * b);
+    if (std::fabs(wrap_pi(-qs[4] - q_ref[4])) > bound + 1e-9) return;
+    if (ik_flip(a, 1, qs)) weigh(qs, 2 * b + 1);
+  };
+  solve(first);
+  for (int b = 0; b < 4; ++b)
+    if (b != first && !(lb[b] > bound + 1e-9)) solve(b);
   if (!found) return KinFault::kJointLimit;
   q_out = best_q;
   return KinFault::kNone;
