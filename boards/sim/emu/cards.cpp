@@ -25,6 +25,11 @@ std::int64_t floor_div(std::int64_t a, std::int64_t d) {
   return q;
 }
 constexpr std::int64_t k24 = std::int64_t{1} << 24;
+// floor(a / 2^n): C++20's right shift of a negative value is arithmetic, so a shift is the
+// floor division (floor_div(a, 2^n) without its division and remainder).
+constexpr std::int64_t floor_div_pow2(std::int64_t a, unsigned n) { return a >> n; }
+static_assert(floor_div_pow2(-1, 2) == -1 && floor_div_pow2(-4, 2) == -1 && floor_div_pow2(-5, 2) == -2 &&
+              floor_div_pow2(7, 2) == 1 && floor_div_pow2(-(k24 + 1), 24) == -2);
 
 }  // namespace
 
@@ -122,11 +127,7 @@ std::uint16_t AoEmu::read(std::uint16_t off) {
   return 0;
 }
 
-void AoEmu::write(std::uint16_t off, std::uint16_t v, CardSignals& sig) {
-  if (off == b(ao::Reg::kCfg1)) {
-    cfg1_ = v;
-    return;
-  }
+void AoEmu::write_dac(std::uint16_t off, std::uint16_t v, CardSignals& sig) {
   if (off >= ao::dac_offset(0) && off < ao::dac_offset(ao::kChannels) && (off & 1u) == 0) {
     const unsigned ch = (off - ao::dac_offset(0)) / 2u;
     if (ch == 0 && (cfg1_ & b(ao::Cfg1::kGrp2Wr)) == 0) {
@@ -155,7 +156,7 @@ std::int64_t EncEmu::value(const Chan& c) const {
     case b(enc::Qr::kX2): mult = 2; break;
     default: mult = 4; break;  // x4, and non-quadrature mode taken as x4 [A]
   }
-  return c.base + floor_div((c.acc - c.acc_at_base) * static_cast<std::int64_t>(mult), 4);
+  return c.base + floor_div_pow2((c.acc - c.acc_at_base) * static_cast<std::int64_t>(mult), 2);
 }
 
 inline void EncEmu::sync(unsigned ch, CardSignals& sig) {
@@ -175,7 +176,7 @@ void EncEmu::moved(Chan& c, std::int64_t now) {
   if ((c.icr & b(enc::Icr::kEnableAB)) == 0 || delta == 0) return;
   c.acc += (c.icr & b(enc::Icr::kSwapAB)) ? -delta : delta;
   const std::int64_t v = value(c);
-  const std::int64_t wraps = floor_div(v, k24) - floor_div(c.last_value, k24);
+  const std::int64_t wraps = floor_div_pow2(v, 24) - floor_div_pow2(c.last_value, 24);
   if (wraps > 0) c.carry = true;
   if (wraps < 0) c.borrow = true;
   c.up = v >= c.last_value;

@@ -99,13 +99,21 @@ class AoEmu {
   std::uint32_t ignored_mask = 0;  // fault: writes to these channels are dropped
 
   std::uint16_t read(std::uint16_t off);
-  void write(std::uint16_t off, std::uint16_t v, CardSignals& sig);
+  // (CFG1, written around every DAC0 write, inline; the DACs out of line.)
+  void write(std::uint16_t off, std::uint16_t v, CardSignals& sig) {
+    if (off == static_cast<std::uint16_t>(drivers::at_ao10::Reg::kCfg1)) {
+      cfg1_ = v;
+      return;
+    }
+    write_dac(off, v, sig);
+  }
   void write8(std::uint16_t off, std::uint8_t v);
   double volts(unsigned ch) const;
   std::uint32_t fifo_writes() const { return fifo_count_; }
   std::uint32_t dropped_writes() const { return dropped_; }
 
  private:
+  void write_dac(std::uint16_t off, std::uint16_t v, CardSignals& sig);  // write() but CFG1
   std::uint16_t cfg1_ = 0;
   std::array<std::uint16_t, 10> word_{};
   std::uint32_t fifo_count_ = 0, dropped_ = 0;
