@@ -193,12 +193,13 @@ KinFault cartesian_to_joint_ref(const CartesianTarget& tgt, const Mat3& R, const
   pose.R = R;
   pose.p = tgt.x;
   JointRef r;
-  KinFault f = inverse_nearest(pose, q_ref, r.q, lim);
+  JointTrig t;  // the solution's cos and sin from the solve: no second evaluation for J
+  KinFault f = inverse_nearest(pose, q_ref, r.q, t, lim);
   if (f != KinFault::kNone) return f;
   Vec6 twist, acc;
   twist << tgt.v, tgt.w;
   acc << tgt.a, tgt.alpha;
-  f = cartesian_to_joint_rates(r.q, twist, acc, r.qd, r.qdd);
+  f = cartesian_to_joint_rates(r.q, t, twist, acc, r.qd, r.qdd);
   if (f != KinFault::kNone) return f;
   out = r;
   return KinFault::kNone;

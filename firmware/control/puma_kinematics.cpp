@@ -51,19 +51,19 @@ double wrap_pi(double a) {
 constexpr double kD2 = 0.2435, kA2 = 0.4318, kD3 = -0.0934, kA3 = -0.0203, kD4 = 0.4331;
 constexpr double kDd = kD2 + kD3;
 
-// R01 (as Identity * R1, the product forward_frames forms) of a shoulder angle, then R03 of
-// the arm's angles on it: a shoulder's two elbows share its R01.
-Mat3 shoulder_rotation(double q1) {
+// R01 (as Identity * R1, the product forward_frames forms) of a shoulder angle's cos and sin, then
+// R03 of the arm's angles on it: a shoulder's two elbows share its R01. The cosines and sines are
+// std::cos and std::sin of the angles, which link_transform would take.
+Mat3 shoulder_rotation(double cos_q1, double sin_q1) {
   Mat3 Ri;
   Vec3 p;
-  link_transform(1, q1, Ri, p);
+  link_transform(1, cos_q1, sin_q1, Ri, p);
   return mul(Mat3::Identity(), Ri);
 }
-// cos_q3, sin_q3: std::cos(q3), std::sin(q3), which link_transform would take of q3.
-Mat3 arm_rotation(const Mat3& R01, double q2, double cos_q3, double sin_q3) {
+Mat3 arm_rotation(const Mat3& R01, double cos_q2, double sin_q2, double cos_q3, double sin_q3) {
   Mat3 R2, R3;
   Vec3 p;
-  link_transform(2, q2, R2, p);
+  link_transform(2, cos_q2, sin_q2, R2, p);
   link_transform(3, cos_q3, sin_q3, R3, p);
   return mul(mul(R01, R2), R3);
 }
@@ -248,7 +248,7 @@ IkGeometry ik_geometry(const Pose& target) {
 }
 
 struct IkShoulder {
-  double r = 0, q1 = 0, elevation = 0;
+  double r = 0, q1 = 0, elevation = 0, c1 = 0, s1 = 0;  // c1, s1: q1's, with R01
   bool have_elevation = false, have_R01 = false;
   Mat3 R01;
 };
@@ -259,12 +259,12 @@ IkShoulder ik_shoulder(const IkGeometry& g, int shoulder) {
   return sh;
 }
 
-// Branch (shoulder sh, elbow e)'s arm angles and R36 = R03^T R06 = [[., ., s5 c4],
-// [s5 c6, -s5 s6, -c5], [., ., s5 s4]], with h = |s5| = hypot(M02, M22).
+// Branch (shoulder sh, elbow e)'s arm angles (c2, s2: q2's cos and sin) and R36 = R03^T R06 =
+// [[., ., s5 c4], [s5 c6, -s5 s6, -c5], [., ., s5 s4]], with h = |s5| = hypot(M02, M22).
 struct IkArm {
   Vec6 qa;
   Mat3 M;
-  double h = 0;
+  double h = 0, c2 = 0, s2 = 0;
 };
 IkArm ik_arm(const Pose& target, IkGeometry& g, IkShoulder& sh, int e) {
   if (!g.have_trig3[e]) {
@@ -284,10 +284,16 @@ IkArm ik_arm(const Pose& target, IkGeometry& g, IkShoulder& sh, int e) {
   IkArm a;
   a.qa << sh.q1, q2, g.q3[e], 0.0, 0.0, 0.0;
   if (!sh.have_R01) {
-    sh.R01 = shoulder_rotation(sh.q1);
+    const double c1 = std::cos(sh.q1), s1 = std::sin(sh.q1);
+    sh.c1 = c1;
+    sh.s1 = s1;
+    sh.R01 = shoulder_rotation(c1, s1);
     sh.have_R01 = true;
   }
-  a.M = mul_t(arm_rotation(sh.R01, q2, c3, s3), target.R);
+  const double c2 = std::cos(q2), s2 = std::sin(q2);
+  a.c2 = c2;
+  a.s2 = s2;
+  a.M = mul_t(arm_rotation(sh.R01, c2, s2, c3, s3), target.R);
   a.h = std::hypot(a.M(0, 2), a.M(2, 2));
   return a;
 }
@@ -317,10 +323,37 @@ bool ik_flip(const IkArm& a, int flip, Vec6& qs) {
   return true;
 }
 
+// cos and sin of the regular flip's angles from the solve (R01's and R03's for q1-q3; q4-q6 from
+// R36's entries whose atan2 they are, each pair over its norm): joint_trig of the solution's
+// angles (any 2 pi representative) to rounding.
+JointTrig ik_flip_trig(const IkShoulder& sh, const IkGeometry& g, int e, const IkArm& a, int flip) {
+  const Mat3& M = a.M;
+  const double sg = flip == 0 ? 1.0 : -1.0;
+  JointTrig t;
+  t.c[0] = sh.c1;
+  t.s[0] = sh.s1;
+  t.c[1] = a.c2;
+  t.s[1] = a.s2;
+  t.c[2] = g.c3[e];
+  t.s[2] = g.s3[e];
+  const auto pair = [&t](int j, double y, double x) {
+    const double n = std::sqrt(x * x + y * y);
+    t.c[j] = x / n;
+    t.s[j] = y / n;
+  };
+  pair(3, sg * M(2, 2), sg * M(0, 2));
+  pair(4, sg * a.h, -M(1, 2));
+  pair(5, -sg * M(1, 1), sg * M(1, 0));
+  return t;
+}
+
 // A solution as inverse_nearest weighs it: each angle the 2 pi representative closest to q_ref
 // (q4 kept at the wrist singularity); false when outside the limits, else its distance d.
-bool ik_candidate(Vec6 qs, const Vec6& q_ref, const JointLimits& lim, Vec6& q_out, double& d) {
+// wrist_moved: q4 and q6 moved at the wrist singularity (their solve's cos and sin are not theirs).
+bool ik_candidate(Vec6 qs, const Vec6& q_ref, const JointLimits& lim, Vec6& q_out, double& d, bool& wrist_moved) {
+  wrist_moved = false;
   if (std::fabs(std::sin(qs[4])) < 1e-9) {
+    wrist_moved = true;
     // Keep the reference q4 and move the remainder of q4 + q6 (or q6 - q4) to q6.
     const double c5 = std::cos(qs[4]) > 0 ? 1.0 : -1.0;
     qs[5] = qs[5] - c5 * q_ref[3];
@@ -359,6 +392,12 @@ IkSolutions inverse_all(const Pose& target) {
 }
 
 KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, const JointLimits& lim) {
+  JointTrig t;
+  return inverse_nearest(target, q_ref, q_out, t, lim);
+}
+
+KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, JointTrig& trig_out,
+                         const JointLimits& lim) {
   if (!q_ref.allFinite() || !target.p.allFinite() || !target.R.allFinite()) return KinFault::kBadInput;
   IkGeometry g = ik_geometry(target);
   if (!g.ok || !g.reach) return KinFault::kUnreachable;
@@ -385,19 +424,25 @@ KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, con
   }
   double bound = std::numeric_limits<double>::infinity(), best = 0.0;
   int best_order = 0;
-  bool found = false;
+  bool found = false, best_trig = false;  // best_trig: best_t is the solve's (else joint_trig)
   Vec6 best_q;
-  // Solution `order` (2 branch + flip: inverse_all's order) weighed.
-  const auto weigh = [&](const Vec6& qs, int order) {
+  JointTrig best_t;
+  // Solution `order` (2 branch + flip: inverse_all's order) of arm a weighed; singular: flip 0 at
+  // the wrist singularity.
+  const auto weigh = [&](const Vec6& qs, int order, const IkArm& a, bool singular) {
     Vec6 qc;
     double d = 0.0;
-    if (!ik_candidate(qs, q_ref, lim, qc, d)) return;
+    bool wrist_moved = false;
+    if (!ik_candidate(qs, q_ref, lim, qc, d, wrist_moved)) return;
     bound = std::min(bound, d);
     if (!found || d < best || (d == best && order < best_order)) {
       best = d;
       best_q = qc;
       best_order = order;
       found = true;
+      best_trig = !singular && !wrist_moved;
+      const int b = order / 2;
+      if (best_trig) best_t = ik_flip_trig(sh[b / 2], g, b % 2, a, order % 2);
     }
   };
   const auto solve = [&](int b) {
@@ -409,15 +454,16 @@ KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, con
     const IkArm a = ik_arm(target, g, sh[s], b % 2);
     Vec6 qs;
     if (!ik_flip(a, 0, qs)) return;
-    weigh(qs, 2 * b);
+    weigh(qs, 2 * b, a, std::fabs(a.h) < 1e-9);
     if (std::fabs(wrap_pi(-qs[4] - q_ref[4])) > bound + 1e-9) return;
-    if (ik_flip(a, 1, qs)) weigh(qs, 2 * b + 1);
+    if (ik_flip(a, 1, qs)) weigh(qs, 2 * b + 1, a, false);
   };
   solve(first);
   for (int b = 0; b < 4; ++b)
     if (b != first && !(lb[b] > bound + 1e-9)) solve(b);
   if (!found) return KinFault::kJointLimit;
   q_out = best_q;
+  trig_out = best_trig ? best_t : joint_trig(best_q);
   return KinFault::kNone;
 }
 
@@ -483,7 +529,9 @@ struct RateSolver {
   Mat6 J;
   Lu3 arm, wrist;
   bool singular = false;
-  explicit RateSolver(const Vec6& q) : links(q), frames(frames_of(links)), J(jacobian_of(frames)) {
+  explicit RateSolver(const Vec6& q) : RateSolver(Links(q)) {}
+  explicit RateSolver(const JointTrig& t) : RateSolver(Links(t)) {}
+  explicit RateSolver(const Links& l) : links(l), frames(frames_of(links)), J(jacobian_of(frames)) {
     const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
     // |sin q5|: link 5's R(0, 1) is -sin q5 (link_transform's std::sin, negated exactly).
     singular = !arm_sigma_at_least_min(A) || !(std::fabs(links.R[4](0, 1)) >= kWristSinMin);
@@ -515,9 +563,8 @@ KinFault cartesian_to_joint_acceleration(const Vec6& q, const Vec6& qd, const Ve
   return cartesian_to_joint_velocity(q, accel - jacobian_dot_qd(q, qd), qdd);
 }
 
-KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& accel, Vec6& qd, Vec6& qdd) {
-  if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
-  const RateSolver s(q);  // one Jacobian and one SVD for both (the same q)
+namespace {
+KinFault joint_rates(const RateSolver& s, const Vec6& twist, const Vec6& accel, Vec6& qd, Vec6& qdd) {
   if (s.singular) return KinFault::kSingular;
   Vec6 v, a;
   KinFault f = s.solve(twist, v);
@@ -530,6 +577,18 @@ KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& 
   qd = v;
   qdd = a;
   return KinFault::kNone;
+}
+}  // namespace
+
+KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& accel, Vec6& qd, Vec6& qdd) {
+  if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
+  return joint_rates(RateSolver(q), twist, accel, qd, qdd);  // one Jacobian and one SVD for both
+}
+
+KinFault cartesian_to_joint_rates(const Vec6& q, const JointTrig& t, const Vec6& twist, const Vec6& accel, Vec6& qd,
+                                  Vec6& qdd) {
+  if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
+  return joint_rates(RateSolver(t), twist, accel, qd, qdd);
 }
 
 }  // namespace exo::control::puma

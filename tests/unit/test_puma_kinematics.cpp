@@ -188,6 +188,59 @@ TEST(PumaKinematics, NearestEqualsTheSearchOverAllSolutions) {
   EXPECT_GT(faults, 1000);  // joint limits: the narrow ranges
 }
 
+// inverse_nearest's cos and sin of its solution (the solve's: q1-q3's std::cos and std::sin, q4-q6
+// from R03^T R06 over their norms) for the rate solver: the same solution as without them, and
+// each within rounding of std::cos and std::sin of the returned angle. That angle is the solve's
+// rounded up to four times (the wrap, the difference from q_ref, the sum, a 2 pi shift), each half
+// an ulp of a number under 8 (4.4e-16): 1.8e-15, and the trig's own rounding, a few 1e-16: under
+// 2.2e-15 (measured 1.48e-15, seed 5). The rates from them agree with the rates from q's own trig
+// to 1e-12 relative away from the singularities (arm sigma_min over 0.1 m, |sin q5| over 0.3;
+// measured 8.9e-15).
+TEST(PumaKinematics, NearestsTrigIsItsSolutionsToRounding) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0, worst_rate = 0.0;
+  int checked = 0, rates = 0;
+  for (int n = 0; n < 20000; ++n) {
+    Vec6 q = random_q(rng);
+    if (n % 7 == 0) q[4] = 1e-10 * u(rng);  // at the wrist singularity: joint_trig's
+    const puma::Pose target = puma::forward(q);
+    Vec6 ref = q;
+    const double spread = n % 3 == 0 ? 3.0 : (n % 3 == 1 ? 0.3 : 0.01);
+    for (int i = 0; i < 6; ++i) ref[i] += spread * u(rng);
+    Vec6 a = Vec6::Constant(7.0), b = Vec6::Constant(7.0);
+    puma::JointTrig t{};
+    const puma::KinFault fa = puma::inverse_nearest(target, ref, a), fb = puma::inverse_nearest(target, ref, b, t, {});
+    ASSERT_EQ(fa, fb) << n;
+    if (fa != puma::KinFault::kNone) continue;
+    ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * 6), 0) << n;
+    for (int i = 0; i < 6; ++i) {
+      worst = std::max(worst, std::fabs(t.c[i] - std::cos(b[i])));
+      worst = std::max(worst, std::fabs(t.s[i] - std::sin(b[i])));
+    }
+    ++checked;
+    Vec6 twist, acc;
+    for (int i = 0; i < 6; ++i) {
+      twist[i] = u(rng);
+      acc[i] = u(rng);
+    }
+    Vec6 qd0, qdd0, qd1, qdd1;
+    const puma::KinFault r0 = puma::cartesian_to_joint_rates(b, twist, acc, qd0, qdd0);
+    const puma::KinFault r1 = puma::cartesian_to_joint_rates(b, t, twist, acc, qd1, qdd1);
+    if (r0 != puma::KinFault::kNone || r1 != puma::KinFault::kNone) continue;
+    if (puma::singularity_margins(b).arm_sigma_min_m < 0.1 || puma::singularity_margins(b).wrist_sin < 0.3) continue;
+    worst_rate = std::max(worst_rate, (qd1 - qd0).norm() / qd0.norm());
+    worst_rate = std::max(worst_rate, (qdd1 - qdd0).norm() / qdd0.norm());
+    ++rates;
+  }
+  EXPECT_LT(worst, 2.2e-15);
+  EXPECT_LT(worst_rate, 1e-12);
+  EXPECT_GT(checked, 15000);
+  EXPECT_GT(rates, 3000);
+  std::printf("nearest's trig: %d solutions, largest |t - std::cos/sin| %.3g; rates %d, largest relative %.3g\n", checked,
+              worst, rates, worst_rate);
+}
+
 TEST(PumaKinematics, WristSingularityKeepsQ4AndReachesThePose) {
   Vec6 q;
   q << 0.3, -0.6, 0.9, 0.7, 0.0, -0.4;
