@@ -317,7 +317,7 @@ bench: $(BENCH_BINS) $(IMAGE)
 
 # BM_Sim10sImageLockstep here and at a base commit (default c903888, issue 15's baseline), built
 # in a temporary worktree under $(BUILD)/ and measured alternately in the same run; prints both
-# real-time factors and the ratio. SIM_VS_BASE_ARGS e.g. --base <commit> --rounds 5 --min-time 2.
+# real-time factors and the ratio. SIM_VS_BASE_ARGS e.g. --base <commit> --rounds 5 --copies 3 --min-time 2.
 SIM_VS_BASE_ARGS ?=
 bench-sim-vs-base: | $(DEPS_STAMP)
 	@BUILD=$(BUILD) PYTHON=$(PYTHON) tests/bench/sim_vs_base.sh $(SIM_VS_BASE_ARGS)

@@ -4,22 +4,29 @@
 # figure). The base is built in a temporary git worktree under the build directory (removed
 # afterwards); each binary runs from its own tree's root, with its own scenario. The runs
 # alternate (base, this, base, this, ...) so that a change of the machine's load hits both.
-# Prints each run's real-time factor by wall and by CPU time, the medians and their ratios, and
+# Each binary is copied --copies times (default 3) and every copy measured: byte-identical copies
+# of one binary keep CPU times up to 5 % apart, each copy the same across rounds (where the
+# kernel places its pages: the hot code spans more 4 KiB pages than the instruction TLB holds), so
+# one copy of each would give the ratio a layout's luck. A side's figure is the mean over its
+# copies of each copy's median over the rounds.
+# Prints each run's real-time factor by wall and by CPU time, the figures and their ratios, and
 # (when valgrind is installed) the instructions of one 10 s run of each under callgrind and
 # their ratio: a figure the machine's load does not move.
-#   tests/bench/sim_vs_base.sh [--base COMMIT] [--rounds N] [--min-time S] [--no-callgrind]
+#   tests/bench/sim_vs_base.sh [--base COMMIT] [--rounds N] [--copies N] [--min-time S] [--no-callgrind]
 # Exit 0 when both were measured (the 8x goal is reported, not enforced: the figure depends on
 # the machine's load; the ratio is what docs/sim.md records).
 set -euo pipefail
 
 base=c903888
 rounds=3
+copies=3
 min_time=2
 callgrind=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --base) base=$2; shift 2 ;;
     --rounds) rounds=$2; shift 2 ;;
+    --copies) copies=$2; shift 2 ;;
     --min-time) min_time=$2; shift 2 ;;
     --no-callgrind) callgrind=0; shift ;;
     *) echo "sim_vs_base: unknown argument '$1'" >&2; exit 2 ;;
@@ -68,9 +75,16 @@ run() {  # run NAME TREE BINARY: one measurement, JSON into $out
      --benchmark_min_time="$min_time" --benchmark_format=json >"$out/$1.json" 2>"$out/$1.err") ||
     { cat "$out/$1.err" >&2; echo "sim_vs_base: $1 failed" >&2; exit 1; }
 }
+mkdir -p "$out/bin"
+for ((c = 1; c <= copies; ++c)); do
+  cp "$wt/build/sim/bench/bench_sim" "$out/bin/base_$c"
+  cp "$build/sim/bench/bench_sim" "$out/bin/head_$c"
+done
 for ((r = 1; r <= rounds; ++r)); do
-  run "base_$r" "$wt" "$wt/build/sim/bench/bench_sim"
-  run "head_$r" "$root" "$build/sim/bench/bench_sim"
+  for ((c = 1; c <= copies; ++c)); do
+    run "base_${c}_$r" "$wt" "$out/bin/base_$c"
+    run "head_${c}_$r" "$root" "$out/bin/head_$c"
+  done
 done
 # Instructions: one iteration of the benchmark (it runs one when an iteration outlasts its 1 s
 # minimum, as every one does under callgrind; the count is divided by the iterations run).
@@ -83,20 +97,23 @@ if [ "$callgrind" = 1 ] && command -v valgrind >/dev/null 2>&1 && command -v cal
   echo "sim_vs_base: counting instructions under callgrind (one run each)"
   count_ir base_ir "$wt" "$wt/build/sim/bench/bench_sim" && count_ir head_ir "$root" "$build/sim/bench/bench_sim" || true
 fi
-"$python" - "$out" "$rounds" "${base_sha:0:12}" <<'PY'
+"$python" - "$out" "$rounds" "$copies" "${base_sha:0:12}" <<'PY'
 import json, os, re, statistics, sys
-out, rounds, base = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+out, rounds, copies, base = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 def fig(name):
     b = [x for x in json.load(open(f"{out}/{name}.json"))["benchmarks"] if x["name"].startswith("BM_Sim10sImageLockstep")][0]
     scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[b["time_unit"]]
     return 10.0 / (b["real_time"] * scale), 10.0 / (b["cpu_time"] * scale)  # 10 simulated s per iteration
-rows = {k: [fig(f"{k}_{r}") for r in range(1, rounds + 1)] for k in ("base", "head")}
-print("BM_Sim10sImageLockstep: simulated s per s (real-time factor), by wall and by CPU time")
+rows = {k: [[fig(f"{k}_{c}_{r}") for r in range(1, rounds + 1)] for c in range(1, copies + 1)] for k in ("base", "head")}
+print(f"BM_Sim10sImageLockstep: simulated s per s (real-time factor), by wall and by CPU time; {copies} copies of each binary x {rounds} rounds")
 for k, label in (("base", f"base {base}"), ("head", "this tree")):
-    print(f"  {label:20s} " + "  ".join(f"{w:7.1f} wall {c:7.1f} cpu" for w, c in rows[k]))
-med = {k: (statistics.median(w for w, _ in v), statistics.median(c for _, c in v)) for k, v in rows.items()}
-print(f"  median base  {med['base'][0]:7.1f} wall {med['base'][1]:7.1f} cpu")
-print(f"  median head  {med['head'][0]:7.1f} wall {med['head'][1]:7.1f} cpu")
+    for c, runs in enumerate(rows[k], 1):
+        print(f"  {label:16s} copy {c} " + "  ".join(f"{w:7.1f} wall {cpu:7.1f} cpu" for w, cpu in runs))
+# Per copy the median over its rounds, then the mean over the copies.
+med = {k: (statistics.mean(statistics.median(w for w, _ in runs) for runs in v),
+           statistics.mean(statistics.median(cpu for _, cpu in runs) for runs in v)) for k, v in rows.items()}
+print(f"  base (mean of the copies' medians)  {med['base'][0]:7.1f} wall {med['base'][1]:7.1f} cpu")
+print(f"  head (mean of the copies' medians)  {med['head'][0]:7.1f} wall {med['head'][1]:7.1f} cpu")
 rw, rc = med["head"][0] / med["base"][0], med["head"][1] / med["base"][1]
 print(f"  ratio head/base: {rw:.2f}x wall, {rc:.2f}x cpu (issue 15 asks >= 8x)")
 
