@@ -395,8 +395,8 @@ void Plant::refresh_counts(std::array<std::int64_t, 6>& counts) const {
 }
 
 void Plant::puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const {
-  // The TRC004 samples all six at every access and the arm moves once per arm step: the live
-  // counts are recomputed only when the joint angles differ from the last call's.
+  // The TRC004 samples all six at each counter read (six a PUMA read) and the arm moves once per
+  // arm step: the live counts are recomputed only when the joint angles differ from the last call's.
   // (Bit for bit: equal bits give equal counts; a -0.0 for a 0.0 only recomputes.)
   if (!counts_valid_ || std::memcmp(puma.s.q_rad.data(), counts_q_.data(), sizeof counts_q_) != 0) return refresh_counts(counts);
   fill_counts(counts);
