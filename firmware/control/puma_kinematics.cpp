@@ -521,8 +521,9 @@ struct Lu3 {
   }
 };
 
-// J at one q, factorised once: the arm block's SVD check and the two LU factors. Block lower
-// triangular (joints 4-6 do not move the wrist centre): solve the arm, then the wrist.
+// J at one q, factorised once: the arm block's singularity check (arm_sigma_at_least_min) and the
+// two LU factors. Block lower triangular (joints 4-6 do not move the wrist centre): solve the arm,
+// then the wrist.
 struct RateSolver {
   Links links;
   Frames frames;
@@ -582,7 +583,7 @@ KinFault joint_rates(const RateSolver& s, const Vec6& twist, const Vec6& accel, 
 
 KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& accel, Vec6& qd, Vec6& qdd) {
   if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
-  return joint_rates(RateSolver(q), twist, accel, qd, qdd);  // one Jacobian and one SVD for both
+  return joint_rates(RateSolver(q), twist, accel, qd, qdd);  // one Jacobian and one factorisation for both
 }
 
 KinFault cartesian_to_joint_rates(const Vec6& q, const JointTrig& t, const Vec6& twist, const Vec6& accel, Vec6& qd,
