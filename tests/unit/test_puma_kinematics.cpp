@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "firmware/control/puma_kinematics.hpp"
 
@@ -320,4 +321,56 @@ TEST(PumaKinematics, ArmSingularityVerdictEqualsTheSvds) {
   }
   EXPECT_GT(singular, 100);
   EXPECT_GT(regular, 100);
+}
+
+// JointMemo (the PUMA period's shared terms of the measured q) gives, for every q and in any order
+// of asking, what the functions it stands for give, bit for bit: a new q after a repeated one, a
+// return to an earlier q (a one-entry memo must not keep the older terms), -0.0 after 0.0 (the
+// key is q's bits: sin(-0.0) is -0.0) and a NaN joint.
+TEST(PumaKinematics, JointMemoGivesItsFunctionsValuesForEveryQ) {
+  const auto same = [](const auto& a, const auto& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  std::mt19937 rng(3);
+  std::vector<Vec6> qs;
+  for (int n = 0; n < 200; ++n) {
+    const Vec6 q = random_q(rng);
+    qs.insert(qs.end(), {q, q});  // a new q, then the same again
+    if (n > 0) {
+      const Vec6 earlier = qs[qs.size() - 3 - n % 2];  // back to an earlier one
+      qs.push_back(earlier);
+    }
+  }
+  Vec6 z = Vec6::Zero();
+  qs.push_back(z);
+  z[2] = -0.0;
+  qs.push_back(z);
+  z[4] = std::nan("");
+  qs.insert(qs.end(), {z, z});
+  puma::JointMemo memo;
+  for (std::size_t k = 0; k < qs.size(); ++k) {
+    const Vec6& q = qs[k];
+    const puma::JointTrig t = puma::joint_trig(q);
+    const puma::Frames f = puma::forward_frames(q);
+    const puma::Pose p = puma::forward(q);
+    const Mat6 m = puma::abbrev_mass_matrix(q);
+    const Vec6 g = puma::abbrev_gravity(q);
+    switch (k % 3) {  // the accessors in different orders (each fills what the others reuse)
+      case 0:
+        EXPECT_TRUE(same(memo.trig(q), t)) << k;
+        EXPECT_TRUE(same(memo.frames(q), f)) << k;
+        EXPECT_TRUE(same(memo.pose(q), p)) << k;
+        EXPECT_TRUE(same(memo.mass_matrix(q), m)) << k;
+        EXPECT_TRUE(same(memo.gravity(q), g)) << k;
+        break;
+      case 1:
+        EXPECT_TRUE(same(memo.gravity(q), g)) << k;
+        EXPECT_TRUE(same(memo.pose(q), p)) << k;
+        EXPECT_TRUE(same(memo.mass_matrix(q), m)) << k;
+        EXPECT_TRUE(same(memo.trig(q), t)) << k;
+        break;
+      default:
+        EXPECT_TRUE(same(memo.mass_matrix(q), m)) << k;
+        EXPECT_TRUE(same(memo.frames(q), f)) << k;
+        break;
+    }
+  }
 }
