@@ -26,12 +26,14 @@
 #include <vector>
 
 #include "firmware/app/app.hpp"
+#include "firmware/control/exo.hpp"
 #include "firmware/core/fault.hpp"
 #include "firmware/control/puma_control.hpp"
 #include "firmware/exec/virtual_clock.hpp"
 #include "firmware/link/emcy_reporter.hpp"
 #include "firmware/link/slcan_stream.hpp"
 #include "firmware/link/socketcan.hpp"
+#include "firmware/rig/exo_geometry.hpp"
 #include "firmware/rig/rig.hpp"
 #include "tests/support/generated_doc.hpp"
 #include "tests/support/sim_app.hpp"
@@ -737,6 +739,32 @@ TEST(FaultMatrix, EveryInjectionInEveryState) {
   const auto& v = matrix_results();
   EXPECT_EQ(v.size(), 52u + 18u + 24u) << "27 + 9 + 12 injections, in READY and ACTIVE but the two F/T ones (the F/T is "
                                           "read only ACTIVE)";
+}
+
+// The drive model and the tracker take eq. 2.4-2.5 from the estimate task, which evaluates it
+// again only when the measured joints moved (App::exo_gravity_at_rad, 863dd68): on every tick it
+// is exo_gravity of that tick's joints, bit for bit, when only one joint moved (by 0.1 mrad, under
+// one encoder count, or by one ulp) and when the joints return to the previous tick's angles.
+TEST(FaultTable, TheTicksExoGravityIsThatOfItsMeasuredJoints) {
+  Rig r(kScenario);
+  ASSERT_TRUE(r.ok);
+  std::array<double, 2> prev{};
+  for (std::uint32_t n = 0; n < 600; ++n) {
+    const Inject move = [&](SensorFrame& s) {
+      switch (n % 5) {
+        case 1: s.exo_theta_rad[1] += 1e-4; break;
+        case 2: s.exo_theta_rad[0] += 1e-4; break;
+        case 3: s.exo_theta_rad = prev; break;
+        case 4: s.exo_theta_rad[n % 2] = std::nextafter(s.exo_theta_rad[n % 2], 1.0); break;
+        default: break;  // as read
+      }
+    };
+    r.tick(move);
+    const std::array<double, 2>& th = r.a->sensors.exo_theta_rad;
+    const std::array<double, 2> want = exo::control::exo_gravity(exo::rig::kExoGeometry, th[0], th[1]);
+    ASSERT_EQ(std::memcmp(r.a->exo_gravity_nm.data(), want.data(), sizeof want), 0) << n;
+    prev = th;
+  }
 }
 
 // The thresholds of the exoskeleton's model residual and of the stuck PSD against every shipped
