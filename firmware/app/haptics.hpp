@@ -117,8 +117,8 @@ class Haptics {
   void render(bool active);
   // track: the exoskeleton follows the finger (READY and ACTIVE); active: the coil renders.
   void control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track);
-  // The same with eq. 2.4-2.5 at s.exo_theta_rad evaluated by the caller (the app's, once per
-  // tick for the tracker and the supervisor's drive model).
+  // The same with eq. 2.4-2.5 at s.exo_theta_rad evaluated by the caller, of the geometry init()
+  // was given (the app's, once per tick for the tracker and the supervisor's drive model).
   void control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
                const std::array<double, 2>& exo_gravity_nm);
 
@@ -196,12 +196,12 @@ class Haptics {
   std::uint32_t generation_ = 0;
 
   void set_frame(const FlangePose& f);
-  control::FilteredDifferentiator<double> finger_vel_{};
-  control::CoilCommand<double> coil_{};
-  control::ExoTracker<double> tracker_{};
   // control()'s body; exo_gravity_nm: nullptr, the tracker evaluates it.
   void control_with(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
                     const std::array<double, 2>* exo_gravity_nm);
+  control::FilteredDifferentiator<double> finger_vel_{};
+  control::CoilCommand<double> coil_{};
+  control::ExoTracker<double> tracker_{};
   control::PassivityGuard<double> guard_{};
   bool estimate_primed_ = false;
   static constexpr double kPumaJumpM = 0.01;  // 10 mm between two readings (3.3 m/s): not a motion

@@ -74,7 +74,7 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
 }
 
 void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<double, 2>& speed_radps, double dt_s,
-                                    bool tracking, Supervisor& sup, const std::array<double, 2>& g) {
+                                    bool tracking, Supervisor& sup, const std::array<double, 2>& gravity_nm) {
   const double coil_n = rig::kCoilNPerA * (lim_.has_current_monitor ? s.coil_current_a : written_coil_a_);
   for (unsigned j = 0; j < 2; ++j) {
     ExoObserver& o = exo_obs_[j];
@@ -95,7 +95,7 @@ void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<doubl
     const double motor_nm = max_of(-lim_.exo_current_limit_nm[j],
                                       min_of(lim_.exo_current_limit_nm[j], written_exo_nm_[j] - lim_.exo_bemf_nms[j] * w));
     const double ext_nm = j == 0 ? -coil_n * rig::kExoCoilRadiusM : 0.0;
-    o.integral += (motor_nm - lim_.exo_viscous_nms[j] * w - g[j] + ext_nm + o.r) * dt_s;
+    o.integral += (motor_nm - lim_.exo_viscous_nms[j] * w - gravity_nm[j] + ext_nm + o.r) * dt_s;
     o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);
     const bool field_edge = j == 0 && (s.psd_saturated[0] || std::fabs(s.psd_err_m[0]) > lim_.exo_model_field_m);
     const double bound = lim_.exo_model_nm + (field_edge ? std::fabs(ext_nm) : 0.0);

@@ -1,7 +1,6 @@
 // The task table and the task bodies. One tick runs, in this order: read, estimate, render,
 // control, supervise, write, link; slower tasks at fixed phases (see docs/architecture.md).
 
-#include <bit>
 #include <cstdint>
 
 #include "firmware/app/app.hpp"
@@ -9,16 +8,13 @@
 #include "firmware/control/exo.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/core/alloc_guard.hpp"
+#include "firmware/core/same_bits.hpp"
 #include "firmware/rig/exo_geometry.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace exo::app {
 namespace {
 const control::ExoModel<double> kExoModel(rig::kExoGeometry);  // eq. 2.2-2.5 of the rig's linkage
-bool same_bits(const std::array<double, 2>& a, const std::array<double, 2>& b) {
-  return std::bit_cast<std::uint64_t>(a[0]) == std::bit_cast<std::uint64_t>(b[0]) &&
-         std::bit_cast<std::uint64_t>(a[1]) == std::bit_cast<std::uint64_t>(b[1]);
-}
 }  // namespace
 namespace tasks {
 

@@ -1,5 +1,7 @@
 #include "firmware/control/puma_kinematics.hpp"
 
+#include "firmware/core/same_bits.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -145,7 +147,7 @@ Pose forward(const Vec6& q) {
 }
 
 void JointMemo::key(const Vec6& q) {
-  if (valid_ && same_bits(q, q_)) return;
+  if (valid_ && same_bits(q.data(), q_.data(), kDof)) return;
   q_ = q;
   valid_ = true;
   have_trig_ = have_frames_ = have_mass_ = have_gravity_ = false;

@@ -2,7 +2,6 @@
 // reference model for the sim plant, the tests and the host tools. Fixed-size Eigen only: no heap.
 #pragma once
 #include <Eigen/Dense>
-#include <cstring>
 
 #include "firmware/control/puma_params.hpp"
 
@@ -12,10 +11,6 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
-
-// The same bits: a memo's key (a function of q evaluated once per distinct q returns for every
-// input what the function returns).
-inline bool same_bits(const Vec6& a, const Vec6& b) { return std::memcmp(a.data(), b.data(), sizeof(double) * kDof) == 0; }
 
 struct RneOptions {
   // Base acceleration (Craig's gravity trick): (0, 0, g) includes gravity, zero removes it.

@@ -20,11 +20,11 @@ struct Vec2p {
 };
 
 // sincos_turns against the long-double library (the angle 2 pi x formed in long double, so the
-// reference carries no rounding of its own at this level): within 3e-16 (about one ulp of values
-// near 1) at quarter, eighth and finer points over four turns either side, uniform draws in (0, 1]
+// reference carries no rounding of its own at this level): within 3e-16 (1.35 ulp of 1.0, the
+// largest values) at quarter, eighth and finer points over four turns either side, uniform draws in (0, 1]
 // as the Box-Muller normal uses them, and beyond 2^48 turns (the library's own call). glibc's
 // std::sin(2 pi x) in double is itself up to ~7e-16 off there (the rounding of 2 pi x).
-TEST(SimTurns, SinCosOfTurnsMatchTheLongDoubleLibraryWithinAnUlp) {
+TEST(SimTurns, SinCosOfTurnsMatchTheLongDoubleLibraryWithin3e16) {
   const long double two_pi = 6.283185307179586476925286766559L;
   double worst = 0.0;
   const auto check = [&](double x) {

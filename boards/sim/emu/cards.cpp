@@ -41,9 +41,9 @@ void MioEmu::refresh_status() {
 }
 
 void MioEmu::settle() {
-  if (!pending_) return;  // (settle_at_ is never unless pending: only at the clock's end)
+  if (!pending_) return;  // (settle_at_ns_ is never unless pending: only at the clock's end)
   pending_ = false;
-  settle_at_ = UINT64_MAX;
+  settle_at_ns_ = UINT64_MAX;
   if (count_ == kFifoDepth) {
     overflow_ = true;  // the FIFO had no room: the result is lost
   } else {
@@ -69,14 +69,14 @@ std::uint16_t MioEmu::pop() {
 }
 
 void MioEmu::write_settled(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
-  if (clk.now_ns >= settle_at_) settle();
+  if (clk.now_ns >= settle_at_ns_) settle();
   switch (off) {
     case b(mio::Reg::kCommand1): cmd1_ = v; break;
     case b(mio::Reg::kMuxGain): mux_ = v; break;
     case b(mio::Reg::kAdClear):
       head_ = count_ = 0;
       overflow_ = overrun_ = pending_ = false;
-      settle_at_ = UINT64_MAX;
+      settle_at_ns_ = UINT64_MAX;
       refresh_status();
       break;
     case b(mio::Reg::kStartConvert): {
@@ -94,7 +94,7 @@ void MioEmu::write_settled(std::uint16_t off, std::uint16_t v, const BusClock& c
       const bool straight = bit == rig::kMioCodingBitSetForStraight;
       pending_code_ = static_cast<std::uint16_t>(straight ? c + 2048 : (c & 0x0FFF));
       pending_ = true;
-      settle_at_ = stuck ? UINT64_MAX : clk.now_ns + kConvertNs;  // stuck: never completes
+      settle_at_ns_ = stuck ? UINT64_MAX : clk.now_ns + kConvertNs;  // stuck: never completes
       break;
     }
     default: break;  // command 2, mux counter, DACs, timer: accepted, not modelled
@@ -309,7 +309,7 @@ double TrcEmu::dac_volts(unsigned j) const {
 
 std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
   if (!powered_) power_up();
-  if (adc_busy_ && clk.now_ns >= adc_done_at_) adc_busy_ = false;
+  if (adc_busy_ && clk.now_ns >= adc_done_at_ns_) adc_busy_ = false;
   // A counter always samples (then nothing else to do); any other register while a latch waits.
   if (off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0) {
     sync(sig);
@@ -362,7 +362,7 @@ void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, Card
   if (off == b(trc::Reg::kAdcMux)) {
     const unsigned ch = (v >> trc::kAdcMuxShift) & 0x07u;
     adc_busy_ = true;
-    adc_done_at_ = adc_stuck ? UINT64_MAX : clk.now_ns + kAdcNs;
+    adc_done_at_ns_ = adc_stuck ? UINT64_MAX : clk.now_ns + kAdcNs;
     const double raw = std::floor(sig.trc_adc_volts(ch) / trc::kAdcVoltsPerLsb16 + 0.5);
     adc_word_ = static_cast<std::uint16_t>(clamp64(static_cast<std::int64_t>(raw), 0, 0xFFFF) & trc::kAdcValueMask);
   }
@@ -373,7 +373,7 @@ std::uint16_t FtEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& s
   if (off == b(ft::Reg::kStatus)) {
     std::uint16_t st = 0;
     const bool fault = sig.ft_fault();
-    if (requested_ && !latched_ok_ && !never_ready && clk.now_ns >= ready_at_ && !fault) {
+    if (requested_ && !latched_ok_ && !never_ready && clk.now_ns >= ready_at_ns_ && !fault) {
       sig.ft_sample(latched_, sat_);  // the controller latches one sample per request
       latched_ok_ = true;
     }
@@ -394,7 +394,7 @@ void FtEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardS
     if (!requested_) {
       requested_ = true;
       latched_ok_ = false;
-      ready_at_ = clk.now_ns + kLatchNs;
+      ready_at_ns_ = clk.now_ns + kLatchNs;
     }
   } else {
     requested_ = false;  // release: the controller drops ready

@@ -55,13 +55,13 @@ class MioEmu {
   // (Here: the status polls, ten or so a conversion, read the flags kept as the register's bits;
   // the read that finds the conversion done goes out of line, so a poll needs no stack frame.)
   std::uint16_t read(std::uint16_t off, const BusClock& clk) {
-    if (clk.now_ns >= settle_at_) [[unlikely]] return read_settled(off);  // the pending conversion is done
+    if (clk.now_ns >= settle_at_ns_) [[unlikely]] return read_settled(off);  // the pending conversion is done
     return read_now(off);
   }
   // (The mux/gain write before every conversion inline, the other writes, and one that finds a
   // conversion done, out of line.)
   void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
-    if (off == static_cast<std::uint16_t>(drivers::at_mio16::Reg::kMuxGain) && clk.now_ns < settle_at_) {
+    if (off == static_cast<std::uint16_t>(drivers::at_mio16::Reg::kMuxGain) && clk.now_ns < settle_at_ns_) {
       mux_ = v;
       return;
     }
@@ -79,7 +79,7 @@ class MioEmu {
   std::uint16_t read_settled(std::uint16_t off);  // settle(), then read_now(off)
   void write_settled(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);  // settles if due, writes
   std::uint16_t pop();    // the FIFO's oldest result
-  void settle();          // the pending conversion completes (the clock reached settle_at_)
+  void settle();          // the pending conversion completes (the clock reached settle_at_ns_)
   void refresh_status();  // status_ from the FIFO count and the error flags
   std::uint16_t cmd1_ = 0, mux_ = 0;
   std::array<std::uint16_t, kFifoDepth> fifo_{};
@@ -87,7 +87,7 @@ class MioEmu {
   bool overflow_ = false, overrun_ = false;
   bool pending_ = false;
   std::uint16_t status_ = 0;               // the status register's bits but the overflow test hook
-  std::uint64_t settle_at_ = UINT64_MAX;   // when the pending conversion completes (never: none, or stuck)
+  std::uint64_t settle_at_ns_ = UINT64_MAX;   // when the pending conversion completes (never: none, or stuck)
   std::uint16_t pending_code_ = 0;
   std::uint32_t conversions_ = 0;
 };
@@ -172,7 +172,7 @@ class TrcEmu {
   std::array<std::uint16_t, 6> dac_{0x800, 0x800, 0x800, 0x800, 0x800, 0x800};
   std::uint16_t discrete_ = 0, index_seen_ = 0, adc_word_ = 0;
   bool calibrated_ = false, adc_busy_ = false, synced_ = false, powered_ = false;
-  std::uint64_t adc_done_at_ = 0;
+  std::uint64_t adc_done_at_ns_ = 0;
 };
 
 // ---------------------------------------------------------------- ADAC 5532 + ATI F/T controller
@@ -188,7 +188,7 @@ class FtEmu {
   std::array<std::int16_t, 6> latched_{};
   std::uint16_t sat_ = 0;
   bool requested_ = false, latched_ok_ = false;
-  std::uint64_t ready_at_ = 0;
+  std::uint64_t ready_at_ns_ = 0;
 };
 
 // ---------------------------------------------------------------- the bus

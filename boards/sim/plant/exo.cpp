@@ -1,12 +1,11 @@
 #include "boards/sim/plant/exo.hpp"
 
-#include <cstring>
+#include "firmware/core/same_bits.hpp"
 
 namespace exo::sim {
 
 std::array<double, 2> Exo::gravity_nm() const {
-  // Bitwise: any difference (a changed bit pattern, padding) only costs a rebuild.
-  if (std::memcmp(&model_geom_, &p.geom, sizeof(ExoGeometry)) != 0) {
+  if (!same_bits(model_geom_, p.geom)) {  // a changed bit pattern only costs a rebuild
     model_ = control::ExoModel<double>(p.geom);
     model_geom_ = p.geom;
   }

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "boards/sim/plant/sincos.hpp"
+#include "firmware/core/same_bits.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace exo::sim {
@@ -398,7 +399,7 @@ void Plant::puma_encoder_counts_all(std::array<std::int64_t, 6>& counts) const {
   // The TRC004 samples all six at each counter read (six a PUMA read) and the arm moves once per
   // arm step: the live counts are recomputed only when the joint angles differ from the last call's.
   // (Bit for bit: equal bits give equal counts; a -0.0 for a 0.0 only recomputes.)
-  if (!counts_valid_ || std::memcmp(puma.s.q_rad.data(), counts_q_.data(), sizeof counts_q_) != 0) return refresh_counts(counts);
+  if (!counts_valid_ || !same_bits(puma.s.q_rad, counts_q_)) return refresh_counts(counts);
   fill_counts(counts);
 }
 
