@@ -138,6 +138,15 @@ void Plant::reset(std::uint64_t seed) {
 }
 
 void Plant::update_faults() {
+  // None scheduled and none in force (the common case, every plant step): nothing changes but the
+  // PSDs' flags. (active.bits == 0 means all of active is zero: each field is set with its kind's bit.)
+  if (fault_count == 0 && active.bits == 0) {
+    for (Psd& s : psd) {
+      s.forced_saturation = false;
+      s.forced_sign = 1.0;
+    }
+    return;
+  }
   ActiveFaults a{};
   for (std::size_t i = 0; i < fault_count; ++i) {
     const FaultSpec& f = faults[i];
@@ -314,17 +323,7 @@ void Plant::step() {
   t_s_ = static_cast<double>(steps_) * dt;  // no drift from summing dt
   if (++arm_sub_ >= arm_every_) step_arm();  // the PUMA with the hand on its grip
   ft_stepped_ = true;
-  // The faults in force from now to the next step. None scheduled and none in force (the common
-  // case): nothing changes but the PSDs' flags. (active.bits == 0 means all of active is zero:
-  // update_faults sets each of its fields only with its kind's bit.)
-  if (fault_count != 0 || active.bits != 0) {
-    update_faults();
-  } else {
-    for (Psd& s : psd) {
-      s.forced_saturation = false;
-      s.forced_sign = 1.0;
-    }
-  }
+  update_faults();                          // the faults in force from now to the next step
 }
 
 void Plant::set_ao_volts(unsigned channel, double v) {

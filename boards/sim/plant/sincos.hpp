@@ -17,6 +17,16 @@ struct SinCos {
   double sin, cos;
 };
 
+// sin and cos of k quarter turns plus the angle whose sin and cos are s and c.
+[[gnu::always_inline]] inline SinCos by_quadrant(std::int64_t k, double s, double c) {
+  switch (k & 3) {
+    case 0: return {s, c};
+    case 1: return {c, -s};
+    case 2: return {-s, -c};
+    default: return {-c, s};
+  }
+}
+
 [[gnu::always_inline]] inline SinCos sin_cos(double x) {
   if (x == 0.0) return {x, 1.0};  // sin(-0) = -0
   if (!(std::fabs(x) < 0x1p20)) return {std::sin(x), std::cos(x)};
@@ -43,12 +53,7 @@ struct SinCos {
   const double hz = 0.5 * z, w = 1.0 - hz;
   const double s = r + ((r * z) * ps + r_lo * w);
   const double c = w + (((1.0 - w) - hz) + ((z * z) * pc - r * r_lo));
-  switch (static_cast<std::int64_t>(kd) & 3) {
-    case 0: return {s, c};
-    case 1: return {c, -s};
-    case 2: return {-s, -c};
-    default: return {-c, s};
-  }
+  return by_quadrant(static_cast<std::int64_t>(kd), s, c);
 }
 
 }  // namespace exo::sim

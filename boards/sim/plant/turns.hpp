@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "boards/sim/plant/sincos.hpp"
+
 namespace exo::sim {
 
 namespace turns_detail {
@@ -52,12 +54,9 @@ inline void sincos_turns(double x, double& s, double& c) {
   const double z = f * f;
   const double sf = sin_quarter(f, z);
   const double cf = cos_quarter(z);
-  switch (static_cast<std::int64_t>(q) & 3) {
-    case 0: s = sf, c = cf; break;
-    case 1: s = cf, c = -sf; break;
-    case 2: s = -sf, c = -cf; break;
-    default: s = -cf, c = sf; break;
-  }
+  const SinCos r = by_quadrant(static_cast<std::int64_t>(q), sf, cf);
+  s = r.sin;
+  c = r.cos;
 }
 
 // sin(2 pi x): sincos_turns's s, only the polynomial it takes evaluated.
