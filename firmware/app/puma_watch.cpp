@@ -7,6 +7,7 @@
 #include "firmware/app/puma.hpp"
 #include "firmware/control/puma_control.hpp"
 #include "firmware/control/puma_kinematics.hpp"
+#include "firmware/core/clamp.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace exo::app {
@@ -87,7 +88,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   }
   cp::Vec6 tau = tau_written;  // what the rig I/O writes: clamped to the rig's limits
   for (unsigned j = 0; j < 6; ++j)
-    tau[j] = cp::clamp_between(-rig::kPumaTorqueLimitNm[j], rig::kPumaTorqueLimitNm[j], tau[j]);
+    tau[j] = clamp_between(-rig::kPumaTorqueLimitNm[j], rig::kPumaTorqueLimitNm[j], tau[j]);
   bool trip = false;
   if (w.readings >= 1) {
     const std::uint64_t dt_b_ns = read_ns - w.ns1;

@@ -4,24 +4,24 @@
 #include <cmath>
 
 #include "firmware/control/exo.hpp"
+#include "firmware/core/clamp.hpp"
 #include "firmware/rig/exo_geometry.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace exo::app {
 namespace {
-// std::fmax and std::fmin, the same results (the larger, the smaller; of equal ones the second;
-// a NaN argument gives the other) without the libm call GCC makes for them (it inlines them only
-// with -ffinite-math-only).
+// std::fmax, the same result (the larger; of equal ones the second; a NaN argument gives the
+// other) without the libm call GCC makes for it (it inlines it only with -ffinite-math-only). The
+// clamps to +-limit: clamp_between (firmware/core/clamp.hpp), fmax(-limit, fmin(limit, x)) alike.
 double max_of(double a, double b) { return a > b || b != b ? a : b; }
-double min_of(double a, double b) { return a < b || b != b ? a : b; }
 }  // namespace
 
 void SafetyMonitor::note_written(const ActuatorFrame& a) {
   const double i = std::isfinite(a.coil_current_a) ? a.coil_current_a : 0.0;  // RigIo writes 0 for NaN
-  written_coil_a_ = max_of(-lim_.coil_limit_a, min_of(lim_.coil_limit_a, i));
+  written_coil_a_ = clamp_between(-lim_.coil_limit_a, lim_.coil_limit_a, i);
   for (unsigned j = 0; j < 2; ++j) {  // as RigIo::write_exo clamps them
     const double t = std::isfinite(a.exo_torque_nm[j]) ? a.exo_torque_nm[j] : 0.0;
-    written_exo_nm_[j] = max_of(-lim_.exo_torque_limit_nm[j], min_of(lim_.exo_torque_limit_nm[j], t));
+    written_exo_nm_[j] = clamp_between(-lim_.exo_torque_limit_nm[j], lim_.exo_torque_limit_nm[j], t);
   }
   have_written_ = true;
 }
@@ -92,8 +92,8 @@ void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<doubl
       continue;
     }
     // The interval just measured ran on the command written the tick before.
-    const double motor_nm = max_of(-lim_.exo_current_limit_nm[j],
-                                      min_of(lim_.exo_current_limit_nm[j], written_exo_nm_[j] - lim_.exo_bemf_nms[j] * w));
+    const double motor_nm = clamp_between(-lim_.exo_current_limit_nm[j], lim_.exo_current_limit_nm[j],
+                                         written_exo_nm_[j] - lim_.exo_bemf_nms[j] * w);
     const double ext_nm = j == 0 ? -coil_n * rig::kExoCoilRadiusM : 0.0;
     o.integral += (motor_nm - lim_.exo_viscous_nms[j] * w - gravity_nm[j] + ext_nm + o.r) * dt_s;
     o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "firmware/control/puma_rne.hpp"
+#include "firmware/core/clamp.hpp"
 #include "firmware/core/fault.hpp"
 
 namespace exo::control::puma {
@@ -36,13 +37,6 @@ Vec6 abbrev_torque(const Mat6& H, const Vec6& cqd, const Vec6& g, const Vec6& qd
 Mat6 spd_inverse(const Mat6& m);
 // The same model evaluated in q16_16 (inputs rounded to q16_16, sin/cos from its table).
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd);
-
-// std::fmax(lo, std::fmin(hi, x)) for lo < 0 < hi, inline (x86-64's libm fmin and fmax are
-// calls): the same value for every x, NaN included (fmin gives hi).
-inline double clamp_between(double lo, double hi, double x) {
-  const double y = !(x <= hi) ? hi : x;
-  return lo > y ? lo : y;
-}
 
 // Friction feed-forward at joint speed qd: viscous + Coulomb, the Coulomb part scaled by
 // clamp(qd / ramp, -1, 1) (puma::friction's model, smoothed through zero).
