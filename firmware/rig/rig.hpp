@@ -187,9 +187,6 @@ inline constexpr std::array<double, 6> kPumaPotVoltsPerRad = pot_volts_per_rad()
 constexpr double pot_volts(std::size_t j, double q_rad) {
   return kPumaPotLowV + (q_rad - kPumaJointMinRad[j]) * kPumaPotVoltsPerRad[j];
 }
-constexpr double pot_rad(std::size_t j, double volts) {
-  return kPumaJointMinRad[j] + (volts - kPumaPotLowV) / kPumaPotVoltsPerRad[j];
-}
 
 // ------------------------------------------------------------------ ATI Gamma F/T
 // Ranges and resolutions [D 5.1]: 133 N (x, y), 266 N (z), 11.3 N m; 0.11 N, 0.22 N, 0.0006 N m.
