@@ -12,11 +12,12 @@
 // Faults: an overspeed or a joint outside its limits latch kPumaLimit; three refused F/T readings
 // in a row latch kFtSensor; arm power that came on and then is reported off latches
 // kPumaPowerLost (power that never came on only keeps the hold at the measured pose); a joint
-// velocity change no torque can cause, or a torque residual over its threshold (a joint that does
-// not get or does not obey its written torque), latches kPumaResponse (PumaResponseWatch,
-// PumaResidualWatch). The glue
-// reports these to the supervisor and keeps no latch of its own. A kinematic fault (singularity, reach, joint limit of the target) is
-// counted and the arm holds its last reachable reference.
+// velocity change no torque can cause, a torque residual over its threshold (a joint that does
+// not get or does not obey its written torque), or an encoder that disagrees with its joint's pot
+// latches kPumaResponse (PumaResponseWatch, PumaResidualWatch, PumaPotWatch); the pots' ADC
+// failing on kPumaPotReadings PUMA reads in a row latches kDriverError (PumaPotWatch). The glue
+// reports these to the supervisor and keeps no latch of its own. A kinematic fault (singularity,
+// reach, joint limit of the target) is counted and the arm holds its last reachable reference.
 #pragma once
 #include <array>
 #include <cmath>
