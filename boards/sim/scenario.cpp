@@ -331,8 +331,12 @@ class Parser {
           if (!string(v, fk, s)) return false;
           for (unsigned j = 0; j < static_cast<unsigned>(InjectedFault::kCount); ++j)
             if (s == to_string(static_cast<InjectedFault>(j))) f.kind = static_cast<InjectedFault>(j);
-          if (f.kind == InjectedFault::kCount)
-            return fail(v.source(), fk, "unknown kind (encoder_glitch, adc_no_convert, psd_saturation, dac_ignored, ft_stuck, link_silence, arm_power_loss, motor_reversed, encoder_frozen, adc_stuck)");
+          if (f.kind == InjectedFault::kCount) {
+            std::string known = "unknown kind (";  // the names to_string gives, in their order
+            for (unsigned j = 0; j < static_cast<unsigned>(InjectedFault::kCount); ++j)
+              known += std::string(j ? ", " : "") + to_string(static_cast<InjectedFault>(j));
+            return fail(v.source(), fk, (known + ")").c_str());
+          }
           have_kind = true;
         } else if (k.str() == "t_s") {
           if (!number(v, fk, f.t_s)) return false;
@@ -371,14 +375,14 @@ class Parser {
       // Per-kind checks: which card and channel make sense.
       switch (f.kind) {
         case InjectedFault::kEncoderGlitch:
-          if (!have_card || (f.card != Card::kEnc && f.card != Card::kTrc)) return fail(e.source(), fi + ".card", "encoder_glitch needs card = \"exo\" or \"puma\"");
+        case InjectedFault::kEncoderFrozen: {
+          const bool glitch = f.kind == InjectedFault::kEncoderGlitch;
+          if (!have_card || (f.card != Card::kEnc && f.card != Card::kTrc))
+            return fail(e.source(), fi + ".card", glitch ? "encoder_glitch needs card = \"exo\" or \"puma\"" : "encoder_frozen needs card = \"exo\" or \"puma\"");
           if (f.channel >= (f.card == Card::kEnc ? 2u : 6u)) return fail(e.source(), fi + ".channel", "no such encoder");
-          if (f.counts == 0) return fail(e.source(), fi + ".counts", "encoder_glitch needs a non-zero counts");
+          if (glitch && f.counts == 0) return fail(e.source(), fi + ".counts", "encoder_glitch needs a non-zero counts");
           break;
-        case InjectedFault::kEncoderFrozen:
-          if (!have_card || (f.card != Card::kEnc && f.card != Card::kTrc)) return fail(e.source(), fi + ".card", "encoder_frozen needs card = \"exo\" or \"puma\"");
-          if (f.channel >= (f.card == Card::kEnc ? 2u : 6u)) return fail(e.source(), fi + ".channel", "no such encoder");
-          break;
+        }
         case InjectedFault::kAdcStuck:
           if (f.channel > 2) return fail(e.source(), fi + ".channel", "AT-MIO-16 input 0 (proximal PSD), 1 (distal PSD) or 2 (coil current monitor)");
           break;
