@@ -94,10 +94,7 @@ struct PumaResponseWatch {
   double max_ratio = 0.0;  // the largest |dv| / bound seen (1: trips)
   Counter jumps{};
 };
-// True when it reported the fault now.
-bool watch_puma_response(PumaResponseWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns, bool armed,
-                         Supervisor& sup);
-// The same, the model's terms of q from the period's memo (the loop's).
+// True when it reported the fault now. The model's terms of q from the period's memo (the loop's).
 bool watch_puma_response(PumaResponseWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns, bool armed,
                          Supervisor& sup, control::puma::JointMemo& memo);
 
@@ -142,11 +139,8 @@ struct PumaResidualWatch {
 };
 // tau_written: the torques written at the previous reading (held since; clamped here to the rig's
 // limits as the rig I/O writes them); ft, ft_valid: the wrist F/T reading taken with q; R_6s: the
-// sensor's axes in frame 6. True when it reported the fault now.
-bool watch_puma_residual(PumaResidualWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns,
-                         const control::puma::Vec6& tau_written, const std::array<double, 6>& ft, bool ft_valid,
-                         const control::puma::Mat3& R_6s, bool armed, Supervisor& sup);
-// The same, q's frames and model terms from the period's memo (the loop's).
+// sensor's axes in frame 6. True when it reported the fault now. q's frames and model terms from
+// the period's memo (the loop's).
 bool watch_puma_residual(PumaResidualWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns,
                          const control::puma::Vec6& tau_written, const std::array<double, 6>& ft, bool ft_valid,
                          const control::puma::Mat3& R_6s, bool armed, Supervisor& sup, control::puma::JointMemo& memo);

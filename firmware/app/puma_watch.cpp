@@ -14,11 +14,6 @@ namespace exo::app {
 
 namespace cp = control::puma;
 
-bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t read_ns, bool armed, Supervisor& sup) {
-  cp::JointMemo memo;
-  return watch_puma_response(w, q, read_ns, armed, sup, memo);
-}
-
 bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t read_ns, bool armed, Supervisor& sup,
                          cp::JointMemo& memo) {
   if (sup.clear_count() != w.clears_seen) {
@@ -52,13 +47,6 @@ bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t 
   w.readings = 0;  // the jump is reported once; the watch restarts from the new reading
   sup.report(Fault::kPumaResponse);
   return true;
-}
-
-bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t read_ns, const cp::Vec6& tau_written,
-                         const std::array<double, 6>& ft, bool ft_valid, const cp::Mat3& R_6s, bool armed,
-                         Supervisor& sup) {
-  cp::JointMemo memo;
-  return watch_puma_residual(w, q, read_ns, tau_written, ft, ft_valid, R_6s, armed, sup, memo);
 }
 
 bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t read_ns, const cp::Vec6& tau_written,

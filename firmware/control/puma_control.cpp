@@ -143,11 +143,6 @@ Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
   return t;
 }
 
-CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd) {
-  JointMemo memo;
-  return update(ref_in, q, qd, memo);
-}
-
 CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd, JointMemo& memo) {
   CtOutput out;
   if (!q.allFinite() || !qd.allFinite() || !ref_in.q.allFinite() || !ref_in.qd.allFinite() ||

@@ -87,9 +87,8 @@ class ComputedTorque {
   const CtConfig& config() const { return cfg_; }
   void set_mode(CtMode m) { cfg_.mode = m; }
 
-  // q, qd: measured joint state. Non-finite inputs give zero torque and overspeed = true.
-  CtOutput update(const JointRef& ref, const Vec6& q, const Vec6& qd);
-  // The same, the model's terms of q taken from (and left in) a memo shared with q's other users.
+  // q, qd: measured joint state. Non-finite inputs give zero torque and overspeed = true. The
+  // model's terms of q are taken from (and left in) a memo shared with q's other users.
   CtOutput update(const JointRef& ref, const Vec6& q, const Vec6& qd, JointMemo& memo);
 
   std::uint32_t saturation_count() const { return saturations_; }

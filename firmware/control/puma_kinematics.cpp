@@ -393,11 +393,6 @@ IkSolutions inverse_all(const Pose& target) {
   return out;
 }
 
-KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, const JointLimits& lim) {
-  JointTrig t;
-  return inverse_nearest(target, q_ref, q_out, t, lim);
-}
-
 KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, JointTrig& trig_out,
                          const JointLimits& lim) {
   if (!q_ref.allFinite() || !target.p.allFinite() || !target.R.allFinite()) return KinFault::kBadInput;
@@ -582,11 +577,6 @@ KinFault joint_rates(const RateSolver& s, const Vec6& twist, const Vec6& accel, 
   return KinFault::kNone;
 }
 }  // namespace
-
-KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& accel, Vec6& qd, Vec6& qdd) {
-  if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
-  return joint_rates(RateSolver(q), twist, accel, qd, qdd);  // one Jacobian and one factorisation for both
-}
 
 KinFault cartesian_to_joint_rates(const Vec6& q, const JointTrig& t, const Vec6& twist, const Vec6& accel, Vec6& qd,
                                   Vec6& qdd) {

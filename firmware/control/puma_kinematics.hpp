@@ -79,19 +79,17 @@ IkSolutions inverse_all(const Pose& target);
 
 // The solution closest (max-norm of the angle change, wrapping q1..q6 by 2 pi where the limits
 // allow) to q_ref that lies inside the joint limits. At the wrist singularity q4 keeps q_ref's.
-KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, const JointLimits& lim = {});
-// The same q_out, and trig_out: cos and sin of its angles as the solve has them (q1-q3's from
-// their std::cos and std::sin, q4-q6 from R03^T R06's entries over their norms; joint_trig(q_out)
-// at the wrist singularity), which equal joint_trig(q_out) to rounding: for the rate solver.
+// trig_out: cos and sin of its angles as the solve has them (q1-q3's from their std::cos and
+// std::sin, q4-q6 from R03^T R06's entries over their norms; joint_trig(q_out) at the wrist
+// singularity), which equal joint_trig(q_out) to rounding: for the rate solver.
 KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, JointTrig& trig_out,
                          const JointLimits& lim);
 
 // qd = J^-1 [v; w]; qdd = J^-1 ([a; alpha] - Jdot qd).
 KinFault cartesian_to_joint_velocity(const Vec6& q, const Vec6& twist, Vec6& qd);
 KinFault cartesian_to_joint_acceleration(const Vec6& q, const Vec6& qd, const Vec6& accel, Vec6& qdd);
-// Both at once: the same results as the two calls above, with J factorised once.
-KinFault cartesian_to_joint_rates(const Vec6& q, const Vec6& twist, const Vec6& accel, Vec6& qd, Vec6& qdd);
-// The same with J of t, q's cos and sin (joint_trig(q), or inverse_nearest's to rounding).
+// Both at once, with J of t, q's cos and sin (joint_trig(q), or inverse_nearest's to rounding)
+// factorised once: with joint_trig(q), the same results as the two calls above.
 KinFault cartesian_to_joint_rates(const Vec6& q, const JointTrig& t, const Vec6& twist, const Vec6& accel, Vec6& qd,
                                   Vec6& qdd);
 

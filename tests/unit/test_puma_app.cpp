@@ -241,11 +241,12 @@ TEST(PumaApp, RunsWithTheRigsLimits) {
   ASSERT_LT(q[1], puma::kJointMin_rad[1]);
   ASSERT_GT(q[1], exo::rig::kPumaJointMinRad[1]);
   Vec6 out;
-  EXPECT_EQ(puma::inverse_nearest(puma::forward(q), q, out, p.loop.limits()), puma::KinFault::kNone);
+  puma::JointTrig t;
+  EXPECT_EQ(puma::inverse_nearest(puma::forward(q), q, out, t, p.loop.limits()), puma::KinFault::kNone);
   EXPECT_LT((out - q).norm(), 1e-9);
   // With the model's default range the same pose is refused or reached by another arm
   // configuration (a jump of the reference).
-  const puma::KinFault f = puma::inverse_nearest(puma::forward(q), q, out);
+  const puma::KinFault f = puma::inverse_nearest(puma::forward(q), q, out, t, puma::JointLimits{});
   EXPECT_TRUE(f == puma::KinFault::kJointLimit || (out - q).cwiseAbs().maxCoeff() > 0.5) << out.transpose();
   // A measured pose there is not a limit fault either.
   exo::app::puma_control(p, at(q), sup, a, 6'000'000);
@@ -399,6 +400,7 @@ TEST(PumaApp, ResponseWatchTripsOnAnEncoderJumpAndNotOnALateRead) {
   const Vec6 qdd = puma::abbrev_mass_matrix(home()).inverse() * (-puma::abbrev_gravity(home()));  // free fall
   auto run = [&](int periods, double late_at_s, std::int32_t slip_counts, bool armed) {
     exo::app::PumaResponseWatch w;
+    puma::JointMemo memo;
     Supervisor sup;
     sup.init_done();
     double t = 0.0;
@@ -409,7 +411,7 @@ TEST(PumaApp, ResponseWatchTripsOnAnEncoderJumpAndNotOnALateRead) {
       ns += static_cast<std::uint64_t>(dt * 1e9 + 0.5);
       Vec6 q = home() + 0.5 * qdd * t * t;
       if (slip_counts && k >= periods / 2) q[1] += slip_counts * exo::rig::kPumaRadPerCount[1];
-      exo::app::watch_puma_response(w, q, ns, armed, sup);
+      exo::app::watch_puma_response(w, q, ns, armed, sup, memo);
       if (sup.safe_stop()) break;
     }
     return std::pair{sup.first_cause(), w.max_ratio};
@@ -434,6 +436,7 @@ TEST(PumaApp, TorqueResidualOfAnIgnoredTorqueCommand) {
   const Vec6 g = puma::abbrev_gravity(q);
   auto run = [&](unsigned joint, double off_nm, bool armed, bool ft_valid, double late_at_s) {
     exo::app::PumaResidualWatch w;
+    puma::JointMemo memo;
     Supervisor sup;
     sup.init_done();
     std::uint64_t ns = 1'000'000;
@@ -445,7 +448,7 @@ TEST(PumaApp, TorqueResidualOfAnIgnoredTorqueCommand) {
       ns += static_cast<std::uint64_t>(dt * 1e9 + 0.5);
       Vec6 tau = g;
       if (k >= 10) tau[joint] += off_nm;  // from the 11th reading the command departs
-      exo::app::watch_puma_residual(w, q, ns, tau, ft, ft_valid, puma::Mat3::Identity(), armed, sup);
+      exo::app::watch_puma_residual(w, q, ns, tau, ft, ft_valid, puma::Mat3::Identity(), armed, sup, memo);
       if (sup.safe_stop()) return std::pair{sup.first_cause(), k - 10};
     }
     return std::pair{sup.first_cause(), -1};

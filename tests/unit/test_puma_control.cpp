@@ -22,16 +22,17 @@ Vec6 v6(double a, double b, double c, double d, double e, double f) { return (Ve
 }  // namespace
 
 TEST(PumaComputedTorque, OnTheReferenceItIsTheModelsInverseDynamics) {
+  puma::JointMemo memo;
   puma::JointRef ref{q0(), v6(0.3, -0.2, 0.4, 0.5, -0.1, 0.2), v6(1, -2, 0.5, 3, 1, -1)};
   puma::CtConfig cfg;
   cfg.torque_max_nm = Vec6::Constant(1e6);
   cfg.friction_compensation = false;
   cfg.mode = puma::CtMode::kComputedTorqueFull;
   puma::ComputedTorque full(cfg);
-  EXPECT_LT((full.update(ref, ref.q, ref.qd).tau_nm - puma::rne(ref.q, ref.qd, ref.qdd)).norm(), 1e-12);
+  EXPECT_LT((full.update(ref, ref.q, ref.qd, memo).tau_nm - puma::rne(ref.q, ref.qd, ref.qdd)).norm(), 1e-12);
   cfg.mode = puma::CtMode::kComputedTorqueAbbrev;
   puma::ComputedTorque abbr(cfg);
-  EXPECT_LT((abbr.update(ref, ref.q, ref.qd).tau_nm - puma::abbrev_torque(ref.q, ref.qd, ref.qdd)).norm(), 1e-12);
+  EXPECT_LT((abbr.update(ref, ref.q, ref.qd, memo).tau_nm - puma::abbrev_torque(ref.q, ref.qd, ref.qdd)).norm(), 1e-12);
 }
 
 // The response watch's M^-1 (spd_inverse, by Cholesky): the LU inverse within rounding at poses
@@ -52,6 +53,7 @@ TEST(PumaSpdInverse, IsTheInverseOfTheMassMatrix) {
 }
 
 TEST(PumaComputedTorque, OuterLoopIsEq32) {
+  puma::JointMemo memo;
   // tau = H (qdd_d + Kv ed + Kp e) + C + G: with the full model, H^-1 (tau - bias) gives back
   // the commanded acceleration.
   puma::CtConfig cfg;
@@ -62,7 +64,7 @@ TEST(PumaComputedTorque, OuterLoopIsEq32) {
   const puma::JointRef ref{q0(), v6(0.2, 0.1, 0, 0, 0, 0), v6(0.5, 0, 0, 0, 0, 0)};
   const Vec6 q = q0() + v6(0.01, -0.02, 0.005, 0.01, 0, -0.01);
   const Vec6 qd = v6(0.1, 0.1, -0.1, 0, 0.2, 0);
-  const Vec6 tau = ct.update(ref, q, qd).tau_nm;
+  const Vec6 tau = ct.update(ref, q, qd, memo).tau_nm;
   Vec6 qdd;
   ASSERT_TRUE(puma::forward_dynamics(q, qd, tau, qdd));
   const Vec6 want = ref.qdd + cfg.kv_per_s.cwiseProduct(ref.qd - qd) + cfg.kp_per_s2.cwiseProduct(ref.q - q);
@@ -70,6 +72,7 @@ TEST(PumaComputedTorque, OuterLoopIsEq32) {
 }
 
 TEST(PumaComputedTorque, FrictionFeedForwardIsTheModelAwayFromRest) {
+  puma::JointMemo memo;
   // Beyond the ramp it is puma::friction exactly; inside it the Coulomb part scales linearly.
   const Vec6 fast = v6(0.3, -0.2, 0.5, -1.0, 0.7, 0.1);
   EXPECT_LT((puma::friction_feedforward(fast, 0.05) - puma::friction(fast)).norm(), 1e-12);
@@ -85,14 +88,15 @@ TEST(PumaComputedTorque, FrictionFeedForwardIsTheModelAwayFromRest) {
   cfg.friction_compensation = false;
   puma::ComputedTorque without(cfg);
   const puma::JointRef ref{q0(), fast, Vec6::Zero()};
-  EXPECT_LT((with.update(ref, q0(), fast).tau_nm - without.update(ref, q0(), fast).tau_nm - puma::friction(fast)).norm(),
+  EXPECT_LT((with.update(ref, q0(), fast, memo).tau_nm - without.update(ref, q0(), fast, memo).tau_nm - puma::friction(fast)).norm(),
             1e-9);
 }
 
 TEST(PumaComputedTorque, SaturatesAndCounts) {
+  puma::JointMemo memo;
   puma::ComputedTorque ct;
   puma::JointRef ref{q0() + Vec6::Constant(1.0), Vec6::Zero(), Vec6::Zero()};
-  const puma::CtOutput out = ct.update(ref, q0(), Vec6::Zero());
+  const puma::CtOutput out = ct.update(ref, q0(), Vec6::Zero(), memo);
   EXPECT_TRUE(out.saturated);
   for (int i = 0; i < 6; ++i) EXPECT_LE(std::fabs(out.tau_nm[i]), puma::kTorqueMax_nm[static_cast<unsigned>(i)]);
   EXPECT_DOUBLE_EQ(std::fabs(out.tau_nm[1]), puma::kTorqueMax_nm[1]);
@@ -100,40 +104,43 @@ TEST(PumaComputedTorque, SaturatesAndCounts) {
 }
 
 TEST(PumaComputedTorque, ReferenceSpeedIsClippedAndOverspeedFlagged) {
+  puma::JointMemo memo;
   puma::CtConfig cfg;
   cfg.mode = puma::CtMode::kJointPd;
   cfg.torque_max_nm = Vec6::Constant(1e6);
   puma::ComputedTorque ct(cfg);
   puma::JointRef ref{q0(), Vec6::Zero(), Vec6::Zero()};
   ref.qd[2] = 10.0;  // above the 3 rad/s limit
-  const puma::CtOutput out = ct.update(ref, q0(), Vec6::Zero());
+  const puma::CtOutput out = ct.update(ref, q0(), Vec6::Zero(), memo);
   EXPECT_TRUE(out.velocity_limited);
   EXPECT_NEAR(out.tau_nm[2], cfg.pd_kd_nms_per_rad[2] * puma::kVelocityMax_radps[2], 1e-9);
   EXPECT_FALSE(out.overspeed);
   Vec6 qd = Vec6::Zero();
   qd[0] = 1.3 * puma::kVelocityMax_radps[0];
-  EXPECT_TRUE(ct.update(ref, q0(), qd).overspeed);
+  EXPECT_TRUE(ct.update(ref, q0(), qd, memo).overspeed);
   EXPECT_EQ(ct.overspeed_count(), 1u);
 }
 
 TEST(PumaComputedTorque, NonFiniteInputGivesZeroTorqueAndAFault) {
+  puma::JointMemo memo;
   puma::ComputedTorque ct;
   Vec6 q = q0();
   q[3] = std::nan("");
-  const puma::CtOutput out = ct.update(puma::JointRef{q0(), Vec6::Zero(), Vec6::Zero()}, q, Vec6::Zero());
+  const puma::CtOutput out = ct.update(puma::JointRef{q0(), Vec6::Zero(), Vec6::Zero()}, q, Vec6::Zero(), memo);
   EXPECT_TRUE(out.overspeed);
   EXPECT_EQ(out.tau_nm, Vec6::Zero());
 }
 
 TEST(PumaComputedTorque, JointPdModes) {
+  puma::JointMemo memo;
   puma::CtConfig cfg;
   cfg.mode = puma::CtMode::kJointPd;
   puma::ComputedTorque pd(cfg);
   const puma::JointRef ref{q0() + Vec6::Constant(0.01), Vec6::Constant(0.1), Vec6::Zero()};
   const Vec6 want = cfg.pd_kp_nm_per_rad * 0.01 + cfg.pd_kd_nms_per_rad * 0.1;
-  EXPECT_LT((pd.update(ref, q0(), Vec6::Zero()).tau_nm - want).norm(), 1e-9);
+  EXPECT_LT((pd.update(ref, q0(), Vec6::Zero(), memo).tau_nm - want).norm(), 1e-9);
   pd.set_mode(puma::CtMode::kJointPdGravity);
-  EXPECT_LT((pd.update(ref, q0(), Vec6::Zero()).tau_nm - want - puma::gravity(q0())).norm(), 1e-9);
+  EXPECT_LT((pd.update(ref, q0(), Vec6::Zero(), memo).tau_nm - want - puma::gravity(q0())).norm(), 1e-9);
 }
 
 TEST(PumaVelocityEstimator, ConvergesToTheRampRate) {

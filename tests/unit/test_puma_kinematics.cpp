@@ -18,6 +18,12 @@ using puma::Vec6;
 
 namespace {
 
+// inverse_nearest's solution (its cos and sin, for the rate solver, left out here).
+puma::KinFault nearest(const puma::Pose& target, const Vec6& q_ref, Vec6& q_out, const puma::JointLimits& lim = {}) {
+  puma::JointTrig t;
+  return puma::inverse_nearest(target, q_ref, q_out, t, lim);
+}
+
 Vec6 random_q(std::mt19937& rng) {
   Vec6 q;
   for (int i = 0; i < 6; ++i) {
@@ -106,7 +112,7 @@ TEST(PumaKinematics, InverseRoundTripOn10000RandomReachablePoses) {
       ref[0] += 0.01;
       ref[3] -= 0.01;
       Vec6 back;
-      ASSERT_EQ(puma::inverse_nearest(target, ref, back), puma::KinFault::kNone);
+      ASSERT_EQ(nearest(target, ref, back), puma::KinFault::kNone);
       worst_q = std::max(worst_q, (back - q).cwiseAbs().maxCoeff());
     }
     ++tested;
@@ -176,7 +182,7 @@ TEST(PumaKinematics, NearestEqualsTheSearchOverAllSolutions) {
     for (int i = 0; i < 6; ++i) ref[i] += spread * u(rng);
     const puma::JointLimits& lim = n % 3 == 0 ? narrow : puma::JointLimits{};
     Vec6 a = Vec6::Constant(7.0), b = Vec6::Constant(7.0);
-    const puma::KinFault fa = puma::inverse_nearest(target, ref, a, lim), fb = exhaustive(target, ref, b, lim);
+    const puma::KinFault fa = nearest(target, ref, a, lim), fb = exhaustive(target, ref, b, lim);
     ASSERT_EQ(fa, fb) << n;
     if (fa != puma::KinFault::kNone) {
       ++faults;
@@ -190,8 +196,8 @@ TEST(PumaKinematics, NearestEqualsTheSearchOverAllSolutions) {
 }
 
 // inverse_nearest's cos and sin of its solution (the solve's: q1-q3's std::cos and std::sin, q4-q6
-// from R03^T R06 over their norms) for the rate solver: the same solution as without them, and
-// each within rounding of std::cos and std::sin of the returned angle. That angle is the solve's
+// from R03^T R06 over their norms) for the rate solver: each within rounding of std::cos and
+// std::sin of the returned angle. That angle is the solve's
 // rounded up to four times (the wrap, the difference from q_ref, the sum, a 2 pi shift), each half
 // an ulp of a number under 8 (4.4e-16): 1.8e-15, and the trig's own rounding, a few 1e-16: under
 // 2.2e-15 (measured 1.48e-15, seed 5). The rates from them agree with the rates from q's own trig
@@ -209,12 +215,9 @@ TEST(PumaKinematics, NearestsTrigIsItsSolutionsToRounding) {
     Vec6 ref = q;
     const double spread = n % 3 == 0 ? 3.0 : (n % 3 == 1 ? 0.3 : 0.01);
     for (int i = 0; i < 6; ++i) ref[i] += spread * u(rng);
-    Vec6 a = Vec6::Constant(7.0), b = Vec6::Constant(7.0);
+    Vec6 b = Vec6::Constant(7.0);
     puma::JointTrig t{};
-    const puma::KinFault fa = puma::inverse_nearest(target, ref, a), fb = puma::inverse_nearest(target, ref, b, t, {});
-    ASSERT_EQ(fa, fb) << n;
-    if (fa != puma::KinFault::kNone) continue;
-    ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * 6), 0) << n;
+    if (puma::inverse_nearest(target, ref, b, t, {}) != puma::KinFault::kNone) continue;
     for (int i = 0; i < 6; ++i) {
       worst = std::max(worst, std::fabs(t.c[i] - std::cos(b[i])));
       worst = std::max(worst, std::fabs(t.s[i] - std::sin(b[i])));
@@ -226,7 +229,7 @@ TEST(PumaKinematics, NearestsTrigIsItsSolutionsToRounding) {
       acc[i] = u(rng);
     }
     Vec6 qd0, qdd0, qd1, qdd1;
-    const puma::KinFault r0 = puma::cartesian_to_joint_rates(b, twist, acc, qd0, qdd0);
+    const puma::KinFault r0 = puma::cartesian_to_joint_rates(b, puma::joint_trig(b), twist, acc, qd0, qdd0);
     const puma::KinFault r1 = puma::cartesian_to_joint_rates(b, t, twist, acc, qd1, qdd1);
     if (r0 != puma::KinFault::kNone || r1 != puma::KinFault::kNone) continue;
     if (puma::singularity_margins(b).arm_sigma_min_m < 0.1 || puma::singularity_margins(b).wrist_sin < 0.3) continue;
@@ -249,7 +252,7 @@ TEST(PumaKinematics, WristSingularityKeepsQ4AndReachesThePose) {
   Vec6 ref = q;
   ref[3] = 0.2;
   Vec6 back;
-  ASSERT_EQ(puma::inverse_nearest(target, ref, back), puma::KinFault::kNone);
+  ASSERT_EQ(nearest(target, ref, back), puma::KinFault::kNone);
   EXPECT_NEAR(back[3], 0.2, 1e-12);
   const puma::Pose got = puma::forward(back);
   EXPECT_LT((got.p - target.p).norm(), 1e-9);
@@ -260,13 +263,13 @@ TEST(PumaKinematics, UnreachableAndBadInputAreFaultsNotNaN) {
   puma::Pose far;
   far.p = Vec3(2.0, 0.0, 0.0);
   Vec6 out = Vec6::Constant(7.0);
-  EXPECT_EQ(puma::inverse_nearest(far, Vec6::Zero(), out), puma::KinFault::kUnreachable);
+  EXPECT_EQ(nearest(far, Vec6::Zero(), out), puma::KinFault::kUnreachable);
   puma::Pose inner;  // inside the shoulder offset cylinder (x^2 + y^2 < dd^2)
   inner.p = Vec3(0.05, 0.0, 0.3);
-  EXPECT_EQ(puma::inverse_nearest(inner, Vec6::Zero(), out), puma::KinFault::kUnreachable);
+  EXPECT_EQ(nearest(inner, Vec6::Zero(), out), puma::KinFault::kUnreachable);
   puma::Pose nan;
   nan.p = Vec3(std::nan(""), 0.0, 0.0);
-  EXPECT_EQ(puma::inverse_nearest(nan, Vec6::Zero(), out), puma::KinFault::kBadInput);
+  EXPECT_EQ(nearest(nan, Vec6::Zero(), out), puma::KinFault::kBadInput);
   EXPECT_EQ(out, Vec6::Constant(7.0));
 }
 
