@@ -34,12 +34,6 @@ static_assert(floor_div_pow2(-1, 2) == -1 && floor_div_pow2(-4, 2) == -1 && floo
 }  // namespace
 
 // ================================================================ AT-MIO-16
-void MioEmu::refresh_status() {
-  status_ = static_cast<std::uint16_t>((count_ > 0 ? b(mio::StatusBit::kConvAvail) : 0u) |
-                                       (overflow_ ? b(mio::StatusBit::kAdOverflow) : 0u) |
-                                       (overrun_ ? b(mio::StatusBit::kAdOverrun) : 0u));
-}
-
 void MioEmu::settle() {
   if (!pending_) return;  // (settle_at_ns_ is never unless pending: only at the clock's end)
   pending_ = false;
@@ -57,15 +51,6 @@ void MioEmu::settle() {
 __attribute__((noinline)) std::uint16_t MioEmu::read_settled(std::uint16_t off) {
   settle();
   return read_now(off);
-}
-
-std::uint16_t MioEmu::pop() {
-  if (count_ == 0) return 0;  // an empty FIFO reads stale data; 0 here
-  const std::uint16_t v = fifo_[head_];
-  head_ = (head_ + 1) % kFifoDepth;
-  --count_;
-  refresh_status();
-  return v;
 }
 
 void MioEmu::write_settled(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
@@ -264,7 +249,8 @@ constexpr unsigned waiting_arms(std::uint16_t discrete, std::uint16_t index_seen
 // The counters sampled. Only the counter registers, a load and an index latch see them, so an
 // access samples them when it reads or loads a counter, arms an index latch, or while a latch waits
 // (then every access, so the latch sees each movement): with none waiting, the samples skipped
-// in between would only have set the positions the next sample sets.
+// in between would only have set the positions the next sample sets. For the same reason a
+// counter read with none waiting samples its own counter only (read()).
 inline void TrcEmu::sync(CardSignals& sig) {
   if (synced_ && waiting_arms(discrete_, index_seen_) == 0) [[likely]] {
     sig.puma_counts_all(pos_);  // the counters just follow their inputs
@@ -312,8 +298,14 @@ std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& 
   if (adc_busy_ && clk.now_ns >= adc_done_at_ns_) adc_busy_ = false;
   // A counter always samples (then nothing else to do); any other register while a latch waits.
   if (off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0) {
-    sync(sig);
-    return counter((off - trc::count_offset(0)) / 2u);
+    const unsigned j = (off - trc::count_offset(0)) / 2u;
+    // With no latch waiting only this counter's sample is seen before the next sync of all six
+    // (a load and an arming sync all six first): sample it alone.
+    if (synced_ && waiting_arms(discrete_, index_seen_) == 0) [[likely]]
+      pos_[j] = sig.puma_counts(j);
+    else
+      sync_moved(sig);
+    return counter(j);
   }
   if (waiting_arms(discrete_, index_seen_) != 0) sync(sig);
   if (off == b(trc::Reg::kStatus)) {
@@ -442,10 +434,12 @@ std::uint8_t CardBus::in8(ports::Port p) {
 std::uint16_t CardBus::in16(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
   ++accesses_;
-  // The AT-MIO-16's status register first: its polls, ten or so a conversion, are most of the
-  // bus's reads.
+  // The AT-MIO-16's status register and FIFO first: its polls, ten or so a conversion, are most
+  // of the bus's reads, and each conversion ends with a FIFO read.
   constexpr ports::Port kMioStatus = rig::kMioRegion.base + b(mio::Reg::kStatus);
+  constexpr ports::Port kMioFifo = rig::kMioRegion.base + b(mio::Reg::kAdFifo);
   if (p == kMioStatus && ((removed >> kMio) & 1u) == 0) [[likely]] return mio.read(b(mio::Reg::kStatus), clock);
+  if (p == kMioFifo && ((removed >> kMio) & 1u) == 0) return mio.read(b(mio::Reg::kAdFifo), clock);
   return in16_decoded(p);
 }
 

@@ -78,9 +78,23 @@ class MioEmu {
   }
   std::uint16_t read_settled(std::uint16_t off);  // settle(), then read_now(off)
   void write_settled(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);  // settles if due, writes
-  std::uint16_t pop();    // the FIFO's oldest result
-  void settle();          // the pending conversion completes (the clock reached settle_at_ns_)
-  void refresh_status();  // status_ from the FIFO count and the error flags
+  // The FIFO's oldest result (an empty FIFO reads stale data; 0 here).
+  std::uint16_t pop() {
+    if (count_ == 0) return 0;
+    const std::uint16_t v = fifo_[head_];
+    head_ = (head_ + 1) % kFifoDepth;
+    --count_;
+    refresh_status();
+    return v;
+  }
+  void settle();  // the pending conversion completes (the clock reached settle_at_ns_)
+  // status_ from the FIFO count and the error flags.
+  void refresh_status() {
+    namespace mio = drivers::at_mio16;
+    status_ = static_cast<std::uint16_t>((count_ > 0 ? static_cast<std::uint16_t>(mio::StatusBit::kConvAvail) : 0u) |
+                                         (overflow_ ? static_cast<std::uint16_t>(mio::StatusBit::kAdOverflow) : 0u) |
+                                         (overrun_ ? static_cast<std::uint16_t>(mio::StatusBit::kAdOverrun) : 0u));
+  }
   std::uint16_t cmd1_ = 0, mux_ = 0;
   std::array<std::uint16_t, kFifoDepth> fifo_{};
   unsigned head_ = 0, count_ = 0;

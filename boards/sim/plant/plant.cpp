@@ -366,9 +366,13 @@ double Plant::puma_pot_volts(unsigned j) {
 
 std::int64_t Plant::puma_encoder_counts(unsigned j) const {
   if (j >= 6) return 0;
-  std::array<std::int64_t, 6> c{};
-  puma_encoder_counts_all(c);
-  return c[j];
+  // puma_encoder_counts_all's memo and fill_counts, for joint j alone.
+  if (!counts_valid_ || !same_bits(puma.s.q_rad, counts_q_)) [[unlikely]] {
+    std::array<std::int64_t, 6> c;
+    refresh_counts(c);
+  }
+  if ((active.puma_frozen_mask >> j) & 1u) return puma_frozen_counts_[j];
+  return live_counts_[j] + active.puma_glitch_counts[j];
 }
 
 void Plant::fill_counts(std::array<std::int64_t, 6>& counts) const {
