@@ -154,6 +154,24 @@ TEST(SimFinger, ForceStepOfTheMassDamperMatchesTheAnalyticResponse) {
   EXPECT_NEAR(f.s.vel_mps, F / B * (1 - std::exp(-0.1 / T)), 1e-9);
 }
 
+// Keys sharing the first key's time: at that time (and before) the value is the first key's, the
+// mode at that time the last one's; just after it the line from the last of them. The remembered segment of a
+// later time (sample's inline path) must not answer for the first key's time.
+TEST(SimIntent, KeysSharingTheFirstTimeGiveTheFirstKeyThenTheLastKeysLine) {
+  IntentScript<1> s;
+  ASSERT_TRUE(s.add({0.5, {0.1}, false}));
+  ASSERT_TRUE(s.add({0.5, {0.7}, true}));
+  ASSERT_TRUE(s.add({1.5, {0.2}, true}));
+  const double just_after = std::nextafter(0.5, 1.0);
+  for (double t : {0.75, 0.5, 0.75, just_after, 0.5, 0.25, just_after}) {
+    const auto smp = s.sample(t);
+    const double want = t <= 0.5 ? 0.1 : 0.7 + (t - 0.5) / 1.0 * (0.2 - 0.7);
+    EXPECT_EQ(smp.value[0], want) << "t=" << t;
+    EXPECT_EQ(smp.force_mode, t >= 0.5) << "t=" << t;  // before the first key: the first key's
+    EXPECT_EQ(s.value(t)[0], want) << "t=" << t;
+  }
+}
+
 TEST(SimFinger, PositionIntentStepSettlesLikeTheSecondOrderSystem) {
   // Underdamped mass-spring-damper toward a 10 mm step: x = X (1 - e^{-zw t}(cos wd t + zw/wd sin wd t)).
   Finger f;

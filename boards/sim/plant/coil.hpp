@@ -53,11 +53,12 @@ class Coil {
     double cmd = current_cmd_a;
     if (cmd > p.current_limit_a) cmd = p.current_limit_a;
     if (cmd < -p.current_limit_a) cmd = -p.current_limit_a;
-    // exp() only when the step or the time constant changed (it is the same every step).
-    const double tau = p.inductance_h / p.resistance_ohm;
-    if (dt != decay_dt_ || tau != decay_tau_) {
+    // exp() only when the step, L or R changed (they are the same every step).
+    if (dt != decay_dt_ || p.inductance_h != decay_l_ || p.resistance_ohm != decay_r_) {
       decay_dt_ = dt;
-      decay_tau_ = tau;
+      decay_l_ = p.inductance_h;
+      decay_r_ = p.resistance_ohm;
+      const double tau = p.inductance_h / p.resistance_ohm;
       decay_ = tau > 0 ? std::exp(-dt / tau) : 0.0;
     }
     const double a = decay_;
@@ -69,7 +70,7 @@ class Coil {
   }
 
  private:
-  double decay_dt_ = -1.0, decay_tau_ = -1.0, decay_ = 0.0;
+  double decay_dt_ = -1.0, decay_l_ = -1.0, decay_r_ = -1.0, decay_ = 0.0;
 };
 
 }  // namespace exo::sim

@@ -41,9 +41,13 @@ class Finger {
     // The held force: the coil's, the hand's intended force or its spring's pull toward the
     // intent (K x_int + B v_int), per unit mass.
     const double u = (coil_force_n + (force_mode ? intent : p.stiffness_npm * intent + p.damping_nspm * intent_vel)) / p.mass_kg;
-    const double x = s.pos_m, v = s.vel_mps;
-    s.pos_m = z.phi[0] * x + z.phi[1] * v + z.gamma[0] * u;
-    s.vel_mps = z.phi[2] * x + z.phi[3] * v + z.gamma[1] * u;
+    // Position and velocity at once, lanes 0 and 1 (GCC's vector extension, SSE2 on x86-64): in
+    // lane i the same operations in the same order as its row, Phi_i0 x + Phi_i1 v + Gamma_i u.
+    using D2 = double __attribute__((vector_size(16)));
+    const D2 x = {s.pos_m, s.pos_m}, v = {s.vel_mps, s.vel_mps}, uu = {u, u};
+    const D2 next = z.col_x * x + z.col_v * v + z.col_u * uu;
+    s.pos_m = next[0];
+    s.vel_mps = next[1];
     // The finger's joint range is a hard stop: it absorbs the motion (inelastic).
     if (s.pos_m > p.range_m) {
       s.pos_m = p.range_m;
@@ -57,10 +61,11 @@ class Finger {
  private:
   // e^(M dt) of M = [[0, 1, 0], [-k/m, -b/m, 1], [0, 0, 0]] by Taylor series after scaling (the
   // norm below 1/2, 14 terms: below 1e-16) and squaring: Phi is its top-left 2x2, Gamma the top
-  // right column.
+  // right column, kept by column (Phi's first, Phi's second, Gamma).
   struct Zoh {
+    using D2 = double __attribute__((vector_size(16)));
     double dt = -1, k = -1, b = -1, m = -1;
-    double phi[4]{}, gamma[2]{};
+    D2 col_x{}, col_v{}, col_u{};
     void compute(double dt_s, double k_npm, double b_nspm, double m_kg) {
       dt = dt_s;
       k = k_npm;
@@ -87,12 +92,9 @@ class Finger {
         mul(e, e, t2);
         for (int i = 0; i < 9; ++i) e[i] = t2[i];
       }
-      phi[0] = e[0];
-      phi[1] = e[1];
-      phi[2] = e[3];
-      phi[3] = e[4];
-      gamma[0] = e[2];
-      gamma[1] = e[5];
+      col_x = D2{e[0], e[3]};
+      col_v = D2{e[1], e[4]};
+      col_u = D2{e[2], e[5]};
     }
     static void mul(const double* x, const double* y, double* r) {
       for (int i = 0; i < 3; ++i)

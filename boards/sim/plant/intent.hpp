@@ -64,18 +64,19 @@ class IntentScript {
     std::array<double, Dim> value;
     bool force_mode;
   };
-  Sample sample(double t) const {
-    if (n_ == 0 || !(t > keys_[0].t_s)) return {value(t), force_mode(t)};
-    const std::array<double, Dim> v = in_segment(t);
-    return {add_sine(v, t), seg_.mode};
+  // Inline where the last call's segment holds t (the plant's every step); elsewhere sample_at.
+  [[gnu::always_inline]] Sample sample(double t) const {
+    if (seg_.lo <= t && t < seg_.hi) [[likely]]  // never t <= keys_[0].t_s (locate's lo)
+      return {add_sine(on_line(seg_, t), t), seg_.mode};
+    return sample_at(t);
   }
 
  private:
   // The segment t is in, for t after the first key: from key i - 1 to key i for the first i in
   // [1, n) with t < keys_[i].t_s, else after the last key; what the value there takes from the
   // keys. That of the last call is kept (time moves forward, so it is nearly always the one) and
-  // checked at every use: lo <= t < hi (for i = 1, t > keys_[0].t_s is the caller's); on a miss,
-  // the keys are searched from the start.
+  // checked at every use: lo <= t < hi (no segment holds a t at or before the first key: see
+  // locate); on a miss, the keys are searched from the start.
   struct Segment {
     double lo = 1.0, hi = 0.0;  // empty: no t is in it
     double t0 = 0.0, span = 0.0;
@@ -83,6 +84,11 @@ class IntentScript {
     bool held = true;   // a mode change (a step) or after the last key: the value is a
     bool mode = false;  // key i - 1's force_mode
   };
+  [[gnu::noinline]] Sample sample_at(double t) const {
+    if (n_ == 0 || !(t > keys_[0].t_s)) return {value(t), force_mode(t)};
+    const std::array<double, Dim> v = in_segment(t);
+    return {add_sine(v, t), seg_.mode};
+  }
   const Segment& segment(double t) const {
     if (!(seg_.lo <= t && t < seg_.hi)) locate(t);
     return seg_;
@@ -92,7 +98,9 @@ class IntentScript {
     while (i < n_ && !(t < keys_[i].t_s)) ++i;
     const Key& a = keys_[i - 1];
     Segment s{};
-    s.lo = a.t_s;
+    // From key i - 1's time on; from the double after keys_[0]'s when that is the same time (so
+    // that no segment holds a t at or before the first key: value() gives the first key there).
+    s.lo = a.t_s == keys_[0].t_s ? std::nextafter(a.t_s, HUGE_VAL) : a.t_s;
     s.a = a.value;
     s.mode = a.force_mode;
     if (i == n_) {
@@ -108,8 +116,8 @@ class IntentScript {
     seg_ = s;
   }
   // The straight line between the keys around t (t after the first key), the sine not added.
-  std::array<double, Dim> in_segment(double t) const {
-    const Segment& s = segment(t);
+  std::array<double, Dim> in_segment(double t) const { return on_line(segment(t), t); }
+  [[gnu::always_inline]] static std::array<double, Dim> on_line(const Segment& s, double t) {
     std::array<double, Dim> v = s.a;
     if (!s.held) {
       const double w = (t - s.t0) / s.span;
@@ -117,7 +125,7 @@ class IntentScript {
     }
     return v;
   }
-  std::array<double, Dim> add_sine(std::array<double, Dim> v, double t) const {
+  [[gnu::always_inline]] std::array<double, Dim> add_sine(std::array<double, Dim> v, double t) const {
     if (sine_hz_ <= 0 || t < sine_t0_) return v;
     const double s = sin_turns(sine_hz_ * (t - sine_t0_));  // sin(2 pi f (t - t0))
     for (std::size_t d = 0; d < Dim; ++d) v[d] += sine_amp_[d] * s;

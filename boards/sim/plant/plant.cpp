@@ -137,16 +137,21 @@ void Plant::reset(std::uint64_t seed) {
   update_faults();
 }
 
-void Plant::update_faults() {
-  // None scheduled and none in force (the common case, every plant step): nothing changes but the
-  // PSDs' flags. (active.bits == 0 means all of active is zero: each field is set with its kind's bit.)
-  if (fault_count == 0 && active.bits == 0) {
+// Inline in step() (it runs every plant step): none scheduled and none in force is the common
+// case, where nothing changes but the PSDs' flags. (active.bits == 0 means all of active is zero:
+// each field is set with its kind's bit.)
+[[gnu::always_inline]] inline void Plant::update_faults() {
+  if (fault_count == 0 && active.bits == 0) [[likely]] {
     for (Psd& s : psd) {
       s.forced_saturation = false;
       s.forced_sign = 1.0;
     }
     return;
   }
+  apply_faults();
+}
+
+void Plant::apply_faults() {
   ActiveFaults a{};
   for (std::size_t i = 0; i < fault_count; ++i) {
     const FaultSpec& f = faults[i];

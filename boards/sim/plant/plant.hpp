@@ -187,9 +187,10 @@ class Plant {
   double ao_volts(unsigned channel) const { return channel < ao_v_.size() ? ao_v_[channel] : 0.0; }
 
  private:
-  void update_faults();
+  void update_faults();  // the faults in force from the schedule: apply_faults() when any may be
+  void apply_faults();
   double t_s_ = 0.0;
-  std::uint64_t steps_ = 0;
+  std::int64_t steps_ = 0;  // signed: one instruction to double on x86-64 (exact below 2^53)
   double tremor_n_ = 0.0;
   double tremor_for_hz_ = -1.0, tremor_for_dt_ = -1.0, tremor_a_ = 0.0, tremor_b_ = 0.0;
   std::array<double, 10> ao_v_{};
