@@ -15,6 +15,7 @@
 #include "firmware/app/supervisor.hpp"
 #include "firmware/app/telemetry.hpp"
 #include "firmware/app/telemetry_log.hpp"
+#include "firmware/control/exo.hpp"
 #include "firmware/exec/executive.hpp"
 
 namespace exo::app {
@@ -37,11 +38,8 @@ struct App {
   FlangePose flange{};
   // Eq. 2.4-2.5 at this tick's measured exoskeleton joints (estimate): evaluated once for the
   // tracker's feedforward (control_haptics) and the supervisor's drive model (supervise), and
-  // only when the joints moved (exo_gravity_at_rad: the angles of the last evaluation; the
-  // encoders count whole steps, so a tick that reads the same counts has the same angles).
-  std::array<double, 2> exo_gravity_nm{};
-  std::array<double, 2> exo_gravity_at_rad{};
-  bool exo_gravity_valid = false;
+  // only when the joints moved (firmware/control/exo.hpp).
+  control::ExoGravityMemo exo_gravity{};
   std::uint32_t overrun_streak_limit = 10;  // --overrun-streak, read by init()
   std::uint64_t stall_ns = 5'000'000;        // --stall-ms, read by init()
   GainOverrides gains{};                     // --gain, read by init()

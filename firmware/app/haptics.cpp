@@ -12,9 +12,8 @@ namespace exo::app {
 
 using control::PrimitiveKind;
 
-void Haptics::init(const HapticsConfig& cfg, const control::ExoGeometry& geometry) {
+void Haptics::init(const HapticsConfig& cfg) {
   cfg_ = cfg;
-  geom_ = geometry;
   // The admission models the loop exactly as configured here.
   cfg_.admission.loop.dt_s = cfg.dt_s;
   cfg_.admission.loop.filter_hz = cfg.finger_filter_hz;
@@ -293,16 +292,8 @@ void Haptics::render(bool active) {
   rendered_seq_ = stream_seq_;
 }
 
-void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track) {
-  control_with(s, a, active, track, nullptr);
-}
 void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
                       const std::array<double, 2>& exo_gravity_nm) {
-  control_with(s, a, active, track, &exo_gravity_nm);
-}
-
-void Haptics::control_with(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
-                           const std::array<double, 2>* exo_gravity_nm) {
   // A PSD at its rail says nothing about where the coil is: the tracker keeps the last in-range
   // error instead of chasing the rail (that drove the joint at over 12 rad/s, a step the
   // exoskeleton-response watch latches); "PSD out of range" latches if the rail stays.
@@ -315,8 +306,7 @@ void Haptics::control_with(const SensorFrame& s, ActuatorFrame& a, bool active, 
     }
   }
   auto track_exo = [&](const std::array<double, 2>& feedforward_nm) {
-    return exo_gravity_nm ? tracker_.update_given_gravity(*exo_gravity_nm, psd, s.exo_theta_rad, feedforward_nm, dt_s_)
-                          : tracker_.update(geom_, psd, s.exo_theta_rad, feedforward_nm, dt_s_);
+    return tracker_.update_given_gravity(exo_gravity_nm, psd, s.exo_theta_rad, feedforward_nm, dt_s_);
   };
   if (!active) {
     // No rendering: no coil current. The exoskeleton still follows the finger while tracking

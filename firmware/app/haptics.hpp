@@ -95,7 +95,7 @@ struct HapticsCounters {
 class Haptics {
  public:
   // Not in a task: builds the admission table (~9 ms here: 48 limits, each from its neighbour's).
-  void init(const HapticsConfig& cfg, const control::ExoGeometry& geometry);
+  void init(const HapticsConfig& cfg);
 
   // The interval since the previous tick as the executive measured it (wake to wake: a skipped
   // slot makes it 2 ms), set before the tick's tasks (on_tick_start). The laws' differences and
@@ -116,9 +116,8 @@ class Haptics {
   void estimate(const SensorFrame& s, const FlangePose* flange);
   void render(bool active);
   // track: the exoskeleton follows the finger (READY and ACTIVE); active: the coil renders.
-  void control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track);
-  // The same with eq. 2.4-2.5 at s.exo_theta_rad evaluated by the caller, of the geometry init()
-  // was given (the app's, once per tick for the tracker and the supervisor's drive model).
+  // exo_gravity_nm: eq. 2.4-2.5 at s.exo_theta_rad, evaluated by the caller (the app's, of
+  // rig::kExoGeometry, once per tick for the tracker and the supervisor's drive model).
   void control(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
                const std::array<double, 2>& exo_gravity_nm);
 
@@ -184,7 +183,6 @@ class Haptics {
   void reset_dynamics(SceneSlot& slot) const;
 
   HapticsConfig cfg_{};
-  control::ExoGeometry geom_{};
   control::AdmissionTable table_{};
   SceneSlot slots_[2]{};
   int active_ = 0;
@@ -196,9 +194,6 @@ class Haptics {
   std::uint32_t generation_ = 0;
 
   void set_frame(const FlangePose& f);
-  // control()'s body; exo_gravity_nm: nullptr, the tracker evaluates it.
-  void control_with(const SensorFrame& s, ActuatorFrame& a, bool active, bool track,
-                    const std::array<double, 2>* exo_gravity_nm);
   control::FilteredDifferentiator<double> finger_vel_{};
   control::CoilCommand<double> coil_{};
   control::ExoTracker<double> tracker_{};

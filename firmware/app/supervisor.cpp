@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "firmware/control/exo.hpp"
 #include "firmware/core/clamp.hpp"
 #include "firmware/rig/exo_geometry.hpp"
 #include "firmware/rig/rig.hpp"
@@ -107,10 +106,6 @@ void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<doubl
       o.streak = 0;
     }
   }
-}
-
-void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup) {
-  check(s, cmd, tracking, sup, control::exo_gravity(rig::kExoGeometry, s.exo_theta_rad[0], s.exo_theta_rad[1]));
 }
 
 void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,

@@ -179,10 +179,9 @@ class SafetyMonitor {
   }
   const SafetyLimits& limits() const { return lim_; }
   // Reports every cause it finds this tick to sup. tracking: the exoskeleton's motors are driven
-  // after the PSD (READY or ACTIVE).
-  void check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup);
-  // The same with eq. 2.4-2.5 at s.exo_theta_rad evaluated by the caller (rig::kExoGeometry: the
-  // app's, once per tick for the supervisor's drive model and the tracker).
+  // after the PSD (READY or ACTIVE). exo_gravity_nm: eq. 2.4-2.5 at s.exo_theta_rad, evaluated by
+  // the caller (rig::kExoGeometry: the app's, once per tick for the supervisor's drive model and
+  // the tracker).
   void check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,
              const std::array<double, 2>& exo_gravity_nm);
   // What was written to the DACs this tick (after SAFE_STOP's replacement): the next tick's

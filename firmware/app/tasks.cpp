@@ -8,7 +8,6 @@
 #include "firmware/control/exo.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/core/alloc_guard.hpp"
-#include "firmware/core/same_bits.hpp"
 #include "firmware/rig/exo_geometry.hpp"
 #include "firmware/rig/rig.hpp"
 
@@ -37,12 +36,7 @@ bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorSta
 // measured joints); the other ticks run on the PUMA term's prediction. The exoskeleton's gravity
 // (eq. 2.4-2.5) at its measured joints, once for control_haptics and supervise.
 void estimate(App& app) {
-  const std::array<double, 2>& th = app.sensors.exo_theta_rad;
-  if (!app.exo_gravity_valid || !same_bits(th, app.exo_gravity_at_rad)) {
-    app.exo_gravity_nm = kExoModel.gravity(th[0], th[1]);
-    app.exo_gravity_at_rad = th;
-    app.exo_gravity_valid = true;
-  }
+  (void)app.exo_gravity.at(kExoModel, app.sensors.exo_theta_rad);
   const FlangePose* flange = nullptr;
   if (app.puma_fresh) {
     app.puma_fresh = false;
@@ -64,7 +58,7 @@ bool tracking_on(const App& app) {
   return app.supervisor.state() == SupervisorState::kActive || app.supervisor.state() == SupervisorState::kReady;
 }
 void control_haptics(App& app) {
-  app.haptics.control(app.sensors, app.actuators, haptics_on(app), tracking_on(app), app.exo_gravity_nm);
+  app.haptics.control(app.sensors, app.actuators, haptics_on(app), tracking_on(app), app.exo_gravity.nm());
 }
 void control_puma(App& app) {
   puma_follow_scene(app.puma, app.haptics.has_scene() ? &app.haptics.active_scene() : nullptr,
@@ -81,7 +75,7 @@ void set_safe_outputs(App& app) {
 
 void supervise(App& app) {
   if (alloc_guard::after_arm_count() > 0) app.supervisor.report(Fault::kAllocAfterStart);
-  app.safety.check(app.sensors, app.actuators, tracking_on(app), app.supervisor, app.exo_gravity_nm);
+  app.safety.check(app.sensors, app.actuators, tracking_on(app), app.supervisor, app.exo_gravity.nm());
   // A refused upload is answered (SDO abort) and counted; the running scene keeps running. Only
   // a refusal that leaves ACTIVE without any scene to render is a fault.
   if (app.haptics.take_refusal() && haptics_on(app) && !app.haptics.has_scene())
@@ -163,7 +157,7 @@ bool init(App& app, std::FILE* err) {
   control::puma::CtConfig ct = app.puma.loop.controller().config();
   apply_gains(app.gains, hc.exo, ct, err);
   app.puma.loop.controller() = control::puma::ComputedTorque(ct);
-  app.haptics.init(hc, rig::kExoGeometry);
+  app.haptics.init(hc);
   if (const char* scene = app.platform.default_scene(); scene && !app.haptics.load_scene_file(scene, err)) return false;
   SafetyLimits sl{};
   sl.has_current_monitor = rig::kHasCoilMonitor;

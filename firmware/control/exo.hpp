@@ -11,6 +11,7 @@
 
 #include "firmware/control/filters.hpp"
 #include "firmware/core/fixed_point.hpp"
+#include "firmware/core/same_bits.hpp"
 
 namespace exo::control {
 
@@ -68,18 +69,36 @@ class ExoModel {
         phi2_{T(std::cos(g.phi2_rad)), T(std::sin(g.phi2_rad))},
         lcp_(T(g.l_m * std::cos(g.phi1_rad))) {}
 
+  // The one joint's trigonometry the model takes: (cos x, sin x) of x = theta1 and of x = theta2 / 2
+  // (half_of(theta2): the same product the model forms).
+  static detail::CosSin<T> cos_sin(T x) {
+    using scalar::cos;
+    using scalar::sin;
+    return {cos(x), sin(x)};
+  }
+  static T half_of(T th2) { return T(0.5) * th2; }
+
   // Forward kinematics. P1 and P2 follow eq. 2.2-2.3 as printed. The yoke centre is taken at the
   // end of the three driven links b, f, k (angles theta1, theta1 + theta2, theta1 + 1.5 theta2)
   // above the base offset a - d [assumption: Figure 2-6(a) is not reproduced in the text].
-  ExoPoints<T> forward(T th1, T th2) const { return forward_trig(th1, th2).p; }
+  ExoPoints<T> forward(T th1, T th2) const {
+    const Angles a = angles(cos_sin(th1), cos_sin(half_of(th2)));
+    const ExoGeometry& g = g_;
+    ExoPoints<T> p = mass_points(a);
+    p.tip.x = T(g.b_m) * a.a1.c + T(g.f_m) * a.a12.c + T(g.k_m) * a.a13.c;
+    p.tip.y = T(g.a_m - g.d_m) + T(g.b_m) * a.a1.s + T(g.f_m) * a.a12.s + T(g.k_m) * a.a13.s;
+    return p;
+  }
 
   // Gravity compensation torques [N m], eq. 2.4-2.5, with the virtual link lengths d1 = |P1|
   // (eq. 2.2) and d2 = |P2 - P1| (eq. 2.3; the printed second term repeats the x difference, the
   // y difference is meant). m1, m2: the link masses at P1, P2.
-  std::array<T, 2> gravity(T th1, T th2) const {
+  std::array<T, 2> gravity(T th1, T th2) const { return gravity(cos_sin(th1), cos_sin(half_of(th2))); }
+  // The same from the joints' trigonometry: a1 = cos_sin(theta1), ah = cos_sin(half_of(theta2)).
+  std::array<T, 2> gravity(const detail::CosSin<T>& a1, const detail::CosSin<T>& ah) const {
     using scalar::sqrt;
-    const ForwardTrig f = forward_trig(th1, th2);
-    const ExoPoints<T>& p = f.p;
+    const Angles a = angles(a1, ah);
+    const ExoPoints<T> p = mass_points(a);
     const T d1 = sqrt(p.p1.x * p.p1.x + p.p1.y * p.p1.y);
     const T dx = p.p2.x - p.p1.x;
     const T dy = p.p2.y - p.p1.y;
@@ -87,40 +106,35 @@ class ExoModel {
     const T m1 = T(g_.p1_mass_fraction * g_.link1_mass_kg);
     const T m2 = T(g_.p2_mass_fraction * g_.link2_mass_kg);
     const T gr = T(g_.gravity_mps2);
-    const T g2 = d2 * m2 * f.c12 * gr;
-    const T g1 = d1 * (m1 + m2) * f.c1 * gr + g2;
+    const T g2 = d2 * m2 * a.a12.c * gr;
+    const T g1 = d1 * (m1 + m2) * a.a1.c * gr + g2;
     return {g1, g2};
   }
 
  private:
-  // The points and the two cosines eq. 2.4-2.5 take again (cos theta1, cos(theta1 + theta2)).
-  struct ForwardTrig {
-    ExoPoints<T> p;
-    T c1, c12;
+  // Every angle eq. 2.2-2.3 and the yoke take, from theta1's and theta2 / 2's.
+  struct Angles {
+    detail::CosSin<T> a1, a12, a13, a1p, a12p2, a12p, a13p;
   };
-  ForwardTrig forward_trig(T th1, T th2) const {
+  Angles angles(const detail::CosSin<T>& a1, const detail::CosSin<T>& ah) const {
     using detail::angle_difference;
     using detail::angle_sum;
-    using scalar::cos;
-    using scalar::sin;
-    const ExoGeometry& g = g_;
-    const T half2 = T(0.5) * th2;
-    const detail::CosSin<T> a1{cos(th1), sin(th1)};
-    const detail::CosSin<T> ah{cos(half2), sin(half2)};
     const detail::CosSin<T> a2{T(1.0) - T(2.0) * ah.s * ah.s, T(2.0) * ah.s * ah.c};
     const detail::CosSin<T> a12 = angle_sum(a1, a2);
     const detail::CosSin<T> a13 = angle_sum(a1, angle_sum(a2, ah));
-    const detail::CosSin<T> a1p = angle_difference(a1, phi1_);
-    const detail::CosSin<T> a12p2 = angle_sum(a12, phi2_);
-    const detail::CosSin<T> a12p = angle_difference(a12, phi1_);
-    const detail::CosSin<T> a13p = angle_difference(a13, phi1_);
-    const T c1 = a1.c, s1 = a1.s;
-    const T c12 = a12.c, s12 = a12.s;
-    const T c13 = a13.c, s13 = a13.s;
-    const T c1p = a1p.c, s1p = a1p.s;
-    const T c12p2 = a12p2.c, s12p2 = a12p2.s;
-    const T c12p = a12p.c, s12p = a12p.s;
-    const T c13p = a13p.c, s13p = a13p.s;
+    return {a1, a12, a13, angle_difference(a1, phi1_), angle_sum(a12, phi2_), angle_difference(a12, phi1_),
+            angle_difference(a13, phi1_)};
+  }
+  // P1 and P2 (eq. 2.2-2.3); the tip left at zero.
+  ExoPoints<T> mass_points(const Angles& a) const {
+    const ExoGeometry& g = g_;
+    const T c1 = a.a1.c, s1 = a.a1.s;
+    const T c12 = a.a12.c, s12 = a.a12.s;
+    const T c13 = a.a13.c, s13 = a.a13.s;
+    const T c1p = a.a1p.c, s1p = a.a1p.s;
+    const T c12p2 = a.a12p2.c, s12p2 = a.a12p2.s;
+    const T c12p = a.a12p.c, s12p = a.a12p.s;
+    const T c13p = a.a13p.c, s13p = a.a13p.s;
     const T base_y = T(g.a_m - g.d_m);
     const T lcp = lcp_;
     ExoPoints<T> p;
@@ -130,14 +144,39 @@ class ExoModel {
              T(g.m_m) * s12p + lcp * c13p;
     p.p2.y = base_y + T(g.b_m) * s1 + T(g.f_m - g.g_m) * s12 - T(g.h_m) * c1p + T(g.j_m) * s12p2 +
              T(g.k_m - g.l_m) * s13 - T(g.m_m) * c12p + lcp * s13p;
-    p.tip.x = T(g.b_m) * c1 + T(g.f_m) * c12 + T(g.k_m) * c13;
-    p.tip.y = base_y + T(g.b_m) * s1 + T(g.f_m) * s12 + T(g.k_m) * s13;
-    return {p, c1, c12};
+    return p;
   }
 
   ExoGeometry g_;
   detail::CosSin<T> phi1_, phi2_;
   T lcp_;  // l cos phi1
+};
+
+// Eq. 2.4-2.5 at the measured joints, kept between ticks: evaluated again only when a joint's bits
+// changed (the encoders count whole steps: a tick that reads the same counts has the same angles),
+// and each joint's trigonometry only when that joint's own bits did (the distal joint reads the
+// same count on most ticks the proximal one moves). The same bits as model.gravity(theta1, theta2)
+// for every call (same_bits: a pure function of equal bits).
+class ExoGravityMemo {
+ public:
+  const std::array<double, 2>& at(const ExoModel<double>& model, const std::array<double, 2>& theta_rad) {
+    const bool th1_same = valid_ && same_bits(theta_rad[0], at_rad_[0]);
+    const bool th2_same = valid_ && same_bits(theta_rad[1], at_rad_[1]);
+    if (th1_same && th2_same) return nm_;
+    if (!th1_same) a1_ = ExoModel<double>::cos_sin(theta_rad[0]);
+    if (!th2_same) ah_ = ExoModel<double>::cos_sin(ExoModel<double>::half_of(theta_rad[1]));
+    nm_ = model.gravity(a1_, ah_);
+    at_rad_ = theta_rad;
+    valid_ = true;
+    return nm_;
+  }
+  // The last evaluation's torques [N m] (zero before the first).
+  const std::array<double, 2>& nm() const { return nm_; }
+
+ private:
+  std::array<double, 2> at_rad_{}, nm_{};
+  detail::CosSin<double> a1_{}, ah_{};
+  bool valid_ = false;
 };
 
 template <class T>

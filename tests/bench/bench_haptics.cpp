@@ -26,7 +26,7 @@ control::Scene one(control::PrimitiveKind k) {
 
 void BM_HapticsTick(benchmark::State& st) {
   static Haptics h;
-  h.init(HapticsConfig{}, rig::kExoGeometry);
+  h.init(HapticsConfig{});
   (void)h.offer(one(static_cast<control::PrimitiveKind>(st.range(0))));
   h.tick_boundary();
   SensorFrame s;
@@ -38,7 +38,7 @@ void BM_HapticsTick(benchmark::State& st) {
     s.psd_err_m[0] = x;
     h.estimate(s, nullptr);
     h.render(true);
-    h.control(s, a, true, true);
+    h.control(s, a, true, true, control::exo_gravity(rig::kExoGeometry, s.exo_theta_rad[0], s.exo_theta_rad[1]));
     benchmark::DoNotOptimize(a.coil_current_a);
   }
 }

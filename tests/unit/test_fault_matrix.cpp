@@ -704,30 +704,31 @@ TEST(FaultMatrix, CoilI2tLatchesAgainAfterTheReset) {
   sup.init_done();
   SensorFrame s;
   ActuatorFrame a;
+  const std::array<double, 2> g = exo::control::exo_gravity(exo::rig::kExoGeometry, s.exo_theta_rad[0], s.exo_theta_rad[1]);
   s.coil_current_a = 5.0;
   a.coil_current_a = 5.0;
   m.note_written(a);
   std::uint32_t n = 0;
   while (!sup.safe_stop() && n < 3000) {
-    m.check(s, a, false, sup);
+    m.check(s, a, false, sup, g);
     ++n;
   }
   EXPECT_EQ(sup.first_cause(), Fault::kCoilI2t);
   EXPECT_NEAR(n, 2000.0, 2.0);
   ASSERT_TRUE(sup.clear_and_ready());
-  m.check(s, a, false, sup);  // still hot, still driven: again at once
+  m.check(s, a, false, sup, g);  // still hot, still driven: again at once
   EXPECT_EQ(sup.first_cause(), Fault::kCoilI2t);
   s.coil_current_a = a.coil_current_a = 0.0;
   m.note_written(a);
-  for (int i = 0; i < 100; ++i) m.check(s, a, false, sup);  // cools 4 A^2 s/s for 0.1 s
+  for (int i = 0; i < 100; ++i) m.check(s, a, false, sup, g);  // cools 4 A^2 s/s for 0.1 s
   ASSERT_TRUE(sup.clear_and_ready());
-  for (int i = 0; i < 100; ++i) m.check(s, a, false, sup);
+  for (int i = 0; i < 100; ++i) m.check(s, a, false, sup, g);
   EXPECT_FALSE(sup.safe_stop()) << "cooled: the clear holds";
   s.coil_current_a = a.coil_current_a = 5.0;
   m.note_written(a);
   n = 0;
   while (!sup.safe_stop() && n < 3000) {
-    m.check(s, a, false, sup);
+    m.check(s, a, false, sup, g);
     ++n;
   }
   EXPECT_EQ(sup.first_cause(), Fault::kCoilI2t);
@@ -742,9 +743,10 @@ TEST(FaultMatrix, EveryInjectionInEveryState) {
 }
 
 // The drive model and the tracker take eq. 2.4-2.5 from the estimate task, which evaluates it
-// again only when the measured joints moved (App::exo_gravity_at_rad, 863dd68): on every tick it
-// is exo_gravity of that tick's joints, bit for bit, when only one joint moved (by 0.1 mrad, under
-// one encoder count, or by one ulp) and when the joints return to the previous tick's angles.
+// again only when the measured joints moved, and each joint's trigonometry only when that joint
+// moved (App::exo_gravity, control::ExoGravityMemo; 863dd68): on every tick it is exo_gravity of
+// that tick's joints, bit for bit, when only one joint moved (by 0.1 mrad, under one encoder
+// count, or by one ulp) and when the joints return to the previous tick's angles.
 TEST(FaultTable, TheTicksExoGravityIsThatOfItsMeasuredJoints) {
   Rig r(kScenario);
   ASSERT_TRUE(r.ok);
@@ -762,7 +764,7 @@ TEST(FaultTable, TheTicksExoGravityIsThatOfItsMeasuredJoints) {
     r.tick(move);
     const std::array<double, 2>& th = r.a->sensors.exo_theta_rad;
     const std::array<double, 2> want = exo::control::exo_gravity(exo::rig::kExoGeometry, th[0], th[1]);
-    ASSERT_EQ(std::memcmp(r.a->exo_gravity_nm.data(), want.data(), sizeof want), 0) << n;
+    ASSERT_EQ(std::memcmp(r.a->exo_gravity.nm().data(), want.data(), sizeof want), 0) << n;
     prev = th;
   }
 }

@@ -28,13 +28,18 @@ Scene wall_scene(const char* name, double k, double b, double pos = -0.01) {
   return s;
 }
 
+// Eq. 2.4-2.5 at the frame's joints, as the estimate task gives the tracker and the monitor.
+std::array<double, 2> gravity_of(const SensorFrame& s) {
+  return control::exo_gravity(rig::kExoGeometry, s.exo_theta_rad[0], s.exo_theta_rad[1]);
+}
+
 struct Rig {
   Haptics h;
   SensorFrame s;
   ActuatorFrame a;
   Rig() {
     HapticsConfig c;
-    h.init(c, rig::kExoGeometry);
+    h.init(c);
     s.exo_theta_rad = {c.exo_home_rad, 0.0};
   }
   // One tick with the finger at position x on the rendered axis (via the PSD error).
@@ -43,7 +48,7 @@ struct Rig {
     s.psd_err_m[0] = x;
     h.estimate(s, nullptr);
     h.render(active);
-    h.control(s, a, active, track);
+    h.control(s, a, active, track, gravity_of(s));
   }
 };
 
@@ -91,7 +96,7 @@ TEST(HapticsGlue, OverrideWhenTheImageAllowsIt) {
   Haptics h;
   HapticsConfig c;
   c.allow_admission_override = true;
-  h.init(c, rig::kExoGeometry);
+  h.init(c);
   Scene o = wall_scene("over", 4000.0, 10.0);
   EXPECT_FALSE(h.offer(o).ok());
   o.admission_override = true;
@@ -153,7 +158,7 @@ TEST(HapticsGlue, ClaySurfaceFromTheLink) {
 Fault checked(SafetyMonitor& m, const SensorFrame& s, const ActuatorFrame& a, bool active) {
   Supervisor sup;
   sup.init_done();
-  m.check(s, a, active, sup);
+  m.check(s, a, active, sup, gravity_of(s));
   return sup.first_cause();
 }
 

@@ -12,6 +12,7 @@
 #include "firmware/app/supervisor.hpp"
 #include "firmware/control/coil.hpp"
 #include "firmware/control/environments.hpp"
+#include "firmware/control/exo.hpp"
 #include "firmware/control/scene.hpp"
 #if __has_include("emu/cards.hpp")
 #include <memory>
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "firmware/app/app.hpp"
+#include "firmware/rig/exo_geometry.hpp"
 #include "firmware/rig/rig.hpp"
 #include "tests/support/sim_app.hpp"
 #endif
@@ -45,7 +47,7 @@ TEST(SafetyPins, OverCurrentLatchesInBothDirections) {
       s.coil_current_a = cmd.coil_current_a = sign * amps;
       int latched_at = 0;
       for (int tick = 1; tick <= 5 && !latched_at; ++tick) {
-        m.check(s, cmd, true, sup);
+        m.check(s, cmd, true, sup, control::exo_gravity(rig::kExoGeometry, s.exo_theta_rad[0], s.exo_theta_rad[1]));
         m.note_written(cmd);
         if (sup.safe_stop()) latched_at = tick;
       }
