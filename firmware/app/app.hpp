@@ -58,7 +58,8 @@ bool init(App& app, std::FILE* err);
 void force_safe_outputs(App& app);
 
 // The link task's body at now_ns (the image: the wall clock, or the tick's wake time with a
-// scripted host, whose heartbeats run on the same clock): a fault it latches (the host heartbeat
+// scripted host, whose heartbeats run on the same clock; 0 without a link, which only counts the
+// tick): a fault it latches (the host heartbeat
 // lost) gets its safe outputs written at once, on the tick it latches, as supervise's do.
 void run_link(App& app, std::uint64_t now_ns);
 

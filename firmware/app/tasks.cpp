@@ -93,7 +93,14 @@ void write_safe_now(App& app) {
   write_exo(app);
   write_puma(app);
 }
-void link(App& app) { run_link(app, app.scripted_host.active() ? app.tick.wake_ns : LinkTask::wall_now_ns()); }
+// The link's time: the tick's wake with a scripted host, the wall clock with a transport; without
+// one LinkTask::run only counts the tick (no clock read for it).
+void link(App& app) {
+  const std::uint64_t now_ns = app.scripted_host.active() ? app.tick.wake_ns
+                               : app.link.enabled()      ? LinkTask::wall_now_ns()
+                                                         : 0;
+  run_link(app, now_ns);
+}
 void telemetry(App& app) {
   TelemetrySample& t = app.telemetry;
   t.tick = app.tick.slot;

@@ -81,7 +81,10 @@ class Executive {
 
     for (std::size_t i = 0; i < N; ++i) {
       const Task<Ctx>& t = table_[i];
-      if (slot_mod_[i] != t.phase_ticks) continue;  // t.due(slot_), without a division
+      const unsigned mod = slot_mod_[i];
+      const unsigned next = mod + 1u;
+      slot_mod_[i] = static_cast<std::uint16_t>(next == t.period_ticks ? 0u : next);  // the next slot's (advance)
+      if (mod != t.phase_ticks) continue;  // t.due(slot_), without a division
       const std::uint64_t a = meter_.now_ns();
       t.fn(ctx);
       const std::uint64_t dt = meter_.now_ns() - a;
@@ -129,17 +132,12 @@ class Executive {
 
  private:
   // The slot moves on by n (1, or more after missed slots); each task's slot_ % period follows
-  // it: a compare per task on the common step, the divisions only after missed slots.
+  // it: on the common step run_one's task loop has moved it on by one already (a compare per
+  // task), the divisions only after missed slots.
   void advance(std::uint64_t n) {
     slot_ += n;
-    if (n != 1) {
-      for (std::size_t i = 0; i < N; ++i) slot_mod_[i] = static_cast<std::uint16_t>(slot_ % table_[i].period_ticks);
-      return;
-    }
-    for (std::size_t i = 0; i < N; ++i) {
-      const unsigned next = slot_mod_[i] + 1u;
-      slot_mod_[i] = static_cast<std::uint16_t>(next == table_[i].period_ticks ? 0u : next);
-    }
+    if (n == 1) return;
+    for (std::size_t i = 0; i < N; ++i) slot_mod_[i] = static_cast<std::uint16_t>(slot_ % table_[i].period_ticks);
   }
   const Table& table_;
   Clock& sched_;
