@@ -168,16 +168,21 @@ void EncEmu::moved(Chan& c, std::int64_t now) {
   c.last_value = v;
 }
 
+// The data register holds the output latch's and the preset's bytes, which the counter does not
+// touch: an access to it does not sample the input (a sample there would only move the flags'
+// bookkeeping between the control accesses, each of which samples first; the counter sums the
+// edges since the last sample either way). The driver's read (latch, then three data bytes)
+// samples once.
 std::uint8_t EncEmu::read8(std::uint16_t off, CardSignals& sig) {
   const unsigned ch = off / enc::kChannelStride;
   if (ch >= kChannels) return 0xFF;
-  sync(ch, sig);
   Chan& c = ch_[ch];
   if (off == enc::data_offset(ch)) {
     const auto byte = static_cast<std::uint8_t>(c.latch >> (8 * c.ptr));
     c.ptr = c.ptr == 2 ? 0 : c.ptr + 1;  // the three bytes in turn
     return byte;
   }
+  sync(ch, sig);
   const std::int64_t v = value(c);
   const auto cnt = static_cast<std::uint32_t>(v & (k24 - 1));
   std::uint8_t osr = 0;
@@ -191,14 +196,14 @@ std::uint8_t EncEmu::read8(std::uint16_t off, CardSignals& sig) {
 void EncEmu::write8(std::uint16_t off, std::uint8_t v, CardSignals& sig) {
   const unsigned ch = off / enc::kChannelStride;
   if (ch >= kChannels) return;
-  sync(ch, sig);
   Chan& c = ch_[ch];
-  if (off == enc::data_offset(ch)) {  // preset register, byte by byte
+  if (off == enc::data_offset(ch)) {  // preset register, byte by byte (no sample: read8's comment)
     const std::uint32_t shift = 8u * c.ptr;
     c.preset = (c.preset & ~(0xFFu << shift)) | (static_cast<std::uint32_t>(v) << shift);
     c.ptr = (c.ptr + 1) % 3;
     return;
   }
+  sync(ch, sig);
   const auto sel = static_cast<std::uint8_t>(v & 0xC0);
   auto load = [&](std::int64_t val) {
     c.base = val;
