@@ -19,6 +19,8 @@ Result<Sample> AtMio16::read(unsigned channel, unsigned gain_index) {
   io_->out16(port(Reg::kStartConvert), 0);
   for (unsigned poll = 0; poll < kConvertPolls; ++poll) {
     const std::uint16_t st = io_->in16(port(Reg::kStatus));
+    // A busy poll (neither flag) tests once: most polls are.
+    if ((st & (kStatusErrorMask | u16(StatusBit::kConvAvail))) == 0) continue;
     // Error flags first: after an overflow/overrun the FIFO head is not this conversion.
     if ((st & kStatusErrorMask) != 0) {
       io_->out16(port(Reg::kAdClear), 0);
