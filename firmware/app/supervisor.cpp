@@ -35,6 +35,41 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
   }
 }
 
+// Inline in check_exo, its one caller (per joint).
+[[gnu::always_inline]] inline void SafetyMonitor::check_exo_model(unsigned j, const SensorFrame& s, double speed_radps,
+                                                                  double dt_s, double coil_n, bool tracking,
+                                                                  Supervisor& sup, double gravity_nm) {
+  ExoObserver& o = exo_obs_[j];
+  const double th = s.exo_theta_rad[j], w = speed_radps;
+  const bool near_stop = th < rig::kExoJointMinRad[j] + lim_.exo_model_stop_margin_rad ||
+                         th > rig::kExoJointMaxRad[j] - lim_.exo_model_stop_margin_rad;
+  const double p = lim_.exo_inertia_kgm2[j] * w;
+  // A late tick (over 2.5 periods between the reads): one Euler step of the model over it is
+  // no longer the joint's motion (the stall detector guards the time itself); start afresh.
+  const bool late = dt_s > 2.5 * lim_.dt_s;
+  if (!have_exo_ || !have_written_ || near_stop || late || !o.on) {
+    o = ExoObserver{};
+    o.on = have_exo_ && have_written_ && !near_stop && !late;
+    o.p0 = p;
+    return;
+  }
+  // The interval just measured ran on the command written the tick before.
+  const double motor_nm = clamp_between(-lim_.exo_current_limit_nm[j], lim_.exo_current_limit_nm[j],
+                                       written_exo_nm_[j] - lim_.exo_bemf_nms[j] * w);
+  const double ext_nm = j == 0 ? -coil_n * rig::kExoCoilRadiusM : 0.0;
+  o.integral += (motor_nm - lim_.exo_viscous_nms[j] * w - gravity_nm + ext_nm + o.r) * dt_s;
+  o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);
+  const bool field_edge = j == 0 && (s.psd_saturated[0] || std::fabs(s.psd_err_m[0]) > lim_.exo_model_field_m);
+  const double bound = lim_.exo_model_nm + (field_edge ? std::fabs(ext_nm) : 0.0);
+  if (tracking) exo_max_.model = max_of(exo_max_.model, std::fabs(o.r) / bound);
+  if (tracking && std::fabs(o.r) > bound) {
+    exo_max_.model_streak = std::max(exo_max_.model_streak, ++o.streak);
+    if (o.streak >= lim_.exo_model_streak) sup.report(Fault::kExoResponse);
+  } else {
+    o.streak = 0;
+  }
+}
+
 void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,
                               const std::array<double, 2>& gravity_nm) {
   // The time since the previous reading as measured (a late or skipped tick moved the joints for
@@ -43,11 +78,10 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
                         ? static_cast<double>(s.read_ns - last_exo_ns_) * 1e-9
                         : lim_.dt_s;
   last_exo_ns_ = s.read_ns;
-  std::array<double, 2> speeds{};
-  for (unsigned j = 0; j < 2; ++j) speeds[j] = have_exo_ ? (s.exo_theta_rad[j] - last_exo_rad_[j]) / dt : 0.0;
-  check_exo_model(s, speeds, dt, tracking, sup, gravity_nm);
+  const double coil_n = rig::kCoilNPerA * (lim_.has_current_monitor ? s.coil_current_a : written_coil_a_);
   for (unsigned j = 0; j < 2; ++j) {
-    const double speed = speeds[j];
+    const double speed = have_exo_ ? (s.exo_theta_rad[j] - last_exo_rad_[j]) / dt : 0.0;
+    check_exo_model(j, s, speed, dt, coil_n, tracking, sup, gravity_nm[j]);
     last_exo_rad_[j] = s.exo_theta_rad[j];
     exo_max_.step = max_of(exo_max_.step, std::fabs(speed) / lim_.exo_jump_radps);
     if (std::fabs(speed) > lim_.exo_jump_radps) sup.report(Fault::kExoResponse);
@@ -70,42 +104,6 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
     }
   }
   have_exo_ = true;
-}
-
-void SafetyMonitor::check_exo_model(const SensorFrame& s, const std::array<double, 2>& speed_radps, double dt_s,
-                                    bool tracking, Supervisor& sup, const std::array<double, 2>& gravity_nm) {
-  const double coil_n = rig::kCoilNPerA * (lim_.has_current_monitor ? s.coil_current_a : written_coil_a_);
-  for (unsigned j = 0; j < 2; ++j) {
-    ExoObserver& o = exo_obs_[j];
-    const double th = s.exo_theta_rad[j], w = speed_radps[j];
-    const bool near_stop = th < rig::kExoJointMinRad[j] + lim_.exo_model_stop_margin_rad ||
-                           th > rig::kExoJointMaxRad[j] - lim_.exo_model_stop_margin_rad;
-    const double p = lim_.exo_inertia_kgm2[j] * w;
-    // A late tick (over 2.5 periods between the reads): one Euler step of the model over it is
-    // no longer the joint's motion (the stall detector guards the time itself); start afresh.
-    const bool late = dt_s > 2.5 * lim_.dt_s;
-    if (!have_exo_ || !have_written_ || near_stop || late || !o.on) {
-      o = ExoObserver{};
-      o.on = have_exo_ && have_written_ && !near_stop && !late;
-      o.p0 = p;
-      continue;
-    }
-    // The interval just measured ran on the command written the tick before.
-    const double motor_nm = clamp_between(-lim_.exo_current_limit_nm[j], lim_.exo_current_limit_nm[j],
-                                         written_exo_nm_[j] - lim_.exo_bemf_nms[j] * w);
-    const double ext_nm = j == 0 ? -coil_n * rig::kExoCoilRadiusM : 0.0;
-    o.integral += (motor_nm - lim_.exo_viscous_nms[j] * w - gravity_nm[j] + ext_nm + o.r) * dt_s;
-    o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);
-    const bool field_edge = j == 0 && (s.psd_saturated[0] || std::fabs(s.psd_err_m[0]) > lim_.exo_model_field_m);
-    const double bound = lim_.exo_model_nm + (field_edge ? std::fabs(ext_nm) : 0.0);
-    if (tracking) exo_max_.model = max_of(exo_max_.model, std::fabs(o.r) / bound);
-    if (tracking && std::fabs(o.r) > bound) {
-      exo_max_.model_streak = std::max(exo_max_.model_streak, ++o.streak);
-      if (o.streak >= lim_.exo_model_streak) sup.report(Fault::kExoResponse);
-    } else {
-      o.streak = 0;
-    }
-  }
 }
 
 void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,

@@ -219,8 +219,10 @@ class SafetyMonitor {
   void check_coil(const SensorFrame& s, Supervisor& sup);
   void check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,
                  const std::array<double, 2>& gravity_nm);
-  void check_exo_model(const SensorFrame& s, const std::array<double, 2>& speed_radps, double dt_s, bool tracking,
-                       Supervisor& sup, const std::array<double, 2>& gravity_nm);
+  // Joint j's drive-model residual (check_exo, per joint, before the joint's other watches);
+  // coil_n: the coil's force, whose reaction the proximal joint takes.
+  void check_exo_model(unsigned j, const SensorFrame& s, double speed_radps, double dt_s, double coil_n, bool tracking,
+                       Supervisor& sup, double gravity_nm);
   SafetyLimits lim_{};
   control::CoilThermal thermal_{};
   std::uint32_t driver_streak_ = 0, psd_streak_ = 0, oc_streak_ = 0;
