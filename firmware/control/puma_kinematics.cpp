@@ -528,7 +528,6 @@ struct RateSolver {
   Lu3 arm, wrist;
   bool singular = false;
   explicit RateSolver(const Vec6& q) : RateSolver(Links(q)) {}
-  explicit RateSolver(const JointTrig& t) : RateSolver(Links(t)) {}
   explicit RateSolver(const Links& l) : links(l), frames(frames_of(links)), J(jacobian_of(frames)) {
     const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
     // |sin q5|: link 5's R(0, 1) is -sin q5 (link_transform's std::sin, negated exactly).
@@ -562,26 +561,95 @@ KinFault cartesian_to_joint_acceleration(const Vec6& q, const Vec6& qd, const Ve
 }
 
 namespace {
-KinFault joint_rates(const RateSolver& s, const Vec6& twist, const Vec6& accel, Vec6& qd, Vec6& qdd) {
-  if (s.singular) return KinFault::kSingular;
-  Vec6 v, a;
-  KinFault f = s.solve(twist, v);
-  if (f != KinFault::kNone) return f;
-  if (!accel.allFinite()) return KinFault::kBadInput;
-  const Vec6 t = accel - jacobian_dot_qd_of(s.links, s.frames.R[5], v);
-  if (!t.allFinite()) return KinFault::kBadInput;
-  f = s.solve(t, a);
-  if (f != KinFault::kNone) return f;
-  qd = v;
-  qdd = a;
-  return KinFault::kNone;
-}
+// J of q's cos and sin t in closed form (docs/dynamics.md's geometry; the same J as jacobian(q) to
+// rounding, the DH twists taken as exact), solved by its block structure. The wrist centre is
+// p = Rz(q1) (r, dd, z) with (r, -z) = P2 + P3, P2 = a2 (c2, s2), P3 = Rot(q2 + q3) (a3, -d4): the
+// arm is a planar two-link arm turned by q1. In frame 1's axes the arm block is
+//   [[-dd, -(P2y + P3y), -P3y], [r, 0, 0], [0, -r, -P3x]]
+// (qd1 from the second row, qd2 and qd3 from a 2x2 whose determinant is P2y P3x - P2x P3y). In
+// frame 3's axes the joint axes are z1 = (-s23, -c23, 0), z2 = z3 = (0, 0, 1), z4 = (0, -1, 0),
+// z5 = (-s4, 0, c4), z6 = (c4 s5, -c5, s4 s5), and the wrist block [z4 z5 z6] (determinant -s5) is
+// inverted on sight. Jdot qd (the acceleration at qdd = 0): the planar arm's centripetal terms
+// turned by q1 (with its own centripetal and Coriolis terms), and sum_j w_{j-1} x z_j qd_j for the
+// angular part.
+struct ClosedRates {
+  double c1, s1, c23, s23, c4, s4, c5, s5;
+  double p2x, p2y, p3x, p3y, r, det2;
+  Eigen::Matrix3d arm;  // the arm block in frame 1's axes, for the singularity check
+
+  explicit ClosedRates(const JointTrig& t)
+      : c1(t.c[0]), s1(t.s[0]), c23(t.c[1] * t.c[2] - t.s[1] * t.s[2]), s23(t.s[1] * t.c[2] + t.c[1] * t.s[2]),
+        c4(t.c[3]), s4(t.s[3]), c5(t.c[4]), s5(t.s[4]) {
+    p2x = kA2 * t.c[1];
+    p2y = kA2 * t.s[1];
+    p3x = c23 * kA3 + s23 * kD4;
+    p3y = s23 * kA3 - c23 * kD4;
+    r = p2x + p3x;
+    det2 = p2y * p3x - p2x * p3y;
+    arm << -kDd, -(p2y + p3y), -p3y, r, 0.0, 0.0, 0.0, -r, -p3x;
+  }
+  // |sin q5| as link 5's transform has it (link_transform's std::sin).
+  bool singular() const { return !arm_sigma_at_least_min(arm) || !(std::fabs(s5) >= kWristSinMin); }
+
+  // J x = [lin; ang] less the known part h (in frame 1's and frame 3's axes) solved for x.
+  KinFault solve(const Vec6& in, const Vec3& h1, const Vec3& h3, Vec6& x) const {
+    // Linear part in frame 1's axes: Rz(q1)^T v - h1.
+    const double u0 = c1 * in[0] + s1 * in[1] - h1[0], u1 = -s1 * in[0] + c1 * in[1] - h1[1], u2 = in[2] - h1[2];
+    const double x1 = u1 / r;
+    const double b0 = u0 + kDd * x1;
+    const double x2 = (p3y * u2 - p3x * b0) / det2;
+    const double x3 = (r * b0 - (p2y + p3y) * u2) / det2;
+    // Angular part in frame 3's axes: R03^T w = Rz(q23)^T Rx(90) Rz(q1)^T w, less h3 and the arm's
+    // joints' z1 x1 + z2 (x2 + x3).
+    const double e0 = c1 * in[3] + s1 * in[4], e1 = -s1 * in[3] + c1 * in[4], e2 = in[5];
+    const double f0 = e0, f1 = -e2, f2 = e1;
+    const double w0 = c23 * f0 + s23 * f1 - h3[0] + s23 * x1;
+    const double w1 = -s23 * f0 + c23 * f1 - h3[1] + c23 * x1;
+    const double w2 = f2 - h3[2] - (x2 + x3);
+    const double x6 = (c4 * w0 + s4 * w2) / s5;
+    const double x5 = c4 * w2 - s4 * w0;
+    const double x4 = -w1 - c5 * x6;
+    Vec6 out;
+    out << x1, x2, x3, x4, x5, x6;
+    if (!out.allFinite()) return KinFault::kSingular;
+    x = out;
+    return KinFault::kNone;
+  }
+
+  // Jdot qd: h1 the wrist centre's (frame 1's axes), h3 the angular (frame 3's axes).
+  void jdot_qd(const Vec6& qd, Vec3& h1, Vec3& h3) const {
+    const double w23 = qd[1] + qd[2];
+    const double r_dot = -p2y * qd[1] - p3y * w23;
+    const double r_ddot = -(p2x * qd[1] * qd[1] + p3x * w23 * w23);
+    const double z_ddot = p2y * qd[1] * qd[1] + p3y * w23 * w23;
+    h1 = Vec3(-r * qd[0] * qd[0] + r_ddot, -kDd * qd[0] * qd[0] + 2.0 * qd[0] * r_dot, z_ddot);
+    const Vec3 z1(-s23, -c23, 0.0), z4(0.0, -1.0, 0.0), z5(-s4, 0.0, c4), z6(c4 * s5, -c5, s4 * s5);
+    const Vec3 w3 = qd[0] * z1 + Vec3(0.0, 0.0, w23);
+    const Vec3 w4 = w3 + qd[3] * z4;
+    const Vec3 w5 = w4 + qd[4] * z5;
+    // (z1 x z2) = (-c23, s23, 0) for joints 2 and 3.
+    h3 = (qd[0] * w23) * Vec3(-c23, s23, 0.0) + qd[3] * w3.cross(z4) + qd[4] * w4.cross(z5) + qd[5] * w5.cross(z6);
+  }
+};
 }  // namespace
 
 KinFault cartesian_to_joint_rates(const Vec6& q, const JointTrig& t, const Vec6& twist, const Vec6& accel, Vec6& qd,
                                   Vec6& qdd) {
   if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
-  return joint_rates(RateSolver(t), twist, accel, qd, qdd);
+  const ClosedRates j(t);
+  if (j.singular()) return KinFault::kSingular;
+  Vec6 v, a;
+  KinFault f = j.solve(twist, Vec3::Zero(), Vec3::Zero(), v);
+  if (f != KinFault::kNone) return f;
+  if (!accel.allFinite()) return KinFault::kBadInput;
+  Vec3 h1, h3;
+  j.jdot_qd(v, h1, h3);
+  if (!h1.allFinite() || !h3.allFinite()) return KinFault::kBadInput;
+  f = j.solve(accel, h1, h3, a);
+  if (f != KinFault::kNone) return f;
+  qd = v;
+  qdd = a;
+  return KinFault::kNone;
 }
 
 }  // namespace exo::control::puma

@@ -88,8 +88,9 @@ KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, Joi
 // qd = J^-1 [v; w]; qdd = J^-1 ([a; alpha] - Jdot qd).
 KinFault cartesian_to_joint_velocity(const Vec6& q, const Vec6& twist, Vec6& qd);
 KinFault cartesian_to_joint_acceleration(const Vec6& q, const Vec6& qd, const Vec6& accel, Vec6& qdd);
-// Both at once, with J of t, q's cos and sin (joint_trig(q), or inverse_nearest's to rounding)
-// factorised once: with joint_trig(q), the same results as the two calls above.
+// Both at once from t, q's cos and sin (joint_trig(q), or inverse_nearest's to rounding): J in
+// closed form (the arm as a planar two-link arm turned by q1, the wrist's axes in frame 3), solved
+// by its blocks; the results of the two calls above to rounding, and the same singular verdict.
 KinFault cartesian_to_joint_rates(const Vec6& q, const JointTrig& t, const Vec6& twist, const Vec6& accel, Vec6& qd,
                                   Vec6& qdd);
 

@@ -24,6 +24,11 @@ puma::KinFault nearest(const puma::Pose& target, const Vec6& q_ref, Vec6& q_out,
   return puma::inverse_nearest(target, q_ref, q_out, t, lim);
 }
 
+// worst = max(worst, |got - want| / |want|).
+void keep_worst(double& worst, const Vec6& got, const Vec6& want) {
+  worst = std::max(worst, (got - want).norm() / want.norm());
+}
+
 Vec6 random_q(std::mt19937& rng) {
   Vec6 q;
   for (int i = 0; i < 6; ++i) {
@@ -200,9 +205,9 @@ TEST(PumaKinematics, NearestEqualsTheSearchOverAllSolutions) {
 // std::sin of the returned angle. That angle is the solve's
 // rounded up to four times (the wrap, the difference from q_ref, the sum, a 2 pi shift), each half
 // an ulp of a number under 8 (4.4e-16): 1.8e-15, and the trig's own rounding, a few 1e-16: under
-// 2.2e-15 (measured 1.48e-15, seed 5). The rates from them agree with the rates from q's own trig
+// 2.2e-15 (measured 1.48e-15, seed 5). The rates from them agree with the LU maps of the angle
 // to 1e-12 relative away from the singularities (arm sigma_min over 0.1 m, |sin q5| over 0.3;
-// measured 8.9e-15).
+// measured 1.44e-14).
 TEST(PumaKinematics, NearestsTrigIsItsSolutionsToRounding) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -229,12 +234,13 @@ TEST(PumaKinematics, NearestsTrigIsItsSolutionsToRounding) {
       acc[i] = u(rng);
     }
     Vec6 qd0, qdd0, qd1, qdd1;
-    const puma::KinFault r0 = puma::cartesian_to_joint_rates(b, puma::joint_trig(b), twist, acc, qd0, qdd0);
+    puma::KinFault r0 = puma::cartesian_to_joint_velocity(b, twist, qd0);
+    if (r0 == puma::KinFault::kNone) r0 = puma::cartesian_to_joint_acceleration(b, qd0, acc, qdd0);
     const puma::KinFault r1 = puma::cartesian_to_joint_rates(b, t, twist, acc, qd1, qdd1);
     if (r0 != puma::KinFault::kNone || r1 != puma::KinFault::kNone) continue;
     if (puma::singularity_margins(b).arm_sigma_min_m < 0.1 || puma::singularity_margins(b).wrist_sin < 0.3) continue;
-    worst_rate = std::max(worst_rate, (qd1 - qd0).norm() / qd0.norm());
-    worst_rate = std::max(worst_rate, (qdd1 - qdd0).norm() / qdd0.norm());
+    keep_worst(worst_rate, qd1, qd0);
+    keep_worst(worst_rate, qdd1, qdd0);
     ++rates;
   }
   EXPECT_LT(worst, 2.2e-15);
@@ -287,6 +293,54 @@ TEST(PumaKinematics, VelocityAndAccelerationMapsInvertTheJacobian) {
   const Vec6 acc = puma::jacobian(q) * qdd + puma::jacobian_dot_qd(q, qd);
   ASSERT_EQ(puma::cartesian_to_joint_acceleration(q, qd, acc, back), puma::KinFault::kNone);
   EXPECT_LT((back - qdd).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// cartesian_to_joint_rates (J in closed form from q's cos and sin, solved by its blocks) against the
+// frames' Jacobian (jacobian, jacobian_dot_qd) it stands for and the LU solves of the maps above:
+// J qd gives the twist back and J qdd + Jdot qd the acceleration, and both agree with the maps, to
+// 1e-12 relative away from the singularities (arm sigma_min over 0.1 m, |sin q5| over 0.3); the
+// same singular verdict as the maps at every pose (the DH twists' cos(pi/2) = 6e-17 aside, the two
+// J are one matrix).
+TEST(PumaKinematics, ClosedFormRatesInvertTheFramesJacobian) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst_back = 0.0, worst_maps = 0.0;
+  int checked = 0, singular = 0;
+  for (int n = 0; n < 20000; ++n) {
+    Vec6 q = random_q(rng);
+    if (n % 10 == 0) q[4] = 0.06 * u(rng);                              // near the wrist's singularity
+    if (n % 10 == 1) q[2] = std::atan2(0.4331, -0.0203) + 0.05 * u(rng);  // near the elbow's
+    Vec6 twist, acc;
+    for (int i = 0; i < 6; ++i) {
+      twist[i] = u(rng);
+      acc[i] = u(rng);
+    }
+    Vec6 qd = Vec6::Constant(7.0), qdd = Vec6::Constant(7.0), qd_map, qdd_map;
+    const puma::KinFault f = puma::cartesian_to_joint_rates(q, puma::joint_trig(q), twist, acc, qd, qdd);
+    const puma::KinFault f_map = puma::cartesian_to_joint_velocity(q, twist, qd_map);
+    ASSERT_EQ(f, f_map) << n << ": " << q.transpose();
+    if (f != puma::KinFault::kNone) {
+      ++singular;
+      EXPECT_EQ(qd, Vec6::Constant(7.0));
+      EXPECT_EQ(qdd, Vec6::Constant(7.0));
+      continue;
+    }
+    ASSERT_EQ(puma::cartesian_to_joint_acceleration(q, qd_map, acc, qdd_map), puma::KinFault::kNone);
+    const puma::SingularityMargins m = puma::singularity_margins(q);
+    if (m.arm_sigma_min_m < 0.1 || m.wrist_sin < 0.3) continue;
+    const Mat6 J = puma::jacobian(q);
+    keep_worst(worst_back, J * qd, twist);
+    keep_worst(worst_back, J * qdd + puma::jacobian_dot_qd(q, qd), acc);
+    keep_worst(worst_maps, qd, qd_map);
+    keep_worst(worst_maps, qdd, qdd_map);
+    ++checked;
+  }
+  EXPECT_LT(worst_back, 1e-12);
+  EXPECT_LT(worst_maps, 1e-12);
+  EXPECT_GT(checked, 5000);
+  EXPECT_GT(singular, 500);
+  std::printf("closed-form rates: %d poses, largest relative |J x - b| %.3g, against the LU maps %.3g; %d singular\n",
+              checked, worst_back, worst_maps, singular);
 }
 
 TEST(PumaKinematics, NearSingularityIsAFaultNotNaN) {
