@@ -298,7 +298,7 @@ double TrcEmu::dac_volts(unsigned j) const {
   return (static_cast<double>(dac_[j]) - static_cast<double>(trc::kDacZero)) / trc::kDacCountsPerVolt;
 }
 
-std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
+__attribute__((noinline)) std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
   if (!powered_) power_up();
   if (adc_busy_ && clk.now_ns >= adc_done_at_ns_) adc_busy_ = false;
   // A counter always samples (then nothing else to do); any other register while a latch waits.
@@ -366,7 +366,7 @@ void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, Card
 }
 
 // ================================================================ ADAC 5532 + F/T
-std::uint16_t FtEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
+__attribute__((noinline)) std::uint16_t FtEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
   if (off == b(ft::Reg::kStatus)) {
     std::uint16_t st = 0;
     const bool fault = sig.ft_fault();
@@ -427,7 +427,6 @@ std::uint32_t card_bit(const char* id) {
 
 std::uint8_t CardBus::in8(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
-  ++accesses_;
   std::uint16_t off = 0;
   if (decodes<kEnc>(p, off)) return enc.read8(off, *sig_);
   if (decodes<kAo>(p, off)) return 0;
@@ -438,20 +437,21 @@ std::uint8_t CardBus::in8(ports::Port p) {
 
 std::uint16_t CardBus::in16(ports::Port p) {
   clock.now_ns += BusClock::kAccessNs;
-  ++accesses_;
   // The AT-MIO-16's status register and FIFO first: its polls, ten or so a conversion, are most
   // of the bus's reads, and each conversion ends with a FIFO read.
   constexpr ports::Port kMioStatus = rig::kMioRegion.base + b(mio::Reg::kStatus);
   constexpr ports::Port kMioFifo = rig::kMioRegion.base + b(mio::Reg::kAdFifo);
   if (p == kMioStatus && ((removed >> kMio) & 1u) == 0) [[likely]] return mio.read(b(mio::Reg::kStatus), clock);
   if (p == kMioFifo && ((removed >> kMio) & 1u) == 0) return mio.read(b(mio::Reg::kAdFifo), clock);
+  // Then the TRC004's and the F/T card's registers (out of line, called in tail position).
+  std::uint16_t off = 0;
+  if (decodes<kTrc>(p, off)) return trc.read(off, clock, *sig_);
+  if (decodes<kFt>(p, off)) return ft.read(off, clock, *sig_);
   return in16_decoded(p);
 }
 
 __attribute__((noinline)) std::uint16_t CardBus::in16_decoded(ports::Port p) {
   std::uint16_t off = 0;
-  if (decodes<kTrc>(p, off)) return trc.read(off, clock, *sig_);
-  if (decodes<kFt>(p, off)) return ft.read(off, clock, *sig_);
   if (decodes<kMio>(p, off)) return mio.read(off, clock);
   if (decodes<kAo>(p, off)) return ao.read(off);
   if (decodes<kEnc>(p, off)) return static_cast<std::uint16_t>(0xFF00u | enc.read8(off, *sig_));  // 8-bit card: low byte only
@@ -461,7 +461,6 @@ __attribute__((noinline)) std::uint16_t CardBus::in16_decoded(ports::Port p) {
 
 void CardBus::out8(ports::Port p, std::uint8_t v) {
   clock.now_ns += BusClock::kAccessNs;
-  ++accesses_;
   std::uint16_t off = 0;
   if (decodes<kEnc>(p, off)) return enc.write8(off, v, *sig_);
   if (decodes<kAo>(p, off)) return ao.write8(off, v);
@@ -470,7 +469,6 @@ void CardBus::out8(ports::Port p, std::uint8_t v) {
 
 void CardBus::out16(ports::Port p, std::uint16_t v) {
   clock.now_ns += BusClock::kAccessNs;
-  ++accesses_;
   std::uint16_t off = 0;
   if (decodes<kMio>(p, off)) return mio.write(off, v, clock, *sig_);
   if (decodes<kAo>(p, off)) return ao.write(off, v, *sig_);

@@ -231,17 +231,16 @@ class CardBus final : public ports::PortIo {
   EncEmu enc{};
   TrcEmu trc{};
   FtEmu ft{};
-  std::uint64_t accesses() const { return accesses_; }
   std::uint32_t unmapped() const { return unmapped_; }
 
  private:
   // The card with index `card` in rig::kRegions is in its slot and decodes p (its offset in `off`).
   template <int card>
   bool decodes(ports::Port p, std::uint16_t& off) const;
-  // in16 but the AT-MIO-16's status polls (out of line: the polls need no stack frame).
+  // in16 but the AT-MIO-16's status polls and FIFO, the TRC004 and the F/T card (out of line: the
+  // polls need no stack frame).
   std::uint16_t in16_decoded(ports::Port p);
   CardSignals* sig_;
-  std::uint64_t accesses_ = 0;
   std::uint32_t unmapped_ = 0;
 };
 
