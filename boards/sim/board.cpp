@@ -123,21 +123,26 @@ void Platform::on_tick(std::uint64_t now_ns) {
     if (log_.is_open()) log_.push(plant_);  // the start state
   }
   const std::uint64_t target = now_ns - t0_ns_;
-  // Real-time runs may arrive late: catch up at most 100 ms, then jump (counted).
-  std::uint64_t n = 0;
-  while (plant_ns_ + step_ns_ <= target) {
-    if (n == max_catch_up_) {
+  if (plant_ns_ + step_ns_ <= target) {
+    // The whole steps due, counted once. Real-time runs may arrive late: catch up at most
+    // 100 ms, then jump (counted).
+    std::uint64_t due = (target - plant_ns_) / step_ns_;
+    const bool jump = due > max_catch_up_;
+    if (jump) due = max_catch_up_;
+    std::uint64_t to_log = to_log_;
+    for (std::uint64_t i = 0; i < due; ++i) {
+      plant_.step();
+      if (--to_log == 0) {  // every log_every_-th step since open()
+        to_log = log_every_;
+        log_.push(plant_);
+      }
+    }
+    to_log_ = to_log;
+    steps_ += due;
+    plant_ns_ += due * step_ns_;
+    if (jump) {
       plant_ns_ = target;
       ++skips_;
-      break;
-    }
-    plant_.step();
-    plant_ns_ += step_ns_;
-    ++steps_;
-    ++n;
-    if (--to_log_ == 0) {  // every log_every_-th step since open()
-      to_log_ = log_every_;
-      log_.push(plant_);
     }
   }
   apply_faults_to_cards();

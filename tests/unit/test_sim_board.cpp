@@ -219,6 +219,26 @@ TEST(SimPlatform, PlantStepsAtTenKilohertzInLockstepAndHoldsTheDacs) {
   r.close();
 }
 
+// A late tick catches up at most 100 ms of plant steps (1,000 of 100 us), then jumps the plant's
+// clock to the tick (one skip counted); a gap of exactly 100 ms is stepped whole, no skip.
+TEST(SimPlatform, ALateTickCatchesUpAHundredMillisecondsThenJumps) {
+  SimRun r;
+  ASSERT_TRUE(r.open("scenarios/wall_push.toml", "catch_up.csv"));
+  EXPECT_EQ(r.plat->plant_steps(), 0u);
+  r.plat->on_tick(100'000'000);  // 100 ms late: all 1,000 steps
+  EXPECT_EQ(r.plat->plant_steps(), 1'000u);
+  EXPECT_EQ(r.plat->catch_up_skips(), 0u);
+  r.plat->on_tick(350'050'000);  // 250.05 ms late: 1,000 steps, then the jump
+  EXPECT_EQ(r.plat->plant_steps(), 2'000u);
+  EXPECT_EQ(r.plat->catch_up_skips(), 1u);
+  r.plat->on_tick(350'200'000);  // on from the tick itself: one step, the 50 us rest kept
+  EXPECT_EQ(r.plat->plant_steps(), 2'001u);
+  r.plat->on_tick(350'250'000);
+  EXPECT_EQ(r.plat->plant_steps(), 2'002u);
+  EXPECT_EQ(r.plat->catch_up_skips(), 1u);
+  r.close();
+}
+
 // The TRC004's ADC channels 0-5 read the joints' pots (rig.hpp's line from the arm's true angle,
 // kPumaPotNoiseV rms, the 12-bit word): the mean of 200 conversions within 3 standard errors plus
 // half a step of the line, their spread within 30 % of the noise. A frozen encoder (the plant's
