@@ -123,7 +123,7 @@ inline constexpr double kPumaResidualFrictionRampRadS = 0.05;  // the friction m
 inline constexpr std::array<double, 6> kPumaResidualNm{50.0, 35.0, 15.0, 3.0, 3.0, 1.5};
 struct PumaResidualWatch {
   control::puma::Vec6 q1 = control::puma::Vec6::Zero();  // the last reading
-  control::puma::JointTrig trig1{};                        // its joint_trig
+  control::puma::CoriolisTerms coriolis1{};               // its abbrev_coriolis_terms
   control::puma::Vec6 g1 = control::puma::Vec6::Zero();   // its abbrev_gravity
   control::puma::Mat6 m1 = control::puma::Mat6::Zero();   // its abbrev_mass_matrix
   control::puma::Vec6 v_a = control::puma::Vec6::Zero();  // qd over the last interval

@@ -91,7 +91,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
       const cp::Vec6 v = 0.5 * (w.v_a + v_b);
       const cp::Vec6 tau_bar = (0.5 * dt_a * w.tau_a + 0.5 * dt_b * tau) / dt;
       const cp::Vec6 dp = m_b * v_b - w.m_a * w.v_a;
-      const cp::Vec6 e = (dp - (m_b - w.m_a) * v) / dt + cp::abbrev_coriolis(w.trig1, v) + w.g1 +
+      const cp::Vec6 e = (dp - (m_b - w.m_a) * v) / dt + cp::abbrev_coriolis(w.coriolis1, v) + w.g1 +
                          cp::friction_feedforward(v, kPumaResidualFrictionRampRadS) - tau_bar - w.ext1;
       if (w.readings >= 3) {
         w.r += (1.0 - std::exp(-kPumaResidualGainPerS * dt)) * (e - w.r);
@@ -115,7 +115,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   }
   w.tau_a = tau;
   w.q1 = q;
-  w.trig1 = memo.trig(q);
+  w.coriolis1 = memo.coriolis_terms(q);  // the computed torque's, this period
   w.g1 = memo.gravity(q);
   w.m1 = memo.mass_matrix(q);
   w.ns1 = read_ns;

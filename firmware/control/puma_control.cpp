@@ -69,6 +69,21 @@ Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd) {
   return Eigen::Map<Vec6>(c);
 }
 
+static_assert(kCoriolisTerms == abbrev::kCoriolisTerms, "puma_control.hpp's count is the generated model's");
+
+CoriolisTerms abbrev_coriolis_terms(const JointTrig& t) {
+  CoriolisTerms k;
+  abbrev::coriolis_terms(abbrev::trig_terms(t.s, t.c), k.k);
+  return k;
+}
+
+Vec6 abbrev_coriolis(const CoriolisTerms& k, const Vec6& qd) {
+  double a[6], c[6];
+  to_array(qd, a);
+  abbrev::coriolis_apply(k.k, a, c);
+  return Eigen::Map<Vec6>(c);
+}
+
 // The loops unrolled (#pragma GCC unroll: GCC -O2 kept them as loops with their index arithmetic);
 // the sums in the same order as written.
 Mat6 spd_inverse(const Mat6& m) {
@@ -169,7 +184,7 @@ CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec
     case CtMode::kComputedTorqueAbbrev:
     case CtMode::kComputedTorqueFull: {
       const Vec6 qdd_cmd = ref.qdd + cfg_.kv_per_s.cwiseProduct(ed) + cfg_.kp_per_s2.cwiseProduct(e);
-      tau = cfg_.mode == CtMode::kComputedTorqueAbbrev ? abbrev_torque(memo.mass_matrix(q), abbrev_coriolis(memo.trig(q), qd), memo.gravity(q), qdd_cmd)
+      tau = cfg_.mode == CtMode::kComputedTorqueAbbrev ? abbrev_torque(memo.mass_matrix(q), abbrev_coriolis(memo.coriolis_terms(q), qd), memo.gravity(q), qdd_cmd)
                                                            : rne(q, qd, qdd_cmd);
       if (cfg_.friction_compensation) tau += friction_feedforward(ref.qd, cfg_.coulomb_ramp_radps);
       break;

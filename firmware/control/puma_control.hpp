@@ -27,6 +27,15 @@ Vec6 abbrev_torque(const JointTrig& t, const Vec6& qd, const Vec6& qdd);
 Vec6 abbrev_gravity(const JointTrig& t);
 Mat6 abbrev_mass_matrix(const JointTrig& t);
 Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd);
+// C(q, qd) qd is a quadratic form in qd: its coefficients, of q alone, evaluated once
+// (abbrev_coriolis_terms), then summed for any qd; abbrev_coriolis(abbrev_coriolis_terms(t), qd)
+// is abbrev_coriolis(t, qd), bit for bit (the generated coriolis() is the same two steps).
+inline constexpr int kCoriolisTerms = 55;  // the generated model's (checked where it is included)
+struct CoriolisTerms {
+  double k[kCoriolisTerms];
+};
+CoriolisTerms abbrev_coriolis_terms(const JointTrig& t);
+Vec6 abbrev_coriolis(const CoriolisTerms& k, const Vec6& qd);
 // tau = H qdd + C qd + G from H, C qd and G already evaluated (abbrev_mass_matrix,
 // abbrev_coriolis, abbrev_gravity of one q): what abbrev_torque(q, qd, qdd) returns.
 Vec6 abbrev_torque(const Mat6& H, const Vec6& cqd, const Vec6& g, const Vec6& qdd);

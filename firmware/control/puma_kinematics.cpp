@@ -150,7 +150,7 @@ void JointMemo::key(const Vec6& q) {
   if (valid_ && same_bits(q.data(), q_.data(), kDof)) return;
   q_ = q;
   valid_ = true;
-  have_trig_ = have_frames_ = have_mass_ = have_gravity_ = false;
+  have_trig_ = have_frames_ = have_mass_ = have_gravity_ = have_coriolis_ = false;
 }
 
 namespace {
@@ -192,6 +192,11 @@ const Mat6& JointMemo::mass_matrix(const Vec6& q) {
 const Vec6& JointMemo::gravity(const Vec6& q) {
   key(q);
   return once(have_gravity_, gravity_, [&] { return abbrev_gravity(trig(q)); });
+}
+
+const CoriolisTerms& JointMemo::coriolis_terms(const Vec6& q) {
+  key(q);
+  return once(have_coriolis_, coriolis_, [&] { return abbrev_coriolis_terms(trig(q)); });
 }
 
 Mat6 jacobian(const Vec6& q) { return jacobian_of(forward_frames(q)); }

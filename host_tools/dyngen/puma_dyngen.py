@@ -432,20 +432,41 @@ def emit_cpp(model, tol, motor_inertia, payload, stats_full, stats_abbr, ops):
             w(f"  H[{j}][{i}] = H[{i}][{j}];")
     w("}")
     w("")
-    c_parts = {}
+    # C(q, qd) qd as a quadratic form: the coefficient of each qd_j qd_k of each row (a function of
+    # q alone) in k[], rows in order, pairs in order; coriolis() applies them to qd term for term.
+    c_terms, c_rows = [], {}
     for i in range(N):
-        parts = []
         for (j, k), terms in sorted(Cq.get(i, {}).items()):
-            parts.append(f"(qd[{j}] * qd[{k}]) * ({sum_expr(key_sort(terms), ref)})")
-        c_parts[i] = " +\n      ".join(parts) if parts else "T(0)"
+            c_rows.setdefault(i, []).append((j, k, len(c_terms)))
+            c_terms.append(sum_expr(key_sort(terms), ref))
+    nc = len(c_terms)
+    w("// C(q, qd) qd [N m] is a quadratic form in qd: coriolis_terms() evaluates its coefficients, a")
+    w("// function of q alone (once per q), coriolis_apply() sums them over the products of qd (for any")
+    w("// qd), and coriolis() is the two in turn.")
+    w(f"inline constexpr int kCoriolisTerms = {nc};")
+    w("template <class T>")
+    w(f"inline void coriolis_terms(const TrigTerms<T>& h, T (&k)[{nc}]) {{")
+    w("  (void)h;")
+    unpack(c_terms)
+    for n, e in enumerate(c_terms):
+        w(f"  k[{n}] = {e};")
+    w("}")
+    w("")
+    w("template <class T>")
+    w(f"inline void coriolis_apply(const T (&k)[{nc}], const T (&qd)[6], T (&cqd)[6]) {{")
+    w("  (void)k;")
+    w("  (void)qd;")
+    for i in range(N):
+        parts = [f"(qd[{j}] * qd[{kk}]) * k[{n}]" for j, kk, n in c_rows.get(i, [])]
+        w(f"  cqd[{i}] = " + (" +\n      ".join(parts) if parts else "T(0)") + ";")
+    w("}")
+    w("")
     w("// C(q, qd) qd [N m].")
     w("template <class T>")
     w("inline void coriolis(const TrigTerms<T>& h, const T (&qd)[6], T (&cqd)[6]) {")
-    w("  (void)h;")
-    w("  (void)qd;")
-    unpack(list(c_parts.values()))
-    for i in range(N):
-        w(f"  cqd[{i}] = {c_parts[i]};")
+    w(f"  T k[{nc}];")
+    w("  coriolis_terms(h, k);")
+    w("  coriolis_apply(k, qd, cqd);")
     w("}")
     w("")
     w("// tau = H qdd + C qd + G [N m].")

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -157,6 +158,25 @@ TEST(PumaAbbrev, MassMatrixStaysPositiveDefinite) {
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) Hm(i, j) = H[i][j];
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<puma::Mat6>(Hm).eigenvalues().minCoeff(), 0.1);
+  }
+}
+
+// C(q, qd) qd from the coefficients of q (abbrev_coriolis_terms: once per q, kept by the residual
+// watch for the next period) applied to several qd: abbrev_coriolis(q's trig, qd) bit for bit.
+TEST(PumaAbbrev, CoriolisTermsAppliedAreTheCoriolisTorque) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int n = 0; n < 200; ++n) {
+    Vec6 q;
+    for (int i = 0; i < 6; ++i) q[i] = u(rng);
+    const puma::JointTrig t = puma::joint_trig(q);
+    const puma::CoriolisTerms k = puma::abbrev_coriolis_terms(t);
+    for (int m = 0; m < 4; ++m) {
+      Vec6 qd;
+      for (int i = 0; i < 6; ++i) qd[i] = u(rng);
+      const Vec6 a = puma::abbrev_coriolis(k, qd), b = puma::abbrev_coriolis(t, qd);
+      ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * 6), 0) << n << ", " << m;
+    }
   }
 }
 

@@ -410,6 +410,7 @@ TEST(PumaKinematics, JointMemoGivesItsFunctionsValuesForEveryQ) {
     const puma::Pose p = puma::forward(q);
     const Mat6 m = puma::abbrev_mass_matrix(q);
     const Vec6 g = puma::abbrev_gravity(q);
+    const puma::CoriolisTerms cor = puma::abbrev_coriolis_terms(t);
     switch (k % 3) {  // the accessors in different orders (each fills what the others reuse)
       case 0:
         EXPECT_TRUE(same(memo.trig(q), t)) << k;
@@ -417,6 +418,7 @@ TEST(PumaKinematics, JointMemoGivesItsFunctionsValuesForEveryQ) {
         EXPECT_TRUE(same(memo.pose(q), p)) << k;
         EXPECT_TRUE(same(memo.mass_matrix(q), m)) << k;
         EXPECT_TRUE(same(memo.gravity(q), g)) << k;
+        EXPECT_TRUE(same(memo.coriolis_terms(q), cor)) << k;
         break;
       case 1:
         EXPECT_TRUE(same(memo.gravity(q), g)) << k;
@@ -425,6 +427,7 @@ TEST(PumaKinematics, JointMemoGivesItsFunctionsValuesForEveryQ) {
         EXPECT_TRUE(same(memo.trig(q), t)) << k;
         break;
       default:
+        EXPECT_TRUE(same(memo.coriolis_terms(q), cor)) << k;
         EXPECT_TRUE(same(memo.mass_matrix(q), m)) << k;
         EXPECT_TRUE(same(memo.frames(q), f)) << k;
         break;
