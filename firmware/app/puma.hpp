@@ -132,6 +132,7 @@ struct PumaResidualWatch {
   control::puma::Mat6 m_a = control::puma::Mat6::Zero();  // M at the last interval's midpoint (the mean)
   control::puma::Vec6 r = control::puma::Vec6::Zero();     // the residual [N m]
   std::uint64_t ns1 = 0, dt_a_ns = 0;
+  double gain_dt_s = 0.0, gain = 0.0;  // the filter's 1 - exp(-K_O dt) of the last dt (0: none yet)
   unsigned readings = 0;  // 0: none, 1: q1, 2: also the last interval, 3: r running
   std::uint32_t clears_seen = 0;
   control::puma::Vec6 peak_nm = control::puma::Vec6::Zero();  // the largest |r| per joint seen

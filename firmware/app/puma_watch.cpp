@@ -94,7 +94,11 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
       const cp::Vec6 e = (dp - (m_b - w.m_a) * v) / dt + cp::abbrev_coriolis(w.coriolis1, v) + w.g1 +
                          cp::friction_feedforward(v, kPumaResidualFrictionRampRadS) - tau_bar - w.ext1;
       if (w.readings >= 3) {
-        w.r += (1.0 - std::exp(-kPumaResidualGainPerS * dt)) * (e - w.r);
+        if (dt != w.gain_dt_s) {  // the PUMA period is nearly always the same: its coefficient kept
+          w.gain = 1.0 - std::exp(-kPumaResidualGainPerS * dt);
+          w.gain_dt_s = dt;
+        }
+        w.r += w.gain * (e - w.r);
       } else {
         w.r = cp::Vec6::Zero();
         w.readings = 3;

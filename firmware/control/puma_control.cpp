@@ -84,20 +84,24 @@ Vec6 abbrev_coriolis(const CoriolisTerms& k, const Vec6& qd) {
   return Eigen::Map<Vec6>(c);
 }
 
-// The loops unrolled (#pragma GCC unroll: GCC -O2 kept them as loops with their index arithmetic);
-// the sums in the same order as written.
-Mat6 spd_inverse(const Mat6& m) {
-  double L[6][6], d[6];  // d: 1 / L(j, j); only the lower triangle of L is used
+namespace {
+// M^-1 of the leading n x n block of m by Cholesky (spd_inverse's loops, n = 6 or 5), into inv's
+// leading block; false (inv untouched) when a pivot is not > 0 or not finite. The loops unrolled
+// (#pragma GCC unroll: GCC -O2 kept them as loops with their index arithmetic); the sums in the
+// same order as written.
+template <int n>
+bool spd_inverse_block(const Mat6& m, Mat6& inv) {
+  double L[n][n], d[n];  // d: 1 / L(j, j); only the lower triangle of L is used
 #pragma GCC unroll 6
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < n; ++j) {
     double a = m(j, j);
 #pragma GCC unroll 6
     for (int k = 0; k < j; ++k) a -= L[j][k] * L[j][k];
-    if (!(a > 0.0) || !std::isfinite(a)) return m.inverse();
+    if (!(a > 0.0) || !std::isfinite(a)) return false;
     L[j][j] = std::sqrt(a);
     d[j] = 1.0 / L[j][j];
 #pragma GCC unroll 6
-    for (int i = j + 1; i < 6; ++i) {
+    for (int i = j + 1; i < n; ++i) {
       double b = m(i, j);
 #pragma GCC unroll 6
       for (int k = 0; k < j; ++k) b -= L[i][k] * L[j][k];
@@ -105,30 +109,49 @@ Mat6 spd_inverse(const Mat6& m) {
     }
   }
   // N = L^-1, lower triangular, column by column.
-  double N[6][6];
+  double N[n][n];
 #pragma GCC unroll 6
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < n; ++j) {
     N[j][j] = d[j];
 #pragma GCC unroll 6
-    for (int i = j + 1; i < 6; ++i) {
+    for (int i = j + 1; i < n; ++i) {
       double b = 0.0;
 #pragma GCC unroll 6
       for (int k = j; k < i; ++k) b += L[i][k] * N[k][j];
       N[i][j] = -b * d[i];
     }
   }
-  Mat6 inv;
 #pragma GCC unroll 6
-  for (int j = 0; j < 6; ++j)
+  for (int j = 0; j < n; ++j)
 #pragma GCC unroll 6
-    for (int i = j; i < 6; ++i) {
+    for (int i = j; i < n; ++i) {
       double b = 0.0;
 #pragma GCC unroll 6
-      for (int k = i; k < 6; ++k) b += N[k][i] * N[k][j];
+      for (int k = i; k < n; ++k) b += N[k][i] * N[k][j];
       inv(i, j) = b;
       inv(j, i) = b;
     }
-  return inv;
+  return true;
+}
+}  // namespace
+
+// The abbreviated mass matrix couples joint 6 with no other joint (its row and column are zero
+// off the diagonal): then M^-1 is the 5 x 5 block's inverse beside 1 / M(5, 5), the numbers the
+// 6 x 6 loops give (their terms through row 5 are products with its zeros) but for the signs of
+// zero entries.
+Mat6 spd_inverse(const Mat6& m) {
+  Mat6 inv;
+  if (m(5, 0) == 0.0 && m(5, 1) == 0.0 && m(5, 2) == 0.0 && m(5, 3) == 0.0 && m(5, 4) == 0.0) {
+    const double a = m(5, 5);
+    if (a > 0.0 && std::isfinite(a) && spd_inverse_block<5>(m, inv)) {
+      const double d = 1.0 / std::sqrt(a);
+      for (int i = 0; i < 5; ++i) inv(i, 5) = inv(5, i) = 0.0;
+      inv(5, 5) = 0.0 + d * d;
+      return inv;
+    }
+    return m.inverse();
+  }
+  return spd_inverse_block<6>(m, inv) ? inv : Mat6(m.inverse());
 }
 
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
@@ -218,7 +241,11 @@ const Vec6& VelocityEstimator::update(const Vec6& q, double dt_s) {
     return qd_;
   }
   const Vec6 raw = (q - q_prev_) / dt_s;
-  const double a = 1.0 - std::exp(-2.0 * kPi * fc_hz_ * dt_s);
+  if (dt_s != gain_dt_s_) {  // the PUMA period is nearly always the same: its coefficient kept
+    gain_ = 1.0 - std::exp(-2.0 * kPi * fc_hz_ * dt_s);
+    gain_dt_s_ = dt_s;
+  }
+  const double a = gain_;
   qd_ += a * (raw - qd_);
   q_prev_ = q;
   return qd_;

@@ -42,7 +42,8 @@ Vec6 abbrev_torque(const Mat6& H, const Vec6& cqd, const Vec6& g, const Vec6& qd
 // The inverse of a symmetric positive definite M (the mass matrix) from its Cholesky factor L:
 // M^-1 = L^-T L^-1, about 1/10 of the LU inverse's instructions (M.inverse(), whose triangular
 // solves go through Eigen's blocked matrix kernels), equal to it within rounding. Only M's lower
-// triangle is read. Not positive definite (a pivot not > 0, or not finite): M.inverse().
+// triangle is read. Not positive definite (a pivot not > 0, or not finite): M.inverse(). A joint 6
+// coupled with no other (the abbreviated model's M) is inverted as the 5 x 5 block and 1 / M(5, 5).
 Mat6 spd_inverse(const Mat6& m);
 // The same model evaluated in q16_16 (inputs rounded to q16_16, sin/cos from its table).
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd);
@@ -120,6 +121,7 @@ class VelocityEstimator {
 
  private:
   double fc_hz_;
+  double gain_dt_s_ = 0.0, gain_ = 0.0;  // the filter's coefficient of the last dt (0: none yet)
   bool primed_ = false;
   Vec6 q_prev_ = Vec6::Zero(), qd_ = Vec6::Zero();
 };

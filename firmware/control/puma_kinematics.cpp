@@ -357,9 +357,13 @@ JointTrig ik_flip_trig(const IkShoulder& sh, const IkGeometry& g, int e, const I
 // A solution as inverse_nearest weighs it: each angle the 2 pi representative closest to q_ref
 // (q4 kept at the wrist singularity); false when outside the limits, else its distance d.
 // wrist_moved: q4 and q6 moved at the wrist singularity (their solve's cos and sin are not theirs).
-bool ik_candidate(Vec6 qs, const Vec6& q_ref, const JointLimits& lim, Vec6& q_out, double& d, bool& wrist_moved) {
+// regular: the solve's q5 = atan2(+-h, x) is surely off the singularity, |sin q5| = h / hypot(h, x)
+// >= h / (h + |x|) far above 1e-9 (by more than the rounding of atan2 and sin), so the test of
+// |sin q5| < 1e-9 is not evaluated (it would say false).
+bool ik_candidate(Vec6 qs, const Vec6& q_ref, const JointLimits& lim, bool regular, Vec6& q_out, double& d,
+                  bool& wrist_moved) {
   wrist_moved = false;
-  if (std::fabs(std::sin(qs[4])) < 1e-9) {
+  if (!regular && std::fabs(std::sin(qs[4])) < 1e-9) {
     wrist_moved = true;
     // Keep the reference q4 and move the remainder of q4 + q6 (or q6 - q4) to q6.
     const double c5 = std::cos(qs[4]) > 0 ? 1.0 : -1.0;
@@ -435,7 +439,8 @@ KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, Joi
     Vec6 qc;
     double d = 0.0;
     bool wrist_moved = false;
-    if (!ik_candidate(qs, q_ref, lim, qc, d, wrist_moved)) return;
+    const bool regular = a.h > 2e-9 * (a.h + std::fabs(a.M(1, 2)));
+    if (!ik_candidate(qs, q_ref, lim, regular, qc, d, wrist_moved)) return;
     bound = std::min(bound, d);
     if (!found || d < best || (d == best && order < best_order)) {
       best = d;

@@ -36,12 +36,18 @@ TEST(PumaComputedTorque, OnTheReferenceItIsTheModelsInverseDynamics) {
 }
 
 // The response watch's M^-1 (spd_inverse, by Cholesky): the LU inverse within rounding at poses
-// over the joint range, M M^-1 = I; a matrix that is not positive definite gets the LU inverse.
+// over the joint range, M M^-1 = I, both for the abbreviated M (joint 6 decoupled: the 5 x 5
+// block's inverse) and for M with joint 6 coupled to the others (the 6 x 6 factor); a matrix that
+// is not positive definite gets the LU inverse.
 TEST(PumaSpdInverse, IsTheInverseOfTheMassMatrix) {
-  for (int k = 0; k < 50; ++k) {
+  for (int k = 0; k < 100; ++k) {
     Vec6 q;
     for (int j = 0; j < 6; ++j) q[j] = 3.0 * std::sin(1.7 * k + 0.9 * j + 0.3 * k * j);
-    const puma::Mat6 H = puma::abbrev_mass_matrix(q), inv = puma::spd_inverse(H);
+    puma::Mat6 H = puma::abbrev_mass_matrix(q);
+    ASSERT_EQ(H(5, 0), 0.0);
+    if (k % 2 == 1)
+      for (int j = 0; j < 5; ++j) H(5, j) = H(j, 5) = 0.01 * (j + 1) * std::cos(q[j]);
+    const puma::Mat6 inv = puma::spd_inverse(H);
     const puma::Mat6 lu = H.inverse();
     EXPECT_LT((inv - lu).cwiseAbs().maxCoeff(), 1e-12 * lu.cwiseAbs().maxCoeff()) << k;
     EXPECT_LT((H * inv - puma::Mat6::Identity()).cwiseAbs().maxCoeff(), 1e-13) << k;
