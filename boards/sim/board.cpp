@@ -129,15 +129,16 @@ void Platform::on_tick(std::uint64_t now_ns) {
     std::uint64_t due = (target - plant_ns_) / step_ns_;
     const bool jump = due > max_catch_up_;
     if (jump) due = max_catch_up_;
-    std::uint64_t to_log = to_log_;
-    for (std::uint64_t i = 0; i < due; ++i) {
-      plant_.step();
-      if (--to_log == 0) {  // every log_every_-th step since open()
-        to_log = log_every_;
+    // In runs of steps up to the next log row (every log_every_-th step since open()).
+    for (std::uint64_t left = due; left > 0;) {
+      const std::uint64_t run = left < to_log_ ? left : to_log_;
+      plant_.steps(run);
+      left -= run;
+      if ((to_log_ -= run) == 0) {
+        to_log_ = log_every_;
         log_.push(plant_);
       }
     }
-    to_log_ = to_log;
     steps_ += due;
     plant_ns_ += due * step_ns_;
     if (jump) {

@@ -284,7 +284,17 @@ std::array<double, 6> Plant::ft_truth() const {
   return {ft_f.x, ft_f.y, ft_f.z, ft_m.x, ft_m.y, ft_m.z};
 }
 
-void Plant::step() {
+void Plant::step() { steps(1); }
+
+void Plant::steps(std::uint64_t n) {
+  if (n == 0) return;
+  // The flange as of the arm's last step (again if someone set the arm's state since the last
+  // call: within this one only step_arm moves the arm, and it refreshes the flange itself).
+  if (!flange_valid_ || !same(puma.s.q_rad, flange_q_, puma.s.qd_radps, flange_qd_)) refresh_flange();
+  for (std::uint64_t k = 0; k < n; ++k) fast_step();
+}
+
+[[gnu::always_inline]] inline void Plant::fast_step() {
   const double dt = p.step_s;
 
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
@@ -304,9 +314,6 @@ void Plant::step() {
     }
     tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
   }
-  // The flange as of the arm's last step (again if someone set the arm's state meanwhile).
-  if (!flange_valid_ || !same(puma.s.q_rad, flange_q_, puma.s.qd_radps, flange_qd_)) refresh_flange();
-
   const auto f_int = finger_intent.sample(t_s_);
   // The muscles' push (tremor included) at the start of the step; its reaction is on the palm.
   muscle_n_ = finger.muscle_force_n(f_int.value[0], f_int.force_mode) + tremor_n_;

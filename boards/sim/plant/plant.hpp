@@ -142,6 +142,7 @@ class Plant {
   // Sets the start state (call after parameters are final): exoskeleton at home, finger aligned.
   void reset(std::uint64_t seed);
   void step();  // one step of p.step_s with the inputs held
+  void steps(std::uint64_t n);  // n of them: what n calls of step() do
   double time_s() const { return t_s_; }
   // Plant steps since the arm's last step: the arm's state (what the encoders show) is that old.
   unsigned steps_since_arm_step() const { return arm_sub_; }
@@ -187,6 +188,7 @@ class Plant {
   double ao_volts(unsigned channel) const { return channel < ao_v_.size() ? ao_v_[channel] : 0.0; }
 
  private:
+  void fast_step();  // one step after steps() has checked the flange
   void update_faults();  // the faults in force from the schedule: apply_faults() when any may be
   void apply_faults();
   double t_s_ = 0.0;
