@@ -14,6 +14,7 @@ using control::PrimitiveKind;
 
 void Haptics::init(const HapticsConfig& cfg) {
   cfg_ = cfg;
+  home_ = control::ExoModel<double>::cos_sin(cfg.exo_home_rad);
   // The admission models the loop exactly as configured here.
   cfg_.admission.loop.dt_s = cfg.dt_s;
   cfg_.admission.loop.filter_hz = cfg.finger_filter_hz;
@@ -172,7 +173,7 @@ void Haptics::set_frame(const FlangePose& f) {
   have_frame_ = true;
 }
 
-void Haptics::estimate(const SensorFrame& s, const FlangePose* flange) {
+void Haptics::estimate(const SensorFrame& s, const FlangePose* flange, const control::CosSin<double>& theta1_trig) {
   const std::array<double, 9>& E = cfg_.mount_rot_6e;
   const double r = cfg_.coil_radius_m;
   const bool fresh = flange && std::isfinite(flange->p_m[0] + flange->p_m[1] + flange->p_m[2]);
@@ -208,7 +209,9 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange) {
   // The linkage and the PSD through the flange's orientation (the last reading's).
   const double a = s.exo_theta_rad[0] - cfg_.exo_home_rad;
   if (have_frame_) {
-    const double ca = std::cos(a), sa = std::sin(a);
+    // cos a and sin a from theta1's by the difference identity (no sin/cos of a of its own).
+    const control::CosSin<double> arc = control::angle_difference(theta1_trig, home_);
+    const double ca = arc.c, sa = arc.s;
     // R_6E r ((cos a, sin a, 0) - (1, 0, 0)) and R_6E (-sin a, cos a, 0)
     const V3 d6{r * ((ca - 1.0) * E[0] + sa * E[1]), r * ((ca - 1.0) * E[3] + sa * E[4]),
                 r * ((ca - 1.0) * E[6] + sa * E[7])};

@@ -113,7 +113,8 @@ class Haptics {
   // Task bodies. active: the supervisor is ACTIVE (otherwise outputs rest and states reset).
   // flange: the flange pose of a PUMA reading that arrived this tick (nullptr: none; the PUMA
   // term runs on its tracker's prediction). The first one fixes the default world frame.
-  void estimate(const SensorFrame& s, const FlangePose* flange);
+  // theta1_trig: (cos, sin) of s.exo_theta_rad[0] (ExoModel::cos_sin: the app's gravity memo's).
+  void estimate(const SensorFrame& s, const FlangePose* flange, const control::CosSin<double>& theta1_trig);
   void render(bool active);
   // track: the exoskeleton follows the finger (READY and ACTIVE); active: the coil renders.
   // exo_gravity_nm: eq. 2.4-2.5 at s.exo_theta_rad, evaluated by the caller (the app's, of
@@ -206,6 +207,7 @@ class Haptics {
   double y0_m_ = 0.0;
   double puma_offset_m_ = 0.0;  // jumps taken out of the PUMA term (re-referenced readings)
   FlangePose flange_{};         // the last reading's
+  control::CosSin<double> home_{1.0, 0.0};  // (cos, sin) of cfg_.exo_home_rad
   // The PUMA term's alpha-beta tracker, and the time since its last reading.
   double puma_hat_m_ = 0.0, puma_rate_mps_ = 0.0;
   double puma_since_read_s_ = 0.0;

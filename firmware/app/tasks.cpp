@@ -34,7 +34,8 @@ void read_puma(App& app) {
 bool haptics_on(const App& app) { return app.supervisor.state() == SupervisorState::kActive; }
 // Eq. 5.1 takes the flange pose of a PUMA reading the tick it arrives (forward kinematics of the
 // measured joints); the other ticks run on the PUMA term's prediction. The exoskeleton's gravity
-// (eq. 2.4-2.5) at its measured joints, once for control_haptics and supervise.
+// (eq. 2.4-2.5) at its measured joints, once for control_haptics and supervise; its cos and sin
+// of theta1 are eq. 5.1's arc's too.
 void estimate(App& app) {
   (void)app.exo_gravity.at(kExoModel, app.sensors.exo_theta_rad);
   const FlangePose* flange = nullptr;
@@ -50,7 +51,7 @@ void estimate(App& app) {
       flange = &app.flange;
     }
   }
-  app.haptics.estimate(app.sensors, flange);
+  app.haptics.estimate(app.sensors, flange, app.exo_gravity.theta1_trig());
 }
 void render(App& app) { app.haptics.render(haptics_on(app)); }
 // The exoskeleton tracks the finger in READY too; only ACTIVE renders forces.

@@ -39,7 +39,6 @@ struct ExoPoints {
   Vec2<T> tip;  // centre of the distal yoke (where the finger coil sits)
 };
 
-namespace detail {
 // An angle's cosine and sine, and the angle-sum identities.
 template <class T>
 struct CosSin {
@@ -53,7 +52,6 @@ template <class T>
 CosSin<T> angle_difference(const CosSin<T>& a, const CosSin<T>& b) {
   return {a.c * b.c + a.s * b.s, a.s * b.c - a.c * b.s};
 }
-}  // namespace detail
 
 // Eq. 2.2-2.5 for one geometry, its constant trigonometry (phi1, phi2) evaluated once: the
 // firmware keeps one for its per-tick evaluation; exo_forward and exo_gravity below build one per
@@ -71,7 +69,7 @@ class ExoModel {
 
   // The one joint's trigonometry the model takes: (cos x, sin x) of x = theta1 and of x = theta2 / 2
   // (half_of(theta2): the same product the model forms).
-  static detail::CosSin<T> cos_sin(T x) {
+  static CosSin<T> cos_sin(T x) {
     using scalar::cos;
     using scalar::sin;
     return {cos(x), sin(x)};
@@ -95,7 +93,7 @@ class ExoModel {
   // y difference is meant). m1, m2: the link masses at P1, P2.
   std::array<T, 2> gravity(T th1, T th2) const { return gravity(cos_sin(th1), cos_sin(half_of(th2))); }
   // The same from the joints' trigonometry: a1 = cos_sin(theta1), ah = cos_sin(half_of(theta2)).
-  std::array<T, 2> gravity(const detail::CosSin<T>& a1, const detail::CosSin<T>& ah) const {
+  std::array<T, 2> gravity(const CosSin<T>& a1, const CosSin<T>& ah) const {
     using scalar::sqrt;
     const Angles a = angles(a1, ah);
     const ExoPoints<T> p = mass_points(a);
@@ -114,14 +112,12 @@ class ExoModel {
  private:
   // Every angle eq. 2.2-2.3 and the yoke take, from theta1's and theta2 / 2's.
   struct Angles {
-    detail::CosSin<T> a1, a12, a13, a1p, a12p2, a12p, a13p;
+    CosSin<T> a1, a12, a13, a1p, a12p2, a12p, a13p;
   };
-  Angles angles(const detail::CosSin<T>& a1, const detail::CosSin<T>& ah) const {
-    using detail::angle_difference;
-    using detail::angle_sum;
-    const detail::CosSin<T> a2{T(1.0) - T(2.0) * ah.s * ah.s, T(2.0) * ah.s * ah.c};
-    const detail::CosSin<T> a12 = angle_sum(a1, a2);
-    const detail::CosSin<T> a13 = angle_sum(a1, angle_sum(a2, ah));
+  Angles angles(const CosSin<T>& a1, const CosSin<T>& ah) const {
+    const CosSin<T> a2{T(1.0) - T(2.0) * ah.s * ah.s, T(2.0) * ah.s * ah.c};
+    const CosSin<T> a12 = angle_sum(a1, a2);
+    const CosSin<T> a13 = angle_sum(a1, angle_sum(a2, ah));
     return {a1, a12, a13, angle_difference(a1, phi1_), angle_sum(a12, phi2_), angle_difference(a12, phi1_),
             angle_difference(a13, phi1_)};
   }
@@ -148,7 +144,7 @@ class ExoModel {
   }
 
   ExoGeometry g_;
-  detail::CosSin<T> phi1_, phi2_;
+  CosSin<T> phi1_, phi2_;
   T lcp_;  // l cos phi1
 };
 
@@ -170,12 +166,13 @@ class ExoGravityMemo {
     valid_ = true;
     return nm_;
   }
-  // The last evaluation's torques [N m] (zero before the first).
+  // The last evaluation's torques [N m] (zero before the first), and (cos, sin) of its theta1.
   const std::array<double, 2>& nm() const { return nm_; }
+  const CosSin<double>& theta1_trig() const { return a1_; }
 
  private:
   std::array<double, 2> at_rad_{}, nm_{};
-  detail::CosSin<double> a1_{}, ah_{};
+  CosSin<double> a1_{}, ah_{};
   bool valid_ = false;
 };
 

@@ -36,7 +36,7 @@ void BM_HapticsTick(benchmark::State& st) {
   for (auto _ : st) {
     x = x > 0.004 ? -0.001 : x + 1e-5;
     s.psd_err_m[0] = x;
-    h.estimate(s, nullptr);
+    h.estimate(s, nullptr, control::ExoModel<double>::cos_sin(s.exo_theta_rad[0]));
     h.render(true);
     h.control(s, a, true, true, control::exo_gravity(rig::kExoGeometry, s.exo_theta_rad[0], s.exo_theta_rad[1]));
     benchmark::DoNotOptimize(a.coil_current_a);

@@ -46,7 +46,7 @@ struct Rig {
   void tick(double x, bool active = true, bool track = true) {
     h.tick_boundary();
     s.psd_err_m[0] = x;
-    h.estimate(s, nullptr);
+    h.estimate(s, nullptr, control::ExoModel<double>::cos_sin(s.exo_theta_rad[0]));
     h.render(active);
     h.control(s, a, active, track, gravity_of(s));
   }
