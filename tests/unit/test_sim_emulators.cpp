@@ -48,7 +48,7 @@ class EmulatorHarness {
   ports::PortIo& io() { return bus_; }
   void set_adc_volts(unsigned ch, double v) { sig_.mio.at(ch) = v; }
   void set_adc_stuck(bool s) { bus_.mio.stuck = s; }
-  void set_adc_overflow(bool o) { bus_.mio.force_overflow = o; }
+  void set_adc_overflow(bool o) { bus_.mio.set_force_overflow(o); }
   void set_dac_coding(drivers::at_ao10::Coding c) { bus_.ao.coding = c; }
   double dac_volts(unsigned ch) const { return bus_.ao.volts(ch); }
   void set_encoder_counts(unsigned ch, std::int64_t n) { sig_.enc.at(ch) = n; }

@@ -50,7 +50,11 @@ class MioEmu {
   static constexpr std::uint64_t kConvertNs = 10'000;  // [A] 10 us per conversion
   static constexpr unsigned kFifoDepth = 16;           // [A]
   bool stuck = false;           // fault: conversions never complete
-  bool force_overflow = false;  // test hook: status shows A/D overflow
+  // Test hook: the status shows A/D overflow while set.
+  void set_force_overflow(bool on) {
+    force_overflow_ = on;
+    refresh_status();
+  }
 
   // (Here: the status polls, ten or so a conversion, read the flags kept as the register's bits;
   // the read that finds the conversion done goes out of line, so a poll needs no stack frame.)
@@ -72,8 +76,7 @@ class MioEmu {
  private:
   std::uint16_t read_now(std::uint16_t off) {
     namespace mio = drivers::at_mio16;
-    if (off == static_cast<std::uint16_t>(mio::Reg::kStatus))
-      return force_overflow ? static_cast<std::uint16_t>(status_ | static_cast<std::uint16_t>(mio::StatusBit::kAdOverflow)) : status_;
+    if (off == static_cast<std::uint16_t>(mio::Reg::kStatus)) return status_;
     return off == static_cast<std::uint16_t>(mio::Reg::kAdFifo) ? pop() : 0;
   }
   std::uint16_t read_settled(std::uint16_t off);  // settle(), then read_now(off)
@@ -88,11 +91,11 @@ class MioEmu {
     return v;
   }
   void settle();  // the pending conversion completes (the clock reached settle_at_ns_)
-  // status_ from the FIFO count and the error flags.
+  // status_ from the FIFO count, the error flags and the overflow test hook.
   void refresh_status() {
     namespace mio = drivers::at_mio16;
     status_ = static_cast<std::uint16_t>((count_ > 0 ? static_cast<std::uint16_t>(mio::StatusBit::kConvAvail) : 0u) |
-                                         (overflow_ ? static_cast<std::uint16_t>(mio::StatusBit::kAdOverflow) : 0u) |
+                                         (overflow_ || force_overflow_ ? static_cast<std::uint16_t>(mio::StatusBit::kAdOverflow) : 0u) |
                                          (overrun_ ? static_cast<std::uint16_t>(mio::StatusBit::kAdOverrun) : 0u));
   }
   std::uint16_t cmd1_ = 0, mux_ = 0;
@@ -100,7 +103,8 @@ class MioEmu {
   unsigned head_ = 0, count_ = 0;
   bool overflow_ = false, overrun_ = false;
   bool pending_ = false;
-  std::uint16_t status_ = 0;               // the status register's bits but the overflow test hook
+  bool force_overflow_ = false;
+  std::uint16_t status_ = 0;               // the status register's bits
   std::uint64_t settle_at_ns_ = UINT64_MAX;   // when the pending conversion completes (never: none, or stuck)
   std::uint16_t pending_code_ = 0;
   std::uint32_t conversions_ = 0;
