@@ -3,7 +3,7 @@
 // Each tick: sleep to the absolute deadline, note the wake latency, call the tick-start hook,
 // run every due task (slot % period == phase: each task's remainder follows the slot, no division
 // per task and tick) in table order (the table puts reads first and writes last), and time each
-// task on the meter clock. Overrun policy: a tick that ends after the next deadline is an
+// task on the meter clock (one reading per task: from the previous task's end to its own). Overrun policy: a tick that ends after the next deadline is an
 // overrun; the next tick then runs at once, slots whose time has wholly passed are counted as
 // missed and skipped (never replayed in a burst). Every overrun is reported to the overrun hook
 // (the streak so far, how late the tick ended, the slots skipped); the executive keeps no fault
@@ -79,15 +79,19 @@ class Executive {
     wake_latency_.add(wake > next_deadline_ ? wake - next_deadline_ : 0);
     if (hooks_.tick_start) hooks_.tick_start(ctx, info);
 
+    // One meter reading per task: a task's time runs from the previous due task's end (the
+    // executive's few instructions between two tasks counted to the next one).
+    std::uint64_t a = meter_.now_ns();
     for (std::size_t i = 0; i < N; ++i) {
       const Task<Ctx>& t = table_[i];
       const unsigned mod = slot_mod_[i];
       const unsigned next = mod + 1u;
       slot_mod_[i] = static_cast<std::uint16_t>(next == t.period_ticks ? 0u : next);  // the next slot's (advance)
       if (mod != t.phase_ticks) continue;  // t.due(slot_), without a division
-      const std::uint64_t a = meter_.now_ns();
       t.fn(ctx);
-      const std::uint64_t dt = meter_.now_ns() - a;
+      const std::uint64_t end = meter_.now_ns();
+      const std::uint64_t dt = end - a;
+      a = end;
       task_stats_[i].add(dt);
       if (dt > static_cast<std::uint64_t>(t.budget_us) * 1000u) ++over_budget_[i];
     }
