@@ -37,10 +37,16 @@ struct Sample {
   double finger_m, distal_m, coil_n, exo_rad, tool_m[3], ft_n[3], q_rad[6];
 };
 
-std::vector<Sample> run(double step_s, double arm_step_s) {
+// held_arm: the arm's step with its two options on (PumaParams: the factor held while the joints
+// move less than 1 mrad, the bias by RNE every third step and extrapolated in between).
+std::vector<Sample> run(double step_s, double arm_step_s, bool held_arm = false) {
   Plant pl;
   pl.p.step_s = step_s;
   pl.p.arm_step_s = arm_step_s;
+  if (held_arm) {
+    pl.puma.p.mass_hold_rad = 1e-3;
+    pl.puma.p.bias_every = 3;
+  }
   pl.p.tremor_force_n = 0.0;
   pl.finger_intent.add({0.0, {0.0}, false});
   pl.finger_intent.set_sine({0.004}, 2.0, 0.2);  // 4 mm at 2 Hz
@@ -127,6 +133,8 @@ TEST(SimSteps, TheArmsStepAddsLessThanTheFastStepAndLessThanATicksMotion) {
       {"default steps (fast 0.1 ms, arm 1 ms)", compare(run(fast, arm), ref)},
       {"the fast step alone (arm at 0.1 ms)", compare(run(fast, arm / 10), ref)},
       {"the arm's step alone (fast at 0.01 ms)", compare(run(fast / 10, arm), ref)},
+      {"the arm's step alone, factor held 1 mrad, bias every third step (off by default)",
+       compare(run(fast / 10, arm, true), ref)},
   };
   // One count of the sensor that sees each (context for the table): the PSD's ADC (12 bits over
   // +-10 V), the AT-AO-10 (12 bits over +-10 V) as coil force, the exoskeleton's encoder, the
@@ -156,17 +164,19 @@ TEST(SimSteps, TheArmsStepAddsLessThanTheFastStepAndLessThanATicksMotion) {
        g3(rig::kExoRadPerCount[0]) + " (encoder) | " + g3(puma_rad) + " (encoder) | | " + g3(rig::kFtResolution[0]) +
        " |\n| the arm's motion in one 1 ms tick (reference, fastest) | | | | " + g3(qd_max * 1e-3) + " | " +
        g3(v_max * 1e-3) + " | |\n";
-  // The arm's own step is never the larger error where the haptics look (finger, coil, yoke, F/T)...
+  // The arm's own step (and it with its options on: held factor, extrapolated bias) is never the
+  // larger error where the haptics look (finger, coil, yoke, F/T), and it puts the arm off by less
+  // than the arm moves in one tick (a time shift below the firmware's sampling).
   const Errors& fast_e = rows[1].e;
-  const Errors& arm_e = rows[2].e;
-  EXPECT_LT(arm_e.finger_m, fast_e.finger_m);
-  EXPECT_LT(arm_e.coil_n, fast_e.coil_n);
-  EXPECT_LT(arm_e.exo_rad, fast_e.exo_rad);
-  EXPECT_LT(arm_e.ft_n, fast_e.ft_n);
-  // ... and it puts the arm off by less than the arm moves in one tick (a time shift below the
-  // firmware's sampling).
-  EXPECT_LT(arm_e.q_rad, qd_max * 1e-3);
-  EXPECT_LT(arm_e.tool_m, v_max * 1e-3);
+  for (int r = 2; r <= 3; ++r) {
+    const Errors& arm_e = rows[r].e;
+    EXPECT_LT(arm_e.finger_m, fast_e.finger_m) << rows[r].what;
+    EXPECT_LT(arm_e.coil_n, fast_e.coil_n) << rows[r].what;
+    EXPECT_LT(arm_e.exo_rad, fast_e.exo_rad) << rows[r].what;
+    EXPECT_LT(arm_e.ft_n, fast_e.ft_n) << rows[r].what;
+    EXPECT_LT(arm_e.q_rad, qd_max * 1e-3) << rows[r].what;
+    EXPECT_LT(arm_e.tool_m, v_max * 1e-3) << rows[r].what;
+  }
   // The fast step is first order (the coil's force sampled once per step): 10x finer, 10x less.
   EXPECT_LT(fast_e.finger_m, 2e-4);
   exo::test::check_generated_section("docs/sim.md", "sim-steps", t, "sim-steps-doc");

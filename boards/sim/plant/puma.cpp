@@ -212,9 +212,10 @@ Vec6 rne(const PumaParams& p, const Chain& ch, const Vec6& qd, double g) {
   return tau;
 }
 
-// In-place lower Cholesky factor of the symmetric positive-definite A, then the two triangular
-// solves (unrolled: GCC -O2 kept the triangles as loops with their index arithmetic).
-bool cholesky_solve(double A[36], const Vec6& b, Vec6& x) {
+// In-place lower Cholesky factor of the symmetric positive-definite A (false if it is not), and
+// the two triangular solves with the factor (unrolled: GCC -O2 kept the triangles as loops with
+// their index arithmetic).
+bool cholesky_factor(double A[36]) {
 #pragma GCC unroll 6
   for (int j = 0; j < 6; ++j) {
     double s = A[j * 6 + j];
@@ -231,21 +232,28 @@ bool cholesky_solve(double A[36], const Vec6& b, Vec6& x) {
       A[i * 6 + j] = t / djj;
     }
   }
+  return true;
+}
+void cholesky_subst(const double L[36], const Vec6& b, Vec6& x) {
   double y[6];
 #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     double t = b[static_cast<unsigned>(i)];
 #pragma GCC unroll 6
-    for (int k = 0; k < i; ++k) t -= A[i * 6 + k] * y[k];
-    y[i] = t / A[i * 6 + i];
+    for (int k = 0; k < i; ++k) t -= L[i * 6 + k] * y[k];
+    y[i] = t / L[i * 6 + i];
   }
 #pragma GCC unroll 6
   for (int i = 5; i >= 0; --i) {
     double t = y[i];
 #pragma GCC unroll 6
-    for (int k = i + 1; k < 6; ++k) t -= A[k * 6 + i] * x[static_cast<unsigned>(k)];
-    x[static_cast<unsigned>(i)] = t / A[i * 6 + i];
+    for (int k = i + 1; k < 6; ++k) t -= L[k * 6 + i] * x[static_cast<unsigned>(k)];
+    x[static_cast<unsigned>(i)] = t / L[i * 6 + i];
   }
+}
+bool cholesky_solve(double A[36], const Vec6& b, Vec6& x) {
+  if (!cholesky_factor(A)) return false;
+  cholesky_subst(A, b, x);
   return true;
 }
 
@@ -398,6 +406,59 @@ Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, doub
   return qdd;
 }
 
+Vec6 Puma::step_accel(const Vec6& q, const Vec6& qd, const Vec6& tau, double dt) {
+  Vec6 fr{}, slope{};
+  friction_of(p, qd, fr, &slope);
+  // M + dt dF/dqd factored again when a joint's friction slope changed (it enters or leaves the
+  // Coulomb ramp), the step changed, or a joint moved more than mass_hold_rad since the factor.
+  bool refactor = !held_.valid || held_.dt != dt || held_.slope != slope;
+  if (!refactor) {
+    double moved = 0;
+#pragma GCC unroll 6
+    for (unsigned i = 0; i < 6; ++i) {
+      const double d = std::fabs(q[i] - held_.q[i]);
+      moved = d > moved ? d : moved;
+    }
+    refactor = !(p.mass_hold_rad > 0 && moved <= p.mass_hold_rad);
+  }
+  if (refactor) {
+    mass_matrix_of(p, chain_for(q), held_.L);
+#pragma GCC unroll 6
+    for (unsigned i = 0; i < 6; ++i) held_.L[i * 6 + i] += dt * slope[i];
+    held_.valid = cholesky_factor(held_.L);
+    held_.q = q;
+    held_.slope = slope;
+    held_.dt = dt;
+    if (!held_.valid) return Vec6{};
+  }
+  // The bias by RNE every bias_every steps, in between extrapolated along the line through its
+  // last two evaluations; only while the state is the one the previous step left (not after the
+  // brakes, a stop or someone setting it).
+  Vec6 h{};
+  const unsigned every = p.bias_every > 0 ? p.bias_every : 1u;
+  const bool continues = bias_.valid && bias_.dt == dt && q == bias_.q_next && qd == bias_.qd_next;
+  if (continues && bias_.span > 0 && bias_.age + 1 < every) {
+    ++bias_.age;
+    const double k = static_cast<double>(bias_.age) / static_cast<double>(bias_.span);
+#pragma GCC unroll 6
+    for (unsigned i = 0; i < 6; ++i) h[i] = bias_.h[i] + k * (bias_.h[i] - bias_.h_prev[i]);
+  } else {
+    h = rne(p, chain_for(q), qd, p.gravity_mps2);
+    bias_.span = continues ? bias_.age + 1 : 0u;
+    bias_.h_prev = bias_.h;
+    bias_.h = h;
+    bias_.age = 0;
+    bias_.dt = dt;
+    bias_.valid = true;
+  }
+  Vec6 rhs{};
+#pragma GCC unroll 6
+  for (unsigned i = 0; i < 6; ++i) rhs[i] = tau[i] - h[i] - fr[i];
+  Vec6 qdd{};
+  cholesky_subst(held_.L, rhs, qdd);
+  return qdd;
+}
+
 void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18], double* Jw) const {
   BaseFrames b;
   base_frames(chain_for(q), b);
@@ -481,7 +542,8 @@ void Puma::step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool
       s.qd_radps[i] = v0[i] + dt / 6.0 * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
     }
   } else {
-    const Vec6 acc = forward_dynamics(s.q_rad, s.qd_radps, tau, dt);
+    const bool options = p.mass_hold_rad > 0 || p.bias_every > 1;
+    const Vec6 acc = options ? step_accel(s.q_rad, s.qd_radps, tau, dt) : forward_dynamics(s.q_rad, s.qd_radps, tau, dt);
 #pragma GCC unroll 6
     for (unsigned i = 0; i < 6; ++i) {
       s.qd_radps[i] += dt * acc[i];
@@ -498,6 +560,8 @@ void Puma::step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool
       if (s.qd_radps[i] < 0) s.qd_radps[i] = 0;
     }
   }
+  bias_.q_next = s.q_rad;
+  bias_.qd_next = s.qd_radps;
 }
 
 }  // namespace exo::sim

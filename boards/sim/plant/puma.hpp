@@ -5,8 +5,9 @@
 // external wrist force entering as J^T F.
 // Forward dynamics: M(q) by the composite-rigid-body algorithm (4x cheaper than six RNE passes)
 // and the bias from one RNE pass, both over one set of joint transforms per step, solved by
-// Cholesky. Both are written for the PUMA's twists of exactly 0 and +-90 degrees (each joint's
-// rotation a planar rotation and a signed permutation of the axes, the DH offsets compiled in).
+// Cholesky (the semi-implicit step may reuse the factor while the joints move little and
+// extrapolate the bias between evaluations: PumaParams, off by default). Both are written for the PUMA's twists of exactly 0 and +-90 degrees (each joint's rotation a planar
+// rotation and a signed permutation of the axes, the DH offsets compiled in).
 // Tests hold both equal to firmware/control/puma_rne (the controller's model). The integrator is
 // selectable: semi-implicit Euler for the board (cheap, good long-term energy behaviour) or
 // classical RK4 (the energy test).
@@ -52,6 +53,13 @@ struct PumaParams {
   double gravity_mps2 = control::puma::kGravity_mps2;
   bool friction = true;
   bool motor_inertia = true;
+  // Two options of the semi-implicit step (step() only; forward_dynamics and bias_nm stay exact),
+  // off by default: the factor of M + dt dF/dqd reused until a joint has moved mass_hold_rad from
+  // where it was factored (or a friction slope or the step changes; 0: a fresh factor every
+  // step), and the bias by RNE every bias_every steps, extrapolated linearly in between (1: every
+  // step). docs/sim.md ("Integrators and steps") gives what they move and why they are off.
+  double mass_hold_rad = 0.0;
+  unsigned bias_every = 1;
 };
 
 struct PumaState {
@@ -105,6 +113,24 @@ class Puma {
   mutable PumaChain chain_{};
   mutable Vec6 chain_q_{};
   mutable bool chain_valid_ = false;
+  // The semi-implicit step's qdd with the held factor and the extrapolated bias (p.mass_hold_rad,
+  // p.bias_every).
+  Vec6 step_accel(const Vec6& q, const Vec6& qd, const Vec6& tau, double dt);
+  struct HeldFactor {  // lower Cholesky factor of M + dt dF/dqd at q
+    double L[36]{};
+    Vec6 q{}, slope{};
+    double dt = 0.0;
+    bool valid = false;
+  };
+  HeldFactor held_{};
+  struct HeldBias {
+    Vec6 h{}, h_prev{};       // the last two RNE evaluations, span steps apart (0: one only)
+    Vec6 q_next{}, qd_next{};  // the state the last step left
+    double dt = 0.0;
+    unsigned age = 0, span = 0;  // steps since the last evaluation
+    bool valid = false;
+  };
+  HeldBias bias_{};
 };
 
 }  // namespace exo::sim
