@@ -110,7 +110,9 @@ bool watch_puma_response(PumaResponseWatch& w, const control::puma::Vec6& q, std
 // midpoint as the mean of M at its two readings, O(dq^2) off M of the midpoint's q; C^T qd =
 // Mdot qd - C qd, Mdot from M's change), tau_bar the written torques over it (each one holds
 // until the next write), tau_ext = J(q_k)^T [R06 R_6s f; R06 R_6s m] of the wrist
-// F/T reading (the hand's pull), F the controller's friction model. e is the first-order filter's
+// F/T reading (the hand's pull), F the controller's friction model. Evaluated as
+// p_b - p_a - (M_b - M_a) qd_bar = (M_a + M_b) (qd_b - qd_a) / 2 (qd_bar the mean of the two), and
+// tau_ext,i = z_i . (m0 + (p6 - p_i) x f0) (J's column i: [z_i x (p6 - p_i); z_i]). e is the first-order filter's
 // input: a torque that is not what was written (a DAC that ignores its writes, a dead amplifier, a
 // frozen or wrong encoder on a driven joint) shows in r with the time constant 1/K_O. Over
 // kPumaResidualNm[j] on any joint: reported. Watched while the arm is powered and was asked to
@@ -129,7 +131,7 @@ struct PumaResidualWatch {
   control::puma::Vec6 v_a = control::puma::Vec6::Zero();  // qd over the last interval
   control::puma::Vec6 tau_a = control::puma::Vec6::Zero();  // the torque written over it
   control::puma::Vec6 ext1 = control::puma::Vec6::Zero();  // tau_ext at the last reading
-  control::puma::Mat6 m_a = control::puma::Mat6::Zero();  // M at the last interval's midpoint (the mean)
+  control::puma::Mat6 m2_a = control::puma::Mat6::Zero();  // 2 M_a: the sum of M at the last interval's ends
   control::puma::Vec6 r = control::puma::Vec6::Zero();     // the residual [N m]
   std::uint64_t ns1 = 0, dt_a_ns = 0;
   double gain_dt_s = 0.0, gain = 0.0;  // the filter's 1 - exp(-K_O dt) of the last dt (0: none yet)

@@ -67,12 +67,12 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   cp::Vec6 ext = cp::Vec6::Zero();
   const cp::Vec6 f = Eigen::Map<const cp::Vec6>(ft.data());
   if (f.allFinite()) {  // valid readings are finite; a non-finite one counts as no hand
-    const cp::Frames& fr = memo.frames(q);  // one evaluation for R06 and J (and the loop's pose)
+    const cp::Frames& fr = memo.frames(q);  // one evaluation for R06 and the axes (and the loop's pose)
     const cp::Mat3 R0s = fr.R[5] * R_6s;
-    cp::Vec6 w0;
-    w0.head<3>() = R0s * f.head<3>();
-    w0.tail<3>() = R0s * f.tail<3>();
-    ext = cp::jacobian(fr).transpose() * w0;
+    const cp::Vec3 f0 = R0s * f.head<3>(), m0 = R0s * f.tail<3>();
+    // J^T [f0; m0]: column i of J is [z_i x (p6 - p_i); z_i].
+    for (unsigned i = 0; i < 6; ++i)
+      ext[i] = fr.R[i].col(2).dot(m0 + (fr.p[5] - fr.p[i]).cross(f0));
   }
   cp::Vec6 tau = tau_written;  // what the rig I/O writes: clamped to the rig's limits
   for (unsigned j = 0; j < 6; ++j)
@@ -84,14 +84,14 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
     const cp::Vec6 v_b = (q - w.q1) / dt_b;
     // M at the interval's midpoint as the mean of M at its two readings (O(dq^2) off M of the
     // midpoint's q): q's from the period's memo (the computed torque's), q1's kept from the last.
-    const cp::Mat6 m_b = 0.5 * (memo.mass_matrix(q) + w.m1);
+    const cp::Mat6 m2_b = memo.mass_matrix(q) + w.m1;  // 2 M_b
     if (w.readings >= 2) {
       // Between the midpoints of the last interval (a) and this one (b), around reading q1.
       const double dt_a = static_cast<double>(w.dt_a_ns) * 1e-9, dt = 0.5 * (dt_a + dt_b);
       const cp::Vec6 v = 0.5 * (w.v_a + v_b);
       const cp::Vec6 tau_bar = (0.5 * dt_a * w.tau_a + 0.5 * dt_b * tau) / dt;
-      const cp::Vec6 dp = m_b * v_b - w.m_a * w.v_a;
-      const cp::Vec6 e = (dp - (m_b - w.m_a) * v) / dt + cp::abbrev_coriolis(w.coriolis1, v) + w.g1 +
+      // [p_b - p_a - (M_b - M_a) v] / dt = (M_a + M_b) (v_b - v_a) / (2 dt).
+      const cp::Vec6 e = (w.m2_a + m2_b) * (v_b - w.v_a) * (0.25 / dt) + cp::abbrev_coriolis(w.coriolis1, v) + w.g1 +
                          cp::friction_feedforward(v, kPumaResidualFrictionRampRadS) - tau_bar - w.ext1;
       if (w.readings >= 3) {
         if (dt != w.gain_dt_s) {  // the PUMA period is nearly always the same: its coefficient kept
@@ -112,7 +112,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
       w.readings = 2;
     }
     w.v_a = v_b;
-    w.m_a = m_b;
+    w.m2_a = m2_b;
     w.dt_a_ns = dt_b_ns;
   } else {
     w.readings = 1;
