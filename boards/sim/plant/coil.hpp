@@ -50,9 +50,12 @@ class Coil {
 
   // One step with the command held. The L/R lag is integrated exactly (first-order system).
   void step(double dt, double current_cmd_a) {
-    double cmd = current_cmd_a;
-    if (cmd > p.current_limit_a) cmd = p.current_limit_a;
-    if (cmd < -p.current_limit_a) cmd = -p.current_limit_a;
+    prepare(dt);
+    advance(dt, current_cmd_a);
+  }
+  // step() in two parts, for a caller that steps many times with dt and p unchanged: prepare
+  // once, then advance each step.
+  void prepare(double dt) {
     // exp() only when the step, L or R changed (they are the same every step).
     if (dt != decay_dt_ || p.inductance_h != decay_l_ || p.resistance_ohm != decay_r_) {
       decay_dt_ = dt;
@@ -61,6 +64,11 @@ class Coil {
       const double tau = p.inductance_h / p.resistance_ohm;
       decay_ = tau > 0 ? std::exp(-dt / tau) : 0.0;
     }
+  }
+  void advance(double dt, double current_cmd_a) {
+    double cmd = current_cmd_a;
+    if (cmd > p.current_limit_a) cmd = p.current_limit_a;
+    if (cmd < -p.current_limit_a) cmd = -p.current_limit_a;
     const double a = decay_;
     s.current_a = cmd + (s.current_a - cmd) * a;
     const double i2 = s.current_a * s.current_a;

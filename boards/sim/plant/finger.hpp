@@ -35,9 +35,17 @@ class Finger {
   // One step of length dt with the inputs held, integrated exactly: the system is linear, so
   // x(t + dt) = Phi x(t) + Gamma u with Phi = e^(A dt) (computed once per dt, parameters and mode).
   void step(double dt, double coil_force_n, double intent, bool force_mode, double intent_vel = 0.0) {
-    Zoh& z = zoh_[force_mode ? 1 : 0];
-    const double k = force_mode ? 0.0 : p.stiffness_npm;
-    if (z.dt != dt || z.k != k || z.b != p.damping_nspm || z.m != p.mass_kg) z.compute(dt, k, p.damping_nspm, p.mass_kg);
+    prepare(dt, force_mode);
+    advance(coil_force_n, intent, force_mode, intent_vel);
+  }
+  // step() in two parts, for a caller that steps many times with dt and p unchanged: prepare
+  // both modes' coefficients once, then advance each step.
+  void prepare(double dt) {
+    prepare(dt, false);
+    prepare(dt, true);
+  }
+  void advance(double coil_force_n, double intent, bool force_mode, double intent_vel = 0.0) {
+    const Zoh& z = zoh_[force_mode ? 1 : 0];
     // The held force: the coil's, the hand's intended force or its spring's pull toward the
     // intent (K x_int + B v_int), per unit mass.
     const double u = (coil_force_n + (force_mode ? intent : p.stiffness_npm * intent + p.damping_nspm * intent_vel)) / p.mass_kg;
@@ -59,6 +67,11 @@ class Finger {
   }
 
  private:
+  void prepare(double dt, bool force_mode) {
+    Zoh& z = zoh_[force_mode ? 1 : 0];
+    const double k = force_mode ? 0.0 : p.stiffness_npm;
+    if (z.dt != dt || z.k != k || z.b != p.damping_nspm || z.m != p.mass_kg) z.compute(dt, k, p.damping_nspm, p.mass_kg);
+  }
   // e^(M dt) of M = [[0, 1, 0], [-k/m, -b/m, 1], [0, 0, 0]] by Taylor series after scaling (the
   // norm below 1/2, 14 terms: below 1e-16) and squaring: Phi is its top-left 2x2, Gamma the top
   // right column, kept by column (Phi's first, Phi's second, Gamma).

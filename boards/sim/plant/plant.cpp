@@ -142,13 +142,17 @@ void Plant::reset(std::uint64_t seed) {
 // each field is set with its kind's bit.)
 [[gnu::always_inline]] inline void Plant::update_faults() {
   if (fault_count == 0 && active.bits == 0) [[likely]] {
-    for (Psd& s : psd) {
-      s.forced_saturation = false;
-      s.forced_sign = 1.0;
-    }
+    clear_psd_flags();
     return;
   }
   apply_faults();
+}
+
+void Plant::clear_psd_flags() {
+  for (Psd& s : psd) {
+    s.forced_saturation = false;
+    s.forced_sign = 1.0;
+  }
 }
 
 void Plant::apply_faults() {
@@ -291,35 +295,43 @@ void Plant::steps(std::uint64_t n) {
   // The flange as of the arm's last step (again if someone set the arm's state since the last
   // call: within this one only step_arm moves the arm, and it refreshes the flange itself).
   if (!flange_valid_ || !same(puma.s.q_rad, flange_q_, puma.s.qd_radps, flange_qd_)) refresh_flange();
-  for (std::uint64_t k = 0; k < n; ++k) fast_step();
+  // The exact steps' coefficients of p.step_s and the parameters (they cannot change within the
+  // call either).
+  const double dt = p.step_s;
+  coil.prepare(dt);
+  finger.prepare(dt);
+  distal.prepare(dt);
+  if (p.tremor_force_n > 0 && (tremor_for_hz_ != p.tremor_hz || tremor_for_dt_ != dt)) {
+    tremor_for_hz_ = p.tremor_hz;
+    tremor_for_dt_ = dt;
+    tremor_a_ = std::exp(-6.283185307179586 * p.tremor_hz * dt);
+    tremor_b_ = std::sqrt(1.0 - tremor_a_ * tremor_a_);
+  }
+  // No fault scheduled and none in force: update_faults would only clear the PSDs' flags after
+  // each step, and nothing else sets them within the call.
+  const bool any_faults = fault_count != 0 || active.bits != 0;
+  if (!any_faults) clear_psd_flags();
+  for (std::uint64_t k = 0; k < n; ++k) fast_step(any_faults);
 }
 
-[[gnu::always_inline]] inline void Plant::fast_step() {
+[[gnu::always_inline]] inline void Plant::fast_step(bool any_faults) {
   const double dt = p.step_s;
 
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
-  coil.step(dt, coil_cmd_a_);
+  coil.advance(dt, coil_cmd_a_);
   const auto e = psd_error_m();
   const double mis = std::fabs(e[0]) > std::fabs(e[1]) ? e[0] : e[1];
   coil_force_n_ = coil.force_n(mis);
 
   // Finger and distal segment, driven by the hand's intent (plus tremor: first-order low-pass of
   // white noise, scaled so that its rms is tremor_force_n).
-  if (p.tremor_force_n > 0) {
-    if (tremor_for_hz_ != p.tremor_hz || tremor_for_dt_ != dt) {
-      tremor_for_hz_ = p.tremor_hz;
-      tremor_for_dt_ = dt;
-      tremor_a_ = std::exp(-6.283185307179586 * p.tremor_hz * dt);
-      tremor_b_ = std::sqrt(1.0 - tremor_a_ * tremor_a_);
-    }
-    tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
-  }
+  if (p.tremor_force_n > 0) tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
   const auto f_int = finger_intent.sample(t_s_);
   // The muscles' push (tremor included) at the start of the step; its reaction is on the palm.
   muscle_n_ = finger.muscle_force_n(f_int.value[0], f_int.force_mode) + tremor_n_;
-  finger.step(dt, coil_force_n_ + tremor_n_ - finger.p.mass_kg * base_acc_, f_int.value[0], f_int.force_mode);
+  finger.advance(coil_force_n_ + tremor_n_ - finger.p.mass_kg * base_acc_, f_int.value[0], f_int.force_mode);
   const auto d_int = distal_intent.sample(t_s_);
-  distal.step(dt, 0.0, d_int.value[0], d_int.force_mode);
+  distal.advance(0.0, d_int.value[0], d_int.force_mode);
 
   // Exoskeleton: its motors (a reversed motor's leads drive it the other way), gravity (once per
   // arm step: the angles move by a few mrad in it), and the coil force's reaction on the yoke.
@@ -335,7 +347,7 @@ void Plant::steps(std::uint64_t n) {
   t_s_ = static_cast<double>(steps_) * dt;  // no drift from summing dt
   if (++arm_sub_ >= arm_every_) step_arm();  // the PUMA with the hand on its grip
   ft_stepped_ = true;
-  update_faults();                          // the faults in force from now to the next step
+  if (any_faults) apply_faults();  // the faults in force from now to the next step
 }
 
 void Plant::set_ao_volts(unsigned channel, double v) {

@@ -188,9 +188,12 @@ class Plant {
   double ao_volts(unsigned channel) const { return channel < ao_v_.size() ? ao_v_[channel] : 0.0; }
 
  private:
-  void fast_step();  // one step after steps() has checked the flange
+  // One step after steps() has checked the flange and the coefficients (apply_faults after it
+  // when faults are scheduled or in force).
+  void fast_step(bool any_faults);
   void update_faults();  // the faults in force from the schedule: apply_faults() when any may be
   void apply_faults();
+  void clear_psd_flags();
   double t_s_ = 0.0;
   std::int64_t steps_ = 0;  // signed: one instruction to double on x86-64 (exact below 2^53)
   double tremor_n_ = 0.0;
