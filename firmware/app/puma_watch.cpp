@@ -7,6 +7,7 @@
 #include "firmware/app/puma.hpp"
 #include "firmware/control/puma_control.hpp"
 #include "firmware/control/puma_kinematics.hpp"
+#include "firmware/control/puma_mat3.hpp"
 #include "firmware/core/clamp.hpp"
 #include "firmware/rig/rig.hpp"
 
@@ -68,7 +69,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   const cp::Vec6 f = Eigen::Map<const cp::Vec6>(ft.data());
   if (f.allFinite()) {  // valid readings are finite; a non-finite one counts as no hand
     const cp::Frames& fr = memo.frames(q);  // one evaluation for R06 and the axes (and the loop's pose)
-    const cp::Mat3 R0s = fr.R[5] * R_6s;
+    const cp::Mat3 R0s = cp::mat3::mul(fr.R[5], R_6s);
     const cp::Vec3 f0 = R0s * f.head<3>(), m0 = R0s * f.tail<3>();
     // J^T [f0; m0]: column i of J is [z_i x (p6 - p_i); z_i].
     for (unsigned i = 0; i < 6; ++i)

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "firmware/control/puma_mat3.hpp"
+
 namespace exo::control::puma {
 
 Wrench FtConditioner::grip_weight_sensor(const Mat3& R0s) const {
@@ -30,7 +32,7 @@ bool FtConditioner::hand_wrench_base(const std::array<double, 6>& ft, const Mat3
     faults_.inc();
     return false;
   }
-  const Mat3 R0s = R06 * cfg_.R_6s;
+  const Mat3 R0s = mat3::mul(R06, cfg_.R_6s);
   const Wrench g = grip_weight_sensor(R0s);
   Vec3 f = raw.head<3>() - bias_.head<3>() - g.force_n;
   Vec3 t = raw.tail<3>() - bias_.tail<3>() - g.torque_nm;

@@ -1,4 +1,5 @@
 #include "firmware/control/puma_kinematics.hpp"
+#include "firmware/control/puma_mat3.hpp"
 
 #include "firmware/core/same_bits.hpp"
 
@@ -12,29 +13,9 @@ namespace exo::control::puma {
 namespace {
 constexpr double kTwoPi = 2.0 * kPi;
 
-// Eigen's 3x3 products written out in its own order of operations (Eigen 3.4's; the same bits on
-// random inputs when this was written, and every scenario's logs unchanged), so that GCC inlines them: in a column of A B (and in A v) rows 0
-// and 1 are one SSE2 packet summed over k = 0, 1, 2, row 2 a scalar a0 b0 + (a1 b1 + a2 b2); each
-// entry of A^T v is summed over k = 0, 1, 2. Forced inline: GCC -O2 kept them as calls.
-[[gnu::always_inline]] inline double row01(const Mat3& a, int i, const Vec3& b) { return (a(i, 0) * b[0] + a(i, 1) * b[1]) + a(i, 2) * b[2]; }
-[[gnu::always_inline]] inline Vec3 mul(const Mat3& a, const Vec3& b) {
-  return Vec3(row01(a, 0, b), row01(a, 1, b), a(2, 0) * b[0] + (a(2, 1) * b[1] + a(2, 2) * b[2]));
-}
-[[gnu::always_inline]] inline Mat3 mul(const Mat3& a, const Mat3& b) {
-  Mat3 r;
-  for (int j = 0; j < 3; ++j) r.col(j) = mul(a, Vec3(b.col(j)));
-  return r;
-}
-[[gnu::always_inline]] inline Vec3 mul_t(const Mat3& a, const Vec3& b) {
-  return Vec3((a(0, 0) * b[0] + a(1, 0) * b[1]) + a(2, 0) * b[2], (a(0, 1) * b[0] + a(1, 1) * b[1]) + a(2, 1) * b[2],
-              (a(0, 2) * b[0] + a(1, 2) * b[1]) + a(2, 2) * b[2]);
-}
-// A^T B: each entry summed over k = 0, 1, 2, as Eigen sums it.
-[[gnu::always_inline]] inline Mat3 mul_t(const Mat3& a, const Mat3& b) {
-  Mat3 r;
-  for (int j = 0; j < 3; ++j) r.col(j) = mul_t(a, Vec3(b.col(j)));
-  return r;
-}
+using mat3::mul;
+using mat3::mul_t;
+
 // qd z (z the joint axis), as Eigen's scalar * (0, 0, 1) forms it.
 [[gnu::always_inline]] inline Vec3 along_z(double qd) { return Vec3(qd * 0.0, qd * 0.0, qd * 1.0); }
 
