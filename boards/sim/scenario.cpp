@@ -151,6 +151,7 @@ class Parser {
     if (!t) return false;
     Plant& p = plant_;
     ExoGeometry& g = p.exo.p.geom;
+    double bias_every = static_cast<double>(p.puma.p.bias_every);  // a whole number, checked below
     const Param params[] = {
         num("plant.step_s", p.p.step_s), num("plant.arm_step_s", p.p.arm_step_s),
         num("plant.coil_radius_m", p.p.coil_radius_m),
@@ -182,7 +183,8 @@ class Parser {
         arr("puma.q0_rad", p.puma.s.q_rad), arr("puma.torque_limit_nm", p.puma.p.torque_limit_nm),
         arr("puma.viscous_motor_nms", p.puma.p.viscous_motor_nms), num("puma.gravity_mps2", p.puma.p.gravity_mps2),
         num("puma.coulomb_smoothing_radps", p.puma.p.coulomb_smoothing_radps), flag("puma.friction", p.puma.p.friction),
-        flag("puma.motor_inertia", p.puma.p.motor_inertia), flag("puma.calibrated", sc_.puma_calibrated),
+        flag("puma.motor_inertia", p.puma.p.motor_inertia), num("puma.mass_hold_rad", p.puma.p.mass_hold_rad),
+        num("puma.bias_every", bias_every), flag("puma.calibrated", sc_.puma_calibrated),
         flag("puma.arm_switch", sc_.puma_arm_switch),
         axes("hand.stiffness_npm", p.hand.stiffness_npm), axes("hand.damping_nspm", p.hand.damping_nspm),
         axes("hand.mass_kg", p.hand.mass_kg),
@@ -205,6 +207,11 @@ class Parser {
       if (!(p.p.arm_step_s <= 1e-3 && per_arm >= 1.0 - 1e-9 && std::fabs(per_arm - std::round(per_arm)) < 1e-6))
         return fail(where.source(), "plant.arm_step_s", "must be a whole number of plant.step_s, at most 1e-3 s");
     }
+    if (!(p.puma.p.mass_hold_rad >= 0 && p.puma.p.mass_hold_rad <= 0.01))
+      return fail(where.source(), "puma.mass_hold_rad", "must be 0 .. 0.01 rad");
+    if (!(bias_every >= 1 && bias_every <= 10 && bias_every == std::round(bias_every)))
+      return fail(where.source(), "puma.bias_every", "must be a whole number 1 .. 10");
+    p.puma.p.bias_every = static_cast<unsigned>(bias_every);
     if (!(p.finger.p.mass_kg > 0) || !(p.distal.p.mass_kg > 0)) return fail(where.source(), "finger.mass_kg", "must be > 0");
     for (unsigned i = 0; i < 3; ++i)
       if (!(p.hand.mass_kg[i] >= 0 && p.hand.mass_kg[i] <= 10) || !(p.hand.stiffness_npm[i] >= 0) ||

@@ -83,6 +83,8 @@ TEST(SimScenario, ErrorsNameFileLineAndField) {
       {"[plant.puma]\nq0_rad = [1, 2]\n", "t.toml:2:10: puma.q0_rad: expected an array of 6 numbers"},
       {"[plant]\nstep_s = 0.001\n", "plant.step_s: must be 1e-6 .. 1e-4 s"},
       {"[plant]\narm_step_s = 2.5e-4\n", "plant.arm_step_s: must be a whole number of plant.step_s"},
+      {"[plant.puma]\nbias_every = 2.5\n", "puma.bias_every: must be a whole number 1 .. 10"},
+      {"[plant.puma]\nmass_hold_rad = -1e-3\n", "puma.mass_hold_rad: must be 0 .. 0.01 rad"},
       {"[[intent.finger]]\nt_s = 2\npos_m = 0\n[[intent.finger]]\nt_s = 1\npos_m = 0\n", "intent.finger[1].t_s: keyframe times must not decrease"},
       {"[[intent.hand]]\nt_s = 0\nforce_n = [1,2,3]\n", "t.toml:3:11: intent.hand[0].force_n: unknown field"},
       {"[[fault]]\nkind = \"meltdown\"\nt_s = 1\n", "t.toml:2:8: fault[0].kind: unknown kind"},
@@ -125,6 +127,7 @@ TEST(SimScenario, OverridesIntentsAndFaultsReachThePlant) {
   const char* text =
       "[scenario]\nname = \"n\"\nscene = \"scenes/wall.toml\"\nduration_s = 3\nseed = 42\n"
       "[plant]\nstep_s = 5e-5\n[plant.finger]\nmass_kg = 0.03\n[plant.puma]\nfriction = false\nq0_rad = [0.1, -1.5, 1.5, 0, 0.2, 0]\n"
+      "mass_hold_rad = 1e-3\nbias_every = 3\n"
       "[[intent.finger]]\nt_s = 0\npos_m = 0\n[[intent.finger]]\nt_s = 1\nforce_n = 2\n"
       "[[fault]]\nkind = \"psd_saturation\"\nt_s = 0.5\nchannel = 1\n"
       "[telemetry]\nrate_hz = 50\ngroups = [\"finger\", \"faults\"]\n";
@@ -138,6 +141,8 @@ TEST(SimScenario, OverridesIntentsAndFaultsReachThePlant) {
   EXPECT_EQ(plant.p.step_s, 5e-5);
   EXPECT_EQ(plant.finger.p.mass_kg, 0.03);
   EXPECT_FALSE(plant.puma.p.friction);
+  EXPECT_EQ(plant.puma.p.mass_hold_rad, 1e-3);
+  EXPECT_EQ(plant.puma.p.bias_every, 3u);
   EXPECT_EQ(plant.puma.s.q_rad[4], 0.2);
   EXPECT_TRUE(plant.finger_intent.force_mode(1.5));
   EXPECT_EQ(plant.finger_intent.value(1.5)[0], 2.0);
