@@ -448,8 +448,12 @@ def emit_cpp(model, tol, motor_inertia, payload, stats_full, stats_abbr, ops):
     w(f"inline void coriolis_terms(const TrigTerms<T>& h, T (&k)[{nc}]) {{")
     w("  (void)h;")
     unpack(c_terms)
+    first = {}
     for n, e in enumerate(c_terms):
-        w(f"  k[{n}] = {e};")
+        # A coefficient that another pair's already has (joints 2 and 3 share their axes' direction:
+        # their pairs with a wrist joint often carry the same polynomial): copied, the same value.
+        w(f"  k[{n}] = k[{first[e]}];" if e in first else f"  k[{n}] = {e};")
+        first.setdefault(e, n)
     w("}")
     w("")
     w("template <class T>")
