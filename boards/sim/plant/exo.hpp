@@ -57,44 +57,65 @@ class Exo {
   }
   // The same with the gravity torques given (the plant evaluates them once per arm step).
   void step(double dt, const std::array<double, 2>& dac_v, const std::array<double, 2>& ext_torque_nm,
-            const std::array<double, 2>& gravity_nm);
+            const std::array<double, 2>& gravity_nm) {
+    prepare(dac_v);
+    advance(dt, ext_torque_nm, gravity_nm);
+  }
+  // That step in two parts, for a caller that steps many times with p and the amplifier inputs
+  // unchanged: prepare once (what of the step depends on them alone), then advance each step.
+  void prepare(const std::array<double, 2>& dac_v);
+  void advance(double dt, const std::array<double, 2>& ext_torque_nm, const std::array<double, 2>& gravity_nm);
   // Eq. 2.4-2.5 at the current angles.
   std::array<double, 2> gravity_nm() const;
 
  private:
+  // prepare's: amp dac, gear kt, -limit and the joint inertia J (joint_inertia) per joint.
+  std::array<double, 2> drive_v_{}, gear_kt_{}, neg_limit_a_{}, inertia_kgm2_{};
   // The control side's model of p.geom (its constant trigonometry evaluated once), rebuilt when
   // p.geom is not the geometry it was built from: the same numbers as exo_gravity(p.geom, ...).
   mutable control::ExoModel<double> model_{p.geom};
   mutable ExoGeometry model_geom_ = p.geom;
 };
 
-// Inline: the plant calls it every step (10 kHz). Both joints at once, lane i joint i (GCC's
+// Inline: the plant calls them every step (10 kHz). Both joints at once, lane i joint i (GCC's
 // vector extension, SSE2 on x86-64): per lane the same operations in the same order as
 //   motor_w = omega gear;  cur = (amp dac - kt motor_w) / R, clamped to +-limit;
 //   tau = gear kt cur - viscous omega - gravity + external;  omega += dt tau / J;
 //   theta += dt omega, at a hard stop theta held there and omega toward it zeroed.
-inline void Exo::step(double dt, const std::array<double, 2>& dac_v, const std::array<double, 2>& ext_torque_nm,
-                      const std::array<double, 2>& grav) {
-  using D2 = double __attribute__((vector_size(16)));
-  const auto ld = [](const std::array<double, 2>& a) {
-    D2 v;
-    std::memcpy(&v, a.data(), sizeof v);
-    return v;
-  };
-  const auto st = [](std::array<double, 2>& a, D2 v) { std::memcpy(a.data(), &v, sizeof v); };
+namespace exo_detail {
+using D2 = double __attribute__((vector_size(16)));
+inline D2 ld(const std::array<double, 2>& a) {
+  D2 v;
+  std::memcpy(&v, a.data(), sizeof v);
+  return v;
+}
+inline void st(std::array<double, 2>& a, D2 v) { std::memcpy(a.data(), &v, sizeof v); }
+}  // namespace exo_detail
+
+inline void Exo::prepare(const std::array<double, 2>& dac_v) {
+  using namespace exo_detail;
+  const D2 gear = ld(p.gear_ratio);
+  st(drive_v_, ld(p.amp_gain_v_per_v) * ld(dac_v));
+  st(gear_kt_, gear * ld(p.torque_const_nm_per_a));
+  st(neg_limit_a_, -ld(p.current_limit_a));
+  st(inertia_kgm2_, ld(p.link_inertia_kgm2) + gear * gear * ld(p.rotor_inertia_kgm2));  // joint_inertia(i)
+}
+
+inline void Exo::advance(double dt, const std::array<double, 2>& ext_torque_nm, const std::array<double, 2>& grav) {
+  using namespace exo_detail;
   const D2 gear = ld(p.gear_ratio), kt = ld(p.torque_const_nm_per_a), lim = ld(p.current_limit_a);
+  const D2 neg_lim = ld(neg_limit_a_);
   D2 omega = ld(s.omega_radps);
   // Voltage-driven winding (its inductance is far faster than the mechanics): the back-EMF
   // is what makes the unpowered motor a damper.
   const D2 motor_w = omega * gear;
-  D2 cur = (ld(p.amp_gain_v_per_v) * ld(dac_v) - kt * motor_w) / ld(p.winding_ohm);
+  D2 cur = (ld(drive_v_) - kt * motor_w) / ld(p.winding_ohm);
   cur = cur > lim ? lim : cur;
-  cur = cur < -lim ? -lim : cur;
+  cur = cur < neg_lim ? neg_lim : cur;
   st(s.motor_current_a, cur);
-  const D2 tau = gear * kt * cur - ld(p.viscous_nms) * omega - ld(grav) + ld(ext_torque_nm);
-  const D2 inertia = ld(p.link_inertia_kgm2) + gear * gear * ld(p.rotor_inertia_kgm2);  // joint_inertia(i)
+  const D2 tau = ld(gear_kt_) * cur - ld(p.viscous_nms) * omega - ld(grav) + ld(ext_torque_nm);
   const D2 dt2 = {dt, dt};
-  omega += dt2 * tau / inertia;
+  omega += dt2 * tau / ld(inertia_kgm2_);
   D2 theta = ld(s.theta_rad) + dt2 * omega;
   const D2 zero = {0.0, 0.0};
   const D2 max = ld(p.theta_max_rad), min = ld(p.theta_min_rad);

@@ -148,6 +148,13 @@ void Plant::reset(std::uint64_t seed) {
   apply_faults();
 }
 
+std::array<double, 2> Plant::exo_motor_v() const {
+  std::array<double, 2> v = exo_v_;
+  for (unsigned i = 0; i < 2; ++i)
+    if ((active.motor_reversed_mask >> i) & 1u) v[i] = -v[i];
+  return v;
+}
+
 void Plant::clear_psd_flags() {
   for (Psd& s : psd) {
     s.forced_saturation = false;
@@ -310,11 +317,16 @@ void Plant::steps(std::uint64_t n) {
   // No fault scheduled and none in force: update_faults would only clear the PSDs' flags after
   // each step, and nothing else sets them within the call.
   const bool any_faults = fault_count != 0 || active.bits != 0;
-  if (!any_faults) clear_psd_flags();
-  for (std::uint64_t k = 0; k < n; ++k) fast_step(any_faults);
+  if (!any_faults) {
+    clear_psd_flags();
+    exo.prepare(exo_motor_v());
+  }
+  const bool tremor_on = p.tremor_force_n > 0;
+  const double tremor_scale = p.tremor_force_n * tremor_b_;  // as (F b) w in the step's F b w
+  for (std::uint64_t k = 0; k < n; ++k) fast_step(any_faults, tremor_on, tremor_scale);
 }
 
-[[gnu::always_inline]] inline void Plant::fast_step(bool any_faults) {
+[[gnu::always_inline]] inline void Plant::fast_step(bool any_faults, bool tremor_on, double tremor_scale) {
   const double dt = p.step_s;
 
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
@@ -325,7 +337,7 @@ void Plant::steps(std::uint64_t n) {
 
   // Finger and distal segment, driven by the hand's intent (plus tremor: first-order low-pass of
   // white noise, scaled so that its rms is tremor_force_n).
-  if (p.tremor_force_n > 0) tremor_n_ = tremor_a_ * tremor_n_ + p.tremor_force_n * tremor_b_ * tremor_rng.normal();
+  if (tremor_on) tremor_n_ = tremor_a_ * tremor_n_ + tremor_scale * tremor_rng.normal();
   const auto f_int = finger_intent.sample(t_s_);
   // The muscles' push (tremor included) at the start of the step; its reaction is on the palm.
   muscle_n_ = finger.muscle_force_n(f_int.value[0], f_int.force_mode) + tremor_n_;
@@ -335,11 +347,9 @@ void Plant::steps(std::uint64_t n) {
 
   // Exoskeleton: its motors (a reversed motor's leads drive it the other way), gravity (once per
   // arm step: the angles move by a few mrad in it), and the coil force's reaction on the yoke.
-  std::array<double, 2> motor_v = exo_v_;
-  for (unsigned i = 0; i < 2; ++i)
-    if ((active.motor_reversed_mask >> i) & 1u) motor_v[i] = -motor_v[i];
+  if (any_faults) exo.prepare(exo_motor_v());  // a reversal may begin or end at any step
   if (arm_sub_ == 0) exo_gravity_nm_ = exo.gravity_nm();
-  exo.step(dt, motor_v, {-coil_force_n_ * p.coil_radius_m, 0.0}, exo_gravity_nm_);
+  exo.advance(dt, {-coil_force_n_ * p.coil_radius_m, 0.0}, exo_gravity_nm_);
   sum_muscle_n_ += muscle_n_;
   sum_coil_n_ += coil_force_n_;
 

@@ -189,11 +189,14 @@ class Plant {
 
  private:
   // One step after steps() has checked the flange and the coefficients (apply_faults after it
-  // when faults are scheduled or in force).
-  void fast_step(bool any_faults);
+  // when faults are scheduled or in force; the tremor's noise scaled by tremor_scale if on).
+  void fast_step(bool any_faults, bool tremor_on, double tremor_scale);
   void update_faults();  // the faults in force from the schedule: apply_faults() when any may be
   void apply_faults();
   void clear_psd_flags();
+  // The exoskeleton motors' amplifier inputs: the DAC volts, a reversed motor's negated (its
+  // leads drive it the other way).
+  std::array<double, 2> exo_motor_v() const;
   double t_s_ = 0.0;
   std::int64_t steps_ = 0;  // signed: one instruction to double on x86-64 (exact below 2^53)
   double tremor_n_ = 0.0;
