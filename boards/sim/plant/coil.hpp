@@ -46,16 +46,21 @@ class Coil {
     return f > 0 ? f : 0.0;
   }
 
-  double force_n(double misalignment_m) const { return force_per_amp() * s.current_a * field_fraction(misalignment_m); }
+  double force_n(double misalignment_m) const { return force_with(force_per_amp(), misalignment_m); }
 
   // One step with the command held. The L/R lag is integrated exactly (first-order system).
   void step(double dt, double current_cmd_a) {
-    prepare(dt);
-    advance(dt, current_cmd_a);
+    prepare(dt, current_cmd_a);
+    advance(dt);
   }
-  // step() in two parts, for a caller that steps many times with dt and p unchanged: prepare
-  // once, then advance each step.
-  void prepare(double dt) {
+  // step() in two parts, for a caller that steps many times with dt, p and the command
+  // unchanged: prepare once, then advance each step (and prepared_force_n for force_n).
+  void prepare(double dt, double current_cmd_a) {
+    double cmd = current_cmd_a;
+    if (cmd > p.current_limit_a) cmd = p.current_limit_a;
+    if (cmd < -p.current_limit_a) cmd = -p.current_limit_a;
+    cmd_a_ = cmd;
+    force_per_amp_ = force_per_amp();
     // exp() only when the step, L or R changed (they are the same every step).
     if (dt != decay_dt_ || p.inductance_h != decay_l_ || p.resistance_ohm != decay_r_) {
       decay_dt_ = dt;
@@ -65,10 +70,8 @@ class Coil {
       decay_ = tau > 0 ? std::exp(-dt / tau) : 0.0;
     }
   }
-  void advance(double dt, double current_cmd_a) {
-    double cmd = current_cmd_a;
-    if (cmd > p.current_limit_a) cmd = p.current_limit_a;
-    if (cmd < -p.current_limit_a) cmd = -p.current_limit_a;
+  void advance(double dt) {
+    const double cmd = cmd_a_;
     const double a = decay_;
     s.current_a = cmd + (s.current_a - cmd) * a;
     const double i2 = s.current_a * s.current_a;
@@ -77,8 +80,14 @@ class Coil {
     s.temp_c += dt * heat_w / p.thermal_capacity_j_per_k;
   }
 
+  double prepared_force_n(double misalignment_m) const { return force_with(force_per_amp_, misalignment_m); }
+
  private:
+  double force_with(double per_amp, double misalignment_m) const {
+    return per_amp * s.current_a * field_fraction(misalignment_m);
+  }
   double decay_dt_ = -1.0, decay_l_ = -1.0, decay_r_ = -1.0, decay_ = 0.0;
+  double cmd_a_ = 0.0, force_per_amp_ = 0.0;  // prepare's: the command clamped, force_per_amp()
 };
 
 }  // namespace exo::sim

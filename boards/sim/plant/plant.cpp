@@ -305,7 +305,7 @@ void Plant::steps(std::uint64_t n) {
   // The exact steps' coefficients of p.step_s and the parameters (they cannot change within the
   // call either).
   const double dt = p.step_s;
-  coil.prepare(dt);
+  coil.prepare(dt, coil_cmd_a_);
   finger.prepare(dt);
   distal.prepare(dt);
   if (p.tremor_force_n > 0 && (tremor_for_hz_ != p.tremor_hz || tremor_for_dt_ != dt)) {
@@ -330,10 +330,10 @@ void Plant::steps(std::uint64_t n) {
   const double dt = p.step_s;
 
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
-  coil.advance(dt, coil_cmd_a_);
+  coil.advance(dt);
   const auto e = psd_error_m();
   const double mis = std::fabs(e[0]) > std::fabs(e[1]) ? e[0] : e[1];
-  coil_force_n_ = coil.force_n(mis);
+  coil_force_n_ = coil.prepared_force_n(mis);
 
   // Finger and distal segment, driven by the hand's intent (plus tremor: first-order low-pass of
   // white noise, scaled so that its rms is tremor_force_n).
