@@ -121,8 +121,10 @@ inline void Exo::advance(double dt, const std::array<double, 2>& ext_torque_nm, 
   const D2 max = ld(p.theta_max_rad), min = ld(p.theta_min_rad);
   const auto hi = theta > max;
   const auto lo = ~hi & (theta < min);
-  theta = hi ? max : (lo ? min : theta);
-  omega = (hi & (omega > zero)) | (lo & (omega < zero)) ? zero : omega;
+  if (const auto out = hi | lo; (out[0] | out[1]) != 0) [[unlikely]] {  // else both selects keep theta, omega
+    theta = hi ? max : (lo ? min : theta);
+    omega = (hi & (omega > zero)) | (lo & (omega < zero)) ? zero : omega;
+  }
   st(s.theta_rad, theta);
   st(s.omega_radps, omega);
 }
