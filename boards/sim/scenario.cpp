@@ -560,6 +560,9 @@ class Parser {
         else if (key == "threshold") {
           if (d < 0) return fail(v.source(), fk, "must be >= 0");
           g.threshold = d;
+        } else if (key == "min_s") {
+          if (d < 0) return fail(v.source(), fk, "must be >= 0");
+          g.min_s = d;
         } else if (key == "value") {
           value = d;
           have_value = true;
@@ -582,7 +585,7 @@ class Parser {
         }
         else
           return fail(v.source(), fk,
-                      "unknown field (what, log, column, stat, from_s, to_s, threshold, scale, derivative, value, tol, "
+                      "unknown field (what, log, column, stat, from_s, to_s, threshold, min_s, scale, derivative, value, tol, "
                       "at_least, at_most, dissertation, source)");
       }
     }

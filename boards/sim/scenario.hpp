@@ -28,6 +28,7 @@ struct ExpectFigure {
   ExpectStat stat = ExpectStat::kFinal;
   double from_s = 0.0, to_s = 1e9;      // the window [from_s, to_s]
   double threshold = 0.0;               // first_time, contacts: |x| > threshold
+  double min_s = 0.0;                   // contacts: the shortest that counts
   double scale = 1.0;                   // x = scale * the column ...
   std::uint8_t derivative = 0;          // ... differentiated this many times in time (0..2)
   double at_least = -1e300, at_most = 1e300;  // value +- tol is stored as these bounds

@@ -209,13 +209,13 @@ def _expect_figure(fig, cols):
     if k == "first_time":
         return float(t[np.argmax(above)]) if above.any() else float("nan")
     if k == "contacts":  # a contact ends when |x| falls below half the threshold (jitter at it is one)
-        n, inside = 0, False
-        for a, v in zip(above, np.abs(x)):
-            if not inside and a:
-                n, inside = n + 1, True
-            elif inside and v < 0.5 * th:
-                inside = False
-        return float(n)
+        n, start, min_s = 0, None, fig.get("min_s", 0.0)  # and counts when it lasted min_s or longer
+        for ti, a, v in zip(t, above, np.abs(x)):
+            if start is None and a:
+                start = ti
+            elif start is not None and v < 0.5 * th:
+                n, start = n + (ti - start >= min_s), None
+        return float(n + (start is not None and t[-1] - start >= min_s))
     raise MeasureError(f"unknown [expect] stat '{k}'")
 
 

@@ -67,7 +67,7 @@ def differentiate(t, x, order):
     return t, x
 
 
-def stat(kind, t, x, threshold):
+def stat(kind, t, x, threshold, min_s=0.0):
     if not x:
         return None
     if kind == "final":
@@ -93,14 +93,14 @@ def stat(kind, t, x, threshold):
         return max(x) - min(x)
     if kind == "first_time":
         return next((ti for ti, v in zip(t, x) if abs(v) > threshold), None)
-    if kind == "contacts":  # entries into |x| > threshold; one ends when |x| < threshold / 2
-        n, inside = 0, False
-        for v in x:
-            if not inside and abs(v) > threshold:
-                n, inside = n + 1, True
-            elif inside and abs(v) < 0.5 * threshold:
-                inside = False
-        return n
+    if kind == "contacts":  # entries into |x| > threshold; one ends when |x| < threshold / 2 and
+        n, start = 0, None  # counts when it lasted min_s or longer (an impact's spike does not)
+        for ti, v in zip(t, x):
+            if start is None and abs(v) > threshold:
+                start = ti
+            elif start is not None and abs(v) < 0.5 * threshold:
+                n, start = n + (ti - start >= min_s), None
+        return n + (start is not None and t[-1] - start >= min_s)
     return None
 
 
@@ -155,7 +155,8 @@ with tempfile.TemporaryDirectory() as tmp:
             tt, xx = differentiate(cols[log]["time_s"], [fig.get("scale", 1.0) * x for x in cols[log][col]],
                                    fig.get("derivative", 0))
             sel = [(t, x) for t, x in zip(tt, xx) if t0 <= t <= t1]
-            v = stat(kind, [s[0] for s in sel], [s[1] for s in sel], fig.get("threshold", 0.0))
+            v = stat(kind, [s[0] for s in sel], [s[1] for s in sel], fig.get("threshold", 0.0),
+                     fig.get("min_s", 0.0))
             diss = f"; dissertation {fig['dissertation']:g}" if "dissertation" in fig else ""
             src = f", {fig['source']}" if "source" in fig else ""
             span = "" if t0 == -math.inf and t1 == math.inf else f" over {max(t0, 0):g}..{t1:g} s"

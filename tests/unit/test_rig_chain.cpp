@@ -100,7 +100,9 @@ TEST(RigChain, FigFiveFiveHandCarriesTheArmDownOntoTheWorldFixedWall) {
   double sq = 0.0, worst = 0.0, sum_worst = 0.0, y_puma_min = 0.0, f_max = 0.0, y_min = 0.0;
   int n = 0, contacts = 0;
   bool in = false;
-  r.run(7.5, [&](double, double truth) {
+  double in_s = 0.0, last_s = 0.0;
+  r.run(7.5, [&](double t, double truth) {
+    last_s = t;
     const Haptics& h = r.a->haptics;
     const double e = h.finger_pos_m() - truth;
     sq += e * e;
@@ -111,15 +113,18 @@ TEST(RigChain, FigFiveFiveHandCarriesTheArmDownOntoTheWorldFixedWall) {
     y_min = std::min(y_min, r.plant().finger_axis_m());
     const double f = std::fabs(r.plant().coil_force_n());
     f_max = std::max(f_max, f);
-    // A contact ends below half the threshold (the release's noise at 2 N is one contact), as
-    // the scenario's [expect] counts them.
+    // A contact ends below half the threshold (the release's noise at 2 N is one contact) and
+    // counts when it lasted 50 ms (a press; not the first touch's one-sample impact spike), as
+    // the scenario's [expect] counts them (min_s).
     if (f > 2.0 && !in) {
-      ++contacts;
       in = true;
+      in_s = t;
     } else if (in && f < 1.0) {
       in = false;
+      if (t - in_s >= 0.05) ++contacts;
     }
   });
+  if (in && last_s - in_s >= 0.05) ++contacts;  // still pressing at the end
   const double rms = std::sqrt(sq / n);
   std::printf("Fig. 5-5/5-6: y_puma down to %.1f mm (dissertation -100 mm); %d contacts (3); deepest %.2f mm "
               "(wall -100 mm, 7 N / 2333 N/m: -103.0); max force %.2f N (over 6, 7 N); y_puma + y_exo + e_PSD "

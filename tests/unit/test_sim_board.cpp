@@ -112,6 +112,8 @@ TEST(SimScenario, ErrorsNameFileLineAndField) {
        "expect.figure[0].to_s: must be > from_s"},
       {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"plant\"\ncolumn = \"x\"\nstat = \"max\"\nderivative = 3\n",
        "t.toml:8:14: expect.figure[0].derivative: must be 0, 1 or 2"},
+      {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"plant\"\ncolumn = \"x\"\nstat = \"contacts\"\nmin_s = -1\n",
+       "t.toml:8:9: expect.figure[0].min_s: must be >= 0"},
   };
   for (const auto& c : cases) {
     exo::sim::Plant plant;
