@@ -563,6 +563,9 @@ class Parser {
         } else if (key == "min_s") {
           if (d < 0) return fail(v.source(), fk, "must be >= 0");
           g.min_s = d;
+        } else if (key == "smooth_s") {
+          if (d < 0) return fail(v.source(), fk, "must be >= 0");
+          g.smooth_s = d;
         } else if (key == "value") {
           value = d;
           have_value = true;
@@ -585,7 +588,7 @@ class Parser {
         }
         else
           return fail(v.source(), fk,
-                      "unknown field (what, log, column, stat, from_s, to_s, threshold, min_s, scale, derivative, value, tol, "
+                      "unknown field (what, log, column, stat, from_s, to_s, threshold, min_s, scale, derivative, smooth_s, value, tol, "
                       "at_least, at_most, dissertation, source)");
       }
     }

@@ -31,6 +31,7 @@ struct ExpectFigure {
   double min_s = 0.0;                   // contacts: the shortest that counts
   double scale = 1.0;                   // x = scale * the column ...
   std::uint8_t derivative = 0;          // ... differentiated this many times in time (0..2)
+  double smooth_s = 0.0;                // ... then its centred moving mean over this span (0: none)
   double at_least = -1e300, at_most = 1e300;  // value +- tol is stored as these bounds
   double dissertation = 0.0;            // the dissertation's figure for it (0: none given)
   bool has_dissertation = false;

@@ -195,6 +195,11 @@ def _expect_figure(fig, cols):
     for _ in range(fig.get("derivative", 0)):
         x = (x[2:] - x[:-2]) / (t[2:] - t[:-2])
         t = t[1:-1]
+    w = fig.get("smooth_s", 0.0)
+    if w > 0:  # the centred mean over the samples within w / 2 (a ripple of period w averages out)
+        c = np.concatenate(([0.0], np.cumsum(x)))
+        lo, hi = np.searchsorted(t, t - w / 2, "left"), np.searchsorted(t, t + w / 2, "right")
+        x = (c[hi] - c[lo]) / (hi - lo)
     m = (t >= fig.get("from_s", -np.inf)) & (t <= fig.get("to_s", np.inf))
     t, x = t[m], x[m]
     if not len(x):

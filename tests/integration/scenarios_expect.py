@@ -4,6 +4,7 @@ telemetry or plant log (docs/sim.md). A scenario without [expect] fails, and so 
 ends in a fault it does not name. The runs go from a temporary working directory with the
 scenario's full path, so every scenario also shows that its paths resolve from its own folder.
 The runs are parallel processes (about 0.2 s each)."""
+import bisect
 import csv
 import math
 import os
@@ -65,6 +66,19 @@ def differentiate(t, x, order):
         x = [(x[i + 1] - x[i - 1]) / (t[i + 1] - t[i - 1]) for i in range(1, len(x) - 1)]
         t = t[1:-1]
     return t, x
+
+
+def smooth(t, x, width):
+    """Each sample the mean of those within width / 2 of it in time (a centred moving mean: a
+    ripple of period width, or of width / n, averages out; a smooth peak stays where it is)."""
+    if width <= 0:
+        return x
+    s = [0.0]
+    for v in x:
+        s.append(s[-1] + v)
+    lo, hi = bisect.bisect_left, bisect.bisect_right
+    return [(s[hi(t, ti + width / 2)] - s[lo(t, ti - width / 2)]) / (hi(t, ti + width / 2) - lo(t, ti - width / 2))
+            for ti in t]
 
 
 def stat(kind, t, x, threshold, min_s=0.0):
@@ -154,6 +168,7 @@ with tempfile.TemporaryDirectory() as tmp:
             t0, t1 = fig.get("from_s", -math.inf), fig.get("to_s", math.inf)
             tt, xx = differentiate(cols[log]["time_s"], [fig.get("scale", 1.0) * x for x in cols[log][col]],
                                    fig.get("derivative", 0))
+            xx = smooth(tt, xx, fig.get("smooth_s", 0.0))
             sel = [(t, x) for t, x in zip(tt, xx) if t0 <= t <= t1]
             v = stat(kind, [s[0] for s in sel], [s[1] for s in sel], fig.get("threshold", 0.0),
                      fig.get("min_s", 0.0))

@@ -114,6 +114,8 @@ TEST(SimScenario, ErrorsNameFileLineAndField) {
        "t.toml:8:14: expect.figure[0].derivative: must be 0, 1 or 2"},
       {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"plant\"\ncolumn = \"x\"\nstat = \"contacts\"\nmin_s = -1\n",
        "t.toml:8:9: expect.figure[0].min_s: must be >= 0"},
+      {"[expect]\nstate = \"ACTIVE\"\nfaults = []\n[[expect.figure]]\nlog = \"plant\"\ncolumn = \"x\"\nstat = \"t_max\"\nsmooth_s = -1\n",
+       "t.toml:8:12: expect.figure[0].smooth_s: must be >= 0"},
   };
   for (const auto& c : cases) {
     exo::sim::Plant plant;
