@@ -340,7 +340,11 @@ def _phasor(t, y, f, t0):
 def impedance_fit(a, runs, tools):
     """The hand's impedance along one axis from sine runs of the PUMA (Fig. 3-6): Z(f) = -F / X
     with X the wrist's motion and F the hand's force on the grip along the axis, both from the
-    plant log; then the least-squares mass-spring-damper Re Z = k - m w^2, Im Z = b w.
+    plant log; then the least-squares mass-spring-damper Re Z = k - m w^2, Im Z = b w + m tau w^3.
+    The last term is the inertia force's lag tau: -m a(t - tau) adds m w^2 sin(w tau) ~ m tau w^3
+    to Im Z. The sim's hand takes its acceleration over the previous arm step (1 ms late,
+    plant.hpp), and a rig's force and motion channels are never sampled at one instant either;
+    without the term the fit reads it as damping, +4.7 % on x at m w^2 tau / b = 0.4 at 10 Hz.
     a = { fn = "impedance_fit", axis = "x", runs = [..], freqs_hz = [..], from_s = t0 }."""
     ax = a["axis"]
     f_hz, Z = [], []
@@ -353,21 +357,21 @@ def impedance_fit(a, runs, tools):
         Z.append(-F / X)
     w = 2 * np.pi * np.array(f_hz)
     Z = np.array(Z)
-    # Unknowns k, m, b: rows Re Z = k - m w^2 and Im Z = b w, each row scaled by 1/|Z| so that
-    # every frequency counts alike (relative error).
+    # Unknowns k, m, b, c = m tau: rows Re Z = k - m w^2 and Im Z = b w + c w^3, each row scaled
+    # by 1/|Z| so that every frequency counts alike (relative error).
     wt = 1.0 / np.abs(Z)
-    A = np.zeros((2 * len(w), 3))
+    A = np.zeros((2 * len(w), 4))
     rhs = np.zeros(2 * len(w))
     A[: len(w), 0], A[: len(w), 1] = wt, -w ** 2 * wt
-    A[len(w):, 2] = w * wt
+    A[len(w):, 2], A[len(w):, 3] = w * wt, w ** 3 * wt
     rhs[: len(w)], rhs[len(w):] = Z.real * wt, Z.imag * wt
-    k, m, b = np.linalg.lstsq(A, rhs, rcond=None)[0]
+    k, m, b, c = np.linalg.lstsq(A, rhs, rcond=None)[0]
     fm = np.logspace(np.log10(0.3), np.log10(15.0), 300)
     wm = 2 * np.pi * fm
     Zm = k - m * wm ** 2 + 1j * b * wm
     return {"freq_hz": f_hz, "w_radps": w, "log10_w": np.log10(w), "mag_db": 20 * np.log10(np.abs(Z)), "phase_deg": np.degrees(np.angle(Z)),
             "fit_w_radps": wm, "fit_mag_db": 20 * np.log10(np.abs(Zm)), "mass_kg": [m], "damping_nspm": [b],
-            "stiffness_npm": [k]}
+            "stiffness_npm": [k], "inertia_lag_ms": [1e3 * c / m]}
 
 
 def circle_reference(a, runs, tools):
