@@ -131,7 +131,7 @@ TEST(SimScenario, OverridesIntentsAndFaultsReachThePlant) {
   const char* text =
       "[scenario]\nname = \"n\"\nscene = \"scenes/wall.toml\"\nduration_s = 3\nseed = 42\n"
       "[plant]\nstep_s = 5e-5\n[plant.finger]\nmass_kg = 0.03\n[plant.puma]\nfriction = false\nq0_rad = [0.1, -1.5, 1.5, 0, 0.2, 0]\n"
-      "mass_hold_rad = 1e-3\nbias_every = 3\n"
+      "mass_hold_rad = 0\nbias_every = 1\n"
       "[[intent.finger]]\nt_s = 0\npos_m = 0\n[[intent.finger]]\nt_s = 1\nforce_n = 2\n"
       "[[fault]]\nkind = \"psd_saturation\"\nt_s = 0.5\nchannel = 1\n"
       "[telemetry]\nrate_hz = 50\ngroups = [\"finger\", \"faults\"]\n";
@@ -145,8 +145,8 @@ TEST(SimScenario, OverridesIntentsAndFaultsReachThePlant) {
   EXPECT_EQ(plant.p.step_s, 5e-5);
   EXPECT_EQ(plant.finger.p.mass_kg, 0.03);
   EXPECT_FALSE(plant.puma.p.friction);
-  EXPECT_EQ(plant.puma.p.mass_hold_rad, 1e-3);
-  EXPECT_EQ(plant.puma.p.bias_every, 3u);
+  EXPECT_EQ(plant.puma.p.mass_hold_rad, 0.0);  // the exact step (the defaults are 1e-3 and 3)
+  EXPECT_EQ(plant.puma.p.bias_every, 1u);
   EXPECT_EQ(plant.puma.s.q_rad[4], 0.2);
   EXPECT_TRUE(plant.finger_intent.force_mode(1.5));
   EXPECT_EQ(plant.finger_intent.value(1.5)[0], 2.0);

@@ -6,7 +6,7 @@
 // Forward dynamics: M(q) by the composite-rigid-body algorithm (4x cheaper than six RNE passes)
 // and the bias from one RNE pass, both over one set of joint transforms per step, solved by
 // Cholesky (the semi-implicit step may reuse the factor while the joints move little and
-// extrapolate the bias between evaluations: PumaParams, off by default). Both are written for the PUMA's twists of exactly 0 and +-90 degrees (each joint's rotation a planar
+// extrapolate the bias between evaluations: PumaParams, on by default). Both are written for the PUMA's twists of exactly 0 and +-90 degrees (each joint's rotation a planar
 // rotation and a signed permutation of the axes, the DH offsets compiled in).
 // Tests hold both equal to firmware/control/puma_rne (the controller's model). The integrator is
 // selectable: semi-implicit Euler for the board (cheap, good long-term energy behaviour) or
@@ -54,12 +54,13 @@ struct PumaParams {
   bool friction = true;
   bool motor_inertia = true;
   // Two options of the semi-implicit step (step() only; forward_dynamics and bias_nm stay exact),
-  // off by default: the factor of M + dt dF/dqd reused until a joint has moved mass_hold_rad from
+  // on by default: the factor of M + dt dF/dqd reused until a joint has moved mass_hold_rad from
   // where it was factored (or a friction slope or the step changes; 0: a fresh factor every
   // step), and the bias by RNE every bias_every steps, extrapolated linearly in between (1: every
-  // step). docs/sim.md ("Integrators and steps") gives what they move and why they are off.
-  double mass_hold_rad = 0.0;
-  unsigned bias_every = 1;
+  // step; 0 and 1 together are the exact step). docs/sim.md ("Integrators and steps") gives what
+  // they move.
+  double mass_hold_rad = 1e-3;
+  unsigned bias_every = 3;
 };
 
 struct PumaState {
