@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "firmware/core/rounding.hpp"
+
 namespace exo::app {
 namespace {
 void inc(std::uint32_t& c) {
@@ -85,7 +87,7 @@ void RigIo::puma_joints_rad(const std::array<std::int64_t, 6>& counts, std::arra
 }
 
 std::int32_t RigIo::puma_dac_counts(unsigned j, double torque_nm) {
-  return static_cast<std::int32_t>(std::lround(torque_nm * rig::kPumaDacCountsPerNm[j]));
+  return static_cast<std::int32_t>(round_half_away(torque_nm * rig::kPumaDacCountsPerNm[j]));
 }
 
 void RigIo::read_exo(SensorFrame& s) {

@@ -1,11 +1,14 @@
-// q16_16: arithmetic, saturation, rounding, and the stated sin/cos/sqrt error bounds.
+// q16_16: arithmetic, saturation, rounding, and the stated sin/cos/sqrt error bounds; the
+// libm-free roundings (rounding.hpp) against libm.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "firmware/core/fixed_point.hpp"
+#include "firmware/core/rounding.hpp"
 
 using exo::q16_16;
 namespace sc = exo::scalar;
@@ -78,4 +81,27 @@ TEST(FixedPoint, SqrtFloorWithinOneLsb) {
     EXPECT_NEAR(sc::sqrt(x).to_double(), std::sqrt(x.to_double()), 1.0 / 65536.0);
   }
   EXPECT_EQ(sc::sqrt(q16_16(-1.0)).raw(), 0);
+}
+
+// floor_whole and round_half_away give libm's floor and llround: the halves, the whole numbers
+// and their neighbours, around 2^52 and 2^62 (where the fast path ends), random values; floor's
+// only difference is the sign of floor(-0.0), which its callers convert or compare.
+TEST(Rounding, MatchesLibm) {
+  std::vector<double> xs = {0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994, -0.49999999999999994,
+                            1.0, -1.0, 1e-300, -1e-300, 0x1p52, -0x1p52, 0x1p52 - 0.5, -(0x1p52 - 0.5),
+                            0x1p53 + 2.0, 0x1p62 - 1024.0, -(0x1p62 - 1024.0), 0x1p62, -0x1p62, 1e18, -1e18};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> d(-5000.0, 5000.0);
+  for (int i = 0; i < 20000; ++i) xs.push_back(d(rng));
+  for (int i = -40; i <= 40; ++i) {
+    xs.push_back(std::nextafter(i * 0.5, 1e9));
+    xs.push_back(std::nextafter(i * 0.5, -1e9));
+  }
+  for (const double x : xs) {
+    EXPECT_EQ(exo::floor_whole(x), std::floor(x)) << x;
+    EXPECT_EQ(exo::round_half_away(x), std::llround(x)) << x;
+  }
+  EXPECT_EQ(exo::floor_whole(-0.0), 0.0);
+  EXPECT_TRUE(std::isnan(exo::floor_whole(std::nan(""))));
+  EXPECT_EQ(exo::floor_whole(-INFINITY), -INFINITY);
 }

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "boards/sim/plant/sincos.hpp"
+#include "firmware/core/rounding.hpp"
 #include "firmware/core/same_bits.hpp"
 #include "firmware/rig/rig.hpp"
 
@@ -28,14 +29,6 @@ const char* to_string(InjectedFault f) {
 
 namespace {
 constexpr double kTwoPi = 6.283185307179586;
-// std::llround (half away from zero) without the library call: the truncation's remainder is
-// exact below 2^52 (above it x is whole and the remainder 0); beyond 2^62 and for NaN, llround.
-std::int64_t round_i64(double x) {
-  if (!(std::fabs(x) < 0x1p62)) return static_cast<std::int64_t>(std::llround(x));
-  const auto t = static_cast<std::int64_t>(x);
-  const double frac = x - static_cast<double>(t);
-  return frac >= 0.5 ? t + 1 : (frac <= -0.5 ? t - 1 : t);
-}
 // a == b and c == d element by element (std::array's ==: 0.0 equals -0.0, a NaN equals
 // nothing), two elements per compare (GCC's vector extension: SSE2's cmpeqpd on x86-64).
 bool same(const Vec6& a, const Vec6& b, const Vec6& c, const Vec6& d) {
@@ -389,7 +382,7 @@ std::int64_t Plant::exo_encoder_edges(unsigned ch) const {
   if (ch >= 2) return 0;
   if ((active.exo_frozen_mask >> ch) & 1u) return exo_frozen_edges_[ch];
   const double motor_rad = (exo.s.theta_rad[ch] - rig::kExoHomeRad[ch]) * exo.p.gear_ratio[ch];
-  return round_i64(rig::kExoEncoderSign[ch] * motor_rad / kTwoPi * rig::kExoEncoderCountsPerMotorRev) +
+  return round_half_away(rig::kExoEncoderSign[ch] * motor_rad / kTwoPi * rig::kExoEncoderCountsPerMotorRev) +
          active.exo_glitch_edges[ch];
 }
 
@@ -426,7 +419,7 @@ void Plant::refresh_counts(std::array<std::int64_t, 6>& counts) const {
   for (unsigned i = 0; i < 6; ++i) a[i] = q[i] - rig::kPumaJointOffsetRad[i];
   a[4] = a[4] + rig::kPumaWristCoupling[0] * a[3];
   a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];
-  for (unsigned j = 0; j < 6; ++j) live_counts_[j] = round_i64(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j];
+  for (unsigned j = 0; j < 6; ++j) live_counts_[j] = round_half_away(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j];
   counts_q_ = q;
   counts_valid_ = true;
   fill_counts(counts);
