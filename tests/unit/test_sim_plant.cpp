@@ -4,6 +4,7 @@
 // The plant is part of the sim board only; with another board this file tests nothing.
 #if __has_include("plant/plant.hpp")
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <vector>
 
@@ -71,6 +72,34 @@ TEST(SimSinCos, SinCosOfRadiansWithinAnUlpOfTheExactValue) {
   EXPECT_TRUE(std::signbit(sin_cos(-0.0).sin));
   EXPECT_EQ(sin_cos(3e6).sin, std::sin(3e6));  // the library's path
   EXPECT_TRUE(std::isnan(sin_cos(std::nan("")).sin));
+}
+
+TEST(SimSinCos, TwoAtOnceAreSinCosBitForBit) {
+  // sin_cos2 (one vector, the quadrant by masks) gives each lane's sin_cos to the bit: every
+  // quadrant and its edges, zeros of both signs, a lane on the library's path, NaN.
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  const auto same = [&](double x0, double x1) {
+    SinCos a, b;
+    sin_cos2(x0, x1, a, b);
+    const SinCos ea = sin_cos(x0), eb = sin_cos(x1);
+    return bits(a.sin) == bits(ea.sin) && bits(a.cos) == bits(ea.cos) && bits(b.sin) == bits(eb.sin) &&
+           bits(b.cos) == bits(eb.cos);
+  };
+  int differ = 0;
+  for (int i = -200000; i <= 200000; ++i) differ += !same(i * 1.0000001e-4, -i * 0.7e-4 + 0.3);
+  for (int k = -12; k <= 12; ++k)
+    for (int e = -3; e <= 3; ++e) differ += !same(k * (kPi / 4) + e * 4e-16 * (1 + std::abs(k)), -k * (kPi / 4));
+  EXPECT_EQ(differ, 0);
+  for (const double z : {0.0, -0.0}) {
+    EXPECT_TRUE(same(z, 1.0));
+    EXPECT_TRUE(same(-2.5, z));
+  }
+  EXPECT_TRUE(same(3e6, 0.5));
+  EXPECT_TRUE(same(0.5, -3e6));
+  SinCos a, b;
+  sin_cos2(std::nan(""), 0.25, a, b);
+  EXPECT_TRUE(std::isnan(a.sin) && std::isnan(a.cos));
+  EXPECT_EQ(bits(b.sin), bits(sin_cos(0.25).sin));
 }
 
 // IntentScript remembers the segment of its last lookup (checked at every use): in any order of

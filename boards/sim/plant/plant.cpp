@@ -58,14 +58,16 @@ V3 rot_t(const double R[9], V3 v) {
 }
 }  // namespace
 
-void Plant::chain_point(double arc_m, V3& point, V3& tangent) const {
+void Plant::arc_point(SinCos t, V3& point, V3& tangent) const {
   const double r = p.coil_radius_m;
-  const double a = arc_m / r;
-  const SinCos t = sin_cos(a);
   const double ca = t.cos, sa = t.sin;
   const double* E = R6E_;  // the arc lies in the xy plane of frame E
   point = add(add(p6_, knuckle_r_), V3{r * (E[0] * ca + E[1] * sa), r * (E[3] * ca + E[4] * sa), r * (E[6] * ca + E[7] * sa)});
   tangent = V3{E[1] * ca - E[0] * sa, E[4] * ca - E[3] * sa, E[7] * ca - E[6] * sa};
+}
+
+void Plant::chain_point(double arc_m, V3& point, V3& tangent) const {
+  arc_point(sin_cos(arc_m / p.coil_radius_m), point, tangent);
 }
 
 void Plant::flange_frames() {
@@ -221,8 +223,12 @@ void Plant::refresh_flange() {
   flange_valid_ = true;
   const double dt_arm = static_cast<double>(arm_every_) * p.step_s;
   V3 coil_w, yoke_w, yoke_t;
-  chain_point(finger.s.pos_m, coil_w, coil_t_);
-  chain_point(p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]), yoke_w, yoke_t);
+  // chain_point at the coil (the finger's arc) and at the yoke, both angles' trig in one vector.
+  const double r = p.coil_radius_m;
+  SinCos coil_sc, yoke_sc;
+  sin_cos2(finger.s.pos_m / r, r * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]) / r, coil_sc, yoke_sc);
+  arc_point(coil_sc, coil_w, coil_t_);
+  arc_point(yoke_sc, yoke_w, yoke_t);
   yoke_r_ = sub(yoke_w, p6_);
   // The flange's velocity and angular velocity: Jv qd, Jw qd.
   V3 vel{}, omega{};

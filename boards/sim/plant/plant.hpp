@@ -32,6 +32,7 @@
 #include "boards/sim/plant/psd.hpp"
 #include "boards/sim/plant/puma.hpp"
 #include "boards/sim/plant/rng.hpp"
+#include "boards/sim/plant/sincos.hpp"
 
 namespace exo::sim {
 
@@ -188,6 +189,8 @@ class Plant {
   double ao_volts(unsigned channel) const { return channel < ao_v_.size() ? ao_v_[channel] : 0.0; }
 
  private:
+  // chain_point from the arc angle's sin and cos.
+  void arc_point(SinCos t, V3& point, V3& tangent) const;
   // One step after steps() has checked the flange and the coefficients (apply_faults after it
   // when faults are scheduled or in force; the tremor's noise scaled by tremor_scale if on).
   void fast_step(bool any_faults, bool tremor_on, double tremor_scale);

@@ -157,11 +157,14 @@ template <int I>
 }
 
 void build_chain(const Vec6& q, Chain& ch) {
-#pragma GCC unroll 6
-  for (unsigned i = 0; i < 6; ++i) {
-    const SinCos t = sin_cos(q[i]);
-    ch.c[i] = t.cos;
-    ch.s[i] = t.sin;
+#pragma GCC unroll 3
+  for (unsigned i = 0; i < 6; i += 2) {  // two joints per vector (sin_cos2: the same bits as sin_cos)
+    SinCos a, b;
+    sin_cos2(q[i], q[i + 1], a, b);
+    ch.c[i] = a.cos;
+    ch.s[i] = a.sin;
+    ch.c[i + 1] = b.cos;
+    ch.s[i + 1] = b.sin;
   }
 }
 

@@ -5,11 +5,14 @@
 // and cos r on [-pi/4, pi/4] to degree 17 and 18 (the first neglected terms below 1e-19) with
 // r_lo's first-order terms. Within 0.8 ulp of the exact value over +-20 rad (glibc's: 0.52;
 // test_sim_plant's SimSinCos), in about half of glibc's sin and cos instructions. |x| >= 2^20
-// (and NaN, inf) goes to the library.
+// (and NaN, inf) goes to the library. sin_cos2: two angles in one SSE2 vector, each lane bit for
+// bit sin_cos (the same operations in the same order: sin_cos_core for both).
 #pragma once
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 namespace exo::sim {
 
@@ -27,33 +30,98 @@ struct SinCos {
   }
 }
 
+// sin_cos_core's constants. pi/2 = kHi + kMid + kLo: kHi the double nearest pi/2 with its last
+// 21 mantissa bits cleared, kMid the rest of that double (at most 21 significant bits), kLo pi/2
+// minus that double. The series' coefficients: sin r = r - r^3/3! + ... + r^17/17!, cos r =
+// 1 - r^2/2! + ... + r^18/18! (the first neglected terms below 1e-19).
+namespace sincos_detail {
+constexpr double kHalfPi = 1.57079632679489661923;  // the double nearest pi/2
+constexpr double kHi = std::bit_cast<double>(std::bit_cast<std::uint64_t>(kHalfPi) & ~((std::uint64_t{1} << 21) - 1));
+constexpr double f3 = 6.0, f5 = f3 * 20, f7 = f5 * 42, f9 = f7 * 72, f11 = f9 * 110, f13 = f11 * 156, f15 = f13 * 210,
+                 f17 = f15 * 272;
+constexpr double f4 = 24.0, f6 = f4 * 30, f8 = f6 * 56, f10 = f8 * 90, f12 = f10 * 132, f14 = f12 * 182,
+                 f16 = f14 * 240, f18 = f16 * 306;
+enum K : int { kTwoByPi, kShift, kPiHi, kPiMid, kPiLo, kS3, kS5, kS7, kS9, kS11, kS13, kS15, kS17, kC4, kC6, kC8,
+               kC10, kC12, kC14, kC16, kC18, kOne, kHalf, kCount };
+constexpr double kValue[kCount] = {2.0 / 3.14159265358979323846, 0x1.8p52, kHi, kHalfPi - kHi, 6.123233995736766036e-17,
+                                   -1 / f3, 1 / f5, -1 / f7, 1 / f9, -1 / f11, 1 / f13, -1 / f15, 1 / f17,
+                                   1 / f4, -1 / f6, 1 / f8, -1 / f10, 1 / f12, -1 / f14, 1 / f16, -1 / f18,
+                                   1.0, 0.5};
+}  // namespace sincos_detail
+
+using F64x2 = double __attribute__((vector_size(16)));
+using U64x2 = std::uint64_t __attribute__((vector_size(16)));
+// The constants in both lanes, defined out of line (sincos.cpp): the compiler loads each as one
+// vector (or uses it from memory) instead of building it from a double at each use.
+extern const std::array<F64x2, sincos_detail::kCount> kSinCosVec;
+
+// Constant i as a double, or as the vector of it.
+template <class T>
+[[gnu::always_inline]] inline T sc_k(sincos_detail::K i) {
+  if constexpr (std::is_same_v<T, double>) {
+    return sincos_detail::kValue[i];
+  } else {
+    return kSinCosVec[i];
+  }
+}
+
+// The reduction and the two series on r, for a double or a vector of doubles (the same
+// operations in the same order on every lane). y is x 2/pi shifted by 1.5 2^52: its low mantissa
+// bits hold the quadrant k (two's complement).
+template <class T>
+[[gnu::always_inline]] inline void sin_cos_core(T x, T& y, T& s, T& c) {
+  using namespace sincos_detail;
+  const T shift = sc_k<T>(kShift);
+  // Round to nearest by the 1.5 2^52 shift (round-to-nearest mode, no -ffast-math).
+  y = x * sc_k<T>(kTwoByPi) + shift;
+  const T kd = y - shift;
+  const T t = (x - kd * sc_k<T>(kPiHi)) - kd * sc_k<T>(kPiMid);  // exact
+  const T r = t - kd * sc_k<T>(kPiLo), r_lo = (t - r) - kd * sc_k<T>(kPiLo);  // x - k pi/2 = r + r_lo
+  const T z = r * r;
+  // Horner in z, each series with r_lo's first-order term (r_lo cos r, -r_lo sin r) and, in cos,
+  // the rounding of 1 - r^2/2 added back.
+  const T ps = sc_k<T>(kS3) + z * (sc_k<T>(kS5) + z * (sc_k<T>(kS7) + z * (sc_k<T>(kS9) + z * (sc_k<T>(kS11) + z * (sc_k<T>(kS13) + z * (sc_k<T>(kS15) + z * sc_k<T>(kS17)))))));
+  const T pc = sc_k<T>(kC4) + z * (sc_k<T>(kC6) + z * (sc_k<T>(kC8) + z * (sc_k<T>(kC10) + z * (sc_k<T>(kC12) + z * (sc_k<T>(kC14) + z * (sc_k<T>(kC16) + z * sc_k<T>(kC18)))))));
+  const T one = sc_k<T>(kOne);
+  const T hz = sc_k<T>(kHalf) * z, w = one - hz;
+  s = r + ((r * z) * ps + r_lo * w);
+  c = w + (((one - w) - hz) + ((z * z) * pc - r * r_lo));
+}
+
 [[gnu::always_inline]] inline SinCos sin_cos(double x) {
   if (x == 0.0) return {x, 1.0};  // sin(-0) = -0
   if (!(std::fabs(x) < 0x1p20)) return {std::sin(x), std::cos(x)};
-  constexpr double kHalfPi = 1.57079632679489661923;  // the double nearest pi/2
-  // pi/2 = kHi + kMid + kLo: kHi the double nearest pi/2 with its last 21 mantissa bits cleared,
-  // kMid the rest of that double (at most 21 significant bits), kLo pi/2 minus that double.
-  constexpr double kHi = std::bit_cast<double>(std::bit_cast<std::uint64_t>(kHalfPi) & ~((std::uint64_t{1} << 21) - 1));
-  constexpr double kMid = kHalfPi - kHi;
-  constexpr double kLo = 6.123233995736766036e-17;
-  // Round to nearest by the 1.5 2^52 shift (round-to-nearest mode, no -ffast-math).
-  const double kd = (x * (2.0 / 3.14159265358979323846) + 0x1.8p52) - 0x1.8p52;
-  const double t = (x - kd * kHi) - kd * kMid;  // exact
-  const double r = t - kd * kLo, r_lo = (t - r) - kd * kLo;  // x - k pi/2 = r + r_lo
-  const double z = r * r;
-  // sin r = r - r^3/3! + ... + r^17/17!, cos r = 1 - r^2/2! + ... + r^18/18! (Horner in z),
-  // each with r_lo's first-order term (r_lo cos r, -r_lo sin r) and, in cos, the rounding of
-  // 1 - r^2/2 added back.
-  constexpr double f3 = 6.0, f5 = f3 * 20, f7 = f5 * 42, f9 = f7 * 72, f11 = f9 * 110, f13 = f11 * 156,
-                   f15 = f13 * 210, f17 = f15 * 272;
-  constexpr double f4 = 24.0, f6 = f4 * 30, f8 = f6 * 56, f10 = f8 * 90, f12 = f10 * 132, f14 = f12 * 182,
-                   f16 = f14 * 240, f18 = f16 * 306;
-  const double ps = -1 / f3 + z * (1 / f5 + z * (-1 / f7 + z * (1 / f9 + z * (-1 / f11 + z * (1 / f13 + z * (-1 / f15 + z * (1 / f17)))))));
-  const double pc = 1 / f4 + z * (-1 / f6 + z * (1 / f8 + z * (-1 / f10 + z * (1 / f12 + z * (-1 / f14 + z * (1 / f16 + z * (-1 / f18)))))));
-  const double hz = 0.5 * z, w = 1.0 - hz;
-  const double s = r + ((r * z) * ps + r_lo * w);
-  const double c = w + (((1.0 - w) - hz) + ((z * z) * pc - r * r_lo));
-  return by_quadrant(static_cast<std::int64_t>(kd), s, c);
+  double y, s, c;
+  sin_cos_core(x, y, s, c);
+  return by_quadrant(static_cast<std::int64_t>(y - 0x1.8p52), s, c);
+}
+
+// Two at once, each lane bit for bit sin_cos (one SSE2 vector: half the instructions, and the
+// two series' latencies overlap): the quadrant rotation by masks instead of the switch.
+[[gnu::always_inline]] inline void sin_cos2(double x0, double x1, SinCos& a, SinCos& b) {
+  const F64x2 x{x0, x1};
+  if (!(std::fabs(x0) < 0x1p20 && std::fabs(x1) < 0x1p20)) {  // out of the series' range (or NaN): sin_cos
+    a = sin_cos(x0);
+    b = sin_cos(x1);
+    return;
+  }
+  F64x2 y, s, c;
+  sin_cos_core(x, y, s, c);
+  const U64x2 k = std::bit_cast<U64x2>(y);
+  const U64x2 odd = -(k & 1), half = -((k >> 1) & 1);  // all ones where k's bit 0, bit 1 is set
+  constexpr U64x2 kSign{std::uint64_t{1} << 63, std::uint64_t{1} << 63};
+  const U64x2 si = std::bit_cast<U64x2>(s), ci = std::bit_cast<U64x2>(c);
+  // k odd: (c, -s); then k's bit 1: both negated.
+  U64x2 so = (ci & odd) | (si & ~odd), co = ((si ^ kSign) & odd) | (ci & ~odd);
+  so ^= half & kSign;
+  co ^= half & kSign;
+  // x == 0: (x, 1) as sin_cos (sin(-0) = -0).
+  const U64x2 zero = std::bit_cast<U64x2>(x == 0.0);
+  so = (std::bit_cast<U64x2>(x) & zero) | (so & ~zero);
+  co = (std::bit_cast<U64x2>(kSinCosVec[sincos_detail::kOne]) & zero) | (co & ~zero);
+  const F64x2 sr = std::bit_cast<F64x2>(so), cr = std::bit_cast<F64x2>(co);
+  a = {sr[0], cr[0]};
+  b = {sr[1], cr[1]};
 }
 
 }  // namespace exo::sim

@@ -1,0 +1,17 @@
+// sin_cos2's constants as vectors (sincos.hpp).
+#include "boards/sim/plant/sincos.hpp"
+
+#include <utility>
+
+namespace exo::sim {
+
+namespace {
+template <int... I>
+constexpr std::array<F64x2, sizeof...(I)> vectors(std::integer_sequence<int, I...>) {
+  return {F64x2{sincos_detail::kValue[I], sincos_detail::kValue[I]}...};
+}
+}  // namespace
+
+const std::array<F64x2, sincos_detail::kCount> kSinCosVec = vectors(std::make_integer_sequence<int, sincos_detail::kCount>{});
+
+}  // namespace exo::sim
