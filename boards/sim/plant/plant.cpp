@@ -72,10 +72,11 @@ void Plant::chain_point(double arc_m, V3& point, V3& tangent) const {
 
 void Plant::flange_frames() {
   const double* E = p.mount.rot_6e.data();
+  // Frame E's x and y axes only (the arc's plane: arc_point reads no other column).
 #pragma GCC unroll 3
   for (int r = 0; r < 3; ++r)
-#pragma GCC unroll 3
-    for (int c = 0; c < 3; ++c) R6E_[r * 3 + c] = R6_[r * 3] * E[c] + R6_[r * 3 + 1] * E[3 + c] + R6_[r * 3 + 2] * E[6 + c];
+#pragma GCC unroll 2
+    for (int c = 0; c < 2; ++c) R6E_[r * 3 + c] = R6_[r * 3] * E[c] + R6_[r * 3 + 1] * E[3 + c] + R6_[r * 3 + 2] * E[6 + c];
   knuckle_r_ = rot(R6_, p.mount.knuckle_in_6_m);
 }
 
