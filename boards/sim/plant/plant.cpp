@@ -215,6 +215,13 @@ std::array<double, 2> Plant::psd_error_m() const {
 }
 
 void Plant::refresh_flange() {
+  // First what does not depend on the arm's new state (the arcs' trig, the hand's intent): from
+  // step_arm it runs while the arm step's last solve (a chain of divisions) is still in flight.
+  // chain_point's trig at the coil (the finger's arc) and at the yoke, both in one vector.
+  const double r = p.coil_radius_m;
+  SinCos coil_sc, yoke_sc;
+  sin_cos2(finger.s.pos_m / r, r * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]) / r, coil_sc, yoke_sc);
+  const auto want = hand_intent.value(t_s_);
   const Vec6& q = puma.s.q_rad;
   const Vec6& qd = puma.s.qd_radps;
   puma.wrist(q, p6_, R6_, Jv_, Jw_);
@@ -224,10 +231,6 @@ void Plant::refresh_flange() {
   flange_valid_ = true;
   const double dt_arm = static_cast<double>(arm_every_) * p.step_s;
   V3 coil_w, yoke_w, yoke_t;
-  // chain_point at the coil (the finger's arc) and at the yoke, both angles' trig in one vector.
-  const double r = p.coil_radius_m;
-  SinCos coil_sc, yoke_sc;
-  sin_cos2(finger.s.pos_m / r, r * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]) / r, coil_sc, yoke_sc);
   arc_point(coil_sc, coil_w, coil_t_);
   arc_point(yoke_sc, yoke_w, yoke_t);
   yoke_r_ = sub(yoke_w, p6_);
@@ -249,8 +252,7 @@ void Plant::refresh_flange() {
   base_acc_ = have_base_vel_ ? dot(sub(base_vel, base_vel_prev_), coil_t_) / dt_arm : 0.0;
   base_vel_prev_ = base_vel;
   have_base_vel_ = true;
-  // The hand pulls the grip toward its intended position through the arm impedance.
-  const auto want = hand_intent.value(t_s_);
+  // The hand pulls the grip toward its intended position (want) through the arm impedance.
   const auto& h = hand;
   grip_force_ = V3{h.stiffness_npm[0] * (grip_start_.x + want[0] - p6_.x) - h.damping_nspm[0] * vel.x -
                        h.mass_kg[0] * (vel.x - grip_vel_prev_.x) / dt_arm,
