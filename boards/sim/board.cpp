@@ -5,7 +5,6 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "firmware/core/rounding.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace exo::board {
@@ -26,7 +25,7 @@ void PlantSignals::ft_sample(std::array<std::int16_t, 6>& counts, std::uint16_t&
   const auto r = plant_.ft_reading();
   saturation = 0;
   for (unsigned k = 0; k < 6; ++k) {
-    double c = floor_whole(r[k] / rig::kFtResolution[k] + 0.5);
+    double c = std::floor(r[k] / rig::kFtResolution[k] + 0.5);
     const double lim = kFtRangeCounts[k];
     if (c > lim || c < -lim) {
       c = c > 0 ? lim : -lim;

@@ -1,5 +1,5 @@
 // q16_16: arithmetic, saturation, rounding, and the stated sin/cos/sqrt error bounds; the
-// libm-free roundings (rounding.hpp) against libm.
+// libm-free rounding (rounding.hpp) against libm.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -83,9 +83,8 @@ TEST(FixedPoint, SqrtFloorWithinOneLsb) {
   EXPECT_EQ(sc::sqrt(q16_16(-1.0)).raw(), 0);
 }
 
-// floor_whole and round_half_away give libm's floor and llround: the halves, the whole numbers
-// and their neighbours, around 2^52 and 2^62 (where the fast path ends), random values; floor's
-// only difference is the sign of floor(-0.0), which its callers convert or compare.
+// round_half_away gives libm's llround: the halves, the whole numbers and their neighbours, around
+// 2^52 and 2^62 (where the fast path ends), random values.
 TEST(Rounding, MatchesLibm) {
   std::vector<double> xs = {0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994, -0.49999999999999994,
                             1.0, -1.0, 1e-300, -1e-300, 0x1p52, -0x1p52, 0x1p52 - 0.5, -(0x1p52 - 0.5),
@@ -98,10 +97,6 @@ TEST(Rounding, MatchesLibm) {
     xs.push_back(std::nextafter(i * 0.5, -1e9));
   }
   for (const double x : xs) {
-    EXPECT_EQ(exo::floor_whole(x), std::floor(x)) << x;
     EXPECT_EQ(exo::round_half_away(x), std::llround(x)) << x;
   }
-  EXPECT_EQ(exo::floor_whole(-0.0), 0.0);
-  EXPECT_TRUE(std::isnan(exo::floor_whole(std::nan(""))));
-  EXPECT_EQ(exo::floor_whole(-INFINITY), -INFINITY);
 }

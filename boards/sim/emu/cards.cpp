@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "firmware/core/rounding.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace exo::sim {
@@ -75,7 +74,7 @@ void MioEmu::write_settled(std::uint16_t off, std::uint16_t v, const BusClock& c
       // Track and hold: the input is sampled when the conversion starts.
       const double volts = sig.mio_volts(ch) * mio::kGain[gi];
       const double lsb = 2.0 * mio::kBipolarFullScaleV / 4096.0;
-      const std::int64_t c = clamp64(static_cast<std::int64_t>(floor_whole(volts / lsb + 0.5)), -2048, 2047);
+      const std::int64_t c = clamp64(static_cast<std::int64_t>(std::floor(volts / lsb + 0.5)), -2048, 2047);
       const bool bit = (cmd1_ & b(mio::Command1::k2sCompAdc)) != 0;
       const bool straight = bit == rig::kMioCodingBitSetForStraight;
       pending_code_ = static_cast<std::uint16_t>(straight ? c + 2048 : (c & 0x0FFF));
@@ -361,7 +360,7 @@ void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, Card
     const unsigned ch = (v >> trc::kAdcMuxShift) & 0x07u;
     adc_busy_ = true;
     adc_done_at_ns_ = adc_stuck ? UINT64_MAX : clk.now_ns + kAdcNs;
-    const double raw = floor_whole(sig.trc_adc_volts(ch) / trc::kAdcVoltsPerLsb16 + 0.5);
+    const double raw = std::floor(sig.trc_adc_volts(ch) / trc::kAdcVoltsPerLsb16 + 0.5);
     adc_word_ = static_cast<std::uint16_t>(clamp64(static_cast<std::int64_t>(raw), 0, 0xFFFF) & trc::kAdcValueMask);
   }
 }
