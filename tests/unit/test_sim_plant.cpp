@@ -20,36 +20,29 @@ struct Vec2p {
   double x, y;
 };
 
-// sincos_turns against the long-double library (the angle 2 pi x formed in long double, so the
+// sin_turns against the long-double library (the angle 2 pi x formed in long double, so the
 // reference carries no rounding of its own at this level): within 3e-16 (1.35 ulp of 1.0, the
-// largest values) at quarter, eighth and finer points over four turns either side, uniform draws in (0, 1]
-// as the Box-Muller normal uses them, and beyond 2^48 turns (the library's own call). glibc's
-// std::sin(2 pi x) in double is itself up to ~7e-16 off there (the rounding of 2 pi x).
-TEST(SimTurns, SinCosOfTurnsMatchTheLongDoubleLibraryWithin3e16) {
+// largest values) at quarter, eighth and finer points over four turns either side (every quadrant:
+// the sin and the cos polynomial), uniform draws in (0, 1], and beyond 2^48 turns (the library's
+// own call). glibc's std::sin(2 pi x) in double is itself up to ~7e-16 off there (the rounding of
+// 2 pi x).
+TEST(SimTurns, SinOfTurnsMatchesTheLongDoubleLibraryWithin3e16) {
   const long double two_pi = 6.283185307179586476925286766559L;
   double worst = 0.0;
   const auto check = [&](double x) {
-    double s = 0.0, c = 0.0;
-    sincos_turns(x, s, c);
     const long double a = two_pi * static_cast<long double>(x);
-    worst = std::max({worst, std::fabs(s - static_cast<double>(std::sin(a))), std::fabs(c - static_cast<double>(std::cos(a)))});
-    EXPECT_EQ(sin_turns(x), s);
+    worst = std::max(worst, std::fabs(sin_turns(x) - static_cast<double>(std::sin(a))));
   };
   for (int i = -4096; i <= 4096; ++i) check(i / 1024.0);
   for (int i = -100000; i <= 100000; ++i) check(i * 4.0e-5 + 1e-7);
   Rng rng(7);
   for (int i = 0; i < 200000; ++i) check(rng.uniform());
   EXPECT_LE(worst, 3e-16);
-  double s = 1.0, c = 0.0;
-  sincos_turns(0.25, s, c);
-  EXPECT_EQ(s, 1.0);
-  EXPECT_EQ(c, 0.0);
-  sincos_turns(-0.5, s, c);
-  EXPECT_EQ(c, -1.0);
-  sincos_turns(0x1p49, s, c);  // the library's path
-  EXPECT_EQ(s, std::sin(6.283185307179586 * 0x1p49));
-  sincos_turns(std::nan(""), s, c);
-  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+  EXPECT_EQ(sin_turns(0.25), 1.0);
+  EXPECT_EQ(sin_turns(-0.75), 1.0);
+  EXPECT_EQ(sin_turns(0.5), 0.0);
+  EXPECT_EQ(sin_turns(0x1p49), std::sin(6.283185307179586 * 0x1p49));  // the library's path
+  EXPECT_TRUE(std::isnan(sin_turns(std::nan(""))));
 }
 
 TEST(SimSinCos, SinCosOfRadiansWithinAnUlpOfTheExactValue) {
@@ -276,6 +269,57 @@ TEST(SimRng, SameSeedSameSequenceAndUnitVariance) {
   EXPECT_TRUE(differs);
   EXPECT_NEAR(s / 20000, 0.0, 0.03);
   EXPECT_NEAR(s2 / 20000, 1.0, 0.04);
+}
+
+// The ziggurat's tables (rng.hpp) against their definition: the strips' common area v is r f(r)
+// plus the tail's area sqrt(pi / 2) erfc(r / sqrt 2); every strip i >= 1, x_i (f(x_(i+1)) - f(x_i)),
+// has that area, the top one (up to f(0) = 1) too, which is what r is chosen for.
+TEST(SimRng, ZigguratStripsHaveOneAreaAndCloseAtTheTop) {
+  namespace z = exo::sim::zig;
+  const auto& t = z::kTables;
+  const double f_r = std::exp(-0.5 * z::kR * z::kR);
+  EXPECT_NEAR(z::kR * f_r + std::sqrt(kPi / 2) * std::erfc(z::kR / std::sqrt(2.0)), z::kV, 1e-17);
+  EXPECT_EQ(t.x[1], z::kR);
+  EXPECT_NEAR(t.x[0] * t.fx[0], z::kV, 1e-18);
+  for (int i = 1; i < z::kLayers; ++i) {
+    const double next_f = i + 1 < z::kLayers ? std::exp(-0.5 * t.x[i + 1] * t.x[i + 1]) : 1.0;
+    EXPECT_NEAR(t.x[i] * (next_f - t.fx[i]), z::kV, 1e-15) << "strip " << i;
+    EXPECT_LT(t.x[i + 1], t.x[i]);
+    EXPECT_EQ(t.ratio[i], t.x[i + 1] / t.x[i]);
+  }
+  EXPECT_EQ(t.x[z::kLayers], 0.0);
+  EXPECT_EQ(t.fx[z::kLayers], 1.0);
+}
+
+// Rng::normal's distribution against the standard normal's: the empirical CDF of 10^6 draws
+// within 0.0016 of Phi(x) = erfc(-x / sqrt 2) / 2 at 81 points over +-4 (Kolmogorov-Smirnov's
+// 1 % bound for 10^6 draws: 1.63 / sqrt(n)); the draws beyond the base strip's r (the tail's
+// path), 2 (1 - Phi(r)) = 2.58e-4 of them, within 4 binomial sigmas; the fourth moment 3.
+TEST(SimRng, NormalFollowsTheStandardNormalsDistribution) {
+  Rng rng(12345);
+  constexpr int kN = 1000000;
+  constexpr int kPoints = 81;
+  std::vector<int> below(kPoints, 0);
+  int beyond_r = 0;
+  double m4 = 0.0;
+  for (int n = 0; n < kN; ++n) {
+    const double x = rng.normal();
+    ASSERT_TRUE(std::isfinite(x));
+    for (int k = 0; k < kPoints; ++k)
+      if (x <= -4.0 + 0.1 * k) ++below[static_cast<std::size_t>(k)];
+    if (std::fabs(x) > exo::sim::zig::kR) ++beyond_r;
+    m4 += x * x * x * x;
+  }
+  double worst = 0.0;
+  for (int k = 0; k < kPoints; ++k) {
+    const double x = -4.0 + 0.1 * k;
+    const double phi = 0.5 * std::erfc(-x / std::sqrt(2.0));
+    worst = std::max(worst, std::fabs(below[static_cast<std::size_t>(k)] / double(kN) - phi));
+  }
+  EXPECT_LT(worst, 1.63 / std::sqrt(double(kN)));
+  const double p_tail = std::erfc(exo::sim::zig::kR / std::sqrt(2.0));
+  EXPECT_NEAR(beyond_r, kN * p_tail, 4.0 * std::sqrt(kN * p_tail));
+  EXPECT_NEAR(m4 / kN, 3.0, 0.05);  // its standard error: sqrt(96 / n) ~ 0.01
 }
 
 // ---- exoskeleton

@@ -1,13 +1,10 @@
-// sin and cos of an angle given in turns (2 pi x), without the library call: the plant's two
-// periodic uses take their angle in turns (the Box-Muller normal's 2 pi u, the intent's sine
-// 2 pi f (t - t0)), so the reduction to the nearest quarter turn is exact and what is left is
-// one polynomial on [-pi/4, pi/4]. Within 3e-16 of the long-double library's sin/cos
-// (test_sim_plant's SimTurns), about 40 % of glibc's sin or sincos in instructions (callgrind).
+// sin of an angle given in turns (2 pi x), without the library call: the intent's sine takes its
+// angle in turns (2 pi f (t - t0)), so the reduction to the nearest quarter turn is exact and
+// what is left is one polynomial on [-pi/4, pi/4]. Within 3e-16 of the long-double library's sin
+// (test_sim_plant's SimTurns), about 40 % of glibc's sin in instructions (callgrind).
 #pragma once
 #include <cmath>
 #include <cstdint>
-
-#include "boards/sim/plant/sincos.hpp"
 
 namespace exo::sim {
 
@@ -30,18 +27,6 @@ inline double sin_quarter(double f, double z) {
 inline double cos_quarter(double z) {
   return kCoef[0] + z * (kCoef[2] + z * (kCoef[4] + z * (kCoef[6] + z * (kCoef[8] + z * (kCoef[10] + z * (kCoef[12] + z * (kCoef[14] + z * kCoef[16])))))));
 }
-// Both at once, lane 0 sin's and lane 1 cos's Horner steps (GCC's vector extension, SSE2 on x86-64):
-// per lane the same operations in the same order as sin_quarter and cos_quarter (SimTurns holds
-// sincos_turns to sin_turns' scalar kernels bit for bit in every quadrant).
-inline void sincos_quarter(double f, double z, double& s, double& c) {
-  using D2 = double __attribute__((vector_size(16)));
-  const D2 zz = {z, z};
-  D2 acc = {kCoef[15], kCoef[16]};
-#pragma GCC unroll 7
-  for (int n = 13; n >= 1; n -= 2) acc = D2{kCoef[n], kCoef[n + 1]} + zz * acc;
-  s = f * acc[0];
-  c = kCoef[0] + z * acc[1];
-}
 // The nearest whole quarter turn q to 4 x (the 1.5 * 2^52 shift rounds to nearest in double) and
 // the rest, f = 4 x - q in [-1/2, 1/2] quarter turns: both exact. False beyond 2^50 quarter turns
 // (no fraction of a turn is left there), for NaN and inf.
@@ -54,23 +39,7 @@ inline bool quarters(double x, double& q, double& f) {
 }
 }  // namespace turns_detail
 
-// s = sin(2 pi x), c = cos(2 pi x).
-inline void sincos_turns(double x, double& s, double& c) {
-  using namespace turns_detail;
-  double q, f;
-  if (!quarters(x, q, f)) {
-    s = std::sin(6.283185307179586 * x);
-    c = std::cos(6.283185307179586 * x);
-    return;
-  }
-  double sf, cf;
-  sincos_quarter(f, f * f, sf, cf);
-  const SinCos r = by_quadrant(static_cast<std::int64_t>(q), sf, cf);
-  s = r.sin;
-  c = r.cos;
-}
-
-// sin(2 pi x): sincos_turns's s, only the polynomial it takes evaluated.
+// sin(2 pi x): of the quadrant's sin or cos polynomial, the one the quadrant takes.
 inline double sin_turns(double x) {
   using namespace turns_detail;
   double q, f;
