@@ -1,4 +1,5 @@
-// sin_cos2's constants as vectors (sincos.hpp).
+// sin_cos2's constants as vectors (sincos.hpp), constant-initialised (usable from any static
+// initialiser).
 #include "boards/sim/plant/sincos.hpp"
 
 #include <utility>
@@ -12,6 +13,6 @@ constexpr std::array<F64x2, sizeof...(I)> vectors(std::integer_sequence<int, I..
 }
 }  // namespace
 
-const std::array<F64x2, sincos_detail::kCount> kSinCosVec = vectors(std::make_integer_sequence<int, sincos_detail::kCount>{});
+constinit const std::array<F64x2, sincos_detail::kCount> kSinCosVec = vectors(std::make_integer_sequence<int, sincos_detail::kCount>{});
 
 }  // namespace exo::sim
