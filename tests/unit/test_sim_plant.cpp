@@ -391,8 +391,9 @@ TEST(SimExo, GravityTermsAreEquations2_4And2_5) {
 
 TEST(SimExo, AStepIsEachJointsSemiImplicitEulerWithItsCurrentLimitAndHardStops) {
   // Both joints stepped at once (exo.hpp): joint by joint the same numbers as the scalar step
-  // written out here, through the amplifiers' current limit and the hard stops at either end
-  // (theta held at the stop, the velocity toward it zeroed, away from it kept).
+  // written out here (multiplying by 1/R and 1/J, as exo.hpp does), through the amplifiers'
+  // current limit and the hard stops at either end (theta held at the stop, the velocity toward
+  // it zeroed, away from it kept).
   Exo e;
   const ExoParams& p = e.p;
   Rng rng(11);
@@ -412,11 +413,11 @@ TEST(SimExo, AStepIsEachJointsSemiImplicitEulerWithItsCurrentLimitAndHardStops) 
     e.step(dt, dac, ext, grav);
     for (unsigned i = 0; i < 2; ++i) {
       double w = s0.omega_radps[i], th = s0.theta_rad[i];
-      double cur = (p.amp_gain_v_per_v[i] * dac[i] - p.torque_const_nm_per_a[i] * (w * p.gear_ratio[i])) / p.winding_ohm[i];
+      double cur = (p.amp_gain_v_per_v[i] * dac[i] - p.torque_const_nm_per_a[i] * (w * p.gear_ratio[i])) * (1.0 / p.winding_ohm[i]);
       if (cur > p.current_limit_a[i] || cur < -p.current_limit_a[i]) ++limited;
       cur = std::min(std::max(cur, -p.current_limit_a[i]), p.current_limit_a[i]);
       const double tau = p.gear_ratio[i] * p.torque_const_nm_per_a[i] * cur - p.viscous_nms[i] * w - grav[i] + ext[i];
-      w += dt * tau / (p.link_inertia_kgm2[i] + p.gear_ratio[i] * p.gear_ratio[i] * p.rotor_inertia_kgm2[i]);
+      w += dt * tau * (1.0 / (p.link_inertia_kgm2[i] + p.gear_ratio[i] * p.gear_ratio[i] * p.rotor_inertia_kgm2[i]));
       th += dt * w;
       if (th > p.theta_max_rad[i]) {
         th = p.theta_max_rad[i];

@@ -69,8 +69,10 @@ class Exo {
   std::array<double, 2> gravity_nm() const;
 
  private:
-  // prepare's: amp dac, gear kt, -limit and the joint inertia J (joint_inertia) per joint.
-  std::array<double, 2> drive_v_{}, gear_kt_{}, neg_limit_a_{}, inertia_kgm2_{};
+  // prepare's: amp dac, gear kt, -limit, 1/R and 1/J (J the joint inertia, joint_inertia) per
+  // joint: advance multiplies by the reciprocals (a division in each step's dependency chain
+  // held it up).
+  std::array<double, 2> drive_v_{}, gear_kt_{}, neg_limit_a_{}, inv_winding_per_ohm_{}, inv_inertia_per_kgm2_{};
   // The control side's model of p.geom (its constant trigonometry evaluated once), rebuilt when
   // p.geom is not the geometry it was built from: the same numbers as exo_gravity(p.geom, ...).
   mutable control::ExoModel<double> model_{p.geom};
@@ -79,8 +81,8 @@ class Exo {
 
 // Inline: the plant calls them every step (10 kHz). Both joints at once, lane i joint i (GCC's
 // vector extension, SSE2 on x86-64): per lane the same operations in the same order as
-//   motor_w = omega gear;  cur = (amp dac - kt motor_w) / R, clamped to +-limit;
-//   tau = gear kt cur - viscous omega - gravity + external;  omega += dt tau / J;
+//   motor_w = omega gear;  cur = (amp dac - kt motor_w) (1/R), clamped to +-limit;
+//   tau = gear kt cur - viscous omega - gravity + external;  omega += dt tau (1/J);
 //   theta += dt omega, at a hard stop theta held there and omega toward it zeroed.
 namespace exo_detail {
 using D2 = double __attribute__((vector_size(16)));
@@ -98,7 +100,9 @@ inline void Exo::prepare(const std::array<double, 2>& dac_v) {
   st(drive_v_, ld(p.amp_gain_v_per_v) * ld(dac_v));
   st(gear_kt_, gear * ld(p.torque_const_nm_per_a));
   st(neg_limit_a_, -ld(p.current_limit_a));
-  st(inertia_kgm2_, ld(p.link_inertia_kgm2) + gear * gear * ld(p.rotor_inertia_kgm2));  // joint_inertia(i)
+  const D2 one = {1.0, 1.0};
+  st(inv_winding_per_ohm_, one / ld(p.winding_ohm));
+  st(inv_inertia_per_kgm2_, one / (ld(p.link_inertia_kgm2) + gear * gear * ld(p.rotor_inertia_kgm2)));  // 1/joint_inertia(i)
 }
 
 inline void Exo::advance(double dt, const std::array<double, 2>& ext_torque_nm, const std::array<double, 2>& grav) {
@@ -109,13 +113,13 @@ inline void Exo::advance(double dt, const std::array<double, 2>& ext_torque_nm, 
   // Voltage-driven winding (its inductance is far faster than the mechanics): the back-EMF
   // is what makes the unpowered motor a damper.
   const D2 motor_w = omega * gear;
-  D2 cur = (ld(drive_v_) - kt * motor_w) / ld(p.winding_ohm);
+  D2 cur = (ld(drive_v_) - kt * motor_w) * ld(inv_winding_per_ohm_);
   cur = cur > lim ? lim : cur;
   cur = cur < neg_lim ? neg_lim : cur;
   st(s.motor_current_a, cur);
   const D2 tau = ld(gear_kt_) * cur - ld(p.viscous_nms) * omega - ld(grav) + ld(ext_torque_nm);
   const D2 dt2 = {dt, dt};
-  omega += dt2 * tau / ld(inertia_kgm2_);
+  omega += dt2 * tau * ld(inv_inertia_per_kgm2_);
   D2 theta = ld(s.theta_rad) + dt2 * omega;
   const D2 zero = {0.0, 0.0};
   const D2 max = ld(p.theta_max_rad), min = ld(p.theta_min_rad);

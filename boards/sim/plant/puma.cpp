@@ -215,10 +215,12 @@ Vec6 rne(const PumaParams& p, const Chain& ch, const Vec6& qd, double g) {
   return tau;
 }
 
-// In-place lower Cholesky factor of the symmetric positive-definite A (false if it is not), and
-// the two triangular solves with the factor (unrolled: GCC -O2 kept the triangles as loops with
-// their index arithmetic).
-bool cholesky_factor(double A[36]) {
+// In-place lower Cholesky factor of the symmetric positive-definite A (false if it is not) with
+// the reciprocals of its diagonal, and the two triangular solves with the factor (unrolled: GCC
+// -O2 kept the triangles as loops with their index arithmetic). The solves multiply by the
+// reciprocals and subtract the newest unknown last: each unknown then waits on one multiply-add
+// and one multiply of the one before it, not on a division and the whole sum.
+bool cholesky_factor(double A[36], double inv_diag[6]) {
 #pragma GCC unroll 6
   for (int j = 0; j < 6; ++j) {
     double s = A[j * 6 + j];
@@ -227,6 +229,7 @@ bool cholesky_factor(double A[36]) {
     if (!(s > 0)) return false;
     const double djj = std::sqrt(s);
     A[j * 6 + j] = djj;
+    inv_diag[j] = 1.0 / djj;
 #pragma GCC unroll 6
     for (int i = j + 1; i < 6; ++i) {
       double t = A[i * 6 + j];
@@ -237,26 +240,27 @@ bool cholesky_factor(double A[36]) {
   }
   return true;
 }
-void cholesky_subst(const double L[36], const Vec6& b, Vec6& x) {
+void cholesky_subst(const double L[36], const double inv_diag[6], const Vec6& b, Vec6& x) {
   double y[6];
 #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     double t = b[static_cast<unsigned>(i)];
 #pragma GCC unroll 6
     for (int k = 0; k < i; ++k) t -= L[i * 6 + k] * y[k];
-    y[i] = t / L[i * 6 + i];
+    y[i] = t * inv_diag[i];
   }
 #pragma GCC unroll 6
   for (int i = 5; i >= 0; --i) {
     double t = y[i];
 #pragma GCC unroll 6
-    for (int k = i + 1; k < 6; ++k) t -= L[k * 6 + i] * x[static_cast<unsigned>(k)];
-    x[static_cast<unsigned>(i)] = t / L[i * 6 + i];
+    for (int k = 5; k > i; --k) t -= L[k * 6 + i] * x[static_cast<unsigned>(k)];
+    x[static_cast<unsigned>(i)] = t * inv_diag[i];
   }
 }
 bool cholesky_solve(double A[36], const Vec6& b, Vec6& x) {
-  if (!cholesky_factor(A)) return false;
-  cholesky_subst(A, b, x);
+  double inv_diag[6];
+  if (!cholesky_factor(A, inv_diag)) return false;
+  cholesky_subst(A, inv_diag, b, x);
   return true;
 }
 
@@ -428,7 +432,7 @@ Vec6 Puma::step_accel(const Vec6& q, const Vec6& qd, const Vec6& tau, double dt)
     mass_matrix_of(p, chain_for(q), held_.L);
 #pragma GCC unroll 6
     for (unsigned i = 0; i < 6; ++i) held_.L[i * 6 + i] += dt * slope[i];
-    held_.valid = cholesky_factor(held_.L);
+    held_.valid = cholesky_factor(held_.L, held_.inv_diag);
     held_.q = q;
     held_.slope = slope;
     held_.dt = dt;
@@ -458,7 +462,7 @@ Vec6 Puma::step_accel(const Vec6& q, const Vec6& qd, const Vec6& tau, double dt)
 #pragma GCC unroll 6
   for (unsigned i = 0; i < 6; ++i) rhs[i] = tau[i] - h[i] - fr[i];
   Vec6 qdd{};
-  cholesky_subst(held_.L, rhs, qdd);
+  cholesky_subst(held_.L, held_.inv_diag, rhs, qdd);
   return qdd;
 }
 

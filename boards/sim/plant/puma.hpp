@@ -119,6 +119,7 @@ class Puma {
   Vec6 step_accel(const Vec6& q, const Vec6& qd, const Vec6& tau, double dt);
   struct HeldFactor {  // lower Cholesky factor of M + dt dF/dqd at q
     double L[36]{};
+    double inv_diag[6]{};  // 1 / L's diagonal
     Vec6 q{}, slope{};
     double dt = 0.0;
     bool valid = false;
