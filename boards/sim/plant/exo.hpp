@@ -117,15 +117,18 @@ inline void Exo::advance(double dt, const std::array<double, 2>& ext_torque_nm, 
   cur = cur > lim ? lim : cur;
   cur = cur < neg_lim ? neg_lim : cur;
   st(s.motor_current_a, cur);
-  const D2 tau = ld(gear_kt_) * cur - ld(p.viscous_nms) * omega - ld(grav) + ld(ext_torque_nm);
+  // The external torques element by element: the caller's array is often a temporary just
+  // written as two 8-byte stores, which one 16-byte load could not take from the store buffer.
+  const D2 ext = {ext_torque_nm[0], ext_torque_nm[1]};
+  const D2 tau = ld(gear_kt_) * cur - ld(p.viscous_nms) * omega - ld(grav) + ext;
   const D2 dt2 = {dt, dt};
   omega += dt2 * tau * ld(inv_inertia_per_kgm2_);
   D2 theta = ld(s.theta_rad) + dt2 * omega;
   const D2 zero = {0.0, 0.0};
   const D2 max = ld(p.theta_max_rad), min = ld(p.theta_min_rad);
-  const auto hi = theta > max;
-  const auto lo = ~hi & (theta < min);
-  if (const auto out = hi | lo; (out[0] | out[1]) != 0) [[unlikely]] {  // else both selects keep theta, omega
+  if (const auto out = (theta > max) | (theta < min); (out[0] | out[1]) != 0) [[unlikely]] {  // else theta, omega kept
+    const auto hi = theta > max;
+    const auto lo = ~hi & (theta < min);
     theta = hi ? max : (lo ? min : theta);
     omega = (hi & (omega > zero)) | (lo & (omega < zero)) ? zero : omega;
   }

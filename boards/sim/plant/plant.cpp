@@ -330,6 +330,10 @@ void Plant::steps(std::uint64_t n) {
 
 [[gnu::always_inline]] inline void Plant::fast_step(bool any_faults, bool tremor_on, double tremor_scale) {
   const double dt = p.step_s;
+  // The intents first: they depend on the time alone, and their line and sine are a long chain of
+  // latency that the rest of the step can overlap.
+  const auto f_int = finger_intent.sample(t_s_);
+  const auto d_int = distal_intent.sample(t_s_);
 
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
   coil.advance(dt);
@@ -340,11 +344,9 @@ void Plant::steps(std::uint64_t n) {
   // Finger and distal segment, driven by the hand's intent (plus tremor: first-order low-pass of
   // white noise, scaled so that its rms is tremor_force_n).
   if (tremor_on) tremor_n_ = tremor_a_ * tremor_n_ + tremor_scale * tremor_rng.normal();
-  const auto f_int = finger_intent.sample(t_s_);
   // The muscles' push (tremor included) at the start of the step; its reaction is on the palm.
   muscle_n_ = finger.muscle_force_n(f_int.value[0], f_int.force_mode) + tremor_n_;
   finger.advance(coil_force_n_ + tremor_n_ - finger.p.mass_kg * base_acc_, f_int.value[0], f_int.force_mode);
-  const auto d_int = distal_intent.sample(t_s_);
   distal.advance(0.0, d_int.value[0], d_int.force_mode);
 
   // Exoskeleton: its motors (a reversed motor's leads drive it the other way), gravity (once per
