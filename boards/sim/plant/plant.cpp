@@ -325,15 +325,19 @@ void Plant::steps(std::uint64_t n) {
   }
   const bool tremor_on = p.tremor_force_n > 0;
   const double tremor_scale = p.tremor_force_n * tremor_b_;  // as (F b) w in the step's F b w
-  for (std::uint64_t k = 0; k < n; ++k) fast_step(any_faults, tremor_on, tremor_scale);
+  // The intents one step ahead (they depend on the time alone): each step samples its
+  // successor's while it runs, so their line and sine, a long chain of latency, overlap a whole step.
+  FastIntents in{finger_intent.sample(t_s_), distal_intent.sample(t_s_)};
+  for (std::uint64_t k = 0; k < n; ++k) fast_step(any_faults, tremor_on, tremor_scale, in);
 }
 
-[[gnu::always_inline]] inline void Plant::fast_step(bool any_faults, bool tremor_on, double tremor_scale) {
+[[gnu::always_inline]] inline void Plant::fast_step(bool any_faults, bool tremor_on, double tremor_scale,
+                                                     FastIntents& in) {
   const double dt = p.step_s;
-  // The intents first: they depend on the time alone, and their line and sine are a long chain of
-  // latency that the rest of the step can overlap.
-  const auto f_int = finger_intent.sample(t_s_);
-  const auto d_int = distal_intent.sample(t_s_);
+  const auto f_int = in.finger, d_int = in.distal;
+  // The next step's, at its time (t_s_ below after ++steps_).
+  const double t_next = static_cast<double>(steps_ + 1) * dt;
+  in = {finger_intent.sample(t_next), distal_intent.sample(t_next)};
 
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
   coil.advance(dt);

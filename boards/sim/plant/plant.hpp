@@ -193,7 +193,12 @@ class Plant {
   void arc_point(SinCos t, V3& point, V3& tangent) const;
   // One step after steps() has checked the flange and the coefficients (apply_faults after it
   // when faults are scheduled or in force; the tremor's noise scaled by tremor_scale if on).
-  void fast_step(bool any_faults, bool tremor_on, double tremor_scale);
+  // in: the finger's and the distal segment's intents at this step's time; fast_step leaves
+  // them at the next step's.
+  struct FastIntents {
+    IntentScript<1>::Sample finger, distal;
+  };
+  void fast_step(bool any_faults, bool tremor_on, double tremor_scale, FastIntents& in);
   void update_faults();  // the faults in force from the schedule: apply_faults() when any may be
   void apply_faults();
   void clear_psd_flags();
