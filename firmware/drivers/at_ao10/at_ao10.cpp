@@ -20,13 +20,15 @@ Status AtAo10::write_code(unsigned channel, std::int32_t code) {
   if (channel >= kChannels) return counters_.note(Status::kBadArgument);
   if (code < min_code(cfg_.coding) || code > max_code(cfg_.coding)) return counters_.note(Status::kOutOfRange);
   const std::uint16_t word = code_to_word(code, cfg_.coding);
+  ports::PortIo& io = *io_;  // in a local: the calls through it cannot move it (no reload per access)
   if (channel == 0) {
     // In group 1, 0x0C is the FIFO: DAC0 is only reachable with GRP2WR set.
-    io_->out16(port(u16(Reg::kCfg1)), static_cast<std::uint16_t>(cfg1_ | u16(Cfg1::kGrp2Wr)));
-    io_->out16(port(dac_offset(0)), word);
-    io_->out16(port(u16(Reg::kCfg1)), cfg1_);
+    const std::uint16_t cfg1 = cfg1_;
+    io.out16(port(u16(Reg::kCfg1)), static_cast<std::uint16_t>(cfg1 | u16(Cfg1::kGrp2Wr)));
+    io.out16(port(dac_offset(0)), word);
+    io.out16(port(u16(Reg::kCfg1)), cfg1);
   } else {
-    io_->out16(port(dac_offset(channel)), word);
+    io.out16(port(dac_offset(channel)), word);
   }
   last_code_[channel] = code;
   ++writes_;

@@ -15,19 +15,23 @@ Result<Sample> AtMio16::read(unsigned channel, unsigned gain_index) {
   if (channel >= kChannels || gain_index >= kGainCount) return {{}, counters_.note(Status::kBadArgument)};
   const auto mux = static_cast<std::uint16_t>((channel & u16(MuxGain::kChannelMask)) |
                                               ((gain_index << kGainShift) & u16(MuxGain::kGainMask)));
-  io_->out16(port(Reg::kMuxGain), mux);
-  io_->out16(port(Reg::kStartConvert), 0);
+  // The port interface and the status port in locals: a call through io cannot move them, and
+  // the poll loop then reloads neither from this object each poll.
+  ports::PortIo& io = *io_;
+  const ports::Port status_port = port(Reg::kStatus);
+  io.out16(port(Reg::kMuxGain), mux);
+  io.out16(port(Reg::kStartConvert), 0);
   for (unsigned poll = 0; poll < kConvertPolls; ++poll) {
-    const std::uint16_t st = io_->in16(port(Reg::kStatus));
+    const std::uint16_t st = io.in16(status_port);
     // A busy poll (neither flag) tests once: most polls are.
     if ((st & (kStatusErrorMask | u16(StatusBit::kConvAvail))) == 0) continue;
     // Error flags first: after an overflow/overrun the FIFO head is not this conversion.
     if ((st & kStatusErrorMask) != 0) {
-      io_->out16(port(Reg::kAdClear), 0);
+      io.out16(port(Reg::kAdClear), 0);
       return {{}, counters_.note(Status::kOverflow)};
     }
     if ((st & u16(StatusBit::kConvAvail)) != 0) {
-      const std::uint16_t raw = io_->in16(port(Reg::kAdFifo));
+      const std::uint16_t raw = io.in16(port(Reg::kAdFifo));
       Sample s;
       s.counts = to_counts(raw, cfg_.coding);
       s.volts = to_volts(s.counts, gain_index);
@@ -37,7 +41,7 @@ Result<Sample> AtMio16::read(unsigned channel, unsigned gain_index) {
     }
   }
   // A converter that never finishes: clear it so the next read starts clean.
-  io_->out16(port(Reg::kAdClear), 0);
+  io.out16(port(Reg::kAdClear), 0);
   return {{}, counters_.note(Status::kTimeout)};
 }
 

@@ -60,10 +60,12 @@ class AtMio16 {
     if (coding == Coding::kStraightBinary) return static_cast<std::int16_t>(code - kAdcHalfScale);
     return static_cast<std::int16_t>(code >= kAdcHalfScale ? code - 2 * kAdcHalfScale : code);
   }
-  // Signed counts -> volts at the input: V = counts * 10 V / 2048 / gain.
+  // Signed counts -> volts at the input: V = counts * 10 V / 2048 / gain. At gain 1 (the rig's)
+  // without the division: x / 1 is x for every x.
   static constexpr double to_volts(std::int32_t counts, unsigned gain_index) {
-    return static_cast<double>(counts) * kBipolarFullScaleV / static_cast<double>(kAdcHalfScale) /
-           static_cast<double>(kGain[gain_index < kGainCount ? gain_index : 0]);
+    const double v = static_cast<double>(counts) * kBipolarFullScaleV / static_cast<double>(kAdcHalfScale);
+    const std::uint16_t gain = kGain[gain_index < kGainCount ? gain_index : 0];
+    return gain == 1 ? v : v / static_cast<double>(gain);
   }
 
   const DriverCounters& counters() const { return counters_; }

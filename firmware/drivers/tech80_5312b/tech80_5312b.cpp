@@ -22,11 +22,13 @@ Status Tech80_5312b::init(ports::PortIo& io) {
 Result<std::int32_t> Tech80_5312b::read_raw(unsigned ch) {
   if (io_ == nullptr) return {0, counters_.note(Status::kNotReady)};
   if (ch >= kChannels) return {0, counters_.note(Status::kBadArgument)};
+  ports::PortIo& io = *io_;  // in a local: the calls through it cannot move it (no reload per access)
+  const ports::Port data = port(data_offset(ch));
   // Reset the byte pointer and latch the counter, then three data reads, LSB first.
-  io_->out8(port(control_offset(ch)), kCmdLatch);
-  const std::uint32_t b0 = io_->in8(port(data_offset(ch)));
-  const std::uint32_t b1 = io_->in8(port(data_offset(ch)));
-  const std::uint32_t b2 = io_->in8(port(data_offset(ch)));
+  io.out8(port(control_offset(ch)), kCmdLatch);
+  const std::uint32_t b0 = io.in8(data);
+  const std::uint32_t b1 = io.in8(data);
+  const std::uint32_t b2 = io.in8(data);
   return {sign_extend24(b0 | (b1 << 8) | (b2 << 16)), Status::kOk};
 }
 

@@ -30,8 +30,9 @@ Status Trc004::init(ports::PortIo& io) {
 
 Status Trc004::read_encoders(std::array<std::int64_t, kJoints>& out) {
   if (io_ == nullptr) return counters_.note(Status::kNotReady);
+  ports::PortIo& io = *io_;  // in a local: the calls through it cannot move it (no reload per access)
   for (unsigned j = 0; j < kJoints; ++j) {
-    const std::uint16_t now = io_->in16(port(count_offset(j)));
+    const std::uint16_t now = io.in16(port(count_offset(j)));
     pos_[j] += delta16(now, last_[j]);
     last_[j] = now;
     out[j] = pos_[j];
@@ -94,13 +95,15 @@ Result<std::uint16_t> Trc004::read_adc(unsigned channel) {
   if (channel >= kAdcChannels) return {0, counters_.note(Status::kBadArgument)};
   const auto mask = u16(Discrete::kAdcDoneMask);
   write_discrete(static_cast<std::uint16_t>(discrete_ | mask));
-  io_->out16(port(u16(Reg::kAdcMux)), static_cast<std::uint16_t>((channel << kAdcMuxShift) | kAdcCommand));
+  ports::PortIo& io = *io_;  // in a local: the calls through it cannot move it (no reload per poll)
+  const ports::Port status = port(u16(Reg::kStatus));
+  io.out16(port(u16(Reg::kAdcMux)), static_cast<std::uint16_t>((channel << kAdcMuxShift) | kAdcCommand));
   bool done = false;
   for (unsigned poll = 0; poll < kAdcPolls && !done; ++poll) {
-    done = (io_->in16(port(u16(Reg::kStatus))) & u16(StatusBit::kAdcBusy)) == 0;
+    done = (io.in16(status) & u16(StatusBit::kAdcBusy)) == 0;
   }
   std::uint16_t word = 0;
-  if (done) word = static_cast<std::uint16_t>(io_->in16(port(u16(Reg::kAdcValue))) & kAdcValueMask);
+  if (done) word = static_cast<std::uint16_t>(io.in16(port(u16(Reg::kAdcValue))) & kAdcValueMask);
   write_discrete(static_cast<std::uint16_t>(discrete_ & ~mask));
   if (!done) return {0, counters_.note(Status::kTimeout)};
   return {word, Status::kOk};
