@@ -49,6 +49,12 @@ struct App {
   double time_s = 0.0;  // scheduling-clock time since start
   std::uint64_t start_ns = 0;
   std::uint64_t last_wake_ns = 0;  // the previous tick's (the haptics laws' measured dt)
+  // Wake to wake [ns] and in seconds: the division only when the interval changed (the period's
+  // is nearly always the same).
+  struct TickDt {
+    std::uint64_t ns = 0;
+    double s = 0.0;
+  } tick_dt{};
   bool started = false;
 };
 

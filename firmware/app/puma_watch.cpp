@@ -120,7 +120,10 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   }
   w.tau_a = tau;
   w.q1 = q;
-  w.coriolis1 = memo.coriolis_terms(q);  // the computed torque's, this period
+  // The computed torque's terms, this period (copied as a vector: a struct copy of the 55 is a
+  // rep movs, slow to start).
+  using Terms = Eigen::Matrix<double, cp::kCoriolisTerms, 1>;
+  Eigen::Map<Terms>(w.coriolis1.k) = Eigen::Map<const Terms>(memo.coriolis_terms(q).k);
   w.g1 = memo.gravity(q);
   w.m1 = memo.mass_matrix(q);
   w.ns1 = read_ns;

@@ -206,8 +206,9 @@ void on_tick_start(App& app, const exec::TickInfo& info) {
   }
   // The sensors are read right after the wake: wake to wake is the interval between samples
   // (divided, not multiplied by 1e-9: 1 ms is then exactly the period's 1e-3).
-  app.haptics.set_tick_dt(info.wake_ns > app.last_wake_ns ? static_cast<double>(info.wake_ns - app.last_wake_ns) / 1e9
-                                                         : 0.0);
+  const std::uint64_t dt_ns = info.wake_ns > app.last_wake_ns ? info.wake_ns - app.last_wake_ns : 0;
+  if (dt_ns != app.tick_dt.ns) app.tick_dt = {dt_ns, static_cast<double>(dt_ns) / 1e9};  // 0 ns: 0.0 s, as at the start
+  app.haptics.set_tick_dt(app.tick_dt.s);
   app.last_wake_ns = info.wake_ns;
   app.tick = info;
   app.haptics.tick_boundary();  // a staged scene takes effect here, never inside a tick

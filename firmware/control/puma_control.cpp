@@ -53,12 +53,16 @@ Vec6 abbrev_gravity(const JointTrig& t) {
   return Eigen::Map<Vec6>(g);
 }
 
-Mat6 abbrev_mass_matrix(const JointTrig& t) {
+void abbrev_mass_matrix(const JointTrig& t, Mat6& m) {
   double H[6][6];
   abbrev::mass_matrix(abbrev::trig_terms(t.s, t.c), H);
-  Mat6 m;
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j) m(i, j) = H[i][j];
+}
+
+Mat6 abbrev_mass_matrix(const JointTrig& t) {
+  Mat6 m;
+  abbrev_mass_matrix(t, m);
   return m;
 }
 
@@ -71,9 +75,11 @@ Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd) {
 
 static_assert(kCoriolisTerms == abbrev::kCoriolisTerms, "puma_control.hpp's count is the generated model's");
 
+void abbrev_coriolis_terms(const JointTrig& t, CoriolisTerms& k) { abbrev::coriolis_terms(abbrev::trig_terms(t.s, t.c), k.k); }
+
 CoriolisTerms abbrev_coriolis_terms(const JointTrig& t) {
   CoriolisTerms k;
-  abbrev::coriolis_terms(abbrev::trig_terms(t.s, t.c), k.k);
+  abbrev_coriolis_terms(t, k);
   return k;
 }
 
@@ -149,9 +155,11 @@ Mat6 spd_inverse(const Mat6& m) {
       inv(5, 5) = 0.0 + d * d;
       return inv;
     }
-    return m.inverse();
+    inv = m.inverse();
+    return inv;
   }
-  return spd_inverse_block<6>(m, inv) ? inv : Mat6(m.inverse());
+  if (!spd_inverse_block<6>(m, inv)) inv = m.inverse();
+  return inv;  // (every path returns inv: built in the caller's result, no copy of the 6 x 6)
 }
 
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd) {

@@ -26,6 +26,7 @@ Vec6 abbrev_coriolis(const Vec6& q, const Vec6& qd);
 Vec6 abbrev_torque(const JointTrig& t, const Vec6& qd, const Vec6& qdd);
 Vec6 abbrev_gravity(const JointTrig& t);
 Mat6 abbrev_mass_matrix(const JointTrig& t);
+void abbrev_mass_matrix(const JointTrig& t, Mat6& m);  // the same into m (a memo's, with no copy)
 Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd);
 // C(q, qd) qd is a quadratic form in qd: its coefficients, of q alone, evaluated once
 // (abbrev_coriolis_terms), then summed for any qd; abbrev_coriolis(abbrev_coriolis_terms(t), qd)
@@ -35,6 +36,7 @@ struct CoriolisTerms {
   double k[kCoriolisTerms];
 };
 CoriolisTerms abbrev_coriolis_terms(const JointTrig& t);
+void abbrev_coriolis_terms(const JointTrig& t, CoriolisTerms& k);  // the same into k (a memo's, with no copy)
 Vec6 abbrev_coriolis(const CoriolisTerms& k, const Vec6& qd);
 // tau = H qdd + C qd + G from H, C qd and G already evaluated (abbrev_mass_matrix,
 // abbrev_coriolis, abbrev_gravity of one q): what abbrev_torque(q, qd, qdd) returns.

@@ -167,7 +167,11 @@ const Pose& JointMemo::pose(const Vec6& q) {
 
 const Mat6& JointMemo::mass_matrix(const Vec6& q) {
   key(q);
-  return once(have_mass_, mass_, [&] { return abbrev_mass_matrix(trig(q)); });
+  if (!have_mass_) {
+    abbrev_mass_matrix(trig(q), mass_);  // into the memo (once()'s assignment would copy the 6 x 6)
+    have_mass_ = true;
+  }
+  return mass_;
 }
 
 const Vec6& JointMemo::gravity(const Vec6& q) {
@@ -177,7 +181,11 @@ const Vec6& JointMemo::gravity(const Vec6& q) {
 
 const CoriolisTerms& JointMemo::coriolis_terms(const Vec6& q) {
   key(q);
-  return once(have_coriolis_, coriolis_, [&] { return abbrev_coriolis_terms(trig(q)); });
+  if (!have_coriolis_) {
+    abbrev_coriolis_terms(trig(q), coriolis_);  // into the memo (once()'s assignment would copy 55 terms)
+    have_coriolis_ = true;
+  }
+  return coriolis_;
 }
 
 Mat6 jacobian(const Vec6& q) { return jacobian_of(forward_frames(q)); }
