@@ -1,7 +1,6 @@
 #include "boards/sim/plant/plant.hpp"
 
 #include <cmath>
-#include <cstring>
 
 #include "boards/sim/plant/sincos.hpp"
 #include "firmware/core/rounding.hpp"
@@ -29,20 +28,8 @@ const char* to_string(InjectedFault f) {
 
 namespace {
 constexpr double kTwoPi = 6.283185307179586;
-// a == b and c == d element by element (std::array's ==: 0.0 equals -0.0, a NaN equals
-// nothing), two elements per compare (GCC's vector extension: SSE2's cmpeqpd on x86-64).
-bool same(const Vec6& a, const Vec6& b, const Vec6& c, const Vec6& d) {
-  using D2 = double __attribute__((vector_size(16)));
-  using L2 = long long __attribute__((vector_size(16)));
-  const auto at = [](const Vec6& v, unsigned i) {
-    D2 x;
-    std::memcpy(&x, v.data() + i, sizeof x);
-    return x;
-  };
-  const L2 eq = (at(a, 0) == at(b, 0)) & (at(a, 2) == at(b, 2)) & (at(a, 4) == at(b, 4)) & (at(c, 0) == at(d, 0)) &
-                (at(c, 2) == at(d, 2)) & (at(c, 4) == at(d, 4));
-  return (eq[0] & eq[1]) != 0;
-}
+// a == b and c == d element by element (puma.hpp's eq_lanes).
+bool same(const Vec6& a, const Vec6& b, const Vec6& c, const Vec6& d) { return all_lanes(eq_lanes(a, b) & eq_lanes(c, d)); }
 V3 add(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 V3 sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 V3 scale(double k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }

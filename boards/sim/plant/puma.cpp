@@ -1,6 +1,8 @@
 #include "boards/sim/plant/puma.hpp"
 
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
 #include "boards/sim/plant/sincos.hpp"
@@ -217,7 +219,9 @@ Vec6 rne(const PumaParams& p, const Chain& ch, const Vec6& qd, double g) {
 
 // In-place lower Cholesky factor of the symmetric positive-definite A (false if it is not) with
 // the reciprocals of its diagonal, and the two triangular solves with the factor (unrolled: GCC
-// -O2 kept the triangles as loops with their index arithmetic). The solves multiply by the
+// -O2 kept the triangles as loops with their index arithmetic; the solves inlined, so that the
+// step's x stays in registers instead of being stored in pieces and reloaded in pairs, a
+// store-forwarding stall). The solves multiply by the
 // reciprocals and subtract the newest unknown last: each unknown then waits on one multiply-add
 // and one multiply of the one before it, not on a division and the whole sum.
 bool cholesky_factor(double A[36], double inv_diag[6]) {
@@ -240,7 +244,7 @@ bool cholesky_factor(double A[36], double inv_diag[6]) {
   }
   return true;
 }
-void cholesky_subst(const double L[36], const double inv_diag[6], const Vec6& b, Vec6& x) {
+[[gnu::always_inline]] inline void cholesky_subst(const double L[36], const double inv_diag[6], const Vec6& b, Vec6& x) {
   double y[6];
 #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
@@ -346,7 +350,7 @@ void base_frames(const Chain& ch, BaseFrames& b) {
 }  // namespace
 
 const PumaChain& Puma::chain_for(const Vec6& q) const {
-  if (!chain_valid_ || q != chain_q_) {
+  if (!chain_valid_ || !all_lanes(eq_lanes(q, chain_q_))) {
     build_chain(q, chain_);
     chain_q_ = q;
     chain_valid_ = true;
@@ -359,25 +363,40 @@ Vec6 Puma::bias_nm(const Vec6& q, const Vec6& qd) const { return rne(p, chain_fo
 void Puma::mass_matrix(const Vec6& q, double M[36]) const { mass_matrix_of(p, chain_for(q), M); }
 
 namespace {
+// Two joints per SSE2 vector (GCC's vector extension), each lane the scalar form's operations in
+// its order: the same bits as one joint at a time, with half the instructions and no branches.
+using D2 = double __attribute__((vector_size(16)));
+using D2u = double __attribute__((vector_size(16), aligned(8), may_alias));  // a pair of a Vec6
+[[gnu::always_inline]] inline D2 pair(const double* v) { return *reinterpret_cast<const D2u*>(v); }
+[[gnu::always_inline]] inline void put(double* v, D2 x) { *reinterpret_cast<D2u*>(v) = x; }
+[[gnu::always_inline]] inline D2 pick(Lanes2 m, D2 a, D2 b) {  // m ? a : b per lane
+  return reinterpret_cast<D2>((m & reinterpret_cast<Lanes2>(a)) | (~m & reinterpret_cast<Lanes2>(b)));
+}
+[[gnu::always_inline]] inline D2 splat(double x) { return D2{x, x}; }
+
 // The joint friction and, when slope is given, its derivative dF/dqd (per joint), in one pass.
 [[gnu::always_inline]] inline void friction_of(const PumaParams& p, const Vec6& qd, Vec6& f, Vec6* slope) {
   if (!p.friction) return;
-#pragma GCC unroll 6
-  for (unsigned i = 0; i < 6; ++i) {
-    const double G = p.gear_ratio[i];
-    const double motor_w = G * qd[i];
-    const double coul = motor_w >= 0 ? p.coulomb_pos_motor_nm[i] : -p.coulomb_neg_motor_nm[i];
+  const Lanes2 sign = reinterpret_cast<Lanes2>(splat(-0.0));
+  const D2 smooth = splat(p.coulomb_smoothing_radps), one = splat(1.0), minus_one = splat(-1.0), zero = splat(0.0);
+#pragma GCC unroll 3
+  for (unsigned i = 0; i < 6; i += 2) {
+    const D2 G = pair(&p.gear_ratio[i]), visc = pair(&p.viscous_motor_nms[i]);
+    const D2 motor_w = G * pair(&qd[i]);
+    const D2 coul = pick(motor_w >= zero, pair(&p.coulomb_pos_motor_nm[i]), -pair(&p.coulomb_neg_motor_nm[i]));
     // Motor-side friction torque, reflected to the joint through the gear (tau_j = G tau_m).
     // sign(qd) replaced by a linear ramp within +-coulomb_smoothing_radps of rest (cheap, and
     // no chattering at the 10 kHz step).
-    const double w = p.coulomb_smoothing_radps * std::fabs(G);
-    double ramp = motor_w / w;
-    ramp = ramp > 1.0 ? 1.0 : (ramp < -1.0 ? -1.0 : ramp);
-    const double tm = p.viscous_motor_nms[i] * motor_w + coul * ramp;
-    f[i] = G * tm;
+    const D2 abs_g = reinterpret_cast<D2>(reinterpret_cast<Lanes2>(G) & ~sign);
+    const D2 w = smooth * abs_g;
+    D2 ramp = motor_w / w;
+    ramp = pick(ramp > one, one, pick(ramp < minus_one, minus_one, ramp));
+    const D2 tm = visc * motor_w + coul * ramp;
+    put(&f[i], G * tm);
     if (slope) {
-      (*slope)[i] = G * G * p.viscous_motor_nms[i];
-      if (std::fabs(motor_w) < w) (*slope)[i] += std::fabs(G) * coul / p.coulomb_smoothing_radps;
+      const D2 viscous = G * G * visc;
+      const D2 abs_w = reinterpret_cast<D2>(reinterpret_cast<Lanes2>(motor_w) & ~sign);
+      put(&(*slope)[i], pick(abs_w < w, viscous + abs_g * coul / smooth, viscous));
     }
   }
 }
@@ -413,12 +432,17 @@ Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, doub
   return qdd;
 }
 
-Vec6 Puma::step_accel(const Vec6& q, const Vec6& qd, const Vec6& tau, double dt) {
+// Inlined into step (its only caller): the accelerations stay in registers for the update.
+[[gnu::always_inline]] inline Vec6 Puma::step_accel(const Vec6& q, const Vec6& qd, const Vec6& tau, double dt) {
   Vec6 fr{}, slope{};
   friction_of(p, qd, fr, &slope);
   // M + dt dF/dqd factored again when a joint's friction slope changed (it enters or leaves the
   // Coulomb ramp), the step changed, or a joint moved more than mass_hold_rad since the factor.
-  bool refactor = !held_.valid || held_.dt != dt || held_.slope != slope;
+  // (The slopes compared one by one, without branches: slope is fresh, stored in pieces.)
+  bool same_slope = true;
+#pragma GCC unroll 6
+  for (unsigned i = 0; i < 6; ++i) same_slope &= held_.slope[i] == slope[i];
+  bool refactor = !held_.valid || held_.dt != dt || !same_slope;
   if (!refactor) {
     double moved = 0;
 #pragma GCC unroll 6
@@ -443,7 +467,7 @@ Vec6 Puma::step_accel(const Vec6& q, const Vec6& qd, const Vec6& tau, double dt)
   // brakes, a stop or someone setting it).
   Vec6 h{};
   const unsigned every = p.bias_every > 0 ? p.bias_every : 1u;
-  const bool continues = bias_.valid && bias_.dt == dt && q == bias_.q_next && qd == bias_.qd_next;
+  const bool continues = bias_.valid && bias_.dt == dt && all_lanes(eq_lanes(q, bias_.q_next) & eq_lanes(qd, bias_.qd_next));
   if (continues && bias_.span > 0 && bias_.age + 1 < every) {
     ++bias_.age;
     const double k = static_cast<double>(bias_.age) / static_cast<double>(bias_.span);
@@ -508,12 +532,37 @@ double Puma::energy_j(const Vec6& q, const Vec6& qd) const {
 
 Vec6 Puma::applied_torque_nm(const Vec6& tau_cmd_nm) const {
   Vec6 t{};
-#pragma GCC unroll 6
-  for (unsigned i = 0; i < 6; ++i) {
-    const double lim = p.torque_limit_nm[i];
-    t[i] = tau_cmd_nm[i] > lim ? lim : (tau_cmd_nm[i] < -lim ? -lim : tau_cmd_nm[i]);
+#pragma GCC unroll 3
+  for (unsigned i = 0; i < 6; i += 2) {  // t > lim ? lim : (t < -lim ? -lim : t), two joints at a time
+    const D2 lim = pair(&p.torque_limit_nm[i]), tau = pair(&tau_cmd_nm[i]);
+    put(&t[i], pick(tau > lim, lim, pick(tau < -lim, -lim, tau)));
   }
   return t;
+}
+
+// The mechanical stops on the new state q, qd (a joint past a stop is put on it and its speed
+// into the stop zeroed), then the state stored, two joints per vector (the chain's and the
+// compares' loads of it are of pairs: each is forwarded from one store).
+[[gnu::always_inline]] inline void Puma::stop_and_store(const Vec6& q, const Vec6& qd) {
+#pragma GCC unroll 3
+  for (unsigned i = 0; i < 6; i += 2) {
+    double qs[2] = {q[i], q[i + 1]}, qds[2] = {qd[i], qd[i + 1]};
+#pragma GCC unroll 2
+    for (unsigned k = 0; k < 2; ++k) {
+      if (qs[k] > p.q_max_rad[i + k]) {
+        qs[k] = p.q_max_rad[i + k];
+        if (qds[k] > 0) qds[k] = 0;
+      } else if (qs[k] < p.q_min_rad[i + k]) {
+        qs[k] = p.q_min_rad[i + k];
+        if (qds[k] < 0) qds[k] = 0;
+      }
+    }
+    const D2 qn{qs[0], qs[1]}, qdn{qds[0], qds[1]};
+    put(&s.q_rad[i], qn);
+    put(&s.qd_radps[i], qdn);
+    put(&bias_.q_next[i], qn);
+    put(&bias_.qd_next[i], qdn);
+  }
 }
 
 void Puma::step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool brakes) {
@@ -544,31 +593,24 @@ void Puma::step(double dt, const Vec6& tau_cmd_nm, const V3& wrist_force_n, bool
     const Vec6 a3 = forward_dynamics(q3, v3, tau);
     const Vec6 q4 = axpy(q0, dt, v3), v4 = axpy(v0, dt, a3);
     const Vec6 a4 = forward_dynamics(q4, v4, tau);
+    Vec6 q, qd;
     for (unsigned i = 0; i < 6; ++i) {
-      s.q_rad[i] = q0[i] + dt / 6.0 * (v0[i] + 2 * v2[i] + 2 * v3[i] + v4[i]);
-      s.qd_radps[i] = v0[i] + dt / 6.0 * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
+      q[i] = q0[i] + dt / 6.0 * (v0[i] + 2 * v2[i] + 2 * v3[i] + v4[i]);
+      qd[i] = v0[i] + dt / 6.0 * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
     }
+    stop_and_store(q, qd);
   } else {
     const bool options = p.mass_hold_rad > 0 || p.bias_every > 1;
     const Vec6 acc = options ? step_accel(s.q_rad, s.qd_radps, tau, dt) : forward_dynamics(s.q_rad, s.qd_radps, tau, dt);
+    Vec6 q, qd;
 #pragma GCC unroll 6
     for (unsigned i = 0; i < 6; ++i) {
-      s.qd_radps[i] += dt * acc[i];
-      s.q_rad[i] += dt * s.qd_radps[i];
+      qd[i] = s.qd_radps[i] + dt * acc[i];
+      q[i] = s.q_rad[i] + dt * qd[i];
     }
+    stop_and_store(q, qd);
   }
-#pragma GCC unroll 6
-  for (unsigned i = 0; i < 6; ++i) {
-    if (s.q_rad[i] > p.q_max_rad[i]) {
-      s.q_rad[i] = p.q_max_rad[i];
-      if (s.qd_radps[i] > 0) s.qd_radps[i] = 0;
-    } else if (s.q_rad[i] < p.q_min_rad[i]) {
-      s.q_rad[i] = p.q_min_rad[i];
-      if (s.qd_radps[i] < 0) s.qd_radps[i] = 0;
-    }
-  }
-  bias_.q_next = s.q_rad;
-  bias_.qd_next = s.qd_radps;
 }
+
 
 }  // namespace exo::sim

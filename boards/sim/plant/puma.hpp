@@ -14,6 +14,8 @@
 #pragma once
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "firmware/control/puma_params.hpp"
 #include "firmware/rig/rig.hpp"
@@ -24,6 +26,22 @@ using Vec6 = std::array<double, 6>;
 struct V3 {
   double x = 0, y = 0, z = 0;
 };
+// a == b element by element (std::array's ==: 0.0 equals -0.0, a NaN equals nothing) as a mask,
+// two elements per compare (GCC's vector extension: SSE2's cmpeqpd on x86-64); all_lanes(m) for
+// a == b, all_lanes(eq_lanes(a, b) & eq_lanes(c, d)) for both pairs. Each load is of 16 bytes:
+// the arm's step stores its state in pairs, so the loads are forwarded from those stores.
+using Lanes2 = std::int64_t __attribute__((vector_size(16)));  // what a compare of two gives
+[[gnu::always_inline]] inline Lanes2 eq_lanes(const Vec6& a, const Vec6& b) {
+  using D2 = double __attribute__((vector_size(16)));
+  const auto at = [](const Vec6& v, unsigned i) {
+    D2 x;
+    std::memcpy(&x, v.data() + i, sizeof x);
+    return x;
+  };
+  return (at(a, 0) == at(b, 0)) & (at(a, 2) == at(b, 2)) & (at(a, 4) == at(b, 4));
+}
+[[gnu::always_inline]] inline bool all_lanes(Lanes2 m) { return (m[0] & m[1]) != 0; }
+
 // The joint transforms of one configuration: cos and sin of each joint angle (the twists and the
 // DH lengths are fixed: control::puma::kDh, compiled into the recursions).
 struct PumaChain {
@@ -117,6 +135,7 @@ class Puma {
   // The semi-implicit step's qdd with the held factor and the extrapolated bias (p.mass_hold_rad,
   // p.bias_every).
   Vec6 step_accel(const Vec6& q, const Vec6& qd, const Vec6& tau, double dt);
+  void stop_and_store(const Vec6& q, const Vec6& qd);
   struct HeldFactor {  // lower Cholesky factor of M + dt dF/dqd at q
     double L[36]{};
     double inv_diag[6]{};  // 1 / L's diagonal
