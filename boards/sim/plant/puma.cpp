@@ -47,11 +47,11 @@ inline constexpr V3 kP = kTwist<I> == Twist::kZero      ? V3{cp::kDh[I].a_m, 0.0
 // unrolled with the joint index known at compile time.
 template <int N, class F>
 [[gnu::always_inline]] inline void up_to(F&& f) {
-  [&]<int... K>(std::integer_sequence<int, K...>) { (f(std::integral_constant<int, K>{}), ...); }(std::make_integer_sequence<int, N>{});
+  [&]<int... K>(std::integer_sequence<int, K...>) __attribute__((always_inline)) { (f(std::integral_constant<int, K>{}), ...); }(std::make_integer_sequence<int, N>{});
 }
 template <int N, class F>
 [[gnu::always_inline]] inline void down_from(F&& f) {
-  [&]<int... K>(std::integer_sequence<int, K...>) { (f(std::integral_constant<int, N - 1 - K>{}), ...); }(std::make_integer_sequence<int, N>{});
+  [&]<int... K>(std::integer_sequence<int, K...>) __attribute__((always_inline)) { (f(std::integral_constant<int, N - 1 - K>{}), ...); }(std::make_integer_sequence<int, N>{});
 }
 
 using Chain = PumaChain;
@@ -159,14 +159,14 @@ template <int I>
 }
 
 void build_chain(const Vec6& q, Chain& ch) {
+  using D2u = double __attribute__((vector_size(16), aligned(8), may_alias));
 #pragma GCC unroll 3
   for (unsigned i = 0; i < 6; i += 2) {  // two joints per vector (sin_cos2: the same bits as sin_cos)
-    SinCos a, b;
-    sin_cos2(q[i], q[i + 1], a, b);
-    ch.c[i] = a.cos;
-    ch.s[i] = a.sin;
-    ch.c[i + 1] = b.cos;
-    ch.s[i + 1] = b.sin;
+    F64x2 s, c;
+    sin_cos2(q[i], q[i + 1], s, c);
+    // Stored as pairs: the frames' loads of pairs are forwarded from them.
+    *reinterpret_cast<D2u*>(&ch.c[i]) = c;
+    *reinterpret_cast<D2u*>(&ch.s[i]) = s;
   }
 }
 
@@ -319,9 +319,11 @@ void mass_matrix_of(const PumaParams& p, const Chain& ch, double M[36]) {
 struct BaseFrames {
   V3 x[6], y[6], z[6], o[6];
 };
-void base_frames(const Chain& ch, BaseFrames& b) {
+// Inlined (the lambda too) where it is used: the caller's reads of the frames then come from
+// registers, not from 8-byte stores reloaded in pairs (a store-forwarding stall).
+[[gnu::always_inline]] inline void base_frames(const Chain& ch, BaseFrames& b) {
   V3 cx{1, 0, 0}, cy{0, 1, 0}, cz{0, 0, 1}, o{};
-  up_to<6>([&](auto J) {
+  up_to<6>([&](auto J) __attribute__((always_inline)) {
     constexpr int i = J;
     constexpr V3 P = kP<i>;  // o += R_0,i-1 P_i
     if constexpr (P.x != 0.0) o = o + P.x * cx;
@@ -495,8 +497,13 @@ void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18], double* Jw)
   base_frames(chain_for(q), b);
   const V3 o = b.o[5];
   pos = o;
-  const double Rc[9] = {b.x[5].x, b.y[5].x, b.z[5].x, b.x[5].y, b.y[5].y, b.z[5].y, b.x[5].z, b.y[5].z, b.z[5].z};
-  for (int k = 0; k < 9; ++k) R[k] = Rc[k];
+  const V3 cols[3] = {b.x[5], b.y[5], b.z[5]};  // R's columns, stored element by element
+#pragma GCC unroll 3
+  for (int c = 0; c < 3; ++c) {
+    R[c] = cols[c].x;
+    R[3 + c] = cols[c].y;
+    R[6 + c] = cols[c].z;
+  }
 #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     const V3 col = cross(b.z[i], o - b.o[i]);

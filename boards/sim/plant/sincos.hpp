@@ -97,12 +97,15 @@ template <class T>
 }
 
 // Two at once, each lane bit for bit sin_cos (one SSE2 vector: half the instructions, and the
-// two series' latencies overlap): the quadrant rotation by masks instead of the switch.
-[[gnu::always_inline]] inline void sin_cos2(double x0, double x1, SinCos& a, SinCos& b) {
+// two series' latencies overlap): the quadrant rotation by masks instead of the switch. The
+// results as the vectors {sin x0, sin x1} and {cos x0, cos x1} (a caller that keeps pairs stores
+// each with one store), or as two SinCos.
+[[gnu::always_inline]] inline void sin_cos2(double x0, double x1, F64x2& sin2, F64x2& cos2) {
   const F64x2 x{x0, x1};
   if (!(std::fabs(x0) < 0x1p20 && std::fabs(x1) < 0x1p20)) {  // out of the series' range (or NaN): sin_cos
-    a = sin_cos(x0);
-    b = sin_cos(x1);
+    const SinCos a = sin_cos(x0), b = sin_cos(x1);
+    sin2 = F64x2{a.sin, b.sin};
+    cos2 = F64x2{a.cos, b.cos};
     return;
   }
   F64x2 y, s, c;
@@ -119,9 +122,14 @@ template <class T>
   const U64x2 zero = std::bit_cast<U64x2>(x == 0.0);
   so = (std::bit_cast<U64x2>(x) & zero) | (so & ~zero);
   co = (std::bit_cast<U64x2>(kSinCosVec[sincos_detail::kOne]) & zero) | (co & ~zero);
-  const F64x2 sr = std::bit_cast<F64x2>(so), cr = std::bit_cast<F64x2>(co);
-  a = {sr[0], cr[0]};
-  b = {sr[1], cr[1]};
+  sin2 = std::bit_cast<F64x2>(so);
+  cos2 = std::bit_cast<F64x2>(co);
+}
+[[gnu::always_inline]] inline void sin_cos2(double x0, double x1, SinCos& a, SinCos& b) {
+  F64x2 s, c;
+  sin_cos2(x0, x1, s, c);
+  a = {s[0], c[0]};
+  b = {s[1], c[1]};
 }
 
 }  // namespace exo::sim
