@@ -44,13 +44,22 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
   const bool near_stop = th < rig::kExoJointMinRad[j] + lim_.exo_model_stop_margin_rad ||
                          th > rig::kExoJointMaxRad[j] - lim_.exo_model_stop_margin_rad;
   const double p = lim_.exo_inertia_kgm2[j] * w;
-  // A late tick (over 2.5 periods between the reads): one Euler step of the model over it is
-  // no longer the joint's motion (the stall detector guards the time itself); start afresh.
-  const bool late = dt_s > 2.5 * lim_.dt_s;
-  if (!have_exo_ || !have_written_ || near_stop || late || !o.on) {
+  if (!have_exo_ || !have_written_ || near_stop || !o.on) {
     o = ExoObserver{};
-    o.on = have_exo_ && have_written_ && !near_stop && !late;
+    o.on = have_exo_ && have_written_ && !near_stop;
     o.p0 = p;
+    return;
+  }
+  // A reading over exo_model_gap_periods after the last (the stall detector guards the time
+  // itself; --stall-ms may allow long ones): one Euler step of the model over it is not the
+  // joint's motion. Neither it nor the interval after it (which would start from its speed, an
+  // average over the long interval) is integrated: the residual and its streak hold, and the
+  // observer starts again from the next reading's momentum at that residual.
+  const bool gap = dt_s > lim_.exo_model_gap_periods * lim_.dt_s;
+  if (gap || o.held) {
+    o.held = gap;
+    o.integral = 0.0;
+    o.p0 = p - o.r / lim_.exo_model_gain_hz;
     return;
   }
   // The interval just measured ran on the command written the tick before.
@@ -58,6 +67,10 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
                                        written_exo_nm_[j] - lim_.exo_bemf_nms[j] * w);
   const double ext_nm = j == 0 ? -coil_n * rig::kExoCoilRadiusM : 0.0;
   o.integral += (motor_nm - lim_.exo_viscous_nms[j] * w - gravity_nm + ext_nm + o.r) * dt_s;
+  // A late reading (over exo_model_late_periods): its speed is the average over the long interval,
+  // its momentum that of the interval's middle, not of its end: integrated, not evaluated (the
+  // residual and its streak hold; the next reading's momentum is again that of a short interval).
+  if (dt_s > lim_.exo_model_late_periods * lim_.dt_s) return;
   o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);
   const bool field_edge = j == 0 && (s.psd_saturated[0] || std::fabs(s.psd_err_m[0]) > lim_.exo_model_field_m);
   const double bound = lim_.exo_model_nm + (field_edge ? std::fabs(ext_nm) : 0.0);
@@ -77,6 +90,14 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
   const double dt = have_exo_ && s.read_ns > last_exo_ns_ && last_exo_ns_ != 0
                         ? static_cast<double>(s.read_ns - last_exo_ns_) * 1e-9
                         : lim_.dt_s;
+  if (dt < lim_.exo_min_read_periods * lim_.dt_s) {
+    // A reading too soon after the last one (the tick that runs at once after an overrun, a few
+    // us after the one before): one encoder count over that interval reads as rad/s, no speed.
+    // The joint watches keep the last reading and take the next one's speed over both intervals;
+    // only the saturation watch (no speed) counts the tick.
+    check_exo_saturation(cmd, tracking, sup);
+    return;
+  }
   last_exo_ns_ = s.read_ns;
   const double coil_n = rig::kCoilNPerA * (lim_.has_current_monitor ? s.coil_current_a : written_coil_a_);
   for (unsigned j = 0; j < 2; ++j) {
@@ -96,6 +117,13 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
     } else {
       exo_runaway_streak_[j] = 0;
     }
+  }
+  check_exo_saturation(cmd, tracking, sup);
+  have_exo_ = true;
+}
+
+void SafetyMonitor::check_exo_saturation(const ActuatorFrame& cmd, bool tracking, Supervisor& sup) {
+  for (unsigned j = 0; j < 2; ++j) {
     if (tracking && std::fabs(cmd.exo_torque_nm[j]) >= 0.99 * lim_.exo_torque_limit_nm[j]) {
       exo_max_.saturated = std::max(exo_max_.saturated, ++exo_saturated_streak_[j]);
       if (exo_saturated_streak_[j] >= lim_.exo_saturated_streak) sup.report(Fault::kExoResponse);
@@ -103,7 +131,6 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
       exo_saturated_streak_[j] = 0;
     }
   }
-  have_exo_ = true;
 }
 
 void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,

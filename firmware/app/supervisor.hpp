@@ -147,9 +147,9 @@ struct SafetyLimits {
   // Its residual r (first order, 1/exo_model_gain_hz) is the torque the model does not explain: a
   // dead DAC or amplifier (the joint does not get the command), a frozen encoder (the joint moves,
   // its encoder says not), a jam. Over exo_model_nm for exo_model_streak ticks in READY/ACTIVE
-  // latches "exoskeleton response"; within exo_model_stop_margin_rad of a joint stop, and after a
-  // tick more than 2.5 periods from the one before, the observer restarts (the stop's torque is
-  // not modelled; one step over a late tick's interval is not the joint's motion). Inertia: link plus 20^2 x 1.2e-6 kg m^2 of rotor
+  // latches "exoskeleton response"; within exo_model_stop_margin_rad of a joint stop the observer
+  // restarts (the stop's torque is not modelled); over a late tick's interval it holds (below).
+  // Inertia: link plus 20^2 x 1.2e-6 kg m^2 of rotor
   // [A], as the sim's exoskeleton (boards/sim/plant/exo.hpp); docs/safety.md has the nominal margin.
   std::array<double, 2> exo_inertia_kgm2{4e-4 + 400.0 * 1.2e-6, 1.5e-4 + 400.0 * 1.2e-6};  // [A]
   std::array<double, 2> exo_viscous_nms{2e-3, 1e-3};                                        // [A]
@@ -159,6 +159,21 @@ struct SafetyLimits {
   double exo_model_nm = 0.05;
   std::uint32_t exo_model_streak = 20;
   double exo_model_stop_margin_rad = 0.02;
+  // The intervals between the exoskeleton's readings the joint watches use, in periods (dt_s).
+  // Under exo_min_read_periods (the tick that runs at once after an overrun, microseconds after
+  // the one before) a reading is skipped by the jump, runaway and model watches: one encoder count
+  // (rig::kExoRadPerCount, 0.157 mrad) over 10 us reads as 15.7 rad/s, and an observer restarted
+  // on it starts from a false momentum (J w: 0.014 N m s) that it keeps for 20 ticks and more. The
+  // next reading's speed spans both intervals. Half a period bounds one count's speed to
+  // 0.31 rad/s (its momentum through the observer's gain 0.0055 N m, 11 % of exo_model_nm).
+  // Over exo_model_late_periods the reading's speed (an average over the long interval) is the
+  // momentum of the interval's middle, not of its end: the model integrates the interval but
+  // does not evaluate the residual there (it and its streak hold to the next reading). Over
+  // exo_model_gap_periods (only with --stall-ms over its 5 ms) one Euler step is not the joint's
+  // motion: that interval and the next are not integrated either, the residual held across them.
+  double exo_min_read_periods = 0.5;
+  double exo_model_late_periods = 2.5;
+  double exo_model_gap_periods = 10.0;
   // The coil's reaction is the monitored current times rig::kCoilNPerA only while the coil sits in
   // the magnet's uniform field: 3 mm of PSD error either side [A] (the sim's field_halfwidth_m);
   // beyond it the force falls off, unknown to the firmware, so the proximal joint's residual is
@@ -223,6 +238,8 @@ class SafetyMonitor {
   // coil_n: the coil's force, whose reaction the proximal joint takes.
   void check_exo_model(unsigned j, const SensorFrame& s, double speed_radps, double dt_s, double coil_n, bool tracking,
                        Supervisor& sup, double gravity_nm);
+  // The motor commands at their limit (every tick, skipped readings included: no speed).
+  void check_exo_saturation(const ActuatorFrame& cmd, bool tracking, Supervisor& sup);
   SafetyLimits lim_{};
   control::CoilThermal thermal_{};
   std::uint32_t driver_streak_ = 0, psd_streak_ = 0, oc_streak_ = 0;
@@ -238,6 +255,7 @@ class SafetyMonitor {
   // momentum it started from, the residual, its streak; the torques written the tick before.
   struct ExoObserver {
     bool on = false;
+    bool held = false;  // after a gap: the next reading starts the observer again at its residual
     double p0 = 0.0, integral = 0.0, r = 0.0;
     std::uint32_t streak = 0;
   };

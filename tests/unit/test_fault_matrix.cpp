@@ -98,8 +98,14 @@ struct Rig {
   void tick(const Inject& inject = {}, const std::function<void(ActuatorFrame&)>& drive = {}) {
     const exec::TickInfo info{k, k * 1'000'000ull, k * 1'000'000ull};
     on_tick_start(*a, info);
+    tasks(inject, drive);
+    on_idle(*a, 1'000'000);
+  }
+  // The due tasks of the tick on_tick_start began (its slot), in table order; after_task (if
+  // set) after each one (IrregularTicks: the task's time on its clock).
+  void tasks(const Inject& inject = {}, const std::function<void(ActuatorFrame&)>& drive = {}) {
     for (const auto& t : kTaskTable) {
-      if (!t.due(k)) continue;
+      if (!t.due(a->tick.slot)) continue;
       if (inject && std::string_view(t.name) == "estimate") inject(a->sensors);  // after read_exo/read_puma
       if (drive && std::string_view(t.name) == "supervise") drive(a->actuators);
       if (host && std::string_view(t.name) == "link") {
@@ -109,10 +115,11 @@ struct Rig {
         continue;
       }
       t.fn(*a);
+      if (after_task) after_task();
     }
-    on_idle(*a, 1'000'000);
     ++k;
   }
+  std::function<void()> after_task{};
   // Ticks until SAFE_STOP or `max` ticks; returns the ticks it took (max + 1: never).
   std::uint32_t until_latched(std::uint32_t max, const Inject& inject) {
     for (std::uint32_t n = 1; n <= max + 5; ++n) {
@@ -769,11 +776,8 @@ TEST(FaultTable, TheTicksExoGravityIsThatOfItsMeasuredJoints) {
   }
 }
 
-// The thresholds of the exoskeleton's model residual and of the stuck PSD against every shipped
-// scenario that injects no fault (in process, each for its duration): the largest residual while
-// tracking stays under half the 0.05 N m, its longest streak over it 0, the longest run of one PSD
-// reading under half the 100 ticks (docs/safety.md has the figures).
-TEST(FaultTable, NoNominalScenarioNearsTheExoModelOrStuckPsdBounds) {
+// Every shipped scenario that injects no fault (not named fault_*), sorted.
+std::vector<std::string> nominal_scenarios() {
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator("scenarios")) {
     const std::string name = e.path().filename().string();
@@ -781,6 +785,15 @@ TEST(FaultTable, NoNominalScenarioNearsTheExoModelOrStuckPsdBounds) {
   }
   std::sort(files.begin(), files.end());
   EXPECT_GE(files.size(), 20u);
+  return files;
+}
+
+// The thresholds of the exoskeleton's model residual and of the stuck PSD against every shipped
+// scenario that injects no fault (in process, each for its duration): the largest residual while
+// tracking stays under half the 0.05 N m, its longest streak over it 0, the longest run of one PSD
+// reading under half the 100 ticks (docs/safety.md has the figures).
+TEST(FaultTable, NoNominalScenarioNearsTheExoModelOrStuckPsdBounds) {
+  const std::vector<std::string> files = nominal_scenarios();
   double model = 0.0;
   std::uint32_t repeat = 0;
   for (const std::string& f : files) {
@@ -806,6 +819,140 @@ TEST(FaultTable, NoNominalScenarioNearsTheExoModelOrStuckPsdBounds) {
     repeat = std::max(repeat, m.psd_repeat);
   }
   std::printf("largest model residual %.3f of 0.05 N m, longest PSD repeat %u of 100 ticks\n", model, repeat);
+}
+
+// ------------------------------------------------------------------ irregular tick timing
+// The real-time clock on a loaded machine, through the executive's own overrun policy: every wake
+// up to 50 us late, one in 20 up to 3.5 ms late besides; a tick that ends after the next deadline
+// skips the slots wholly past and the next tick runs at once. The image's tasks take 1-4 us each
+// on that clock. Its readings then come from a few us (the tick after an overrun) to ~4.5 ms apart.
+struct LateWakeClock final : Clock {
+  std::uint64_t now = 0;
+  std::mt19937_64 rng;
+  explicit LateWakeClock(std::uint64_t seed) : rng(seed) {}
+  std::uint64_t now_ns() override { return now; }
+  void sleep_until_ns(std::uint64_t t) override {
+    now = std::max(now, t) + rng() % 50'000;
+    if (rng() % 20 == 0) now += rng() % 3'500'000;
+  }
+  void task() { now += 1'000 + rng() % 3'000; }
+};
+
+struct IrregularTicks;
+IrregularTicks* g_irregular = nullptr;
+void irregular_image(App&);
+constexpr exec::Task<App> kIrregularTable[1] = {{"image", &irregular_image, 1, 0, 1000}};
+
+// A Rig ticked by the executive on a LateWakeClock (one table entry: the image's due tasks, with
+// the cell's inject and drive where Rig::tick applies them).
+struct IrregularTicks {
+  Rig& r;
+  LateWakeClock clk;
+  exec::Executive<App, 1> ex;
+  Inject inject{};
+  std::function<void(ActuatorFrame&)> drive{};
+  std::uint64_t last_wake_ns = 0;
+  std::uint64_t short_reads = 0, late_reads = 0;  // readings < 50 us, > 2.5 periods after the one before
+  IrregularTicks(Rig& rig, std::uint64_t seed)
+      : r(rig), clk(seed), ex(kIrregularTable, clk, clk, exec::ExecConfig{}, {&on_tick_start, &on_overrun, &on_idle}) {
+    g_irregular = this;
+    r.a->clock = &clk;
+    r.after_task = [this] { clk.task(); };
+    ex.start();
+  }
+  ~IrregularTicks() {
+    r.after_task = nullptr;
+    r.a->clock = nullptr;
+    g_irregular = nullptr;
+  }
+  void tick() {
+    const exec::TickInfo info = ex.run_one(*r.a);
+    if (last_wake_ns != 0) {
+      const std::uint64_t dt = info.wake_ns - last_wake_ns;
+      short_reads += dt < 50'000;
+      late_reads += dt > 2'500'000;
+    }
+    last_wake_ns = info.wake_ns;
+  }
+};
+void irregular_image(App&) { g_irregular->r.tasks(g_irregular->inject, g_irregular->drive); }
+
+// Late and irregular ticks never trip the exoskeleton's watches: every shipped scenario without a
+// fault, twice (two timings), for its duration: the drive's model residual stays under half its
+// threshold, the fastest tick under half the jump's bound, and no run latches "exoskeleton
+// response" (a run may end in a latch its [expect] names, or another: the exoskeleton's figures
+// are those up to it). Before the fix (SafetyLimits::exo_min_read_periods) a late tick followed by
+// one that runs at once restarted the model observer on a false momentum: a false latch.
+TEST(FaultTable, IrregularTicksNeverTripTheExoWatches) {
+  const std::vector<std::string> files = nominal_scenarios();
+  double model = 0.0, step = 0.0;
+  std::uint64_t short_reads = 0, late_reads = 0, ticks = 0;
+  for (const std::string& f : files) {
+    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+      Rig r(f.c_str());
+      ASSERT_TRUE(r.ok) << f;
+      IrregularTicks it(r, seed);
+      const auto end_ns = static_cast<std::uint64_t>(r.a->platform.default_duration_s() * 1e9);
+      while (it.clk.now < end_ns && !r.a->supervisor.safe_stop()) it.tick();
+      const SafetyMonitor::ExoMargins& m = r.a->safety.exo_margins();
+      EXPECT_LT(m.model, 0.5) << f << ", timing " << seed;
+      EXPECT_EQ(m.model_streak, 0u) << f << ", timing " << seed;
+      EXPECT_LT(m.step, 0.5) << f << ", timing " << seed;
+      if (r.a->supervisor.safe_stop()) {
+        EXPECT_NE(r.a->supervisor.first_cause(), Fault::kExoResponse) << f << ", timing " << seed;
+      }
+      model = std::max(model, m.model);
+      step = std::max(step, m.step);
+      short_reads += it.short_reads;
+      late_reads += it.late_reads;
+      ticks += it.ex.counters().ticks_run;
+    }
+  }
+  // The timing did what it is for: readings microseconds apart and late ones, by the thousand.
+  EXPECT_GT(short_reads, 1000u);
+  EXPECT_GT(late_reads, 1000u);
+  std::printf("%llu ticks, %llu readings < 50 us and %llu > 2.5 ms after the one before: largest model residual %.3f of "
+              "0.05 N m, fastest tick %.3f of 30 rad/s\n",
+              static_cast<unsigned long long>(ticks), static_cast<unsigned long long>(short_reads),
+              static_cast<unsigned long long>(late_reads), model, step);
+}
+
+// And they still catch a reversed or dead drive and a frozen encoder: the fault matrix's
+// exoskeleton drive cells (onset in READY and in ACTIVE 220 ms into the run), on the late-waking
+// clock, latch "exoskeleton response" within their budget, counted in ms of that clock from the
+// onset (a tick there is up to 4.5 ms long: the budgets are the matrix's, in time).
+TEST(FaultMatrix, ExoDriveFaultsCaughtUnderIrregularTicks) {
+  std::uint32_t cells = 0;
+  for (const auto* cases : {&matrix_cases(), &more_matrix_cases()})
+    for (const MatrixCase& c : *cases) {
+      if (c.cause != Fault::kExoResponse || c.budget_ms < 10) continue;  // not the 1 ms encoder jumps
+      for (const SupervisorState st : {SupervisorState::kReady, SupervisorState::kActive}) {
+        const std::string where = std::string(c.injection) + " in " + to_string(st);
+        Rig r(kScenario);
+        ASSERT_TRUE(r.ok) << where;
+        IrregularTicks it(r, 3 + cells);
+        it.inject = c.inject;
+        it.drive = c.drive;
+        if (st == SupervisorState::kActive) r.a->supervisor.activate();
+        while (it.clk.now < 200'000'000) it.tick();
+        if (st == SupervisorState::kReady) r.a->supervisor.deactivate();  // as enter() does
+        while (it.clk.now < 220'000'000) it.tick();
+        ASSERT_EQ(r.a->supervisor.state(), st) << where << ": " << to_string(r.a->supervisor.first_cause());
+        const std::uint64_t onset_ns = it.clk.now;
+        std::uint32_t n = 0;
+        while (it.clk.now - onset_ns < (c.budget_ms + 50) * 1'000'000ull && !r.a->supervisor.safe_stop()) {
+          if (c.on) c.on(r, n++);
+          it.tick();
+        }
+        const double ms = static_cast<double>(it.clk.now - onset_ns) * 1e-6;
+        EXPECT_EQ(r.a->supervisor.first_cause(), Fault::kExoResponse) << where << ": " << to_string(r.a->supervisor.first_cause());
+        EXPECT_LE(ms, c.budget_ms) << where;
+        std::printf("%s: %.1f ms (budget %u ms), %llu short and %llu late readings\n", where.c_str(), ms, c.budget_ms,
+                    static_cast<unsigned long long>(it.short_reads), static_cast<unsigned long long>(it.late_reads));
+        ++cells;
+      }
+    }
+  EXPECT_EQ(cells, 10u);  // motor 0 reversed, DAC 0 and 1 dead, encoder 0 and 1 frozen; READY and ACTIVE
 }
 
 // ------------------------------------------------------------------ a missing card, at init

@@ -315,6 +315,59 @@ TEST(Safety, ExoskeletonJumpUsesTheMeasuredTimeBetweenReads) {
   EXPECT_EQ(checked(m, s, a, true), Fault::kCount);
 }
 
+// The tick after an overrun runs at once: its reading comes microseconds after the one before.
+// One encoder count (0.157 mrad) over 10 us is 15.7 rad/s, over 4 us 39 rad/s. The joint here is
+// at rest, its motor holding its gravity (the drive's model residual exactly 0), and the count is
+// its quantization (the joint a hair from a count's edge). Such a reading is no speed: no encoder
+// jump, and the drive model's observer does not take its false momentum (J 15.7 rad/s =
+// 0.014 N m s, a residual of 0.28 N m; restarted on it after the late tick before it, 3.6 ms, as
+// the observer was, it stayed over 0.05 N m for 20 ticks and latched). A real jump at such a
+// reading is seen one reading later, over both intervals.
+TEST(Safety, AReadingMicrosecondsAfterTheLastIsNoSpeed) {
+  struct Case {
+    std::uint64_t short_ns;
+    double step_counts;
+    bool latches;
+  };
+  for (const Case c : {Case{10'000, 1.0, false}, Case{4'000, 1.0, false}, Case{10'000, 400.0, true}}) {
+    SafetyLimits l;
+    l.psd_stuck_streak = UINT32_MAX;  // the synthetic frame holds its PSD readings exactly
+    SafetyMonitor m;
+    m.configure(l);
+    Supervisor sup;
+    sup.init_done();
+    SensorFrame s;
+    s.exo_theta_rad = {0.5, -0.3};
+    ActuatorFrame a;
+    a.exo_torque_nm = gravity_of(s);  // holds the joints where they are
+    std::uint64_t t = 1'000'000;
+    auto read = [&](std::uint64_t dt_ns) {
+      t += dt_ns;
+      s.read_ns = t;
+      m.check(s, a, true, sup, gravity_of(s));
+      m.note_written(a);
+    };
+    read(0);
+    for (int i = 0; i < 50; ++i) read(1'000'000);
+    EXPECT_EQ(m.exo_margins().model, 0.0);
+    read(3'600'000);  // a late tick: 3.6 ms since the last reading, the observer off
+    s.exo_theta_rad[0] += c.step_counts * rig::kExoRadPerCount[0];
+    read(c.short_ns);  // the tick that runs at once
+    std::uint32_t n = 0;
+    for (; n < 100 && !sup.safe_stop(); ++n) read(1'000'000 - c.short_ns);
+    const auto what = std::to_string(c.step_counts) + " counts " + std::to_string(c.short_ns) + " ns after a late reading";
+    if (c.latches) {
+      EXPECT_EQ(sup.first_cause(), Fault::kExoResponse) << what;
+      EXPECT_EQ(n, 1u) << what << ": one reading later";
+    } else {
+      EXPECT_FALSE(sup.safe_stop()) << what << ": " << to_string(sup.first_cause());
+      // Restarted on the next reading, over both intervals: one count over 1 ms, 0.157 rad/s.
+      EXPECT_LT(m.exo_margins().model, 0.1) << what;
+      EXPECT_LT(m.exo_margins().step, 0.01) << what;
+    }
+  }
+}
+
 TEST(Safety, SupervisorLatchesAndNeedsAnExplicitClear) {
   Supervisor s;
   s.init_done();
