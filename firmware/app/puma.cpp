@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "firmware/control/admission.hpp"
+#include "firmware/control/all_finite.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace exo::app {
@@ -19,7 +20,7 @@ const cp::Vec3 kRigToolSpeed = Eigen::Map<const cp::Vec3>(rig::kPumaToolSpeedLim
 bool cap_speed(cp::AdmittanceConfig& cfg) {
   const cp::Vec3 v = cfg.velocity_max_mps.cwiseMin(kRigToolSpeed).cwiseMax(cp::Vec3::Zero());
   const bool capped = !(v == cfg.velocity_max_mps);
-  cfg.velocity_max_mps = v.allFinite() ? v : kRigToolSpeed;
+  cfg.velocity_max_mps = control::all_finite(v) ? v : kRigToolSpeed;
   return capped;
 }
 
@@ -80,7 +81,7 @@ cp::AdmittanceConfig admittance_for_mass(const control::MassParams& m, const cp:
   if (speed_capped) *speed_capped = capped;
   cfg.wall_count = 0;
   const cp::Vec3 n(m.wall_nx, m.wall_ny, m.wall_nz);
-  if (m.has_wall() && n.allFinite() && n.norm() > 0.5 && std::isfinite(m.wall_offset_m)) {
+  if (m.has_wall() && control::all_finite(n) && n.norm() > 0.5 && std::isfinite(m.wall_offset_m)) {
     cp::Wall& w = cfg.walls[0];
     w = cp::Wall{};
     w.normal = n.normalized();
@@ -215,7 +216,7 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
   // Braked: the power was lost now, or a latched cause's fault-table row brakes the PUMA.
   in.power_lost = watch_arm_power(p, s, a, sup) || sup.puma_braked();
   in.state = sup.state();
-  in.pose_valid = q.allFinite();
+  in.pose_valid = control::all_finite(q);
   in.pose_in_range = in.pose_valid && within_rig_limits(q);
   in.arm_power_on = s.arm_power_on;
   in.power_seen_on = p.power_seen_on;
@@ -270,7 +271,7 @@ void puma_control(PumaApp& p, const SensorFrame& s, Supervisor& sup, ActuatorFra
 
 void puma_safe_stop(PumaApp& p, const SensorFrame& s, const Supervisor& sup, ActuatorFrame& a) {
   const cp::Vec6 q = joints(s);
-  if (!q.allFinite() || p.mode == PumaMode::kBraked || sup.puma_braked()) return;  // safe outputs: zero torque, arm power off (brakes)
+  if (!control::all_finite(q) || p.mode == PumaMode::kBraked || sup.puma_braked()) return;  // safe outputs: zero torque, arm power off (brakes)
   if (!holds(p.mode)) {
     // The fault latched during this period's active step (or before the first): hold now.
     p.loop.hold_reset();

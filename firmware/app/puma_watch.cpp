@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "firmware/app/puma.hpp"
+#include "firmware/control/all_finite.hpp"
 #include "firmware/control/puma_control.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/control/puma_mat3.hpp"
@@ -21,7 +22,7 @@ bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t 
     w.clears_seen = sup.clear_count();
     w.readings = 0;
   }
-  if (!armed || !q.allFinite() || read_ns == 0 || (w.readings > 0 && read_ns <= w.ns1)) {
+  if (!armed || !control::all_finite(q) || read_ns == 0 || (w.readings > 0 && read_ns <= w.ns1)) {
     w.readings = 0;
     return false;
   }
@@ -59,7 +60,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   }
   // Without a valid F/T reading the hand's wrench is unknown (a pull beyond the sensor's range reads
   // as saturated): nothing to compare with, the observer restarts.
-  if (!armed || !ft_valid || !q.allFinite() || !tau_written.allFinite() || read_ns == 0 ||
+  if (!armed || !ft_valid || !control::all_finite(q) || !control::all_finite(tau_written) || read_ns == 0 ||
       (w.readings > 0 && read_ns <= w.ns1)) {
     w.readings = 0;
     return false;
@@ -67,7 +68,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   // The hand's wrench at this reading, as joint torques.
   cp::Vec6 ext = cp::Vec6::Zero();
   const cp::Vec6 f = Eigen::Map<const cp::Vec6>(ft.data());
-  if (f.allFinite()) {  // valid readings are finite; a non-finite one counts as no hand
+  if (control::all_finite(f)) {  // valid readings are finite; a non-finite one counts as no hand
     const cp::Frames& fr = memo.frames(q);  // one evaluation for R06 and the axes (and the loop's pose)
     const cp::Mat3 R0s = cp::mat3::mul(fr.R[5], R_6s);
     const cp::Vec3 f0 = R0s * f.head<3>(), m0 = R0s * f.tail<3>();
@@ -150,7 +151,7 @@ bool watch_puma_pot(PumaPotWatch& w, const cp::Vec6& q, std::uint8_t pot_joint, 
     sup.report(Fault::kDriverError /* the pots' ADC */);
     return true;
   }
-  if (!armed || pot_joint >= 6 || !std::isfinite(pot_v) || !q.allFinite()) return false;
+  if (!armed || pot_joint >= 6 || !std::isfinite(pot_v) || !control::all_finite(q)) return false;
   const unsigned j = pot_joint;
   const double d = std::fabs(pot_v - rig::pot_volts(j, q[j]));
   if (d > w.peak_v[j]) w.peak_v[j] = d;

@@ -5,6 +5,7 @@
 
 #include "firmware/app/app.hpp"
 #include "firmware/app/app_counters.hpp"
+#include "firmware/control/all_finite.hpp"
 #include "firmware/control/exo.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/core/alloc_guard.hpp"
@@ -42,7 +43,7 @@ void estimate(App& app) {
   if (app.puma_fresh) {
     app.puma_fresh = false;
     const control::puma::Vec6 q = Eigen::Map<const control::puma::Vec6>(app.sensors.puma_q_rad.data());
-    if (q.allFinite()) {
+    if (control::all_finite(q)) {
       const control::puma::Pose& pose = app.puma.loop.pose_of(q);
       for (int i = 0; i < 3; ++i) {
         app.flange.p_m[static_cast<unsigned>(i)] = pose.p[i];

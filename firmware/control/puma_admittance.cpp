@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "firmware/control/all_finite.hpp"
 #include "firmware/control/puma_mat3.hpp"
 
 namespace exo::control::puma {
@@ -16,7 +17,7 @@ Wrench FtConditioner::grip_weight_sensor(const Mat3& R0s) const {
 
 bool FtConditioner::capture_bias(const std::array<double, 6>& ft, const Mat3& R06) {
   const Vec6 raw = Eigen::Map<const Vec6>(ft.data());
-  if (!raw.allFinite() || !R06.allFinite()) {
+  if (!all_finite(raw) || !all_finite(R06)) {
     faults_.inc();
     return false;
   }
@@ -28,7 +29,7 @@ bool FtConditioner::capture_bias(const std::array<double, 6>& ft, const Mat3& R0
 
 bool FtConditioner::hand_wrench_base(const std::array<double, 6>& ft, const Mat3& R06, Wrench& out) {
   const Vec6 raw = Eigen::Map<const Vec6>(ft.data());
-  if (!raw.allFinite() || !R06.allFinite() || raw.head<3>().norm() > cfg_.force_max_n) {
+  if (!all_finite(raw) || !all_finite(R06) || raw.head<3>().norm() > cfg_.force_max_n) {
     faults_.inc();
     return false;
   }
@@ -51,7 +52,7 @@ void Admittance::engage(const Vec3& x0_m, const Vec3& v0_mps) {
   tgt_.x = x0_m;
   free_x_ = x0_m;
   free_v_ = Vec3::Zero();
-  if (v0_mps.allFinite()) free_v_ = v0_mps.cwiseMax(-cfg_.velocity_max_mps).cwiseMin(cfg_.velocity_max_mps);
+  if (all_finite(v0_mps)) free_v_ = v0_mps.cwiseMax(-cfg_.velocity_max_mps).cwiseMin(cfg_.velocity_max_mps);
   tgt_.v = cfg_.mode == AdmittanceMode::kAcceleration ? free_v_ : Vec3::Zero();
   tgt_.R = R_;
   tgt_.w = R_ * w_body_;
@@ -61,7 +62,7 @@ void Admittance::engage(const Vec3& x0_m, const Vec3& v0_mps) {
 }
 
 void Admittance::engage_rotation(const Mat3& R0) {
-  R_ = R0.allFinite() ? R0 : Mat3::Identity();
+  R_ = all_finite(R0) ? R0 : Mat3::Identity();
   w_body_.setZero();
   tgt_.R = R_;
   tgt_.w.setZero();
@@ -82,7 +83,7 @@ void Admittance::rotate(const Vec3& torque_base_nm, double dt_s) {
   Vec3 w = euler_rigid_body_step(w_body_, cfg_.inertia_kgm2, N, cfg_.angular_damping_nm_s_per_rad, dt_s);
   const double wn = w.norm(), wmax = cfg_.angular_velocity_max_radps;
   if (wn > wmax) w *= wmax / wn;
-  if (!w.allFinite()) w.setZero();
+  if (!all_finite(w)) w.setZero();
   const Vec3 th = w * dt_s;
   const double ang = th.norm();
   if (ang > 0.0) R_ = R_ * Eigen::AngleAxisd(ang, th / ang).toRotationMatrix();
@@ -117,9 +118,9 @@ bool Admittance::apply_walls(Vec3& x, Vec3& v, Vec3& a, bool skip_reaction_walls
 
 const CartesianTarget& Admittance::update(const Vec3& force_in, const Vec3& x_actual_m, double dt_s,
                                           const Vec3& torque_nm) {
-  if (!(dt_s > 0.0) || !force_in.allFinite() || !x_actual_m.allFinite()) return tgt_;
+  if (!(dt_s > 0.0) || !all_finite(force_in) || !all_finite(x_actual_m)) return tgt_;
   if (cfg_.rotation && cfg_.mode == AdmittanceMode::kAcceleration) {
-    if (torque_nm.allFinite()) rotate(torque_nm, dt_s);
+    if (all_finite(torque_nm)) rotate(torque_nm, dt_s);
   } else {
     w_body_.setZero();  // orientation held
     tgt_.w.setZero();

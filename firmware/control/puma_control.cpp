@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "firmware/control/all_finite.hpp"
 #include "firmware/control/puma_abbrev_dynamics.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/core/fixed_point.hpp"
@@ -191,8 +192,8 @@ Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
 
 CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd, JointMemo& memo) {
   CtOutput out;
-  if (!q.allFinite() || !qd.allFinite() || !ref_in.q.allFinite() || !ref_in.qd.allFinite() ||
-      !ref_in.qdd.allFinite()) {
+  if (!all_finite(q) || !all_finite(qd) || !all_finite(ref_in.q) || !all_finite(ref_in.qd) ||
+      !all_finite(ref_in.qdd)) {
     out.overspeed = true;
     overspeeds_.inc();
     return out;
@@ -242,10 +243,10 @@ CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec
 }
 
 const Vec6& VelocityEstimator::update(const Vec6& q, double dt_s) {
-  if (!primed_ || !(dt_s > 0.0) || !q.allFinite()) {
-    q_prev_ = q.allFinite() ? q : q_prev_;
+  if (!primed_ || !(dt_s > 0.0) || !all_finite(q)) {
+    q_prev_ = all_finite(q) ? q : q_prev_;
     qd_.setZero();
-    primed_ = q.allFinite();
+    primed_ = all_finite(q);
     return qd_;
   }
   const Vec6 raw = (q - q_prev_) / dt_s;

@@ -1,4 +1,5 @@
 #include "firmware/control/puma_kinematics.hpp"
+#include "firmware/control/all_finite.hpp"
 #include "firmware/control/puma_mat3.hpp"
 
 #include "firmware/core/same_bits.hpp"
@@ -226,7 +227,7 @@ struct IkGeometry {
 IkGeometry ik_geometry(const Pose& target) {
   IkGeometry g;
   const Vec3& p = target.p;
-  if (!p.allFinite() || !target.R.allFinite()) return g;
+  if (!all_finite(p) || !all_finite(target.R)) return g;
   const double rho2 = p.x() * p.x() + p.y() * p.y() - kDd * kDd;
   if (rho2 < 0.0) return g;
   g.rho = std::sqrt(rho2);
@@ -393,7 +394,7 @@ IkSolutions inverse_all(const Pose& target) {
 
 KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, JointTrig& trig_out,
                          const JointLimits& lim) {
-  if (!q_ref.allFinite() || !target.p.allFinite() || !target.R.allFinite()) return KinFault::kBadInput;
+  if (!all_finite(q_ref) || !all_finite(target.p) || !all_finite(target.R)) return KinFault::kBadInput;
   IkGeometry g = ik_geometry(target);
   if (!g.ok || !g.reach) return KinFault::kUnreachable;
   // The nearest over inverse_all's solutions in its order (the first of equal distances), with
@@ -540,7 +541,7 @@ struct RateSolver {
     const Eigen::Vector3d qw = wrist.solve(twist.tail<3>() - J.block<3, 3>(3, 0) * qa);
     Vec6 r;
     r << qa, qw;
-    if (!r.allFinite()) return KinFault::kSingular;
+    if (!all_finite(r)) return KinFault::kSingular;
     out = r;
     return KinFault::kNone;
   }
@@ -548,14 +549,14 @@ struct RateSolver {
 }  // namespace
 
 KinFault cartesian_to_joint_velocity(const Vec6& q, const Vec6& twist, Vec6& qd) {
-  if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
+  if (!all_finite(q) || !all_finite(twist)) return KinFault::kBadInput;
   const RateSolver s(q);
   if (s.singular) return KinFault::kSingular;
   return s.solve(twist, qd);
 }
 
 KinFault cartesian_to_joint_acceleration(const Vec6& q, const Vec6& qd, const Vec6& accel, Vec6& qdd) {
-  if (!qd.allFinite() || !accel.allFinite()) return KinFault::kBadInput;
+  if (!all_finite(qd) || !all_finite(accel)) return KinFault::kBadInput;
   return cartesian_to_joint_velocity(q, accel - jacobian_dot_qd(q, qd), qdd);
 }
 
@@ -610,7 +611,7 @@ struct ClosedRates {
     const double x4 = -w1 - c5 * x6;
     Vec6 out;
     out << x1, x2, x3, x4, x5, x6;
-    if (!out.allFinite()) return KinFault::kSingular;
+    if (!all_finite(out)) return KinFault::kSingular;
     x = out;
     return KinFault::kNone;
   }
@@ -634,16 +635,16 @@ struct ClosedRates {
 
 KinFault cartesian_to_joint_rates(const Vec6& q, const JointTrig& t, const Vec6& twist, const Vec6& accel, Vec6& qd,
                                   Vec6& qdd) {
-  if (!q.allFinite() || !twist.allFinite()) return KinFault::kBadInput;
+  if (!all_finite(q) || !all_finite(twist)) return KinFault::kBadInput;
   const ClosedRates j(t);
   if (j.singular()) return KinFault::kSingular;
   Vec6 v, a;
   KinFault f = j.solve(twist, Vec3::Zero(), Vec3::Zero(), v);
   if (f != KinFault::kNone) return f;
-  if (!accel.allFinite()) return KinFault::kBadInput;
+  if (!all_finite(accel)) return KinFault::kBadInput;
   Vec3 h1, h3;
   j.jdot_qd(v, h1, h3);
-  if (!h1.allFinite() || !h3.allFinite()) return KinFault::kBadInput;
+  if (!all_finite(h1) || !all_finite(h3)) return KinFault::kBadInput;
   f = j.solve(accel, h1, h3, a);
   if (f != KinFault::kNone) return f;
   qd = v;

@@ -1,9 +1,11 @@
 #include "firmware/control/puma_loop.hpp"
 
+#include "firmware/control/all_finite.hpp"
+
 namespace exo::control::puma {
 
 bool PumaLoop::engage(const Vec6& q, const std::array<double, 6>& ft) {
-  if (!q.allFinite()) return false;
+  if (!all_finite(q)) return false;
   const Pose p = memo_.pose(q);
   if (!ft_.capture_bias(ft, p.R)) return false;
   R_hold_ = p.R;
@@ -72,7 +74,7 @@ PumaLoopOutput PumaLoop::track(const JointRef& ref, const Vec6& q, double dt_s) 
 
 PumaLoopOutput PumaLoop::hold(const Vec6& q, double dt_s) {
   if (dt_s > 0.0) vel_.update(q, dt_s);
-  if (!hold_armed_ && q.allFinite()) {
+  if (!hold_armed_ && all_finite(q)) {
     q_hold_ = q;
     hold_armed_ = true;
     engaged_ = false;  // leaving SAFE_STOP re-engages from the pose then

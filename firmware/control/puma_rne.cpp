@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "firmware/control/all_finite.hpp"
+
 namespace exo::control::puma {
 
 namespace {
@@ -102,7 +104,7 @@ bool forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, Vec6& qdd,
   const Eigen::LLT<Mat6> llt(H);
   if (llt.info() != Eigen::Success) return false;
   const Vec6 x = llt.solve(tau - bias(q, qd, opt));
-  if (!x.allFinite()) return false;
+  if (!all_finite(x)) return false;
   qdd = x;
   return true;
 }

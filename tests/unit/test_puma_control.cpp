@@ -5,7 +5,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <random>
 
+#include "firmware/control/all_finite.hpp"
 #include "firmware/control/puma_admittance.hpp"
 #include "firmware/control/puma_control.hpp"
 #include "firmware/control/puma_kinematics.hpp"
@@ -56,6 +59,51 @@ TEST(PumaSpdInverse, IsTheInverseOfTheMassMatrix) {
   puma::Mat6 indefinite = puma::Mat6::Identity();
   indefinite(2, 2) = -4.0;
   EXPECT_EQ(puma::spd_inverse(indefinite), indefinite.inverse());
+}
+
+// all_finite (the controllers' input checks) answers what Eigen's allFinite() answers: every
+// coefficient finite. Each position of a 3-, 6- and 3 x 3 value set in turn to +-inf, NaN, the
+// largest and smallest doubles, +-0 and a subnormal, over random finite backgrounds.
+TEST(AllFinite, IsEigensAllFinite) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double specials[] = {kInf,
+                             -kInf,
+                             std::numeric_limits<double>::quiet_NaN(),
+                             -std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::max(),
+                             -std::numeric_limits<double>::max(),
+                             std::numeric_limits<double>::min(),
+                             std::numeric_limits<double>::denorm_min(),
+                             0.0,
+                             -0.0,
+                             1e300};
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1e3, 1e3);
+  int checked = 0;
+  auto check = [&](auto x) {
+    for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = u(rng);
+    EXPECT_TRUE(exo::control::all_finite(x));
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+      for (const double v : specials) {
+        auto y = x;
+        y(i) = v;
+        EXPECT_EQ(exo::control::all_finite(y), y.allFinite()) << "position " << i << " value " << v;
+        if constexpr (decltype(y)::IsVectorAtCompileTime) {
+          EXPECT_EQ(exo::control::all_finite(y.template head<3>()), y.template head<3>().allFinite());
+        }
+        ++checked;
+      }
+  };
+  for (int rep = 0; rep < 20; ++rep) {
+    check(Vec3());
+    check(Vec6());
+    check(Mat3());
+  }
+  EXPECT_EQ(checked, 20 * (3 + 6 + 9) * 11);
+  Vec6 two = Vec6::Zero();
+  two[1] = kInf;
+  two[4] = -kInf;  // two infinities of opposite sign: still not finite
+  EXPECT_FALSE(exo::control::all_finite(two));
 }
 
 TEST(PumaComputedTorque, OuterLoopIsEq32) {
