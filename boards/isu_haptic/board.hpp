@@ -28,6 +28,9 @@ class Platform {
   // The time the PUMA's joints were sampled: the TRC004's counters are live, so the scheduling
   // clock read right at the encoder read.
   std::uint64_t puma_sample_ns(std::uint64_t read_now_ns) const { return read_now_ns; }
+  // The time the exoskeleton's encoders were sampled: the Tech-80's counters are live, read right
+  // after the wake (the tick's first task), so the time given.
+  std::uint64_t exo_sample_ns(std::uint64_t read_now_ns) const { return read_now_ns; }
   void close();
 
   // Generic accessors the sim board fills from its scenario; the rig has none of these.

@@ -71,6 +71,13 @@ class Platform {
     (void)read_now_ns;
     return t0_ns_ + plant_ns_ - static_cast<std::uint64_t>(plant_.steps_since_arm_step()) * step_ns_;
   }
+  // The time the exoskeleton's encoders were sampled, for a read at read_now_ns: the plant shows
+  // the state of its last step (on_tick steps whole steps up to the wake and keeps the rest), so
+  // that step's time (the wake itself in lockstep; on the RT clock up to one plant step earlier).
+  std::uint64_t exo_sample_ns(std::uint64_t read_now_ns) const {
+    (void)read_now_ns;
+    return t0_ns_ + plant_ns_;
+  }
   void close();
 
   // Generic accessors (isu_haptic: nullptr, 0, true, no-op).

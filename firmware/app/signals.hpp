@@ -30,8 +30,9 @@ struct SensorFrame {
   double coil_current_a = 0.0;
   // Read errors this tick (driver status codes counted by the rig I/O layer)
   std::uint32_t read_errors = 0;
-  // When this tick's reads ran (the executive's measured wake time) and when the PUMA's joints
-  // were last sampled (the clock at the encoder read), on the scheduling clock [ns]; 0: unknown.
+  // When the exoskeleton's encoders were sampled (board::Platform::exo_sample_ns: the measured
+  // wake on the rig) and the PUMA's joints (the clock at the encoder read), on the scheduling
+  // clock [ns]; 0: unknown.
   // The response detectors take the time between two readings from these, not from the
   // deadlines: a late tick's joints moved for longer.
   std::uint64_t read_ns = 0;

@@ -86,10 +86,11 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
 void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,
                               const std::array<double, 2>& gravity_nm) {
   // The time since the previous reading as measured (a late or skipped tick moved the joints for
-  // longer); the nominal period where the reads carry no time.
-  const double dt = have_exo_ && s.read_ns > last_exo_ns_ && last_exo_ns_ != 0
-                        ? static_cast<double>(s.read_ns - last_exo_ns_) * 1e-9
-                        : lim_.dt_s;
+  // longer; none: the same sample again, as the sim shows within one plant step); the nominal
+  // period where the reads carry no time.
+  const double dt = !have_exo_ || s.read_ns == 0 || last_exo_ns_ == 0 ? lim_.dt_s
+                    : s.read_ns > last_exo_ns_                         ? static_cast<double>(s.read_ns - last_exo_ns_) * 1e-9
+                                                                        : 0.0;
   if (dt < lim_.exo_min_read_periods * lim_.dt_s) {
     // A reading too soon after the last one (the tick that runs at once after an overrun, a few
     // us after the one before): one encoder count over that interval reads as rad/s, no speed.

@@ -20,7 +20,9 @@ namespace tasks {
 
 void read_exo(App& app) {
   app.sensors.read_errors = 0;  // first read of the tick
-  app.sensors.read_ns = app.tick.wake_ns;
+  // The encoders' sample time (the board says: the rig's counters are live and read right after
+  // the wake; the sim's show the plant's last step, up to one plant step before the wake).
+  app.sensors.read_ns = app.platform.exo_sample_ns(app.tick.wake_ns);
   app.rig.read_exo(app.sensors);
 }
 void read_puma(App& app) {

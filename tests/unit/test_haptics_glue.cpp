@@ -329,7 +329,8 @@ TEST(Safety, AReadingMicrosecondsAfterTheLastIsNoSpeed) {
     double step_counts;
     bool latches;
   };
-  for (const Case c : {Case{10'000, 1.0, false}, Case{4'000, 1.0, false}, Case{10'000, 400.0, true}}) {
+  // (0 ns: the same sample time again, as the sim gives within one plant step.)
+  for (const Case c : {Case{10'000, 1.0, false}, Case{4'000, 1.0, false}, Case{0, 1.0, false}, Case{10'000, 400.0, true}}) {
     SafetyLimits l;
     l.psd_stuck_streak = UINT32_MAX;  // the synthetic frame holds its PSD readings exactly
     SafetyMonitor m;

@@ -221,10 +221,14 @@ TEST(SimPlatform, PlantStepsAtTenKilohertzInLockstepAndHoldsTheDacs) {
   // The PUMA's encoders show the arm's state of its last 1 ms step (PlantParams::arm_step_s):
   // that step's time is the joints' sample time, whatever the clock said at the read.
   EXPECT_EQ(r.plat->puma_sample_ns(1'250'000), 1'000'000u);
+  // The exoskeleton's encoders show the plant's last 100 us step.
+  EXPECT_EQ(r.plat->exo_sample_ns(1'250'000), 1'200'000u);
   r.plat->on_tick(2'950'000);
   EXPECT_EQ(r.plat->puma_sample_ns(2'950'123), 2'000'000u);
+  EXPECT_EQ(r.plat->exo_sample_ns(2'950'000), 2'900'000u);
   r.plat->on_tick(3'000'000);
   EXPECT_EQ(r.plat->puma_sample_ns(3'000'000), 3'000'000u) << "on the 1 ms grid (lockstep): the wake itself";
+  EXPECT_EQ(r.plat->exo_sample_ns(3'000'000), 3'000'000u) << "on the 1 ms grid (lockstep): the wake itself";
   r.close();
 }
 
