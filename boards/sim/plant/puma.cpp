@@ -159,14 +159,13 @@ template <int I>
 }
 
 void build_chain(const Vec6& q, Chain& ch) {
-  using D2u = double __attribute__((vector_size(16), aligned(8), may_alias));
 #pragma GCC unroll 3
   for (unsigned i = 0; i < 6; i += 2) {  // two joints per vector (sin_cos2: the same bits as sin_cos)
     F64x2 s, c;
     sin_cos2(q[i], q[i + 1], s, c);
     // Stored as pairs: the frames' loads of pairs are forwarded from them.
-    *reinterpret_cast<D2u*>(&ch.c[i]) = c;
-    *reinterpret_cast<D2u*>(&ch.s[i]) = s;
+    store_pair(&ch.c[i], c);
+    store_pair(&ch.s[i], s);
   }
 }
 
@@ -367,14 +366,15 @@ void Puma::mass_matrix(const Vec6& q, double M[36]) const { mass_matrix_of(p, ch
 namespace {
 // Two joints per SSE2 vector (GCC's vector extension), each lane the scalar form's operations in
 // its order: the same bits as one joint at a time, with half the instructions and no branches.
-using D2 = double __attribute__((vector_size(16)));
-using D2u = double __attribute__((vector_size(16), aligned(8), may_alias));  // a pair of a Vec6
-[[gnu::always_inline]] inline D2 pair(const double* v) { return *reinterpret_cast<const D2u*>(v); }
-[[gnu::always_inline]] inline void put(double* v, D2 x) { *reinterpret_cast<D2u*>(v) = x; }
+using D2 = Pair2;
 [[gnu::always_inline]] inline D2 pick(Lanes2 m, D2 a, D2 b) {  // m ? a : b per lane
   return reinterpret_cast<D2>((m & reinterpret_cast<Lanes2>(a)) | (~m & reinterpret_cast<Lanes2>(b)));
 }
 [[gnu::always_inline]] inline D2 splat(double x) { return D2{x, x}; }
+// a < b ? a : b and a > b ? a : b per lane: SSE2's minpd and maxpd are exactly these (with a NaN,
+// b), so GCC emits one instruction for each.
+[[gnu::always_inline]] inline D2 min_lanes(D2 a, D2 b) { return a < b ? a : b; }
+[[gnu::always_inline]] inline D2 max_lanes(D2 a, D2 b) { return a > b ? a : b; }
 
 // The joint friction and, when slope is given, its derivative dF/dqd (per joint), in one pass.
 [[gnu::always_inline]] inline void friction_of(const PumaParams& p, const Vec6& qd, Vec6& f, Vec6* slope) {
@@ -383,22 +383,22 @@ using D2u = double __attribute__((vector_size(16), aligned(8), may_alias));  // 
   const D2 smooth = splat(p.coulomb_smoothing_radps), one = splat(1.0), minus_one = splat(-1.0), zero = splat(0.0);
 #pragma GCC unroll 3
   for (unsigned i = 0; i < 6; i += 2) {
-    const D2 G = pair(&p.gear_ratio[i]), visc = pair(&p.viscous_motor_nms[i]);
-    const D2 motor_w = G * pair(&qd[i]);
-    const D2 coul = pick(motor_w >= zero, pair(&p.coulomb_pos_motor_nm[i]), -pair(&p.coulomb_neg_motor_nm[i]));
+    const D2 G = load_pair(&p.gear_ratio[i]), visc = load_pair(&p.viscous_motor_nms[i]);
+    const D2 motor_w = G * load_pair(&qd[i]);
+    const D2 coul = pick(motor_w >= zero, load_pair(&p.coulomb_pos_motor_nm[i]), -load_pair(&p.coulomb_neg_motor_nm[i]));
     // Motor-side friction torque, reflected to the joint through the gear (tau_j = G tau_m).
     // sign(qd) replaced by a linear ramp within +-coulomb_smoothing_radps of rest (cheap, and
     // no chattering at the 10 kHz step).
     const D2 abs_g = reinterpret_cast<D2>(reinterpret_cast<Lanes2>(G) & ~sign);
     const D2 w = smooth * abs_g;
     D2 ramp = motor_w / w;
-    ramp = pick(ramp > one, one, pick(ramp < minus_one, minus_one, ramp));
+    ramp = max_lanes(minus_one, min_lanes(one, ramp));  // ramp > 1 ? 1 : (ramp < -1 ? -1 : ramp)
     const D2 tm = visc * motor_w + coul * ramp;
-    put(&f[i], G * tm);
+    store_pair(&f[i], G * tm);
     if (slope) {
       const D2 viscous = G * G * visc;
       const D2 abs_w = reinterpret_cast<D2>(reinterpret_cast<Lanes2>(motor_w) & ~sign);
-      put(&(*slope)[i], pick(abs_w < w, viscous + abs_g * coul / smooth, viscous));
+      store_pair(&(*slope)[i], pick(abs_w < w, viscous + abs_g * coul / smooth, viscous));
     }
   }
 }
@@ -440,18 +440,16 @@ Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, doub
   friction_of(p, qd, fr, &slope);
   // M + dt dF/dqd factored again when a joint's friction slope changed (it enters or leaves the
   // Coulomb ramp), the step changed, or a joint moved more than mass_hold_rad since the factor.
-  // (The slopes compared one by one, without branches: slope is fresh, stored in pieces.)
-  bool same_slope = true;
-#pragma GCC unroll 6
-  for (unsigned i = 0; i < 6; ++i) same_slope &= held_.slope[i] == slope[i];
-  bool refactor = !held_.valid || held_.dt != dt || !same_slope;
+  bool refactor = !held_.valid || held_.dt != dt || !all_lanes(eq_lanes(held_.slope, slope));
   if (!refactor) {
-    double moved = 0;
-#pragma GCC unroll 6
-    for (unsigned i = 0; i < 6; ++i) {
-      const double d = std::fabs(q[i] - held_.q[i]);
-      moved = d > moved ? d : moved;
-    }
+    // The largest |q - q_held| (d > moved ? d : moved over the joints: a NaN never taken, so the
+    // order does not matter), two joints per vector.
+    const Lanes2 abs_mask = ~reinterpret_cast<Lanes2>(splat(-0.0));
+    D2 moved2 = splat(0.0);
+#pragma GCC unroll 3
+    for (unsigned i = 0; i < 6; i += 2)
+      moved2 = max_lanes(reinterpret_cast<D2>(reinterpret_cast<Lanes2>(load_pair(&q[i]) - load_pair(&held_.q[i])) & abs_mask), moved2);
+    const double moved = moved2[1] > moved2[0] ? moved2[1] : moved2[0];
     refactor = !(p.mass_hold_rad > 0 && moved <= p.mass_hold_rad);
   }
   if (refactor) {
@@ -473,8 +471,9 @@ Vec6 Puma::forward_dynamics(const Vec6& q, const Vec6& qd, const Vec6& tau, doub
   if (continues && bias_.span > 0 && bias_.age + 1 < every) {
     ++bias_.age;
     const double k = static_cast<double>(bias_.age) / static_cast<double>(bias_.span);
-#pragma GCC unroll 6
-    for (unsigned i = 0; i < 6; ++i) h[i] = bias_.h[i] + k * (bias_.h[i] - bias_.h_prev[i]);
+    const D2 k2 = splat(k);
+#pragma GCC unroll 3
+    for (unsigned i = 0; i < 6; i += 2) store_pair(&h[i], load_pair(&bias_.h[i]) + k2 * (load_pair(&bias_.h[i]) - load_pair(&bias_.h_prev[i])));
   } else {
     h = rne(p, chain_for(q), qd, p.gravity_mps2);
     bias_.span = continues ? bias_.age + 1 : 0u;
@@ -541,8 +540,8 @@ Vec6 Puma::applied_torque_nm(const Vec6& tau_cmd_nm) const {
   Vec6 t{};
 #pragma GCC unroll 3
   for (unsigned i = 0; i < 6; i += 2) {  // t > lim ? lim : (t < -lim ? -lim : t), two joints at a time
-    const D2 lim = pair(&p.torque_limit_nm[i]), tau = pair(&tau_cmd_nm[i]);
-    put(&t[i], pick(tau > lim, lim, pick(tau < -lim, -lim, tau)));
+    const D2 lim = load_pair(&p.torque_limit_nm[i]), tau = load_pair(&tau_cmd_nm[i]);
+    store_pair(&t[i], pick(tau > lim, lim, max_lanes(-lim, tau)));
   }
   return t;
 }
@@ -565,10 +564,10 @@ Vec6 Puma::applied_torque_nm(const Vec6& tau_cmd_nm) const {
       }
     }
     const D2 qn{qs[0], qs[1]}, qdn{qds[0], qds[1]};
-    put(&s.q_rad[i], qn);
-    put(&s.qd_radps[i], qdn);
-    put(&bias_.q_next[i], qn);
-    put(&bias_.qd_next[i], qdn);
+    store_pair(&s.q_rad[i], qn);
+    store_pair(&s.qd_radps[i], qdn);
+    store_pair(&bias_.q_next[i], qn);
+    store_pair(&bias_.qd_next[i], qdn);
   }
 }
 

@@ -41,6 +41,12 @@ using Lanes2 = std::int64_t __attribute__((vector_size(16)));  // what a compare
   return (at(a, 0) == at(b, 0)) & (at(a, 2) == at(b, 2)) & (at(a, 4) == at(b, 4));
 }
 [[gnu::always_inline]] inline bool all_lanes(Lanes2 m) { return (m[0] & m[1]) != 0; }
+// Two doubles of a Vec6 (or of any double array) as one SSE2 vector, loaded or stored with one
+// access (GCC's vector extension; may_alias: the array's elements are doubles).
+using Pair2 = double __attribute__((vector_size(16)));
+using Pair2u = double __attribute__((vector_size(16), aligned(8), may_alias));
+[[gnu::always_inline]] inline Pair2 load_pair(const double* v) { return *reinterpret_cast<const Pair2u*>(v); }
+[[gnu::always_inline]] inline void store_pair(double* v, Pair2 x) { *reinterpret_cast<Pair2u*>(v) = x; }
 
 // The joint transforms of one configuration: cos and sin of each joint angle (the twists and the
 // DH lengths are fixed: control::puma::kDh, compiled into the recursions).
