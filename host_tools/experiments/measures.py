@@ -130,7 +130,7 @@ def measure(q, runs, done):
         v = json_field(run["json"], q["field"])
         return float(v) if not isinstance(v, bool) else float(v)
     if m == "expect_figure":
-        return _expect_figure(q["expect_figure"], cols)
+        return expect_figure(q["expect_figure"], cols)
     y, mask = _select(q, cols, q["of"])
     if not mask.any():
         raise MeasureError(f"no rows of {q['of']} in the window")
@@ -187,8 +187,11 @@ def measure(q, runs, done):
     raise MeasureError(f"measure '{m}' needs more than one column")
 
 
-def _expect_figure(fig, cols):
-    """One [[expect.figure]] of a scenario (docs/sim.md) on the run's logs."""
+def expect_figure(fig, cols):
+    """One [[expect.figure]] of a scenario (docs/sim.md) on the run's logs (read_csv's columns,
+    plant.* and tele.*): its statistic, nan where it has none (first_time never over the
+    threshold); MeasureError for a missing column, an empty window or an unknown stat. The
+    experiments' expect_figure measure and tests/integration/scenarios_expect.py both use it."""
     src = {"plant": "plant", "telemetry": "tele"}[fig["log"]]
     t = np.asarray(_col(cols, f"{src}.time_s"), dtype=float)
     x = fig.get("scale", 1.0) * np.asarray(_col(cols, f"{src}.{fig['column']}"), dtype=float)

@@ -4,8 +4,6 @@ telemetry or plant log (docs/sim.md). A scenario without [expect] fails, and so 
 ends in a fault it does not name. The runs go from a temporary working directory with the
 scenario's full path, so every scenario also shows that its paths resolve from its own folder.
 The runs are parallel processes (about 0.2 s each)."""
-import bisect
-import csv
 import math
 import os
 import re
@@ -16,7 +14,11 @@ import tomllib
 from concurrent.futures import ThreadPoolExecutor
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "host_tools", "experiments"))
 from integ import check, finish  # noqa: E402
+# The experiments' own computation of an [expect] figure (one implementation: the experiments'
+# expect_figure measures and this test agree by construction).
+from measures import MeasureError, expect_figure, read_csv  # noqa: E402
 
 root = os.path.abspath(os.environ.get("EXO_ROOT", os.path.join(os.path.dirname(__file__), "..", "..")))
 image = os.path.abspath(os.path.join(os.environ.get("EXO_BUILD", os.path.join(root, "build", "sim")), "exohaptics"))
@@ -43,79 +45,6 @@ def figure_line(path, index):
                 if n == index:
                     return i
     return 0
-
-
-def read_log(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        return [], {}
-    head = rows[0]
-    cols = {h: [] for h in head}
-    for r in rows[1:]:
-        for h, v in zip(head, r):
-            cols[h].append(float(v))
-    return head, cols
-
-
-def differentiate(t, x, order):
-    """Central differences, order times (the plant log's truth is smooth enough at 1 kHz)."""
-    for _ in range(order):
-        if len(x) < 3:
-            return [], []
-        x = [(x[i + 1] - x[i - 1]) / (t[i + 1] - t[i - 1]) for i in range(1, len(x) - 1)]
-        t = t[1:-1]
-    return t, x
-
-
-def smooth(t, x, width):
-    """Each sample the mean of those within width / 2 of it in time (a centred moving mean: a
-    ripple of period width, or of width / n, averages out; a smooth peak stays where it is)."""
-    if width <= 0:
-        return x
-    s = [0.0]
-    for v in x:
-        s.append(s[-1] + v)
-    lo, hi = bisect.bisect_left, bisect.bisect_right
-    return [(s[hi(t, ti + width / 2)] - s[lo(t, ti - width / 2)]) / (hi(t, ti + width / 2) - lo(t, ti - width / 2))
-            for ti in t]
-
-
-def stat(kind, t, x, threshold, min_s=0.0):
-    if not x:
-        return None
-    if kind == "final":
-        return x[-1]
-    if kind == "max":
-        return max(x)
-    if kind == "min":
-        return min(x)
-    if kind == "t_max":
-        return t[x.index(max(x))]
-    if kind == "t_min":
-        return t[x.index(min(x))]
-    if kind == "absmax":
-        return max(abs(v) for v in x)
-    mean = sum(x) / len(x)
-    if kind == "mean":
-        return mean
-    if kind == "rms":
-        return math.sqrt(sum(v * v for v in x) / len(x))
-    if kind == "std":
-        return math.sqrt(sum((v - mean) ** 2 for v in x) / len(x))
-    if kind == "p2p":
-        return max(x) - min(x)
-    if kind == "first_time":
-        return next((ti for ti, v in zip(t, x) if abs(v) > threshold), None)
-    if kind == "contacts":  # entries into |x| > threshold; one ends when |x| < threshold / 2 and
-        n, start = 0, None  # counts when it lasted min_s or longer (an impact's spike does not)
-        for ti, v in zip(t, x):
-            if start is None and abs(v) > threshold:
-                start = ti
-            elif start is not None and abs(v) < 0.5 * threshold:
-                n, start = n + (ti - start >= min_s), None
-        return n + (start is not None and t[-1] - start >= min_s)
-    return None
 
 
 def run(path, tmp):
@@ -154,29 +83,30 @@ with tempfile.TemporaryDirectory() as tmp:
             print(f"pend {name}: ends {state} {latched}, must end {exp.get('state')} {want} ({pending})")
         else:
             check(f"{name}: ends {exp.get('state')} with faults {want}", ok_end, f"ends {state} with {latched}")
-        heads, cols = {}, {}
-        heads["telemetry"], cols["telemetry"] = read_log(logs[0])
-        heads["plant"], cols["plant"] = read_log(logs[1])
+        logs_cols = {"telemetry": read_csv(logs[0], "tele"), "plant": read_csv(logs[1], "plant")}
+        cols = {**logs_cols["telemetry"], **logs_cols["plant"]}
+        prefix = {"telemetry": "tele.", "plant": "plant."}
         for i, fig in enumerate(exp.get("figure", [])):
             log, col, kind = fig["log"], fig["column"], fig["stat"]
             where = f"{rel}:{figure_line(path, i)}: expect.figure[{i}]"
-            if col not in cols[log]:
-                check(f"{where}.column: {log} log has '{col}'", False, "columns: " + ",".join(heads[log]))
+            if prefix[log] + col not in cols:
+                have = [c[len(prefix[log]):] for c in logs_cols[log]]
+                check(f"{where}.column: {log} log has '{col}'", False, "columns: " + ",".join(have))
                 continue
             lo, hi = (fig["value"] - fig["tol"], fig["value"] + fig["tol"]) if "value" in fig else \
                 (fig.get("at_least", -math.inf), fig.get("at_most", math.inf))
             t0, t1 = fig.get("from_s", -math.inf), fig.get("to_s", math.inf)
-            tt, xx = differentiate(cols[log]["time_s"], [fig.get("scale", 1.0) * x for x in cols[log][col]],
-                                   fig.get("derivative", 0))
-            xx = smooth(tt, xx, fig.get("smooth_s", 0.0))
-            sel = [(t, x) for t, x in zip(tt, xx) if t0 <= t <= t1]
-            v = stat(kind, [s[0] for s in sel], [s[1] for s in sel], fig.get("threshold", 0.0),
-                     fig.get("min_s", 0.0))
+            try:
+                v, err = expect_figure(fig, cols), ""
+            except MeasureError as e:
+                v, err = None, f" ({e})"
+            if v is not None and math.isnan(v):
+                v = None
             diss = f"; dissertation {fig['dissertation']:g}" if "dissertation" in fig else ""
             src = f", {fig['source']}" if "source" in fig else ""
             span = "" if t0 == -math.inf and t1 == math.inf else f" over {max(t0, 0):g}..{t1:g} s"
             what = fig.get("what", f"{kind} {col}")
-            shown = "none" if v is None else f"{v:.6g}"
+            shown = f"none{err}" if v is None else f"{v:.6g}"
             ok = v is not None and lo <= v <= hi
             of = {0: col, 1: f"d/dt {col}", 2: f"d2/dt2 {col}"}.get(fig.get("derivative", 0), col)
             if fig.get("scale", 1.0) != 1.0:
