@@ -11,6 +11,7 @@
 #include "boards/sim/plant/plant.hpp"
 #include "boards/sim/plant/sincos.hpp"
 #include "firmware/control/puma_rne.hpp"
+#include "firmware/core/rounding.hpp"
 #include "firmware/rig/rig.hpp"
 
 namespace {
@@ -574,6 +575,60 @@ TEST(SimPlant, PumaEncoderCountsInvertTheRigsConversion) {
   for (unsigned j = 0; j < 6; ++j)
     EXPECT_NEAR(a[j] + exo::rig::kPumaJointOffsetRad[j], pl.puma.s.q_rad[j], 2.0 * std::fabs(exo::rig::kPumaRadPerCount[j]))
         << "joint " << j + 1;
+}
+
+// The counts as the quotients they are defined by (rig.hpp: angle / radians per count, rounded
+// half away from zero), for the plant's product forms to be held to, bit for bit.
+std::int64_t exo_edges_by_quotient(const Plant& pl, unsigned ch) {
+  const double motor_rad = (pl.exo.s.theta_rad[ch] - exo::rig::kExoHomeRad[ch]) * pl.exo.p.gear_ratio[ch];
+  return exo::round_half_away(exo::rig::kExoEncoderSign[ch] * motor_rad / 6.283185307179586 *
+                              exo::rig::kExoEncoderCountsPerMotorRev);
+}
+std::array<std::int64_t, 6> puma_counts_by_quotient(const Vec6& q) {
+  double a[6];
+  for (unsigned i = 0; i < 6; ++i) a[i] = q[i] - exo::rig::kPumaJointOffsetRad[i];
+  a[4] = a[4] + exo::rig::kPumaWristCoupling[0] * a[3];
+  a[5] = a[5] + exo::rig::kPumaWristCoupling[1] * a[3] + exo::rig::kPumaWristCoupling[2] * a[4];
+  std::array<std::int64_t, 6> c{};
+  for (unsigned j = 0; j < 6; ++j) c[j] = exo::round_half_away(a[j] / exo::rig::kPumaRadPerCount[j]) + exo::rig::kPumaEncoderOffset[j];
+  return c;
+}
+
+TEST(SimPlant, EncoderCountsAreTheRoundedQuotientsBitForBit) {
+  // The plant multiplies by counts per radian and falls back to the quotient near a half count:
+  // the same counts as the quotient for random angles over the joints' ranges and for angles a
+  // few ulps either side of half a count (where the product alone could round the other way).
+  Plant pl;
+  Rng rng(21);
+  const auto check = [&](const char* what) {
+    for (unsigned ch = 0; ch < 2; ++ch) ASSERT_EQ(pl.exo_encoder_edges(ch), exo_edges_by_quotient(pl, ch)) << what << " exo " << ch;
+    std::array<std::int64_t, 6> c;
+    pl.puma_encoder_counts_all(c);
+    ASSERT_EQ(c, puma_counts_by_quotient(pl.puma.s.q_rad)) << what;
+  };
+  for (int k = 0; k < 200000; ++k) {
+    for (unsigned i = 0; i < 2; ++i)
+      pl.exo.s.theta_rad[i] = pl.exo.p.theta_min_rad[i] + (pl.exo.p.theta_max_rad[i] - pl.exo.p.theta_min_rad[i]) * rng.uniform();
+    for (unsigned j = 0; j < 6; ++j)
+      pl.puma.s.q_rad[j] = exo::rig::kPumaJointMinRad[j] + (exo::rig::kPumaJointMaxRad[j] - exo::rig::kPumaJointMinRad[j]) * rng.uniform();
+    check("random");
+  }
+  for (int k = -3000; k <= 3000; k += 7) {
+    const double half = static_cast<double>(k) + 0.5;
+    double th[2], q[6];
+    for (unsigned i = 0; i < 2; ++i) th[i] = exo::rig::kExoHomeRad[i] + half * exo::rig::kExoRadPerCount[i];
+    for (unsigned j = 0; j < 6; ++j) q[j] = exo::rig::kPumaJointOffsetRad[j] + half * exo::rig::kPumaRadPerCount[j];
+    q[3] = exo::rig::kPumaJointOffsetRad[3];  // no wrist coupling: joints 5 and 6 count their own angle
+    for (int u = -40; u <= 40; ++u) {
+      const auto nudge = [u](double x) {
+        for (int n = 0; n < (u < 0 ? -u : u); ++n) x = std::nextafter(x, u < 0 ? -HUGE_VAL : HUGE_VAL);
+        return x;
+      };
+      for (unsigned i = 0; i < 2; ++i) pl.exo.s.theta_rad[i] = nudge(th[i]);
+      for (unsigned j = 0; j < 6; ++j) pl.puma.s.q_rad[j] = nudge(q[j]);
+      check("half count");
+    }
+  }
 }
 
 // ---- the assembled plant

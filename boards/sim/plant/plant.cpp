@@ -28,6 +28,26 @@ const char* to_string(InjectedFault f) {
 
 namespace {
 constexpr double kTwoPi = 6.283185307179586;
+// round_half_away(exact()) for an approximation y of the value exact() rounds, within tol of it:
+// y's own rounding when no half-integer lies within tol of y (then the two are on the same side
+// of every one), exact()'s otherwise (also beyond 2^52, for NaN and inf). The same value as
+// round_half_away(exact()) for every input; exact() (a division) only near a half-integer.
+template <class Exact>
+[[gnu::always_inline]] inline std::int64_t round_near(double y, double tol, Exact exact) {
+  if (std::fabs(y) < 0x1p52) [[likely]] {
+    const auto t = static_cast<std::int64_t>(y);
+    const double frac = y - static_cast<double>(t);  // exact
+    if (std::fabs(std::fabs(frac) - 0.5) > tol) [[likely]]
+      return t + static_cast<std::int64_t>(frac >= 0.5) - static_cast<std::int64_t>(frac <= -0.5);
+  }
+  return round_half_away(exact());
+}
+// round_near's tol for a product by a rounded constant in place of a division by one (at most
+// two roundings on either side: within 4 2^-53 of each other, relative; 2^-50 leaves room).
+[[gnu::always_inline]] inline double reciprocal_tol(double y) { return std::fabs(y) * 0x1p-50; }
+constexpr std::array<double, 6> kPumaCountsPerRad{1.0 / rig::kPumaRadPerCount[0], 1.0 / rig::kPumaRadPerCount[1],
+                                                  1.0 / rig::kPumaRadPerCount[2], 1.0 / rig::kPumaRadPerCount[3],
+                                                  1.0 / rig::kPumaRadPerCount[4], 1.0 / rig::kPumaRadPerCount[5]};
 // a == b and c == d element by element (puma.hpp's eq_lanes).
 bool same(const Vec6& a, const Vec6& b, const Vec6& c, const Vec6& d) { return all_lanes(eq_lanes(a, b) & eq_lanes(c, d)); }
 V3 add(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
@@ -384,7 +404,13 @@ std::int64_t Plant::exo_encoder_edges(unsigned ch) const {
   if (ch >= 2) return 0;
   if ((active.exo_frozen_mask >> ch) & 1u) return exo_frozen_edges_[ch];
   const double motor_rad = (exo.s.theta_rad[ch] - rig::kExoHomeRad[ch]) * exo.p.gear_ratio[ch];
-  return round_half_away(rig::kExoEncoderSign[ch] * motor_rad / kTwoPi * rig::kExoEncoderCountsPerMotorRev) +
+  const double signed_rad = rig::kExoEncoderSign[ch] * motor_rad;
+  // The edges, (signed_rad / 2 pi) counts rounded, by one product with counts / 2 pi (round_near:
+  // the quotient only near a half edge).
+  constexpr double kEdgesPerRad = rig::kExoEncoderCountsPerMotorRev / kTwoPi;
+  const double approx = signed_rad * kEdgesPerRad;
+  return round_near(approx, reciprocal_tol(approx),
+                    [&] { return signed_rad / kTwoPi * rig::kExoEncoderCountsPerMotorRev; }) +
          active.exo_glitch_edges[ch];
 }
 
@@ -421,7 +447,13 @@ void Plant::refresh_counts(std::array<std::int64_t, 6>& counts) const {
   for (unsigned i = 0; i < 6; ++i) a[i] = q[i] - rig::kPumaJointOffsetRad[i];
   a[4] = a[4] + rig::kPumaWristCoupling[0] * a[3];
   a[5] = a[5] + rig::kPumaWristCoupling[1] * a[3] + rig::kPumaWristCoupling[2] * a[4];
-  for (unsigned j = 0; j < 6; ++j) live_counts_[j] = round_half_away(a[j] / rig::kPumaRadPerCount[j]) + rig::kPumaEncoderOffset[j];
+  // a_j / rad_per_count rounded, by the product with counts per radian (round_near: the quotient
+  // only near a half count).
+  for (unsigned j = 0; j < 6; ++j) {
+    const double approx = a[j] * kPumaCountsPerRad[j];
+    live_counts_[j] = round_near(approx, reciprocal_tol(approx), [&] { return a[j] / rig::kPumaRadPerCount[j]; }) +
+                      rig::kPumaEncoderOffset[j];
+  }
   counts_q_ = q;
   counts_valid_ = true;
   fill_counts(counts);
