@@ -496,13 +496,14 @@ void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18], double* Jw)
   base_frames(chain_for(q), b);
   const V3 o = b.o[5];
   pos = o;
-  const V3 cols[3] = {b.x[5], b.y[5], b.z[5]};  // R's columns, stored element by element
-#pragma GCC unroll 3
-  for (int c = 0; c < 3; ++c) {
-    R[c] = cols[c].x;
-    R[3 + c] = cols[c].y;
-    R[6 + c] = cols[c].z;
-  }
+  // R (row-major, its columns b.x[5], b.y[5], b.z[5]) stored in pairs: the flange's frames right
+  // after load it in pairs, which from element stores would be store-forwarding stalls.
+  const V3 rx = b.x[5], ry = b.y[5], rz = b.z[5];
+  store_pair(R, Pair2{rx.x, ry.x});
+  store_pair(R + 2, Pair2{rz.x, rx.y});
+  store_pair(R + 4, Pair2{ry.y, rz.y});
+  store_pair(R + 6, Pair2{rx.z, ry.z});
+  R[8] = rz.z;
 #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {
     const V3 col = cross(b.z[i], o - b.o[i]);
