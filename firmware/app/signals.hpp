@@ -28,8 +28,11 @@ struct SensorFrame {
   bool ft_valid = false;
   // Coil current measured by the amplifier monitor, if the board has one
   double coil_current_a = 0.0;
-  // Read errors this tick (driver status codes counted by the rig I/O layer)
+  // Read errors this tick (driver status codes counted by the rig I/O layer), and of them those of
+  // the exoskeleton's reads (read_exo, every tick: the supervisor's driver-error streak; the PUMA's
+  // reads every third tick, the F/T and the pots, have their own watches in the PUMA glue)
   std::uint32_t read_errors = 0;
+  std::uint32_t exo_read_errors = 0;
   // When the exoskeleton's encoders were sampled (board::Platform::exo_sample_ns: the measured
   // wake on the rig) and the PUMA's joints (the clock at the encoder read), on the scheduling
   // clock [ns]; 0: unknown.

@@ -138,8 +138,10 @@ void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool t
                           const std::array<double, 2>& exo_gravity_nm) {
   follow_clears(sup);
   auto pick = [&sup](Fault f) { sup.report(f); };
-  if (s.read_errors > 0) {
-    read_error_ticks_.inc();
+  // The streak of the reads made every tick: a PUMA read's error (every third slot) in 3 ticks in
+  // a row only means slots were skipped between them (the F/T's errors while it is saturated).
+  if (s.read_errors > 0) read_error_ticks_.inc();
+  if (s.exo_read_errors > 0) {
     if (++driver_streak_ >= lim_.driver_error_streak) pick(Fault::kDriverError);
   } else {
     driver_streak_ = 0;

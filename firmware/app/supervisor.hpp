@@ -87,7 +87,8 @@ class Supervisor {
 // executive's overrun reports. They report to the Supervisor; the causes other detectors report
 // (the heartbeat by the link task, the PUMA's by its glue, the allocation guard, the haptics
 // glue's refusals and passivity guard) are listed with their budgets in firmware/core/fault.hpp.
-//   driver error    read_errors > 0 in driver_error_streak consecutive ticks (single errors counted);
+//   driver error    exo_read_errors > 0 (the reads made every tick) in driver_error_streak
+//                   consecutive ticks (single errors counted; the PUMA's reads: the PUMA glue);
 //   PSD out of range a PSD saturated for psd_out_streak consecutive READY or ACTIVE ticks
 //                   (both drive the exoskeleton after the PSD; the coil current is zero from the
 //                   first such tick and the tracker holds the last in-range error: haptics.cpp);

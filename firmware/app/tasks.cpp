@@ -24,6 +24,7 @@ void read_exo(App& app) {
   // the wake; the sim's show the plant's last step, up to one plant step before the wake).
   app.sensors.read_ns = app.platform.exo_sample_ns(app.tick.wake_ns);
   app.rig.read_exo(app.sensors);
+  app.sensors.exo_read_errors = app.sensors.read_errors;  // the every-tick reads (SensorFrame)
 }
 void read_puma(App& app) {
   app.rig.read_puma(app.sensors);

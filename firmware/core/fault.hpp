@@ -76,7 +76,7 @@ inline constexpr const char* kResetPower = "NMT reset node; the arm stays braked
 inline constexpr FaultInfo kFaultTable[] = {
     {Fault::kOverrunStreak, "overrun streak", "executive reports each overrun; supervisor: N overruns in a row (--overrun-streak, 10)",
      10, cia301::kSoftware, cia301::kRegGeneric, PumaStop::kHold, fault_detail::kReset},
-    {Fault::kDriverError, "driver error", "rig I/O: a read error in 3 ticks in a row; or the PUMA pots' ADC failing on 3 PUMA reads in a row (PUMA glue: 9 ms)", 9, cia301::kHardware,
+    {Fault::kDriverError, "driver error", "rig I/O: a read error of the exoskeleton's cards (read every tick) in 3 ticks in a row; or the PUMA pots' ADC failing on 3 PUMA reads in a row (PUMA glue: 9 ms)", 9, cia301::kHardware,
      cia301::kRegGeneric, PumaStop::kHold, fault_detail::kReset},
     {Fault::kPsdOutOfRange, "PSD out of range", "safety monitor: a PSD (proximal or distal) saturated 20 READY or ACTIVE ticks in a row (coil current zero, tracker held, from the first), or its reading repeated bit for bit 100 ticks (a stuck input)", 101,
      cia301::kDeviceSpecific, cia301::kRegGeneric | cia301::kRegManufacturer, PumaStop::kHold, fault_detail::kReset},

@@ -880,15 +880,18 @@ void irregular_image(App&) { g_irregular->r.tasks(g_irregular->inject, g_irregul
 // Late and irregular ticks never trip the exoskeleton's watches: every shipped scenario without a
 // fault, twice (two timings), for its duration: the drive's model residual stays under half its
 // threshold, the fastest tick under half the jump's bound, and no run latches "exoskeleton
-// response" (a run may end in a latch its [expect] names, or another: the exoskeleton's figures
-// are those up to it). Before the fix (SafetyLimits::exo_min_read_periods) a late tick followed by
-// one that runs at once restarted the model observer on a false momentum: a false latch.
+// response" or "driver error" (a run may end in a latch its [expect] names, or another: the
+// exoskeleton's figures are those up to it). Before SafetyLimits::exo_min_read_periods a late tick
+// followed by one that runs at once restarted the model observer on a false momentum: a false
+// latch. clay_dent four times: its F/T reads fail (saturated) on every PUMA read from 2.2 s, and
+// the fourth timing skips slots onto three PUMA reads in a row, which latched "driver error"
+// while the streak counted every read's errors (now: SensorFrame::exo_read_errors).
 TEST(FaultTable, IrregularTicksNeverTripTheExoWatches) {
   const std::vector<std::string> files = nominal_scenarios();
   double model = 0.0, step = 0.0;
   std::uint64_t short_reads = 0, late_reads = 0, ticks = 0;
   for (const std::string& f : files) {
-    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    for (std::uint64_t seed = 1; seed <= (f.find("clay_dent") != std::string::npos ? 4 : 2); ++seed) {
       Rig r(f.c_str());
       ASSERT_TRUE(r.ok) << f;
       IrregularTicks it(r, seed);
@@ -900,6 +903,7 @@ TEST(FaultTable, IrregularTicksNeverTripTheExoWatches) {
       EXPECT_LT(m.step, 0.5) << f << ", timing " << seed;
       if (r.a->supervisor.safe_stop()) {
         EXPECT_NE(r.a->supervisor.first_cause(), Fault::kExoResponse) << f << ", timing " << seed;
+        EXPECT_NE(r.a->supervisor.first_cause(), Fault::kDriverError) << f << ", timing " << seed;
       }
       model = std::max(model, m.model);
       step = std::max(step, m.step);

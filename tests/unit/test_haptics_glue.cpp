@@ -168,11 +168,15 @@ TEST(Safety, EveryMonitoredCause) {
   m.configure(l);
   SensorFrame s;
   ActuatorFrame a;
+  // A PUMA read's error (the F/T's, every third slot) in ticks in a row, as when slots were
+  // skipped between them: not the driver-error streak's (the PUMA glue has its own watches).
   s.read_errors = 1;
+  for (int i = 0; i < 10; ++i) ASSERT_EQ(checked(m, s, a, true), Fault::kCount) << i;
+  s.read_errors = s.exo_read_errors = 1;
   EXPECT_EQ(checked(m, s, a, true), Fault::kCount);
   EXPECT_EQ(checked(m, s, a, true), Fault::kCount);
   EXPECT_EQ(checked(m, s, a, true), Fault::kDriverError);
-  s.read_errors = 0;
+  s.read_errors = s.exo_read_errors = 0;
   EXPECT_EQ(checked(m, s, a, true), Fault::kCount);
   s.psd_saturated[0] = true;
   for (int i = 0; i < 19; ++i) ASSERT_EQ(checked(m, s, a, true), Fault::kCount);
