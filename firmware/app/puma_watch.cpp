@@ -71,7 +71,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   if (control::all_finite(f)) {  // valid readings are finite; a non-finite one counts as no hand
     const cp::Frames& fr = memo.frames(q);  // one evaluation for R06 and the axes (and the loop's pose)
     const cp::Mat3 R0s = cp::mat3::mul(fr.R[5], R_6s);
-    const cp::Vec3 f0 = R0s * f.head<3>(), m0 = R0s * f.tail<3>();
+    const cp::Vec3 f0 = cp::mat3::mul(R0s, cp::Vec3(f.head<3>())), m0 = cp::mat3::mul(R0s, cp::Vec3(f.tail<3>()));
     // J^T [f0; m0]: column i of J is [z_i x (p6 - p_i); z_i].
     for (unsigned i = 0; i < 6; ++i)
       ext[i] = fr.R[i].col(2).dot(m0 + (fr.p[5] - fr.p[i]).cross(f0));

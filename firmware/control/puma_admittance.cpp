@@ -41,8 +41,8 @@ bool FtConditioner::hand_wrench_base(const std::array<double, 6>& ft, const Mat3
   // weight reads its full m g, not m g minus the band).
   if (f.norm() < cfg_.deadband_force_n) f.setZero();
   if (t.norm() < cfg_.deadband_torque_nm) t.setZero();
-  out.force_n = R0s * f;
-  out.torque_nm = R0s * t;
+  out.force_n = mat3::mul(R0s, f);  // R0s f, inline
+  out.torque_nm = mat3::mul(R0s, t);
   return true;
 }
 

@@ -8,13 +8,23 @@
 
 namespace exo::control::puma::mat3 {
 
-[[gnu::always_inline]] inline double row01(const Mat3& a, int i, const Vec3& b) { return (a(i, 0) * b[0] + a(i, 1) * b[1]) + a(i, 2) * b[2]; }
+// Rows 0 and 1 of A b as the packet they are (each lane (a(i, 0) b0 + a(i, 1) b1) + a(i, 2) b2),
+// row 2 a scalar: written as two scalars and read back as one packet, they were a
+// store-forwarding stall on every product.
+[[gnu::always_inline]] inline void mul_into(const Mat3& a, const double* b, double* r) {
+  const Eigen::Vector2d r01 = (a.col(0).head<2>() * b[0] + a.col(1).head<2>() * b[1]) + a.col(2).head<2>() * b[2];
+  r[0] = r01[0];
+  r[1] = r01[1];
+  r[2] = a(2, 0) * b[0] + (a(2, 1) * b[1] + a(2, 2) * b[2]);
+}
 [[gnu::always_inline]] inline Vec3 mul(const Mat3& a, const Vec3& b) {
-  return Vec3(row01(a, 0, b), row01(a, 1, b), a(2, 0) * b[0] + (a(2, 1) * b[1] + a(2, 2) * b[2]));
+  Vec3 r;
+  mul_into(a, b.data(), r.data());
+  return r;
 }
 [[gnu::always_inline]] inline Mat3 mul(const Mat3& a, const Mat3& b) {
   Mat3 r;
-  for (int j = 0; j < 3; ++j) r.col(j) = mul(a, Vec3(b.col(j)));
+  for (int j = 0; j < 3; ++j) mul_into(a, b.data() + 3 * j, r.data() + 3 * j);
   return r;
 }
 [[gnu::always_inline]] inline Vec3 mul_t(const Mat3& a, const Vec3& b) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -13,6 +14,7 @@
 #include "firmware/control/puma_control.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/control/puma_loop.hpp"
+#include "firmware/control/puma_mat3.hpp"
 
 namespace puma = exo::control::puma;
 using puma::Mat3;
@@ -104,6 +106,30 @@ TEST(AllFinite, IsEigensAllFinite) {
   two[1] = kInf;
   two[4] = -kInf;  // two infinities of opposite sign: still not finite
   EXPECT_FALSE(exo::control::all_finite(two));
+}
+
+// mat3's products (inline, rows 0 and 1 as one packet) are Eigen's, bit for bit: A B, A v, A^T v
+// and A^T B on 100,000 random matrices and vectors over six decades.
+TEST(Mat3, ProductsAreEigensBitForBit) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), e(-3.0, 3.0);
+  const auto r = [&] { return u(rng) * std::pow(10.0, e(rng)); };
+  const auto same = [](const auto& x, const auto& y) { return std::memcmp(x.data(), y.data(), sizeof(double) * x.size()) == 0; };
+  for (int n = 0; n < 100000; ++n) {
+    Mat3 a, b;
+    Vec3 v;
+    for (int i = 0; i < 9; ++i) {
+      a(i) = r();
+      b(i) = r();
+    }
+    for (int i = 0; i < 3; ++i) v[i] = r();
+    const Mat3 ab = a * b, atb = a.transpose() * b;
+    const Vec3 av = a * v, atv = a.transpose() * v;
+    ASSERT_TRUE(same(puma::mat3::mul(a, b), ab)) << n;
+    ASSERT_TRUE(same(puma::mat3::mul(a, v), av)) << n;
+    ASSERT_TRUE(same(puma::mat3::mul_t(a, v), atv)) << n;
+    ASSERT_TRUE(same(puma::mat3::mul_t(a, b), atb)) << n;
+  }
 }
 
 TEST(PumaComputedTorque, OuterLoopIsEq32) {
