@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "firmware/control/filters.hpp"
 #include "firmware/core/fixed_point.hpp"
 #include "firmware/core/same_bits.hpp"
+#include "firmware/core/trig.hpp"
 
 namespace exo::control {
 
@@ -69,10 +71,28 @@ class ExoModel {
 
   // The one joint's trigonometry the model takes: (cos x, sin x) of x = theta1 and of x = theta2 / 2
   // (half_of(theta2): the same product the model forms).
+  // A double's by trig::sin_cos (firmware/core/trig.hpp), q16_16's by its table.
   static CosSin<T> cos_sin(T x) {
-    using scalar::cos;
-    using scalar::sin;
-    return {cos(x), sin(x)};
+    if constexpr (std::is_same_v<T, double>) {
+      const trig::SinCos t = trig::sin_cos(x);
+      return {t.cos, t.sin};
+    } else {
+      using scalar::cos;
+      using scalar::sin;
+      return {cos(x), sin(x)};
+    }
+  }
+  // Two at once (trig::sin_cos2 for a double: each the bits of cos_sin).
+  static void cos_sin2(T x0, T x1, CosSin<T>& a0, CosSin<T>& a1) {
+    if constexpr (std::is_same_v<T, double>) {
+      trig::SinCos t0, t1;
+      trig::sin_cos2(x0, x1, t0, t1);
+      a0 = {t0.cos, t0.sin};
+      a1 = {t1.cos, t1.sin};
+    } else {
+      a0 = cos_sin(x0);
+      a1 = cos_sin(x1);
+    }
   }
   static T half_of(T th2) { return T(0.5) * th2; }
 
@@ -80,7 +100,9 @@ class ExoModel {
   // end of the three driven links b, f, k (angles theta1, theta1 + theta2, theta1 + 1.5 theta2)
   // above the base offset a - d [assumption: Figure 2-6(a) is not reproduced in the text].
   ExoPoints<T> forward(T th1, T th2) const {
-    const Angles a = angles(cos_sin(th1), cos_sin(half_of(th2)));
+    CosSin<T> a1, ah;
+    cos_sin2(th1, half_of(th2), a1, ah);
+    const Angles a = angles(a1, ah);
     const ExoGeometry& g = g_;
     ExoPoints<T> p = mass_points(a);
     p.tip.x = T(g.b_m) * a.a1.c + T(g.f_m) * a.a12.c + T(g.k_m) * a.a13.c;
@@ -91,7 +113,11 @@ class ExoModel {
   // Gravity compensation torques [N m], eq. 2.4-2.5, with the virtual link lengths d1 = |P1|
   // (eq. 2.2) and d2 = |P2 - P1| (eq. 2.3; the printed second term repeats the x difference, the
   // y difference is meant). m1, m2: the link masses at P1, P2.
-  std::array<T, 2> gravity(T th1, T th2) const { return gravity(cos_sin(th1), cos_sin(half_of(th2))); }
+  std::array<T, 2> gravity(T th1, T th2) const {
+    CosSin<T> a1, ah;
+    cos_sin2(th1, half_of(th2), a1, ah);
+    return gravity(a1, ah);
+  }
   // The same from the joints' trigonometry: a1 = cos_sin(theta1), ah = cos_sin(half_of(theta2)).
   std::array<T, 2> gravity(const CosSin<T>& a1, const CosSin<T>& ah) const {
     using scalar::sqrt;
@@ -159,8 +185,13 @@ class ExoGravityMemo {
     const bool th1_same = valid_ && same_bits(theta_rad[0], at_rad_[0]);
     const bool th2_same = valid_ && same_bits(theta_rad[1], at_rad_[1]);
     if (th1_same && th2_same) return nm_;
-    if (!th1_same) a1_ = ExoModel<double>::cos_sin(theta_rad[0]);
-    if (!th2_same) ah_ = ExoModel<double>::cos_sin(ExoModel<double>::half_of(theta_rad[1]));
+    if (!th1_same && !th2_same) {
+      ExoModel<double>::cos_sin2(theta_rad[0], ExoModel<double>::half_of(theta_rad[1]), a1_, ah_);
+    } else if (!th1_same) {
+      a1_ = ExoModel<double>::cos_sin(theta_rad[0]);
+    } else {
+      ah_ = ExoModel<double>::cos_sin(ExoModel<double>::half_of(theta_rad[1]));
+    }
     nm_ = model.gravity(a1_, ah_);
     at_rad_ = theta_rad;
     valid_ = true;

@@ -6,6 +6,7 @@
 #include "firmware/control/puma_abbrev_dynamics.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/core/fixed_point.hpp"
+#include "firmware/core/trig.hpp"
 
 namespace exo::control::puma {
 
@@ -17,9 +18,13 @@ void to_array(const Vec6& v, double (&a)[6]) {
 
 JointTrig joint_trig(const Vec6& q) {
   JointTrig t;
-  for (int i = 0; i < 6; ++i) {
-    t.s[i] = std::sin(q[i]);
-    t.c[i] = std::cos(q[i]);
+  for (int i = 0; i < 6; i += 2) {  // two joints at a time: each the bits of trig::sin_cos
+    trig::SinCos a, b;
+    trig::sin_cos2(q[i], q[i + 1], a, b);
+    t.s[i] = a.sin;
+    t.c[i] = a.cos;
+    t.s[i + 1] = b.sin;
+    t.c[i + 1] = b.cos;
   }
   return t;
 }

@@ -10,7 +10,7 @@
 
 namespace exo::control::puma {
 
-// sin q_i and cos q_i (std::sin, std::cos): the abbreviated model's inputs.
+// sin q_i and cos q_i (trig::sin_cos, firmware/core/trig.hpp): the abbreviated model's inputs.
 struct JointTrig {
   double s[kDof], c[kDof];
 };

@@ -3,6 +3,7 @@
 #include "firmware/control/puma_mat3.hpp"
 
 #include "firmware/core/same_bits.hpp"
+#include "firmware/core/trig.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,7 +38,7 @@ constexpr double kDd = kD2 + kD3;
 
 // R01 (as Identity * R1, the product forward_frames forms) of a shoulder angle's cos and sin, then
 // R03 of the arm's angles on it: a shoulder's two elbows share its R01. The cosines and sines are
-// std::cos and std::sin of the angles, which link_transform would take.
+// trig::sin_cos of the angles, which link_transform would take.
 Mat3 shoulder_rotation(double cos_q1, double sin_q1) {
   Mat3 Ri;
   Vec3 p;
@@ -201,7 +202,7 @@ SingularityMargins singularity_margins(const Vec6& q) {
   const Mat6 J = jacobian(q);
   const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A);
-  return SingularityMargins{svd.singularValues()[2], std::fabs(std::sin(q[4]))};
+  return SingularityMargins{svd.singularValues()[2], std::fabs(trig::sin_cos(q[4]).sin)};
 }
 
 bool within_limits(const Vec6& q, const JointLimits& lim) {
@@ -215,7 +216,7 @@ bool within_limits(const Vec6& q, const JointLimits& lim) {
 namespace {
 // The analytic inverse in its parts: the geometry every branch shares (the wrist centre's reach
 // and azimuth, and the elbow's two angles: k depends on r^2 = rho^2 alone, so both shoulders have
-// the same q3 and the same std::cos and std::sin of it), each shoulder's angle and elevation, each
+// the same q3 and the same trig::sin_cos of it), each shoulder's angle and elevation, each
 // (shoulder, elbow) branch's arm and R36, and its up to two wrist flips. inverse_all runs them all
 // in order; inverse_nearest only the parts that can hold the nearest solution.
 struct IkGeometry {
@@ -231,7 +232,7 @@ IkGeometry ik_geometry(const Pose& target) {
   const double rho2 = p.x() * p.x() + p.y() * p.y() - kDd * kDd;
   if (rho2 < 0.0) return g;
   g.rho = std::sqrt(rho2);
-  g.azimuth = std::atan2(p.y(), p.x());
+  g.azimuth = trig::atan2(p.y(), p.x());
   g.ok = true;
   const double ra = std::sqrt(kA3 * kA3 + kD4 * kD4), phi = std::atan2(kD4, kA3);
   // r^2 of either shoulder (r = +-rho: the same product).
@@ -252,7 +253,7 @@ struct IkShoulder {
 IkShoulder ik_shoulder(const IkGeometry& g, int shoulder) {
   IkShoulder sh;
   sh.r = shoulder == 0 ? g.rho : -g.rho;
-  sh.q1 = g.azimuth - std::atan2(kDd, sh.r);
+  sh.q1 = g.azimuth - trig::atan2(kDd, sh.r);
   return sh;
 }
 
@@ -265,33 +266,33 @@ struct IkArm {
 };
 IkArm ik_arm(const Pose& target, IkGeometry& g, IkShoulder& sh, int e) {
   if (!g.have_trig3[e]) {
-    const double c3 = std::cos(g.q3[e]), s3 = std::sin(g.q3[e]);
-    g.c3[e] = c3;
-    g.s3[e] = s3;
+    const trig::SinCos t3 = trig::sin_cos(g.q3[e]);
+    g.c3[e] = t3.cos;
+    g.s3[e] = t3.sin;
     g.have_trig3[e] = true;
   }
   if (!sh.have_elevation) {
-    sh.elevation = std::atan2(-target.p.z(), sh.r);
+    sh.elevation = trig::atan2(-target.p.z(), sh.r);
     sh.have_elevation = true;
   }
   const double c3 = g.c3[e], s3 = g.s3[e];
   const double X = kA2 + kA3 * c3 + kD4 * s3;
   const double Y = kA3 * s3 - kD4 * c3;
-  const double q2 = sh.elevation - std::atan2(Y, X);
+  const double q2 = sh.elevation - trig::atan2(Y, X);
   IkArm a;
   a.qa << sh.q1, q2, g.q3[e], 0.0, 0.0, 0.0;
   if (!sh.have_R01) {
-    const double c1 = std::cos(sh.q1), s1 = std::sin(sh.q1);
-    sh.c1 = c1;
-    sh.s1 = s1;
-    sh.R01 = shoulder_rotation(c1, s1);
+    const trig::SinCos t1 = trig::sin_cos(sh.q1);
+    sh.c1 = t1.cos;
+    sh.s1 = t1.sin;
+    sh.R01 = shoulder_rotation(t1.cos, t1.sin);
     sh.have_R01 = true;
   }
-  const double c2 = std::cos(q2), s2 = std::sin(q2);
-  a.c2 = c2;
-  a.s2 = s2;
-  a.M = mul_t(arm_rotation(sh.R01, c2, s2, c3, s3), target.R);
-  a.h = std::hypot(a.M(0, 2), a.M(2, 2));
+  const trig::SinCos t2 = trig::sin_cos(q2);
+  a.c2 = t2.cos;
+  a.s2 = t2.sin;
+  a.M = mul_t(arm_rotation(sh.R01, t2.cos, t2.sin, c3, s3), target.R);
+  a.h = trig::hypot(a.M(0, 2), a.M(2, 2));
   return a;
 }
 
@@ -304,17 +305,17 @@ bool ik_flip(const IkArm& a, int flip, Vec6& qs) {
   const bool singular = std::fabs(s5) < 1e-9;
   if (singular && flip == 1) return false;
   qs = a.qa;
-  qs[4] = std::atan2(s5, -M(1, 2));
+  qs[4] = trig::atan2(s5, -M(1, 2));
   if (singular) {
     // Wrist singularity: only q4 + q6 is defined; q4 = 0 here, inverse_nearest fixes it.
     // c5 = 1: M00 = cos(q4 + q6), M01 = -sin(q4 + q6); c5 = -1: M00 = -cos(q4 - q6),
     // M01 = -sin(q4 - q6).
     const double c5 = -M(1, 2) > 0 ? 1.0 : -1.0;
     qs[3] = 0.0;
-    qs[5] = c5 > 0 ? std::atan2(-M(0, 1), M(0, 0)) : -std::atan2(-M(0, 1), -M(0, 0));
+    qs[5] = c5 > 0 ? trig::atan2(-M(0, 1), M(0, 0)) : -trig::atan2(-M(0, 1), -M(0, 0));
   } else {
-    qs[3] = std::atan2(sg * M(2, 2), sg * M(0, 2));
-    qs[5] = std::atan2(-sg * M(1, 1), sg * M(1, 0));
+    qs[3] = trig::atan2(sg * M(2, 2), sg * M(0, 2));
+    qs[5] = trig::atan2(-sg * M(1, 1), sg * M(1, 0));
   }
   for (int i = 0; i < kDof; ++i) qs[i] = wrap_pi(qs[i]);
   return true;
@@ -353,12 +354,15 @@ JointTrig ik_flip_trig(const IkShoulder& sh, const IkGeometry& g, int e, const I
 bool ik_candidate(Vec6 qs, const Vec6& q_ref, const JointLimits& lim, bool regular, Vec6& q_out, double& d,
                   bool& wrist_moved) {
   wrist_moved = false;
-  if (!regular && std::fabs(std::sin(qs[4])) < 1e-9) {
-    wrist_moved = true;
-    // Keep the reference q4 and move the remainder of q4 + q6 (or q6 - q4) to q6.
-    const double c5 = std::cos(qs[4]) > 0 ? 1.0 : -1.0;
-    qs[5] = qs[5] - c5 * q_ref[3];
-    qs[3] = q_ref[3];
+  if (!regular) {
+    const trig::SinCos t5 = trig::sin_cos(qs[4]);
+    if (std::fabs(t5.sin) < 1e-9) {
+      wrist_moved = true;
+      // Keep the reference q4 and move the remainder of q4 + q6 (or q6 - q4) to q6.
+      const double c5 = t5.cos > 0 ? 1.0 : -1.0;
+      qs[5] = qs[5] - c5 * q_ref[3];
+      qs[3] = q_ref[3];
+    }
   }
   for (int i = 0; i < kDof; ++i) {
     const double lo = lim.min_rad[static_cast<unsigned>(i)], hi = lim.max_rad[static_cast<unsigned>(i)];
@@ -530,7 +534,7 @@ struct RateSolver {
   explicit RateSolver(const Vec6& q) : RateSolver(Links(q)) {}
   explicit RateSolver(const Links& l) : links(l), frames(frames_of(links)), J(jacobian_of(frames)) {
     const Eigen::Matrix3d A = J.block<3, 3>(0, 0);
-    // |sin q5|: link 5's R(0, 1) is -sin q5 (link_transform's std::sin, negated exactly).
+    // |sin q5|: link 5's R(0, 1) is -sin q5 (link_transform's trig::sin_cos, negated exactly).
     singular = !arm_sigma_at_least_min(A) || !(std::fabs(links.R[4](0, 1)) >= kWristSinMin);
     if (singular) return;
     arm.compute(A);
@@ -588,7 +592,7 @@ struct ClosedRates {
     det2 = p2y * p3x - p2x * p3y;
     arm << -kDd, -(p2y + p3y), -p3y, r, 0.0, 0.0, 0.0, -r, -p3x;
   }
-  // |sin q5| as link 5's transform has it (link_transform's std::sin).
+  // |sin q5| as link 5's transform has it (link_transform's trig::sin_cos).
   bool singular() const { return !arm_sigma_at_least_min(arm) || !(std::fabs(s5) >= kWristSinMin); }
 
   // J x = [lin; ang] less the known part h (in frame 1's and frame 3's axes) solved for x.

@@ -35,7 +35,7 @@ Pose forward(const Vec6& q);
 // What the users of the measured joints in one PUMA period share (the estimator's flange, the
 // tool watch, the loop, the computed torque, the response and residual watches), each term
 // evaluated once per distinct q when first asked for: joint_trig(q), forward_frames(q) (its link
-// transforms from joint_trig(q): the same std::cos and std::sin), forward(q),
+// transforms from joint_trig(q): the same trig::sin_cos), forward(q),
 // abbrev_mass_matrix(q), abbrev_gravity(q), abbrev_coriolis_terms(q's trig). Keyed on q's bits, so each returns what its function
 // returns for every input.
 class JointMemo {
@@ -82,8 +82,8 @@ IkSolutions inverse_all(const Pose& target);
 
 // The solution closest (max-norm of the angle change, wrapping q1..q6 by 2 pi where the limits
 // allow) to q_ref that lies inside the joint limits. At the wrist singularity q4 keeps q_ref's.
-// trig_out: cos and sin of its angles as the solve has them (q1-q3's from their std::cos and
-// std::sin, q4-q6 from R03^T R06's entries over their norms; joint_trig(q_out) at the wrist
+// trig_out: cos and sin of its angles as the solve has them (q1-q3's from their trig::sin_cos,
+// q4-q6 from R03^T R06's entries over their norms; joint_trig(q_out) at the wrist
 // singularity), which equal joint_trig(q_out) to rounding: for the rate solver.
 KinFault inverse_nearest(const Pose& target, const Vec6& q_ref, Vec6& q_out, JointTrig& trig_out,
                          const JointLimits& lim);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "firmware/control/all_finite.hpp"
+#include "firmware/core/trig.hpp"
 
 namespace exo::control::puma {
 
@@ -18,7 +19,10 @@ const std::array<DhTwist, kDof> kDhTwist = [] {
 }();
 }  // namespace
 
-void link_transform(int i, double q, Mat3& R, Vec3& p) { link_transform(i, std::cos(q), std::sin(q), R, p); }
+void link_transform(int i, double q, Mat3& R, Vec3& p) {
+  const trig::SinCos t = trig::sin_cos(q);
+  link_transform(i, t.cos, t.sin, R, p);
+}
 
 void link_transform(int i, double ct, double st, Mat3& R, Vec3& p) {
   const DhRow& row = kDh[static_cast<unsigned>(i - 1)];
