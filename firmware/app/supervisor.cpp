@@ -74,7 +74,11 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
   o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);
   const bool field_edge = j == 0 && (s.psd_saturated[0] || std::fabs(s.psd_err_m[0]) > lim_.exo_model_field_m);
   const double bound = lim_.exo_model_nm + (field_edge ? std::fabs(ext_nm) : 0.0);
-  if (tracking) exo_max_.model = max_of(exo_max_.model, std::fabs(o.r) / bound);
+  // The margin: the largest |r| over the constant bound, divided when asked (exo_margins: correct
+  // rounding is monotonic, so the quotient of the largest is the largest quotient, bit for bit);
+  // at the field's edge, where the bound moves, the quotient itself (rare).
+  if (tracking && field_edge) exo_max_.model = max_of(exo_max_.model, std::fabs(o.r) / bound);
+  if (tracking && !field_edge) exo_model_r_max_nm_ = max_of(exo_model_r_max_nm_, std::fabs(o.r));
   if (tracking && std::fabs(o.r) > bound) {
     exo_max_.model_streak = std::max(exo_max_.model_streak, ++o.streak);
     if (o.streak >= lim_.exo_model_streak) sup.report(Fault::kExoResponse);
@@ -105,7 +109,7 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
     const double speed = have_exo_ ? (s.exo_theta_rad[j] - last_exo_rad_[j]) / dt : 0.0;
     check_exo_model(j, s, speed, dt, coil_n, tracking, sup, gravity_nm[j]);
     last_exo_rad_[j] = s.exo_theta_rad[j];
-    exo_max_.step = max_of(exo_max_.step, std::fabs(speed) / lim_.exo_jump_radps);
+    exo_speed_max_radps_ = max_of(exo_speed_max_radps_, std::fabs(speed));  // over the bound: exo_margins
     if (std::fabs(speed) > lim_.exo_jump_radps) sup.report(Fault::kExoResponse);
     // Away from the finger: the PSD error (finger minus yoke) and the joint's speed of opposite
     // signs. A PSD at its rail keeps its last in-range error: the coil left on that side.
@@ -168,6 +172,13 @@ void SafetyMonitor::check(const SensorFrame& s, const ActuatorFrame& cmd, bool t
   if (!thermal_.update(i, lim_.dt_s)) pick(Fault::kCoilI2t);
   check_coil(s, sup);
   check_exo(s, cmd, tracking, sup, exo_gravity_nm);
+}
+
+SafetyMonitor::ExoMargins SafetyMonitor::exo_margins() const {
+  ExoMargins m = exo_max_;
+  m.step = exo_speed_max_radps_ / lim_.exo_jump_radps;
+  m.model = max_of(m.model, exo_model_r_max_nm_ / lim_.exo_model_nm);
+  return m;
 }
 
 void SafetyMonitor::on_overrun(std::uint32_t streak, std::uint64_t late_ns, Supervisor& sup) {

@@ -218,7 +218,7 @@ class SafetyMonitor {
     std::uint32_t model_streak = 0;  // longest streak over exo_model_nm while tracking [ticks]
     std::uint32_t psd_repeat = 0;    // longest run of one in-range PSD reading while tracking [ticks]
   };
-  const ExoMargins& exo_margins() const { return exo_max_; }
+  ExoMargins exo_margins() const;
 
  private:
   // After SAFE_STOP was cleared the streaks restart, so a recurring fault is detected afresh
@@ -264,7 +264,10 @@ class SafetyMonitor {
   std::array<double, 2> written_exo_nm_{};
   std::array<double, 2> last_psd_m_{};
   std::array<std::uint32_t, 2> psd_repeat_{};
-  ExoMargins exo_max_{};
+  ExoMargins exo_max_{};  // step unused (exo_speed_max_radps_), model: the field-edge ticks' only
+  // The largest |joint speed| and, away from the field's edge, |model residual|: exo_margins()
+  // divides them by their bounds (one division when asked, not two per joint and tick).
+  double exo_speed_max_radps_ = 0.0, exo_model_r_max_nm_ = 0.0;
   Counter read_error_ticks_{}, psd_out_ticks_{};
 };
 
