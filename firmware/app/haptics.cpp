@@ -179,13 +179,16 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange, const con
   const bool fresh = flange && std::isfinite(flange->p_m[0] + flange->p_m[1] + flange->p_m[2]);
   if (fresh && !have_frame_) set_frame(*flange);
   puma_since_read_s_ += dt_s_;
+  // This tick's flange: a fresh reading's, read where the caller wrote it (element by element);
+  // it is kept as the last reading's at the end (a struct copy right after those stores would
+  // read them back in pairs: a store-forwarding stall).
+  const FlangePose& fl = fresh ? *flange : flange_;
   if (fresh) {
-    flange_ = *flange;
     // The flange's contribution: the yoke's home point carried along the axis.
     const V3 c6{cfg_.knuckle_in_6_m[0] + r * E[0], cfg_.knuckle_in_6_m[1] + r * E[3], cfg_.knuckle_in_6_m[2] + r * E[6]};
-    const V3 c = rot(flange_.rot, c6);
+    const V3 c = rot(fl.rot, c6);
     const double meas =
-        dot(axis_, V3{flange_.p_m[0] + c[0], flange_.p_m[1] + c[1], flange_.p_m[2] + c[2]}) - y0_m_ - puma_offset_m_;
+        dot(axis_, V3{fl.p_m[0] + c[0], fl.p_m[1] + c[1], fl.p_m[2] + c[2]}) - y0_m_ - puma_offset_m_;
     const double dt_read = puma_since_read_s_;
     const double predicted = puma_hat_m_ + puma_rate_mps_ * dt_s_;
     if (!estimate_primed_) {
@@ -217,8 +220,8 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange, const con
                 r * ((ca - 1.0) * E[6] + sa * E[7])};
     const V3 t6{-sa * E[0] + ca * E[1], -sa * E[3] + ca * E[4], -sa * E[6] + ca * E[7]};
     y_puma_m_ = puma_hat_m_;
-    y_exo_m_ = dot(axis_, rot(flange_.rot, d6));
-    e_psd_m_ = dot(axis_, rot(flange_.rot, t6)) * s.psd_err_m[0];
+    y_exo_m_ = dot(axis_, rot(fl.rot, d6));
+    e_psd_m_ = dot(axis_, rot(fl.rot, t6)) * s.psd_err_m[0];
   } else {
     // No PUMA reading yet: the arc alone (the finger's coordinate relative to the hand).
     y_puma_m_ = 0.0;
@@ -232,6 +235,7 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange, const con
   }
   finger_vel_mps_ = finger_vel_.update(finger_pos_m_, dt_s_);
   in_field_ = !s.psd_saturated[0];
+  if (fresh) flange_ = *flange;
 }
 
 void Haptics::render(bool active) {
