@@ -31,7 +31,7 @@ bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t 
     const double dt1 = static_cast<double>(read_ns - w.ns1) * 1e-9, dt0 = static_cast<double>(w.ns1 - w.ns2) * 1e-9;
     const cp::Vec6 dv = (q - w.q1) / dt1 - (w.q1 - w.q2) / dt0;
     const cp::Vec6 tau = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data()) + memo.gravity(q).cwiseAbs();
-    const cp::Vec6 qdd_max = 2.0 * (cp::spd_inverse(memo.mass_matrix(q)).cwiseAbs() * tau);
+    const cp::Vec6 qdd_max = 2.0 * (memo.mass_inverse(q).cwiseAbs() * tau);
     for (unsigned j = 0; j < 6; ++j) {
       const double quant = kPumaResponseCounts * std::fabs(rig::kPumaRadPerCount[j]) * (1.0 / dt1 + 1.0 / dt0);
       const double ratio = std::fabs(dv[j]) / (qdd_max[j] * 0.5 * (dt1 + dt0) + quant);

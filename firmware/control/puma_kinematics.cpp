@@ -133,7 +133,7 @@ void JointMemo::key(const Vec6& q) {
   if (valid_ && same_bits(q.data(), q_.data(), kDof)) return;
   q_ = q;
   valid_ = true;
-  have_trig_ = have_frames_ = have_mass_ = have_gravity_ = have_coriolis_ = false;
+  have_trig_ = have_frames_ = have_mass_ = have_mass_inverse_ = have_gravity_ = have_coriolis_ = false;
 }
 
 namespace {
@@ -174,6 +174,15 @@ const Mat6& JointMemo::mass_matrix(const Vec6& q) {
     have_mass_ = true;
   }
   return mass_;
+}
+
+const Mat6& JointMemo::mass_inverse(const Vec6& q) {
+  key(q);
+  if (!have_mass_inverse_) {
+    mass_inverse_ = spd_inverse(mass_matrix(q));
+    have_mass_inverse_ = true;
+  }
+  return mass_inverse_;
 }
 
 const Vec6& JointMemo::gravity(const Vec6& q) {

@@ -36,7 +36,7 @@ Pose forward(const Vec6& q);
 // tool watch, the loop, the computed torque, the response and residual watches), each term
 // evaluated once per distinct q when first asked for: joint_trig(q), forward_frames(q) (its link
 // transforms from joint_trig(q): the same trig::sin_cos), forward(q),
-// abbrev_mass_matrix(q), abbrev_gravity(q), abbrev_coriolis_terms(q's trig). Keyed on q's bits, so each returns what its function
+// abbrev_mass_matrix(q) and its spd_inverse, abbrev_gravity(q), abbrev_coriolis_terms(q's trig). Keyed on q's bits, so each returns what its function
 // returns for every input.
 class JointMemo {
  public:
@@ -44,18 +44,20 @@ class JointMemo {
   const Frames& frames(const Vec6& q);
   const Pose& pose(const Vec6& q);
   const Mat6& mass_matrix(const Vec6& q);
+  const Mat6& mass_inverse(const Vec6& q);  // spd_inverse(mass_matrix(q))
   const Vec6& gravity(const Vec6& q);
   const CoriolisTerms& coriolis_terms(const Vec6& q);
 
  private:
   void key(const Vec6& q);
   Vec6 q_ = Vec6::Zero();
-  bool valid_ = false, have_trig_ = false, have_frames_ = false, have_mass_ = false, have_gravity_ = false,
-       have_coriolis_ = false;
+  bool valid_ = false, have_trig_ = false, have_frames_ = false, have_mass_ = false, have_mass_inverse_ = false,
+       have_gravity_ = false, have_coriolis_ = false;
   JointTrig trig_{};
   Frames frames_{};
   Pose pose_{};
   Mat6 mass_ = Mat6::Zero();
+  Mat6 mass_inverse_ = Mat6::Zero();
   Vec6 gravity_ = Vec6::Zero();
   CoriolisTerms coriolis_{};
 };

@@ -18,6 +18,7 @@
 
 namespace puma = exo::control::puma;
 using puma::Mat3;
+using puma::Mat6;
 using puma::Vec3;
 using puma::Vec6;
 
@@ -129,6 +130,23 @@ TEST(Mat3, ProductsAreEigensBitForBit) {
     ASSERT_TRUE(same(puma::mat3::mul(a, v), av)) << n;
     ASSERT_TRUE(same(puma::mat3::mul_t(a, v), atv)) << n;
     ASSERT_TRUE(same(puma::mat3::mul_t(a, b), atb)) << n;
+  }
+}
+
+// The memo's M^-1 is spd_inverse of the model's M at each q, bit for bit, whether q repeats
+// (the encoders read the same counts) or moves.
+TEST(PumaSpdInverse, TheMemosIsSpdInverseOfTheMassMatrix) {
+  puma::JointMemo memo;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  Vec6 q = q0();
+  for (int n = 0; n < 2000; ++n) {
+    if (n % 3 != 0)
+      for (int i = 0; i < 6; ++i) q[i] = u(rng);
+    const Mat6 want = puma::spd_inverse(puma::abbrev_mass_matrix(q));
+    const Mat6& got = memo.mass_inverse(q);
+    ASSERT_EQ(std::memcmp(got.data(), want.data(), sizeof(double) * 36), 0) << n;
+    ASSERT_EQ(std::memcmp(memo.mass_matrix(q).data(), puma::abbrev_mass_matrix(q).data(), sizeof(double) * 36), 0) << n;
   }
 }
 
