@@ -6,6 +6,9 @@
 #pragma once
 #include <array>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "firmware/control/exo.hpp"
 #include "firmware/rig/exo_geometry.hpp"
@@ -92,6 +95,16 @@ inline D2 ld(const std::array<double, 2>& a) {
   return v;
 }
 inline void st(std::array<double, 2>& a, D2 v) { std::memcpy(a.data(), &v, sizeof v); }
+// Whether a lane of x is above hi or below lo (SSE2: the two compares' sign masks; GCC's generic
+// lane test of an OR of masks renormalises each lane first, eight instructions more).
+inline bool beyond(D2 x, D2 hi, D2 lo) {
+#if defined(__SSE2__)
+  return (_mm_movemask_pd(_mm_cmpgt_pd(x, hi)) | _mm_movemask_pd(_mm_cmplt_pd(x, lo))) != 0;
+#else
+  const auto out = (x > hi) | (x < lo);
+  return (out[0] | out[1]) != 0;
+#endif
+}
 }  // namespace exo_detail
 
 inline void Exo::prepare(const std::array<double, 2>& dac_v) {
@@ -126,7 +139,7 @@ inline void Exo::advance(double dt, const std::array<double, 2>& ext_torque_nm, 
   D2 theta = ld(s.theta_rad) + dt2 * omega;
   const D2 zero = {0.0, 0.0};
   const D2 max = ld(p.theta_max_rad), min = ld(p.theta_min_rad);
-  if (const auto out = (theta > max) | (theta < min); (out[0] | out[1]) != 0) [[unlikely]] {  // else theta, omega kept
+  if (beyond(theta, max, min)) [[unlikely]] {  // else theta, omega kept
     const auto hi = theta > max;
     const auto lo = ~hi & (theta < min);
     theta = hi ? max : (lo ? min : theta);

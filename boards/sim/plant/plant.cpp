@@ -335,6 +335,7 @@ void Plant::steps(std::uint64_t n) {
   // The intents one step ahead (they depend on the time alone): each step samples its
   // successor's while it runs, so their line and sine, a long chain of latency, overlap a whole step.
   FastIntents in{finger_intent.sample(t_s_), distal_intent.sample(t_s_)};
+  ft_stepped_ = true;  // (nothing reads it within a step before the step's end)
   for (std::uint64_t k = 0; k < n; ++k) fast_step(any_faults, tremor_on, tremor_scale, in);
 }
 
@@ -349,8 +350,8 @@ void Plant::steps(std::uint64_t n) {
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
   coil.advance(dt);
   const auto e = psd_error_m();
-  const double mis = std::fabs(e[0]) > std::fabs(e[1]) ? e[0] : e[1];
-  coil_force_n_ = coil.prepared_force_n(mis);
+  const double e0 = std::fabs(e[0]), e1 = std::fabs(e[1]);
+  coil_force_n_ = coil.prepared_force_n(e0 > e1 ? e0 : e1);  // the larger misalignment (its size)
 
   // Finger and distal segment, driven by the hand's intent (plus tremor: first-order low-pass of
   // white noise, scaled so that its rms is tremor_force_n).
@@ -369,9 +370,8 @@ void Plant::steps(std::uint64_t n) {
   sum_coil_n_ += coil_force_n_;
 
   ++steps_;
-  t_s_ = static_cast<double>(steps_) * dt;  // no drift from summing dt
+  t_s_ = t_next;  // steps_ dt: no drift from summing dt
   if (++arm_sub_ >= arm_every_) step_arm();  // the PUMA with the hand on its grip
-  ft_stepped_ = true;
   if (any_faults) apply_faults();  // the faults in force from now to the next step
 }
 
