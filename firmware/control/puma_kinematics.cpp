@@ -625,7 +625,14 @@ struct ClosedRates {
     Vec6 out;
     out << x1, x2, x3, x4, x5, x6;
     if (!all_finite(out)) return KinFault::kSingular;
-    x = out;
+    // Into x from the six values themselves (a copy of out would read its scalars just stored back
+    // as pairs: store-forwarding stalls).
+    x[0] = x1;
+    x[1] = x2;
+    x[2] = x3;
+    x[3] = x4;
+    x[4] = x5;
+    x[5] = x6;
     return KinFault::kNone;
   }
 
@@ -651,17 +658,16 @@ KinFault cartesian_to_joint_rates(const Vec6& q, const JointTrig& t, const Vec6&
   if (!all_finite(q) || !all_finite(twist)) return KinFault::kBadInput;
   const ClosedRates j(t);
   if (j.singular()) return KinFault::kSingular;
-  Vec6 v, a;
+  Vec6 v;
   KinFault f = j.solve(twist, Vec3::Zero(), Vec3::Zero(), v);
   if (f != KinFault::kNone) return f;
   if (!all_finite(accel)) return KinFault::kBadInput;
   Vec3 h1, h3;
   j.jdot_qd(v, h1, h3);
   if (!all_finite(h1) || !all_finite(h3)) return KinFault::kBadInput;
-  f = j.solve(accel, h1, h3, a);
+  f = j.solve(accel, h1, h3, qdd);  // written only when it succeeds, as qd below
   if (f != KinFault::kNone) return f;
   qd = v;
-  qdd = a;
   return KinFault::kNone;
 }
 
