@@ -47,12 +47,15 @@ inline void gravity(const TrigTerms<T>& h, T (&g)[6]) {
   const auto& s = h.s;
   const T& c23 = h.c23;
   const T& s23 = h.s23;
-  g[0] = T(0);
-  g[1] = c23 * (K<T>(0.6173433) + K<T>(-1.391058) * c[3] * s[4]) + s23 * (K<T>(-16.3143243) + K<T>(-1.391058) * c[4]) + K<T>(1.024164) * s[1] + K<T>(-45.0712602) * c[1];
-  g[2] = c23 * (K<T>(0.6173433) + K<T>(-1.391058) * c[3] * s[4]) + s23 * (K<T>(-16.3143243) + K<T>(-1.391058) * c[4]);
-  g[3] = K<T>(1.391058) * s23 * s[3] * s[4];
-  g[4] = K<T>(-1.391058) * c23 * s[4] + K<T>(-1.391058) * s23 * c[3] * c[4];
-  g[5] = T(0);
+  const T g0 = T(0);
+  const T g1 = c23 * (K<T>(0.6173433) + K<T>(-1.391058) * c[3] * s[4]) + s23 * (K<T>(-16.3143243) + K<T>(-1.391058) * c[4]) + K<T>(1.024164) * s[1] + K<T>(-45.0712602) * c[1];
+  const T g2 = c23 * (K<T>(0.6173433) + K<T>(-1.391058) * c[3] * s[4]) + s23 * (K<T>(-16.3143243) + K<T>(-1.391058) * c[4]);
+  const T g3 = K<T>(1.391058) * s23 * s[3] * s[4];
+  const T g4 = K<T>(-1.391058) * c23 * s[4] + K<T>(-1.391058) * s23 * c[3] * c[4];
+  const T g5 = T(0);
+  store_pair(g, 0, g0, g1);
+  store_pair(g, 2, g2, g3);
+  store_pair(g, 4, g4, g5);
 }
 
 // H(q) [kg m^2], symmetric.
@@ -173,7 +176,7 @@ template <class T>
 inline void coriolis_apply(const T (&k)[55], const T (&qd)[6], T (&cqd)[6]) {
   (void)k;
   (void)qd;
-  cqd[0] = (qd[0] * qd[1]) * k[0] +
+  const T c0 = (qd[0] * qd[1]) * k[0] +
       (qd[0] * qd[2]) * k[1] +
       (qd[0] * qd[3]) * k[2] +
       (qd[0] * qd[4]) * k[3] +
@@ -187,7 +190,7 @@ inline void coriolis_apply(const T (&k)[55], const T (&qd)[6], T (&cqd)[6]) {
       (qd[3] * qd[3]) * k[11] +
       (qd[3] * qd[4]) * k[12] +
       (qd[4] * qd[4]) * k[13];
-  cqd[1] = (qd[0] * qd[0]) * k[14] +
+  const T c1 = (qd[0] * qd[0]) * k[14] +
       (qd[0] * qd[3]) * k[15] +
       (qd[0] * qd[4]) * k[16] +
       (qd[1] * qd[2]) * k[17] +
@@ -199,7 +202,7 @@ inline void coriolis_apply(const T (&k)[55], const T (&qd)[6], T (&cqd)[6]) {
       (qd[3] * qd[3]) * k[23] +
       (qd[3] * qd[4]) * k[24] +
       (qd[4] * qd[4]) * k[25];
-  cqd[2] = (qd[0] * qd[0]) * k[26] +
+  const T c2 = (qd[0] * qd[0]) * k[26] +
       (qd[0] * qd[3]) * k[27] +
       (qd[0] * qd[4]) * k[28] +
       (qd[1] * qd[1]) * k[29] +
@@ -210,7 +213,7 @@ inline void coriolis_apply(const T (&k)[55], const T (&qd)[6], T (&cqd)[6]) {
       (qd[3] * qd[3]) * k[34] +
       (qd[3] * qd[4]) * k[35] +
       (qd[4] * qd[4]) * k[36];
-  cqd[3] = (qd[0] * qd[0]) * k[37] +
+  const T c3 = (qd[0] * qd[0]) * k[37] +
       (qd[0] * qd[1]) * k[38] +
       (qd[0] * qd[2]) * k[39] +
       (qd[0] * qd[4]) * k[40] +
@@ -219,7 +222,7 @@ inline void coriolis_apply(const T (&k)[55], const T (&qd)[6], T (&cqd)[6]) {
       (qd[1] * qd[4]) * k[43] +
       (qd[2] * qd[4]) * k[44] +
       (qd[3] * qd[4]) * k[45];
-  cqd[4] = (qd[0] * qd[0]) * k[46] +
+  const T c4 = (qd[0] * qd[0]) * k[46] +
       (qd[0] * qd[1]) * k[47] +
       (qd[0] * qd[2]) * k[48] +
       (qd[0] * qd[3]) * k[49] +
@@ -228,7 +231,10 @@ inline void coriolis_apply(const T (&k)[55], const T (&qd)[6], T (&cqd)[6]) {
       (qd[1] * qd[3]) * k[52] +
       (qd[2] * qd[2]) * k[53] +
       (qd[2] * qd[3]) * k[54];
-  cqd[5] = T(0);
+  const T c5 = T(0);
+  store_pair(cqd, 0, c0, c1);
+  store_pair(cqd, 2, c2, c3);
+  store_pair(cqd, 4, c4, c5);
 }
 
 // C(q, qd) qd [N m].

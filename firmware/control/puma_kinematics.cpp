@@ -66,16 +66,24 @@ struct Links {
   }
 };
 
+// Frame i of l on frame i-1 (R, p), into f.R[i] column by column (mat3::mul_into) and f.p[i].
+[[gnu::always_inline]] inline void frame_into(const Links& l, const Mat3& R, const Vec3& p, unsigned i, Frames& f) {
+  f.p[i] = p + mul(R, l.P[i]);
+  for (int j = 0; j < 3; ++j) mat3::mul_into(R, l.R[i].data() + 3 * j, f.R[i].data() + 3 * j);
+}
+
+// Into f (a memo's, with no copy), and as a value. Each R0[i] = R0[i-1] R[i] (R0[-1] = Identity)
+// is written straight into f.R[i] and read from there by the next: a product into a temporary,
+// copied into R and f.R[i] by 16-byte loads across its columns' 16- and 8-byte stores, stalled the
+// store forwarding twice a frame. Frame 1 on its own: the identity's products folded, not read
+// back from memory.
+void frames_of(const Links& l, Frames& f) {
+  frame_into(l, Mat3::Identity(), Vec3::Zero(), 0, f);
+  for (unsigned i = 1; i < static_cast<unsigned>(kDof); ++i) frame_into(l, f.R[i - 1], f.p[i - 1], i, f);
+}
 Frames frames_of(const Links& l) {
   Frames f;
-  Mat3 R = Mat3::Identity();
-  Vec3 p = Vec3::Zero();
-  for (int i = 0; i < kDof; ++i) {
-    p = p + mul(R, l.P[i]);
-    R = mul(R, l.R[i]);
-    f.R[static_cast<unsigned>(i)] = R;
-    f.p[static_cast<unsigned>(i)] = p;
-  }
+  frames_of(l, f);
   return f;
 }
 
@@ -155,11 +163,12 @@ const JointTrig& JointMemo::trig(const Vec6& q) {
 
 const Frames& JointMemo::frames(const Vec6& q) {
   key(q);
-  return once(have_frames_, frames_, [&] {
-    const Frames f = frames_of(Links(trig(q)));
-    pose_ = Pose{f.R[5], f.p[5]};
-    return f;
-  });
+  if (!have_frames_) {
+    frames_of(Links(trig(q)), frames_);  // into the memo (once()'s assignment would copy 576 bytes)
+    pose_ = Pose{frames_.R[5], frames_.p[5]};
+    have_frames_ = true;
+  }
+  return frames_;
 }
 
 const Pose& JointMemo::pose(const Vec6& q) {

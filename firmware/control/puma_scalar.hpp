@@ -1,13 +1,30 @@
 // The scalar hook the generated PUMA dynamics (puma_abbrev_dynamics.hpp) is written against:
 // K<T>(v) turns a generated coefficient into T. Any T with +, -, * and unary - works; a
-// fixed-point type adds an overload of K for itself.
+// fixed-point type adds an overload of K for itself. store_pair(out, i, a, b) is out[i] = a,
+// out[i + 1] = b; the generated functions write their six-element results with it.
 #pragma once
+#include <cstring>
 
 namespace exo::control::puma::abbrev {
 
 template <class T>
 constexpr T K(double v) {
   return T(v);
+}
+
+template <class T>
+inline void store_pair(T (&out)[6], int i, const T& a, const T& b) {
+  out[i] = a;
+  out[i + 1] = b;
+}
+
+// For double, the pair as one 16-byte store: the callers copy the six results into an Eigen
+// vector by 16-byte loads, which the store buffer forwards from one 16-byte store but not from
+// two 8-byte ones (a store-forwarding stall of some 12 cycles per pair). The same values.
+inline void store_pair(double (&out)[6], int i, double a, double b) {
+  using Pair = double __attribute__((vector_size(16)));
+  const Pair v = {a, b};
+  std::memcpy(&out[i], &v, sizeof v);
 }
 
 }  // namespace exo::control::puma::abbrev

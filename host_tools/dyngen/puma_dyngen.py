@@ -412,8 +412,12 @@ def emit_cpp(model, tol, motor_inertia, payload, stats_full, stats_abbr, ops):
     w("inline void gravity(const TrigTerms<T>& h, T (&g)[6]) {")
     w("  (void)h;")
     unpack(g_exprs)
+    # Each result into a local, then written by pairs (store_pair, puma_scalar.hpp): the callers
+    # read them back by pairs.
     for i in range(N):
-        w(f"  g[{i}] = {g_exprs[i]};")
+        w(f"  const T g{i} = {g_exprs[i]};")
+    for i in range(0, N, 2):
+        w(f"  store_pair(g, {i}, g{i}, g{i + 1});")
     w("}")
     w("")
     h_exprs = {}
@@ -462,7 +466,9 @@ def emit_cpp(model, tol, motor_inertia, payload, stats_full, stats_abbr, ops):
     w("  (void)qd;")
     for i in range(N):
         parts = [f"(qd[{j}] * qd[{kk}]) * k[{n}]" for j, kk, n in c_rows.get(i, [])]
-        w(f"  cqd[{i}] = " + (" +\n      ".join(parts) if parts else "T(0)") + ";")
+        w(f"  const T c{i} = " + (" +\n      ".join(parts) if parts else "T(0)") + ";")
+    for i in range(0, N, 2):
+        w(f"  store_pair(cqd, {i}, c{i}, c{i + 1});")
     w("}")
     w("")
     w("// C(q, qd) qd [N m].")
