@@ -69,8 +69,18 @@ void Plant::arc_point(SinCos t, V3& point, V3& tangent) const {
   const double r = p.coil_radius_m;
   const double ca = t.cos, sa = t.sin;
   const double* E = R6E_;  // the arc lies in the xy plane of frame E
-  point = add(add(p6_, knuckle_r_), V3{r * (E[0] * ca + E[1] * sa), r * (E[3] * ca + E[4] * sa), r * (E[6] * ca + E[7] * sa)});
-  tangent = V3{E[1] * ca - E[0] * sa, E[4] * ca - E[3] * sa, E[7] * ca - E[6] * sa};
+  // point = (p6 + knuckle) + r (E_x ca + E_y sa), tangent = E_y ca - E_x sa: x and y in lanes 0
+  // and 1 (GCC's vector extension), each lane the same operations in the same order as its
+  // scalar z. The pairs {ca, ca} and {sa, sa} from the two registers t arrives in (GCC's own
+  // code stored them and read them back as one 16-byte pair: a store-forwarding stall).
+  using D2 = double __attribute__((vector_size(16)));
+  const D2 c2 = {ca, ca}, s2 = {sa, sa}, r2 = {r, r};
+  const D2 ex = {E[0], E[3]}, ey = {E[1], E[4]};
+  const D2 base = D2{p6_.x, p6_.y} + D2{knuckle_r_.x, knuckle_r_.y};
+  const D2 pxy = base + r2 * (ex * c2 + ey * s2);
+  const D2 txy = ey * c2 - ex * s2;
+  point = V3{pxy[0], pxy[1], (p6_.z + knuckle_r_.z) + r * (E[6] * ca + E[7] * sa)};
+  tangent = V3{txy[0], txy[1], E[7] * ca - E[6] * sa};
 }
 
 void Plant::chain_point(double arc_m, V3& point, V3& tangent) const {
