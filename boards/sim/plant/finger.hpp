@@ -6,6 +6,7 @@
 // K, B model the hand's impedance: flat (spring) at low frequency, mass-dominated (+40 dB/dec)
 // above sqrt(K/m), the shape Kazerooni and Her measured (section 3.1). Values: assumptions.
 #pragma once
+#include <cmath>
 
 namespace exo::sim {
 
@@ -45,10 +46,18 @@ class Finger {
     prepare(dt, true);
   }
   void advance(double coil_force_n, double intent, bool force_mode, double intent_vel = 0.0) {
-    const Zoh& z = zoh_[force_mode ? 1 : 0];
     // The held force: the coil's, the hand's intended force or its spring's pull toward the
-    // intent (K x_int + B v_int), per unit mass.
-    const double u = (coil_force_n + (force_mode ? intent : p.stiffness_npm * intent + p.damping_nspm * intent_vel)) / p.mass_kg;
+    // intent (K x_int + B v_int), per unit mass. Each mode's path with its own coefficients
+    // (GCC indexed zoh_ by the mode's bool in the one path: five instructions a step).
+    if (force_mode)
+      advance_by(zoh_[1], (coil_force_n + intent) / p.mass_kg);
+    else
+      advance_by(zoh_[0], (coil_force_n + (p.stiffness_npm * intent + p.damping_nspm * intent_vel)) / p.mass_kg);
+  }
+
+ private:
+  struct Zoh;
+  [[gnu::always_inline]] void advance_by(const Zoh& z, double u) {
     // Position and velocity at once, lanes 0 and 1 (GCC's vector extension, SSE2 on x86-64): in
     // lane i the same operations in the same order as its row, Phi_i0 x + Phi_i1 v + Gamma_i u.
     using D2 = double __attribute__((vector_size(16)));
@@ -56,17 +65,19 @@ class Finger {
     const D2 next = z.col_x * x + z.col_v * v + z.col_u * uu;
     s.pos_m = next[0];
     s.vel_mps = next[1];
-    // The finger's joint range is a hard stop: it absorbs the motion (inelastic).
-    if (s.pos_m > p.range_m) {
-      s.pos_m = p.range_m;
-      if (s.vel_mps > 0) s.vel_mps = 0;
-    } else if (s.pos_m < -p.range_m) {
-      s.pos_m = -p.range_m;
-      if (s.vel_mps < 0) s.vel_mps = 0;
+    // The finger's joint range is a hard stop: it absorbs the motion (inelastic). (|x| > range
+    // is x > range or x < -range, for any range and x, NaN too: one compare in the common case.)
+    if (std::fabs(s.pos_m) > p.range_m) [[unlikely]] {
+      if (s.pos_m > p.range_m) {
+        s.pos_m = p.range_m;
+        if (s.vel_mps > 0) s.vel_mps = 0;
+      } else if (s.pos_m < -p.range_m) {
+        s.pos_m = -p.range_m;
+        if (s.vel_mps < 0) s.vel_mps = 0;
+      }
     }
   }
 
- private:
   void prepare(double dt, bool force_mode) {
     Zoh& z = zoh_[force_mode ? 1 : 0];
     const double k = force_mode ? 0.0 : p.stiffness_npm;
