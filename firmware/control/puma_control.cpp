@@ -14,6 +14,18 @@ namespace {
 void to_array(const Vec6& v, double (&a)[6]) {
   for (int i = 0; i < 6; ++i) a[i] = v[i];
 }
+
+// The Vec6 of f(0) .. f(5), written by pairs (abbrev::store_pair): its users read it by pairs, which
+// six 8-byte stores would stall. f has no side effects: each entry is what f(i) returns.
+template <class F>
+[[gnu::always_inline]] inline Vec6 vec6_by_pairs(F f) {
+  Vec6 v;
+  for (int i = 0; i < 6; i += 2) {
+    const double a = f(i), b = f(i + 1);
+    abbrev::store_pair(v.data(), i, a, b);
+  }
+  return v;
+}
 }  // namespace
 
 JointTrig joint_trig(const Vec6& q) {
@@ -44,13 +56,11 @@ Vec6 abbrev_torque(const JointTrig& t, const Vec6& qd, const Vec6& qdd) {
 
 // abbrev::torque's sum, term for term.
 Vec6 abbrev_torque(const Mat6& H, const Vec6& cqd, const Vec6& g, const Vec6& qdd) {
-  Vec6 tau;
-  for (int i = 0; i < 6; ++i) {
+  return vec6_by_pairs([&](int i) {
     double acc = cqd[i] + g[i];
     for (int j = 0; j < 6; ++j) acc = acc + H(i, j) * qdd[j];
-    tau[i] = acc;
-  }
-  return tau;
+    return acc;
+  });
 }
 
 Vec6 abbrev_gravity(const JointTrig& t) {
@@ -184,15 +194,13 @@ Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
 }
 
 Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
-  Vec6 t;
-  for (int i = 0; i < 6; ++i) {
+  return vec6_by_pairs([&](int i) {
     const unsigned u = static_cast<unsigned>(i);
     const double g = kGearRatio[u];
     const double ramp = ramp_radps > 0.0 ? clamp_between(-1.0, 1.0, qd[i] / ramp_radps) : (qd[i] > 0 ? 1.0 : -1.0);
     const double coul = (ramp >= 0.0 ? kMotorCoulombPos[u] : -kMotorCoulombNeg[u]) * std::fabs(g);
-    t[i] = kMotorViscous[u] * g * g * qd[i] + coul * ramp;
-  }
-  return t;
+    return kMotorViscous[u] * g * g * qd[i] + coul * ramp;
+  });
 }
 
 CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd, JointMemo& memo) {

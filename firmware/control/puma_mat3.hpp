@@ -4,17 +4,23 @@
 // 0 and 1 are one SSE2 packet summed over k = 0, 1, 2, row 2 a scalar a0 b0 + (a1 b1 + a2 b2); each
 // entry of A^T v is summed over k = 0, 1, 2. Forced inline: GCC -O2 kept them as calls.
 #pragma once
+#include <cstring>
+
 #include "firmware/control/puma_rne.hpp"
 
 namespace exo::control::puma::mat3 {
 
 // Rows 0 and 1 of A b as the packet they are (each lane (a(i, 0) b0 + a(i, 1) b1) + a(i, 2) b2),
 // row 2 a scalar: written as two scalars and read back as one packet, they were a
-// store-forwarding stall on every product.
+// store-forwarding stall on every product. The packet stored as one 16-byte store (as the
+// vector's readers load it, 16 bytes then 8): as two scalars GCC was free to merge the second
+// with a neighbour's first into a 16-byte store across two vectors (FtConditioner's wrench: its
+// torque then read by a load that two stores cover, a stall).
 [[gnu::always_inline]] inline void mul_into(const Mat3& a, const double* b, double* r) {
+  using Pair = double __attribute__((vector_size(16)));
   const Eigen::Vector2d r01 = (a.col(0).head<2>() * b[0] + a.col(1).head<2>() * b[1]) + a.col(2).head<2>() * b[2];
-  r[0] = r01[0];
-  r[1] = r01[1];
+  const Pair p = {r01[0], r01[1]};
+  std::memcpy(r, &p, sizeof p);
   r[2] = a(2, 0) * b[0] + (a(2, 1) * b[1] + a(2, 2) * b[2]);
 }
 [[gnu::always_inline]] inline Vec3 mul(const Mat3& a, const Vec3& b) {

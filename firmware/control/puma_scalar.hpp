@@ -13,15 +13,15 @@ constexpr T K(double v) {
 }
 
 template <class T>
-inline void store_pair(T (&out)[6], int i, const T& a, const T& b) {
+inline void store_pair(T* out, int i, const T& a, const T& b) {
   out[i] = a;
   out[i + 1] = b;
 }
 
-// For double, the pair as one 16-byte store: the callers copy the six results into an Eigen
-// vector by 16-byte loads, which the store buffer forwards from one 16-byte store but not from
-// two 8-byte ones (a store-forwarding stall of some 12 cycles per pair). The same values.
-inline void store_pair(double (&out)[6], int i, double a, double b) {
+// For double, the pair as one 16-byte store: the callers read the six results (or copy them into
+// an Eigen vector) by 16-byte loads, which the store buffer forwards from one 16-byte store but
+// not from two 8-byte ones (a store-forwarding stall of some 12 cycles per pair). The same values.
+inline void store_pair(double* out, int i, double a, double b) {
   using Pair = double __attribute__((vector_size(16)));
   const Pair v = {a, b};
   std::memcpy(&out[i], &v, sizeof v);
