@@ -226,10 +226,12 @@ void Plant::apply_faults() {
   }
 }
 
-std::array<double, 2> Plant::psd_error_m() const {
-  return {finger.s.pos_m - p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]),
-          distal.s.pos_m - p.distal_radius_m * (exo.s.theta_rad[1] - rig::kExoHomeRad[1])};
+[[gnu::always_inline]] inline double Plant::psd_error_of_m(unsigned i) const {
+  return i == 0 ? finger.s.pos_m - p.coil_radius_m * (exo.s.theta_rad[0] - rig::kExoHomeRad[0])
+                : distal.s.pos_m - p.distal_radius_m * (exo.s.theta_rad[1] - rig::kExoHomeRad[1]);
 }
+
+std::array<double, 2> Plant::psd_error_m() const { return {psd_error_of_m(0), psd_error_of_m(1)}; }
 
 void Plant::refresh_flange() {
   // First what does not depend on the arm's new state (the arcs' trig, the hand's intent): from
@@ -404,8 +406,10 @@ double Plant::mio_volts(unsigned channel) {
 }
 
 double Plant::mio_live_volts(unsigned channel) {
-  for (unsigned i = 0; i < 2; ++i)
-    if (channel == rig::kMioPsd[i]) return psd[i].volts(psd_error_m()[i], rng);
+  // Each PSD from its own misalignment alone (GCC stored psd_error_m()'s pair and read the
+  // element back by the index, and indexed psd by it).
+  if (channel == rig::kMioPsd[0]) return psd[0].volts(psd_error_of_m(0), rng);
+  if (channel == rig::kMioPsd[1]) return psd[1].volts(psd_error_of_m(1), rng);
   if (channel == rig::kMioCoilMonitor) return coil.s.current_a / rig::kCoilMonitorAPerVolt + p.monitor_noise_v * rng.normal();
   return 0.0;
 }

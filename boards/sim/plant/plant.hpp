@@ -232,6 +232,7 @@ class Plant {
   mutable bool counts_valid_ = false;
   std::array<double, 16> mio_stuck_v_{};
   double mio_live_volts(unsigned channel);
+  double psd_error_of_m(unsigned i) const;  // psd_error_m()[i] alone (plant.cpp only)
   Vec6 applied_tau_{};
   std::array<double, 6> ft_reading_live();
   V3 axis_w_{0, 0, 1}, origin_w_{};
