@@ -17,12 +17,11 @@ bool PumaLoop::engage(const Vec6& q, const std::array<double, 6>& ft) {
   return true;
 }
 
-PumaLoopOutput PumaLoop::control(const Vec6& q, PumaLoopOutput out) {
+void PumaLoop::control(const Vec6& q, PumaLoopOutput& out) {
   const CtOutput c = ct_.update(ref_, q, vel_.velocity(), memo_);
   out.tau_nm = c.tau_nm;
   out.overspeed = c.overspeed;
   out.saturated = c.saturated;
-  return out;
 }
 
 PumaLoopOutput PumaLoop::step(const Vec6& q, const std::array<double, 6>& ft, bool ft_valid, double dt_s) {
@@ -50,7 +49,8 @@ PumaLoopOutput PumaLoop::step(const Vec6& q, const std::array<double, 6>& ft, bo
     adm_.engage(held.p);
     adm_.engage_rotation(held.R);
   }
-  return control(q, out);
+  control(q, out);
+  return out;
 }
 
 void PumaLoop::reconfigure_admittance(const AdmittanceConfig& cfg) {
@@ -69,7 +69,9 @@ void PumaLoop::reconfigure_admittance(const AdmittanceConfig& cfg) {
 PumaLoopOutput PumaLoop::track(const JointRef& ref, const Vec6& q, double dt_s) {
   vel_.update(q, dt_s);
   ref_ = ref;
-  return control(q, PumaLoopOutput{});
+  PumaLoopOutput out;
+  control(q, out);
+  return out;
 }
 
 PumaLoopOutput PumaLoop::hold(const Vec6& q, double dt_s) {
@@ -80,7 +82,9 @@ PumaLoopOutput PumaLoop::hold(const Vec6& q, double dt_s) {
     engaged_ = false;  // leaving SAFE_STOP re-engages from the pose then
   }
   ref_ = JointRef{q_hold_, Vec6::Zero(), Vec6::Zero()};
-  return control(q, PumaLoopOutput{});
+  PumaLoopOutput out;
+  control(q, out);
+  return out;
 }
 
 }  // namespace exo::control::puma

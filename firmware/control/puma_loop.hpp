@@ -62,7 +62,9 @@ class PumaLoop {
   JointMemo& memo() { return memo_; }
 
  private:
-  PumaLoopOutput control(const Vec6& q, PumaLoopOutput out);
+  // The computed torque of ref_ into out (in place: a copy in and out read its flags, just
+  // written byte by byte, back as one word: a store-forwarding stall each way).
+  void control(const Vec6& q, PumaLoopOutput& out);
   PumaLoopConfig cfg_;
   ComputedTorque ct_;
   FtConditioner ft_;
