@@ -4,9 +4,8 @@
 // 0 and 1 are one SSE2 packet summed over k = 0, 1, 2, row 2 a scalar a0 b0 + (a1 b1 + a2 b2); each
 // entry of A^T v is summed over k = 0, 1, 2. Forced inline: GCC -O2 kept them as calls.
 #pragma once
-#include <cstring>
-
 #include "firmware/control/puma_rne.hpp"
+#include "firmware/control/puma_scalar.hpp"
 
 namespace exo::control::puma::mat3 {
 
@@ -17,10 +16,8 @@ namespace exo::control::puma::mat3 {
 // with a neighbour's first into a 16-byte store across two vectors (FtConditioner's wrench: its
 // torque then read by a load that two stores cover, a stall).
 [[gnu::always_inline]] inline void mul_into(const Mat3& a, const double* b, double* r) {
-  using Pair = double __attribute__((vector_size(16)));
   const Eigen::Vector2d r01 = (a.col(0).head<2>() * b[0] + a.col(1).head<2>() * b[1]) + a.col(2).head<2>() * b[2];
-  const Pair p = {r01[0], r01[1]};
-  std::memcpy(r, &p, sizeof p);
+  abbrev::store_pair(r, 0, r01[0], r01[1]);
   r[2] = a(2, 0) * b[0] + (a(2, 1) * b[1] + a(2, 2) * b[2]);
 }
 [[gnu::always_inline]] inline Vec3 mul(const Mat3& a, const Vec3& b) {

@@ -5,11 +5,11 @@
 // reflected rotor inertia dominates) [A].
 #pragma once
 #include <array>
-#include <cstring>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
+#include "boards/sim/plant/pair.hpp"
 #include "firmware/control/exo.hpp"
 #include "firmware/rig/exo_geometry.hpp"
 #include "firmware/rig/rig.hpp"
@@ -88,13 +88,8 @@ class Exo {
 //   tau = gear kt cur - viscous omega - gravity + external;  omega += dt tau (1/J);
 //   theta += dt omega, at a hard stop theta held there and omega toward it zeroed.
 namespace exo_detail {
-using D2 = double __attribute__((vector_size(16)));
-inline D2 ld(const std::array<double, 2>& a) {
-  D2 v;
-  std::memcpy(&v, a.data(), sizeof v);
-  return v;
-}
-inline void st(std::array<double, 2>& a, D2 v) { std::memcpy(a.data(), &v, sizeof v); }
+inline D2 ld(const std::array<double, 2>& a) { return load_pair(a.data()); }
+inline void st(std::array<double, 2>& a, D2 v) { store_pair(a.data(), v); }
 // Whether a lane of x is above hi or below lo (SSE2: the two compares' sign masks; GCC's generic
 // lane test of an OR of masks renormalises each lane first, eight instructions more).
 inline bool beyond(D2 x, D2 hi, D2 lo) {

@@ -8,6 +8,8 @@
 #pragma once
 #include <cmath>
 
+#include "boards/sim/plant/pair.hpp"
+
 namespace exo::sim {
 
 struct FingerParams {
@@ -60,7 +62,6 @@ class Finger {
   [[gnu::always_inline]] void advance_by(const Zoh& z, double u) {
     // Position and velocity at once, lanes 0 and 1 (GCC's vector extension, SSE2 on x86-64): in
     // lane i the same operations in the same order as its row, Phi_i0 x + Phi_i1 v + Gamma_i u.
-    using D2 = double __attribute__((vector_size(16)));
     const D2 x = {s.pos_m, s.pos_m}, v = {s.vel_mps, s.vel_mps}, uu = {u, u};
     const D2 next = z.col_x * x + z.col_v * v + z.col_u * uu;
     s.pos_m = next[0];
@@ -87,7 +88,6 @@ class Finger {
   // norm below 1/2, 14 terms: below 1e-16) and squaring: Phi is its top-left 2x2, Gamma the top
   // right column, kept by column (Phi's first, Phi's second, Gamma).
   struct Zoh {
-    using D2 = double __attribute__((vector_size(16)));
     double dt = -1, k = -1, b = -1, m = -1;
     D2 col_x{}, col_v{}, col_u{};
     void compute(double dt_s, double k_npm, double b_nspm, double m_kg) {

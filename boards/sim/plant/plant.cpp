@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "boards/sim/plant/pair.hpp"
 #include "boards/sim/plant/sincos.hpp"
 #include "firmware/core/rounding.hpp"
 #include "firmware/core/same_bits.hpp"
@@ -73,7 +74,6 @@ void Plant::arc_point(SinCos t, V3& point, V3& tangent) const {
   // and 1 (GCC's vector extension), each lane the same operations in the same order as its
   // scalar z. The pairs {ca, ca} and {sa, sa} from the two registers t arrives in (GCC's own
   // code stored them and read them back as one 16-byte pair: a store-forwarding stall).
-  using D2 = double __attribute__((vector_size(16)));
   const D2 c2 = {ca, ca}, s2 = {sa, sa}, r2 = {r, r};
   const D2 ex = {E[0], E[3]}, ey = {E[1], E[4]};
   const D2 base = D2{p6_.x, p6_.y} + D2{knuckle_r_.x, knuckle_r_.y};

@@ -2,7 +2,6 @@
 
 #include <bit>
 #include <cmath>
-#include <cstring>
 #include <utility>
 
 #include "boards/sim/plant/sincos.hpp"
@@ -161,7 +160,7 @@ template <int I>
 void build_chain(const Vec6& q, Chain& ch) {
 #pragma GCC unroll 3
   for (unsigned i = 0; i < 6; i += 2) {  // two joints per vector (sin_cos2: the same bits as sin_cos)
-    F64x2 s, c;
+    D2 s, c;
     sin_cos2(q[i], q[i + 1], s, c);
     // Stored as pairs: the frames' loads of pairs are forwarded from them.
     store_pair(&ch.c[i], c);
@@ -366,7 +365,6 @@ void Puma::mass_matrix(const Vec6& q, double M[36]) const { mass_matrix_of(p, ch
 namespace {
 // Two joints per SSE2 vector (GCC's vector extension), each lane the scalar form's operations in
 // its order: the same bits as one joint at a time, with half the instructions and no branches.
-using D2 = Pair2;
 [[gnu::always_inline]] inline D2 pick(Lanes2 m, D2 a, D2 b) {  // m ? a : b per lane
   return reinterpret_cast<D2>((m & reinterpret_cast<Lanes2>(a)) | (~m & reinterpret_cast<Lanes2>(b)));
 }
@@ -499,10 +497,10 @@ void Puma::wrist(const Vec6& q, V3& pos, double R[9], double Jv[18], double* Jw)
   // R (row-major, its columns b.x[5], b.y[5], b.z[5]) stored in pairs: the flange's frames right
   // after load it in pairs, which from element stores would be store-forwarding stalls.
   const V3 rx = b.x[5], ry = b.y[5], rz = b.z[5];
-  store_pair(R, Pair2{rx.x, ry.x});
-  store_pair(R + 2, Pair2{rz.x, rx.y});
-  store_pair(R + 4, Pair2{ry.y, rz.y});
-  store_pair(R + 6, Pair2{rx.z, ry.z});
+  store_pair(R, D2{rx.x, ry.x});
+  store_pair(R + 2, D2{rz.x, rx.y});
+  store_pair(R + 4, D2{ry.y, rz.y});
+  store_pair(R + 6, D2{rx.z, ry.z});
   R[8] = rz.z;
 #pragma GCC unroll 6
   for (int i = 0; i < 6; ++i) {

@@ -15,8 +15,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 
+#include "boards/sim/plant/pair.hpp"
 #include "firmware/control/puma_params.hpp"
 #include "firmware/rig/rig.hpp"
 
@@ -32,21 +32,10 @@ struct V3 {
 // the arm's step stores its state in pairs, so the loads are forwarded from those stores.
 using Lanes2 = std::int64_t __attribute__((vector_size(16)));  // what a compare of two gives
 [[gnu::always_inline]] inline Lanes2 eq_lanes(const Vec6& a, const Vec6& b) {
-  using D2 = double __attribute__((vector_size(16)));
-  const auto at = [](const Vec6& v, unsigned i) {
-    D2 x;
-    std::memcpy(&x, v.data() + i, sizeof x);
-    return x;
-  };
+  const auto at = [](const Vec6& v, unsigned i) { return load_pair(v.data() + i); };
   return (at(a, 0) == at(b, 0)) & (at(a, 2) == at(b, 2)) & (at(a, 4) == at(b, 4));
 }
 [[gnu::always_inline]] inline bool all_lanes(Lanes2 m) { return (m[0] & m[1]) != 0; }
-// Two doubles of a Vec6 (or of any double array) as one SSE2 vector, loaded or stored with one
-// access (GCC's vector extension; may_alias: the array's elements are doubles).
-using Pair2 = double __attribute__((vector_size(16)));
-using Pair2u = double __attribute__((vector_size(16), aligned(8), may_alias));
-[[gnu::always_inline]] inline Pair2 load_pair(const double* v) { return *reinterpret_cast<const Pair2u*>(v); }
-[[gnu::always_inline]] inline void store_pair(double* v, Pair2 x) { *reinterpret_cast<Pair2u*>(v) = x; }
 
 // The joint transforms of one configuration: cos and sin of each joint angle (the twists and the
 // DH lengths are fixed: control::puma::kDh, compiled into the recursions).

@@ -8,11 +8,11 @@ namespace exo::sim {
 
 namespace {
 template <int... I>
-constexpr std::array<F64x2, sizeof...(I)> vectors(std::integer_sequence<int, I...>) {
-  return {F64x2{sincos_detail::kValue[I], sincos_detail::kValue[I]}...};
+constexpr std::array<D2, sizeof...(I)> vectors(std::integer_sequence<int, I...>) {
+  return {D2{sincos_detail::kValue[I], sincos_detail::kValue[I]}...};
 }
 }  // namespace
 
-constinit const std::array<F64x2, sincos_detail::kCount> kSinCosVec = vectors(std::make_integer_sequence<int, sincos_detail::kCount>{});
+constinit const std::array<D2, sincos_detail::kCount> kSinCosVec = vectors(std::make_integer_sequence<int, sincos_detail::kCount>{});
 
 }  // namespace exo::sim

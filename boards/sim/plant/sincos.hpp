@@ -14,6 +14,8 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "boards/sim/plant/pair.hpp"
+
 namespace exo::sim {
 
 struct SinCos {
@@ -49,11 +51,10 @@ constexpr double kValue[kCount] = {2.0 / 3.14159265358979323846, 0x1.8p52, kHi, 
                                    1.0, 0.5};
 }  // namespace sincos_detail
 
-using F64x2 = double __attribute__((vector_size(16)));
 using U64x2 = std::uint64_t __attribute__((vector_size(16)));
 // The constants in both lanes, defined out of line (sincos.cpp): the compiler loads each as one
 // vector (or uses it from memory) instead of building it from a double at each use.
-extern const std::array<F64x2, sincos_detail::kCount> kSinCosVec;
+extern const std::array<D2, sincos_detail::kCount> kSinCosVec;
 
 // Constant i as a double, or as the vector of it.
 template <class T>
@@ -100,15 +101,15 @@ template <class T>
 // two series' latencies overlap): the quadrant rotation by masks instead of the switch. The
 // results as the vectors {sin x0, sin x1} and {cos x0, cos x1} (a caller that keeps pairs stores
 // each with one store), or as two SinCos.
-[[gnu::always_inline]] inline void sin_cos2(double x0, double x1, F64x2& sin2, F64x2& cos2) {
-  const F64x2 x{x0, x1};
+[[gnu::always_inline]] inline void sin_cos2(double x0, double x1, D2& sin2, D2& cos2) {
+  const D2 x{x0, x1};
   if (!(std::fabs(x0) < 0x1p20 && std::fabs(x1) < 0x1p20)) {  // out of the series' range (or NaN): sin_cos
     const SinCos a = sin_cos(x0), b = sin_cos(x1);
-    sin2 = F64x2{a.sin, b.sin};
-    cos2 = F64x2{a.cos, b.cos};
+    sin2 = D2{a.sin, b.sin};
+    cos2 = D2{a.cos, b.cos};
     return;
   }
-  F64x2 y, s, c;
+  D2 y, s, c;
   sin_cos_core(x, y, s, c);
   const U64x2 k = std::bit_cast<U64x2>(y);
   const U64x2 odd = -(k & 1), half = -((k >> 1) & 1);  // all ones where k's bit 0, bit 1 is set
@@ -122,11 +123,11 @@ template <class T>
   const U64x2 zero = std::bit_cast<U64x2>(x == 0.0);
   so = (std::bit_cast<U64x2>(x) & zero) | (so & ~zero);
   co = (std::bit_cast<U64x2>(kSinCosVec[sincos_detail::kOne]) & zero) | (co & ~zero);
-  sin2 = std::bit_cast<F64x2>(so);
-  cos2 = std::bit_cast<F64x2>(co);
+  sin2 = std::bit_cast<D2>(so);
+  cos2 = std::bit_cast<D2>(co);
 }
 [[gnu::always_inline]] inline void sin_cos2(double x0, double x1, SinCos& a, SinCos& b) {
-  F64x2 s, c;
+  D2 s, c;
   sin_cos2(x0, x1, s, c);
   a = {s[0], c[0]};
   b = {s[1], c[1]};
