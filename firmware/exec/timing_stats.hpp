@@ -19,8 +19,9 @@ struct TimingStats {
     sum_ns += ns;
     if (ns < min_ns) min_ns = ns;
     if (ns > max_ns) max_ns = ns;
-    const std::uint64_t us = ns / 1000u;
-    auto& bin = hist_us[us < kHistBins ? us : kHistBins];
+    // The bin: ns / 1000 below the overflow bin's edge (a 32-bit quotient there), else the last.
+    const std::uint32_t us = ns < std::uint64_t{kHistBins} * 1000u ? static_cast<std::uint32_t>(ns) / 1000u : kHistBins;
+    auto& bin = hist_us[us];
     if (bin != UINT32_MAX) ++bin;
   }
   constexpr double mean_ns() const { return count ? static_cast<double>(sum_ns) / static_cast<double>(count) : 0.0; }

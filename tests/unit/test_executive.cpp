@@ -2,7 +2,9 @@
 // (the executive latches nothing: the supervisor does, test_fault_matrix.cpp).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "firmware/exec/executive.hpp"
@@ -130,6 +132,44 @@ TEST(Executive, KeepsPeriodsAndPhasesAcrossSkippedSlots) {
   }
   EXPECT_EQ(ctx.log, want);
   EXPECT_EQ(ctx.slots.size(), 400u);
+}
+
+// A table over 32 tasks (the due set then a 64-bit one), none of period 1 but the slow one, with
+// periods and phases that share slots and leave some slots without any: on every slot run, with
+// and without missed slots before it, exactly the tasks with slot % period == phase run, in table
+// order.
+std::vector<std::uint64_t> g_ran;  // the index of each task run, in order
+template <std::size_t I>
+void record(Ctx&) {
+  g_ran.push_back(I);
+}
+template <std::size_t... I>
+constexpr std::array<Task<Ctx>, sizeof...(I) + 1> wide_table(std::index_sequence<I...>) {
+  return {Task<Ctx>{"slow", &slow, 1, 0, 500},
+          Task<Ctx>{"t", &record<I>, static_cast<std::uint16_t>(2 + I % 9), static_cast<std::uint16_t>((I * 5) % (2 + I % 9)), 10}...};
+}
+constexpr auto kWide = wide_table(std::make_index_sequence<39>{});
+
+TEST(Executive, RunsExactlyTheDueTasksOfAWideTableAcrossSkippedSlots) {
+  Task<Ctx> table[kWide.size()];
+  for (std::size_t i = 0; i < kWide.size(); ++i) table[i] = kWide[i];
+  VirtualClock clk;
+  Ctx ctx;
+  ctx.clock = &clk;
+  Executive<Ctx, kWide.size()> ex(table, clk, clk, ExecConfig{}, {&on_tick, &on_overrun});
+  ex.start();
+  g_ran.clear();
+  std::vector<std::uint64_t> want;
+  for (int k = 0; k < 600; ++k) {
+    ctx.work_ns = k % 13 == 4 ? 3'300'000u : 0u;
+    const std::uint64_t slot = ex.run_one(ctx).slot;
+    for (std::size_t i = 1; i < kWide.size(); ++i) {
+      if (slot % kWide[i].period_ticks == kWide[i].phase_ticks) want.push_back(i - 1);
+    }
+  }
+  EXPECT_EQ(ex.counters().missed_ticks, 92u);  // two slots after each of the 46 long ticks
+  EXPECT_EQ(g_ran, want);
+  EXPECT_EQ(ex.task_stats(0).count, 600u);
 }
 
 TEST(Executive, ASingleLongTickIsOneOverrunAsLateAsItWas) {
