@@ -1,6 +1,7 @@
 #include "firmware/app/rig_io.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include "firmware/core/rounding.hpp"
 
@@ -8,6 +9,20 @@ namespace exo::app {
 namespace {
 void inc(std::uint32_t& c) {
   if (c != UINT32_MAX) ++c;
+}
+
+// Row i of the calibration matrix times the counts, k = 0..5 in order, without the products of
+// the matrix's zero entries (rig.hpp's matrix is diagonal until a sensor's own is entered). The
+// same bits as the full sum: a zero entry's term is a signed zero (the counts are finite), and a
+// sum that starts at +0 is never -0 (x + y is -0 only for -0 + -0), so adding it changes nothing.
+template <std::size_t i, std::size_t... k>
+double ft_row(const std::array<std::int32_t, 6>& counts, std::index_sequence<k...>) {
+  double v = 0.0;
+  auto term = [&]<std::size_t kk>() {
+    if constexpr (rig::kFtCalibration[i][kk] != 0.0) v += rig::kFtCalibration[i][kk] * static_cast<double>(counts[kk]);
+  };
+  (term.template operator()<k>(), ...);
+  return v;
 }
 }  // namespace
 
@@ -154,12 +169,11 @@ void RigIo::read_ft(SensorFrame& s) {
     ft_same_reads_ = r.value.counts == ft_last_counts_ ? ft_same_reads_ + 1 : 0;
     ft_last_counts_ = r.value.counts;
     if (ft_same_reads_ + 1 >= kFtFrozenReads) valid = false;
-    for (unsigned i = 0; i < 6; ++i) {
-      double v = 0.0;
-      for (unsigned k = 0; k < 6; ++k) v += rig::kFtCalibration[i][k] * static_cast<double>(r.value.counts[k]);
-      s.ft[i] = v;
-      if (std::fabs(v) > rig::kFtRange[i]) valid = false;
-    }
+    [&]<std::size_t... i>(std::index_sequence<i...>) {
+      ((s.ft[i] = ft_row<i>(r.value.counts, std::make_index_sequence<6>{})), ...);
+    }(std::make_index_sequence<6>{});
+    for (unsigned i = 0; i < 6; ++i)
+      if (std::fabs(s.ft[i]) > rig::kFtRange[i]) valid = false;
   }
   s.ft_valid = valid;
   if (!valid) inc(counters_.ft_invalid);

@@ -135,13 +135,15 @@ void AoEmu::write8(std::uint16_t off, std::uint8_t v) {
 
 // ================================================================ Tech-80 5312B
 std::int64_t EncEmu::value(const Chan& c) const {
-  unsigned mult = 4;
-  switch (c.qr & 0x03) {
-    case b(enc::Qr::kX1): mult = 1; break;
-    case b(enc::Qr::kX2): mult = 2; break;
-    default: mult = 4; break;  // x4, and non-quadrature mode taken as x4 [A]
-  }
-  return c.base + floor_div_pow2((c.acc - c.acc_at_base) * static_cast<std::int64_t>(mult), 2);
+  // The counts per four edges by the quadrature mode: x1, x2, x4, and non-quadrature mode taken
+  // as x4 [A].
+  constexpr std::array<std::int64_t, 4> kMult = [] {
+    std::array<std::int64_t, 4> m{4, 4, 4, 4};
+    m[b(enc::Qr::kX1)] = 1;
+    m[b(enc::Qr::kX2)] = 2;
+    return m;
+  }();
+  return c.base + floor_div_pow2((c.acc - c.acc_at_base) * kMult[c.qr & 0x03], 2);
 }
 
 inline void EncEmu::sync(unsigned ch, CardSignals& sig) {
@@ -172,16 +174,11 @@ void EncEmu::moved(Chan& c, std::int64_t now) {
 // touch: an access to it does not sample the input (a sample there would only move the flags'
 // bookkeeping between the control accesses, each of which samples first; the counter sums the
 // edges since the last sample either way). The driver's read (latch, then three data bytes)
-// samples once.
-std::uint8_t EncEmu::read8(std::uint16_t off, CardSignals& sig) {
+// samples once (read8, inline, reads the data register; this the rest).
+__attribute__((noinline)) std::uint8_t EncEmu::read_control(std::uint16_t off, CardSignals& sig) {
   const unsigned ch = off / enc::kChannelStride;
   if (ch >= kChannels) return 0xFF;
   Chan& c = ch_[ch];
-  if (off == enc::data_offset(ch)) {
-    const auto byte = static_cast<std::uint8_t>(c.latch >> (8 * c.ptr));
-    c.ptr = c.ptr == 2 ? 0 : c.ptr + 1;  // the three bytes in turn
-    return byte;
-  }
   sync(ch, sig);
   const std::int64_t v = value(c);
   const auto cnt = static_cast<std::uint32_t>(v & (k24 - 1));
@@ -197,7 +194,7 @@ void EncEmu::write8(std::uint16_t off, std::uint8_t v, CardSignals& sig) {
   const unsigned ch = off / enc::kChannelStride;
   if (ch >= kChannels) return;
   Chan& c = ch_[ch];
-  if (off == enc::data_offset(ch)) {  // preset register, byte by byte (no sample: read8's comment)
+  if (off == enc::data_offset(ch)) {  // preset register, byte by byte (no sample: read_control's comment)
     const std::uint32_t shift = 8u * c.ptr;
     c.preset = (c.preset & ~(0xFFu << shift)) | (static_cast<std::uint32_t>(v) << shift);
     c.ptr = (c.ptr + 1) % 3;
@@ -242,14 +239,18 @@ void TrcEmu::power_up() {
   dac_.fill(trc::kDacZero);
   discrete_ = index_seen_ = adc_word_ = 0;
   calibrated_ = calibrated_at_power_up;
-  adc_busy_ = synced_ = false;
+  adc_done_at_ns_ = 0;
+  synced_ = false;
   powered_ = true;
+  requiet();
 }
 
 // The index latches armed and waiting for their pulse, as the discrete word's arm bits.
 constexpr unsigned waiting_arms(std::uint16_t discrete, std::uint16_t index_seen) {
   return (discrete & b(trc::Discrete::kAllIndexArms)) & ~(static_cast<unsigned>(index_seen) << 8);
 }
+
+void TrcEmu::requiet() { quiet_ = powered_ && synced_ && waiting_arms(discrete_, index_seen_) == 0; }
 
 // The counters sampled. Only the counter registers, a load and an index latch see them, so an
 // access samples them when it reads or loads a counter, arms an index latch, or while a latch waits
@@ -288,6 +289,7 @@ void TrcEmu::moved(const std::array<std::int64_t, 6>& counts) {
     pos_[j] = now;
   }
   synced_ = true;
+  requiet();
 }
 
 std::uint16_t TrcEmu::counter(unsigned j) const {
@@ -298,25 +300,33 @@ double TrcEmu::dac_volts(unsigned j) const {
   return (static_cast<double>(dac_[j]) - static_cast<double>(trc::kDacZero)) / trc::kDacCountsPerVolt;
 }
 
-__attribute__((noinline)) std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
+namespace {
+constexpr bool trc_counter(std::uint16_t off) {
+  return off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0;
+}
+}  // namespace
+
+// An access that finds the card not quiet: powered up first; then, while a latch waits, every
+// access samples all six (sync's comment), and before the first sample a counter read does.
+__attribute__((noinline)) void TrcEmu::wake_for_read(bool counter_read, CardSignals& sig) {
   if (!powered_) power_up();
-  if (adc_busy_ && clk.now_ns >= adc_done_at_ns_) adc_busy_ = false;
-  // A counter always samples (then nothing else to do); any other register while a latch waits.
-  if (off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0) {
-    const unsigned j = (off - trc::count_offset(0)) / 2u;
-    // With no latch waiting only this counter's sample is seen before the next sync of all six
-    // (a load and an arming sync all six first): sample it alone.
-    if (synced_ && waiting_arms(discrete_, index_seen_) == 0) [[likely]]
-      pos_[j] = sig.puma_counts(j);
-    else
-      sync_moved(sig);
-    return counter(j);
+  if (waiting_arms(discrete_, index_seen_) != 0 || (counter_read && !synced_)) sync_moved(sig);
+}
+
+// (Quiet, the usual case: a counter read samples its own counter alone; the rest need no sample.
+// The conversion is busy until its due time: the bus clock only moves forward.)
+__attribute__((noinline)) std::uint16_t TrcEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
+  const bool counter_read = trc_counter(off);
+  if (!quiet_) [[unlikely]] {
+    wake_for_read(counter_read, sig);
+  } else if (counter_read) {
+    pos_[(off - trc::count_offset(0)) / 2u] = sig.puma_counts((off - trc::count_offset(0)) / 2u);
   }
-  if (waiting_arms(discrete_, index_seen_) != 0) sync(sig);
+  if (counter_read) return counter((off - trc::count_offset(0)) / 2u);
   if (off == b(trc::Reg::kStatus)) {
     std::uint16_t st = static_cast<std::uint16_t>(index_seen_ << 8);
     if (calibrated_) st |= b(trc::StatusBit::kCalibrated);
-    if (adc_busy_) st |= b(trc::StatusBit::kAdcBusy);
+    if (clk.now_ns < adc_done_at_ns_) st |= b(trc::StatusBit::kAdcBusy);
     if ((discrete_ & b(trc::Discrete::kArmPowerEnable)) && sig.arm_power_switch()) st |= b(trc::StatusBit::kArmPowerOn);
     return st;
   }
@@ -325,7 +335,38 @@ __attribute__((noinline)) std::uint16_t TrcEmu::read(std::uint16_t off, const Bu
   return 0;
 }
 
+// (Quiet: a DAC write and a discrete word that arms no latch need no sample, the conversion's
+// start no frame here; a load, an arming and a card not quiet go through write_synced.)
 void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
+  if (!quiet_) [[unlikely]] return write_synced(off, v, clk, sig);
+  if (off >= trc::dac_offset(0) && off < trc::dac_offset(6) && (off & 1u) == 0) {
+    const unsigned j = (off - trc::dac_offset(0)) / 2u;
+    if ((ignored_mask >> j) & 1u) return;
+    dac_[j] = static_cast<std::uint16_t>(v & 0x0FFF);
+    return sig.on_puma_dac(j, dac_[j]);
+  }
+  if (off == b(trc::Reg::kDiscrete)) {
+    const std::uint16_t disarmed = static_cast<std::uint16_t>(~v & discrete_ & b(trc::Discrete::kAllIndexArms));
+    const auto seen_after = static_cast<std::uint16_t>(index_seen_ & ~(disarmed >> 8));
+    if (waiting_arms(v, seen_after) != 0) return write_synced(off, v, clk, sig);  // arms a latch
+    index_seen_ = seen_after;  // a disarmed latch forgets its pulse
+    discrete_ = v;             // (quiet still: none waits)
+    if (v & b(trc::Discrete::kCalibrated)) calibrated_ = true;  // the marker survives until power-off
+    return sig.on_arm_power_enable((v & b(trc::Discrete::kArmPowerEnable)) != 0);
+  }
+  if (off == b(trc::Reg::kAdcMux)) return start_adc(v, clk, sig);
+  if (off >= trc::load_offset(0) && off < trc::load_offset(6) && (off & 1u) == 0) return write_synced(off, v, clk, sig);
+}
+
+__attribute__((noinline)) void TrcEmu::start_adc(std::uint16_t v, const BusClock& clk, CardSignals& sig) {
+  const unsigned ch = (v >> trc::kAdcMuxShift) & 0x07u;
+  adc_done_at_ns_ = adc_stuck ? UINT64_MAX : clk.now_ns + kAdcNs;
+  const double raw = std::floor(sig.trc_adc_volts(ch) / trc::kAdcVoltsPerLsb16 + 0.5);
+  adc_word_ = static_cast<std::uint16_t>(clamp64(static_cast<std::int64_t>(raw), 0, 0xFFFF) & trc::kAdcValueMask);
+}
+
+__attribute__((noinline)) void TrcEmu::write_synced(std::uint16_t off, std::uint16_t v, const BusClock& clk,
+                                                    CardSignals& sig) {
   if (!powered_) power_up();
   // By register, each with the sync it needs before it acts (sync's comment): a load always, the
   // discrete word when it arms a latch, any access while a latch waits.
@@ -344,6 +385,7 @@ void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, Card
     if (waiting || waiting_arms(v, seen_after) != 0) sync(sig);
     index_seen_ = seen_after;  // a disarmed latch forgets its pulse
     discrete_ = v;
+    requiet();
     if (v & b(trc::Discrete::kCalibrated)) calibrated_ = true;  // the marker survives until power-off
     sig.on_arm_power_enable((v & b(trc::Discrete::kArmPowerEnable)) != 0);
     return;
@@ -356,13 +398,7 @@ void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, Card
     return;
   }
   if (waiting) sync(sig);
-  if (off == b(trc::Reg::kAdcMux)) {
-    const unsigned ch = (v >> trc::kAdcMuxShift) & 0x07u;
-    adc_busy_ = true;
-    adc_done_at_ns_ = adc_stuck ? UINT64_MAX : clk.now_ns + kAdcNs;
-    const double raw = std::floor(sig.trc_adc_volts(ch) / trc::kAdcVoltsPerLsb16 + 0.5);
-    adc_word_ = static_cast<std::uint16_t>(clamp64(static_cast<std::int64_t>(raw), 0, 0xFFFF) & trc::kAdcValueMask);
-  }
+  if (off == b(trc::Reg::kAdcMux)) start_adc(v, clk, sig);
 }
 
 // ================================================================ ADAC 5532 + F/T

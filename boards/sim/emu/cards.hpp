@@ -12,6 +12,7 @@
 
 #include "firmware/drivers/at_ao10/at_ao10_regs.hpp"
 #include "firmware/drivers/at_mio16/at_mio16_regs.hpp"
+#include "firmware/drivers/tech80_5312b/tech80_5312b_regs.hpp"
 #include "firmware/ports/port_io.hpp"
 
 namespace exo::sim {
@@ -142,7 +143,18 @@ class AoEmu {
 class EncEmu {
  public:
   static constexpr unsigned kChannels = 2;
-  std::uint8_t read8(std::uint16_t off, CardSignals& sig);
+  // (A data register's read, three a counter read, inline: the latch's bytes in turn; the
+  // control registers out of line.)
+  std::uint8_t read8(std::uint16_t off, CardSignals& sig) {
+    const unsigned ch = off / drivers::tech80_5312b::kChannelStride;
+    if (ch < kChannels && off == drivers::tech80_5312b::data_offset(ch)) [[likely]] {
+      Chan& c = ch_[ch];
+      const auto byte = static_cast<std::uint8_t>(c.latch >> (8 * c.ptr));
+      c.ptr = c.ptr == 2 ? 0 : c.ptr + 1;
+      return byte;
+    }
+    return read_control(off, sig);
+  }
   void write8(std::uint16_t off, std::uint8_t v, CardSignals& sig);
 
  private:
@@ -158,6 +170,7 @@ class EncEmu {
     bool carry = false, borrow = false, up = true;
     bool synced = false;
   };
+  std::uint8_t read_control(std::uint16_t off, CardSignals& sig);  // read8 but a data register
   void sync(unsigned ch, CardSignals& sig);
   void moved(Chan& c, std::int64_t now);  // sync's update when the input moved (or the first)
   std::int64_t value(const Chan& c) const;
@@ -184,13 +197,18 @@ class TrcEmu {
   void sync(CardSignals& sig);
   void sync_moved(CardSignals& sig);  // sync's sample with an index latch armed (or the first)
   void moved(const std::array<std::int64_t, 6>& counts);  // sync's update with an index latch armed
+  void requiet();  // quiet_ from the state
+  void wake_for_read(bool counter_read, CardSignals& sig);  // read's power-up and sync when not quiet
+  void write_synced(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);  // write, every case
+  void start_adc(std::uint16_t v, const BusClock& clk, CardSignals& sig);  // an ADC mux write
   std::uint16_t counter(unsigned j) const;
   std::array<std::int64_t, 6> pos_{}, ref_{};
   std::array<std::uint16_t, 6> preset_{}, index_latch_{};
   std::array<std::uint16_t, 6> dac_{0x800, 0x800, 0x800, 0x800, 0x800, 0x800};
   std::uint16_t discrete_ = 0, index_seen_ = 0, adc_word_ = 0;
-  bool calibrated_ = false, adc_busy_ = false, synced_ = false, powered_ = false;
-  std::uint64_t adc_done_at_ns_ = 0;
+  bool calibrated_ = false, synced_ = false, powered_ = false;
+  bool quiet_ = false;  // powered up, synced, no index latch waiting: an access needs no sync of all six
+  std::uint64_t adc_done_at_ns_ = 0;  // the conversion is busy before this bus time
 };
 
 // ---------------------------------------------------------------- ADAC 5532 + ATI F/T controller
