@@ -30,8 +30,9 @@ bool watch_puma_response(PumaResponseWatch& w, const cp::Vec6& q, std::uint64_t 
   if (w.readings >= 2) {
     const double dt1 = static_cast<double>(read_ns - w.ns1) * 1e-9, dt0 = static_cast<double>(w.ns1 - w.ns2) * 1e-9;
     const cp::Vec6 dv = (q - w.q1) / dt1 - (w.q1 - w.q2) / dt0;
-    const cp::Vec6 tau = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data()) + memo.gravity(q).cwiseAbs();
-    const cp::Vec6 qdd_max = 2.0 * (memo.mass_inverse(q).cwiseAbs() * tau);
+    cp::JointMemo::Terms terms = memo.at(q);
+    const cp::Vec6 tau = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data()) + terms.gravity().cwiseAbs();
+    const cp::Vec6 qdd_max = 2.0 * (terms.mass_inverse().cwiseAbs() * tau);
     for (unsigned j = 0; j < 6; ++j) {
       const double quant = kPumaResponseCounts * std::fabs(rig::kPumaRadPerCount[j]) * (1.0 / dt1 + 1.0 / dt0);
       const double ratio = std::fabs(dv[j]) / (qdd_max[j] * 0.5 * (dt1 + dt0) + quant);
@@ -65,11 +66,12 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
     w.readings = 0;
     return false;
   }
+  cp::JointMemo::Terms terms = memo.at(q);  // q's terms (keyed once)
   // The hand's wrench at this reading, as joint torques.
   cp::Vec6 ext = cp::Vec6::Zero();
   const cp::Vec6 f = Eigen::Map<const cp::Vec6>(ft.data());
   if (control::all_finite(f)) {  // valid readings are finite; a non-finite one counts as no hand
-    const cp::Frames& fr = memo.frames(q);  // one evaluation for R06 and the axes (and the loop's pose)
+    const cp::Frames& fr = terms.frames();  // one evaluation for R06 and the axes (and the loop's pose)
     const cp::Mat3 R0s = cp::mat3::mul(fr.R[5], R_6s);
     const cp::Vec3 f0 = cp::mat3::mul(R0s, cp::Vec3(f.head<3>())), m0 = cp::mat3::mul(R0s, cp::Vec3(f.tail<3>()));
     // J^T [f0; m0]: column i of J is [z_i x (p6 - p_i); z_i].
@@ -86,7 +88,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
     const cp::Vec6 v_b = (q - w.q1) / dt_b;
     // M at the interval's midpoint as the mean of M at its two readings (O(dq^2) off M of the
     // midpoint's q): q's from the period's memo (the computed torque's), q1's kept from the last.
-    const cp::Mat6 m2_b = memo.mass_matrix(q) + w.m1;  // 2 M_b
+    const cp::Mat6 m2_b = terms.mass_matrix() + w.m1;  // 2 M_b
     if (w.readings >= 2) {
       // Between the midpoints of the last interval (a) and this one (b), around reading q1.
       const double dt_a = static_cast<double>(w.dt_a_ns) * 1e-9, dt = 0.5 * (dt_a + dt_b);
@@ -123,10 +125,10 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   w.q1 = q;
   // The computed torque's terms, this period (copied as a vector: a struct copy of the 55 is a
   // rep movs, slow to start).
-  using Terms = Eigen::Matrix<double, cp::kCoriolisTerms, 1>;
-  Eigen::Map<Terms>(w.coriolis1.k) = Eigen::Map<const Terms>(memo.coriolis_terms(q).k);
-  w.g1 = memo.gravity(q);
-  w.m1 = memo.mass_matrix(q);
+  using Coeffs = Eigen::Matrix<double, cp::kCoriolisTerms, 1>;
+  Eigen::Map<Coeffs>(w.coriolis1.k) = Eigen::Map<const Coeffs>(terms.coriolis_terms().k);
+  w.g1 = terms.gravity();
+  w.m1 = terms.mass_matrix();
   w.ns1 = read_ns;
   w.ext1 = ext;
   if (!trip) return false;

@@ -229,8 +229,12 @@ CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec
     case CtMode::kComputedTorqueAbbrev:
     case CtMode::kComputedTorqueFull: {
       const Vec6 qdd_cmd = ref.qdd + cfg_.kv_per_s.cwiseProduct(ed) + cfg_.kp_per_s2.cwiseProduct(e);
-      tau = cfg_.mode == CtMode::kComputedTorqueAbbrev ? abbrev_torque(memo.mass_matrix(q), abbrev_coriolis(memo.coriolis_terms(q), qd), memo.gravity(q), qdd_cmd)
-                                                           : rne(q, qd, qdd_cmd);
+      if (cfg_.mode == CtMode::kComputedTorqueAbbrev) {
+        JointMemo::Terms t = memo.at(q);
+        tau = abbrev_torque(t.mass_matrix(), abbrev_coriolis(t.coriolis_terms(), qd), t.gravity(), qdd_cmd);
+      } else {
+        tau = rne(q, qd, qdd_cmd);
+      }
       if (cfg_.friction_compensation) tau += friction_feedforward(ref.qd, cfg_.coulomb_ramp_radps);
       break;
     }

@@ -2,7 +2,6 @@
 #include "firmware/control/all_finite.hpp"
 #include "firmware/control/puma_mat3.hpp"
 
-#include "firmware/core/same_bits.hpp"
 #include "firmware/core/trig.hpp"
 
 #include <algorithm>
@@ -137,8 +136,7 @@ Pose forward(const Vec6& q) {
   return Pose{f.R[5], f.p[5]};
 }
 
-void JointMemo::key(const Vec6& q) {
-  if (valid_ && same_bits(q.data(), q_.data(), kDof)) return;
+void JointMemo::rekey(const Vec6& q) {
   q_ = q;
   valid_ = true;
   have_trig_ = have_frames_ = have_mass_ = have_mass_inverse_ = have_gravity_ = have_coriolis_ = false;
@@ -156,53 +154,42 @@ const T& once(bool& have, T& value, F f) {
 }
 }  // namespace
 
-const JointTrig& JointMemo::trig(const Vec6& q) {
-  key(q);
-  return once(have_trig_, trig_, [&] { return joint_trig(q); });
+const JointTrig& JointMemo::trig_now() {
+  return once(have_trig_, trig_, [&] { return joint_trig(q_); });
 }
 
-const Frames& JointMemo::frames(const Vec6& q) {
-  key(q);
+const Frames& JointMemo::frames_now() {
   if (!have_frames_) {
-    frames_of(Links(trig(q)), frames_);  // into the memo (once()'s assignment would copy 576 bytes)
+    frames_of(Links(trig_now()), frames_);  // into the memo (once()'s assignment would copy 576 bytes)
     pose_ = Pose{frames_.R[5], frames_.p[5]};
     have_frames_ = true;
   }
   return frames_;
 }
 
-const Pose& JointMemo::pose(const Vec6& q) {
-  frames(q);
-  return pose_;
-}
-
-const Mat6& JointMemo::mass_matrix(const Vec6& q) {
-  key(q);
+const Mat6& JointMemo::mass_matrix_now() {
   if (!have_mass_) {
-    abbrev_mass_matrix(trig(q), mass_);  // into the memo (once()'s assignment would copy the 6 x 6)
+    abbrev_mass_matrix(trig_now(), mass_);  // into the memo (once()'s assignment would copy the 6 x 6)
     have_mass_ = true;
   }
   return mass_;
 }
 
-const Mat6& JointMemo::mass_inverse(const Vec6& q) {
-  key(q);
+const Mat6& JointMemo::mass_inverse_now() {
   if (!have_mass_inverse_) {
-    mass_inverse_ = spd_inverse(mass_matrix(q));
+    mass_inverse_ = spd_inverse(mass_matrix_now());
     have_mass_inverse_ = true;
   }
   return mass_inverse_;
 }
 
-const Vec6& JointMemo::gravity(const Vec6& q) {
-  key(q);
-  return once(have_gravity_, gravity_, [&] { return abbrev_gravity(trig(q)); });
+const Vec6& JointMemo::gravity_now() {
+  return once(have_gravity_, gravity_, [&] { return abbrev_gravity(trig_now()); });
 }
 
-const CoriolisTerms& JointMemo::coriolis_terms(const Vec6& q) {
-  key(q);
+const CoriolisTerms& JointMemo::coriolis_terms_now() {
   if (!have_coriolis_) {
-    abbrev_coriolis_terms(trig(q), coriolis_);  // into the memo (once()'s assignment would copy 55 terms)
+    abbrev_coriolis_terms(trig_now(), coriolis_);  // into the memo (once()'s assignment would copy 55 terms)
     have_coriolis_ = true;
   }
   return coriolis_;
@@ -282,9 +269,22 @@ struct IkArm {
   Mat3 M;
   double h = 0, c2 = 0, s2 = 0;
 };
+void set_shoulder_trig(IkShoulder& sh, const trig::SinCos& t1) {
+  sh.c1 = t1.cos;
+  sh.s1 = t1.sin;
+  sh.R01 = shoulder_rotation(t1.cos, t1.sin);
+  sh.have_R01 = true;
+}
 IkArm ik_arm(const Pose& target, IkGeometry& g, IkShoulder& sh, int e) {
   if (!g.have_trig3[e]) {
-    const trig::SinCos t3 = trig::sin_cos(g.q3[e]);
+    trig::SinCos t3;
+    if (sh.have_R01) {
+      t3 = trig::sin_cos(g.q3[e]);
+    } else {  // the branch's first: q1's with q3's in one sin_cos2 (the same bits as sin_cos of each)
+      trig::SinCos t1;
+      trig::sin_cos2(g.q3[e], sh.q1, t3, t1);
+      set_shoulder_trig(sh, t1);
+    }
     g.c3[e] = t3.cos;
     g.s3[e] = t3.sin;
     g.have_trig3[e] = true;
@@ -299,13 +299,7 @@ IkArm ik_arm(const Pose& target, IkGeometry& g, IkShoulder& sh, int e) {
   const double q2 = sh.elevation - trig::atan2(Y, X);
   IkArm a;
   a.qa << sh.q1, q2, g.q3[e], 0.0, 0.0, 0.0;
-  if (!sh.have_R01) {
-    const trig::SinCos t1 = trig::sin_cos(sh.q1);
-    sh.c1 = t1.cos;
-    sh.s1 = t1.sin;
-    sh.R01 = shoulder_rotation(t1.cos, t1.sin);
-    sh.have_R01 = true;
-  }
+  if (!sh.have_R01) set_shoulder_trig(sh, trig::sin_cos(sh.q1));
   const trig::SinCos t2 = trig::sin_cos(q2);
   a.c2 = t2.cos;
   a.s2 = t2.sin;

@@ -8,6 +8,7 @@
 
 #include "firmware/control/puma_control.hpp"
 #include "firmware/control/puma_rne.hpp"
+#include "firmware/core/same_bits.hpp"
 
 namespace exo::control::puma {
 
@@ -40,16 +41,51 @@ Pose forward(const Vec6& q);
 // returns for every input.
 class JointMemo {
  public:
-  const JointTrig& trig(const Vec6& q);
-  const Frames& frames(const Vec6& q);
-  const Pose& pose(const Vec6& q);
-  const Mat6& mass_matrix(const Vec6& q);
-  const Mat6& mass_inverse(const Vec6& q);  // spd_inverse(mass_matrix(q))
-  const Vec6& gravity(const Vec6& q);
-  const CoriolisTerms& coriolis_terms(const Vec6& q);
+  // The terms of one q, keyed once (a user that asks for several of q's terms compares q's bits
+  // once, not at every term): valid until the memo is next asked about another q.
+  class Terms {
+   public:
+    const JointTrig& trig() { return m_.trig_now(); }
+    const Frames& frames() { return m_.frames_now(); }
+    const Pose& pose() { return m_.pose_now(); }
+    const Mat6& mass_matrix() { return m_.mass_matrix_now(); }
+    const Mat6& mass_inverse() { return m_.mass_inverse_now(); }
+    const Vec6& gravity() { return m_.gravity_now(); }
+    const CoriolisTerms& coriolis_terms() { return m_.coriolis_terms_now(); }
+
+   private:
+    friend class JointMemo;
+    explicit Terms(JointMemo& m) : m_(m) {}
+    JointMemo& m_;
+  };
+  Terms at(const Vec6& q) {
+    key(q);
+    return Terms(*this);
+  }
+  const JointTrig& trig(const Vec6& q) { return at(q).trig(); }
+  const Frames& frames(const Vec6& q) { return at(q).frames(); }
+  const Pose& pose(const Vec6& q) { return at(q).pose(); }
+  const Mat6& mass_matrix(const Vec6& q) { return at(q).mass_matrix(); }
+  const Mat6& mass_inverse(const Vec6& q) { return at(q).mass_inverse(); }  // spd_inverse(mass_matrix(q))
+  const Vec6& gravity(const Vec6& q) { return at(q).gravity(); }
+  const CoriolisTerms& coriolis_terms(const Vec6& q) { return at(q).coriolis_terms(); }
 
  private:
-  void key(const Vec6& q);
+  void key(const Vec6& q) {
+    if (!valid_ || !same_bits(q.data(), q_.data(), kDof)) rekey(q);
+  }
+  void rekey(const Vec6& q);
+  // The terms of the keyed q_.
+  const JointTrig& trig_now();
+  const Frames& frames_now();
+  const Pose& pose_now() {
+    frames_now();
+    return pose_;
+  }
+  const Mat6& mass_matrix_now();
+  const Mat6& mass_inverse_now();
+  const Vec6& gravity_now();
+  const CoriolisTerms& coriolis_terms_now();
   Vec6 q_ = Vec6::Zero();
   bool valid_ = false, have_trig_ = false, have_frames_ = false, have_mass_ = false, have_mass_inverse_ = false,
        have_gravity_ = false, have_coriolis_ = false;

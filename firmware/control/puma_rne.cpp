@@ -7,28 +7,20 @@
 
 namespace exo::control::puma {
 
-namespace {
-// cos and sin of each row's twist, once (link_transform runs a few dozen times per tick).
-struct DhTwist {
-  double ca, sa;
-};
-const std::array<DhTwist, kDof> kDhTwist = [] {
-  std::array<DhTwist, kDof> t{};
-  for (unsigned i = 0; i < kDof; ++i) t[i] = DhTwist{std::cos(kDh[i].alpha_rad), std::sin(kDh[i].alpha_rad)};
+// cos and sin of each row's twist and the row's offset, once (link_transform runs a few dozen
+// times per tick).
+const std::array<DhLink, kDof> kDhLink = [] {
+  std::array<DhLink, kDof> t{};
+  for (unsigned i = 0; i < kDof; ++i) {
+    const double ca = std::cos(kDh[i].alpha_rad), sa = std::sin(kDh[i].alpha_rad);
+    t[i] = DhLink{ca, sa, {kDh[i].a_m, -sa * kDh[i].d_m, ca * kDh[i].d_m}};
+  }
   return t;
 }();
-}  // namespace
 
 void link_transform(int i, double q, Mat3& R, Vec3& p) {
   const trig::SinCos t = trig::sin_cos(q);
   link_transform(i, t.cos, t.sin, R, p);
-}
-
-void link_transform(int i, double ct, double st, Mat3& R, Vec3& p) {
-  const DhRow& row = kDh[static_cast<unsigned>(i - 1)];
-  const double ca = kDhTwist[static_cast<unsigned>(i - 1)].ca, sa = kDhTwist[static_cast<unsigned>(i - 1)].sa;
-  R << ct, -st, 0.0, st * ca, ct * ca, -sa, st * sa, ct * sa, ca;
-  p << row.a_m, -sa * row.d_m, ca * row.d_m;
 }
 
 Vec6 rne(const Vec6& q, const Vec6& qd, const Vec6& qdd, const RneOptions& opt) {

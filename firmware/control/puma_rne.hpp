@@ -46,7 +46,25 @@ Vec6 friction(const Vec6& qd);
 
 // Transform frame i-1 -> i (i = 1..6) for joint angle q (modified DH).
 void link_transform(int i, double q, Mat3& R, Vec3& p);
-// The same from cos q and sin q.
-void link_transform(int i, double cos_q, double sin_q, Mat3& R, Vec3& p);
+// Row i-1's twist cos alpha, sin alpha and its offset p = (a, -sin alpha d, cos alpha d) (puma_rne.cpp).
+struct DhLink {
+  double ca, sa;
+  double p[3];
+};
+extern const std::array<DhLink, kDof> kDhLink;
+// The same from cos q and sin q. Inline: the kinematics call it six times per frame set.
+inline void link_transform(int i, double cos_q, double sin_q, Mat3& R, Vec3& p) {
+  const DhLink& l = kDhLink[static_cast<unsigned>(i - 1)];
+  R(0, 0) = cos_q;
+  R(1, 0) = sin_q * l.ca;
+  R(2, 0) = sin_q * l.sa;
+  R(0, 1) = -sin_q;
+  R(1, 1) = cos_q * l.ca;
+  R(2, 1) = cos_q * l.sa;
+  R(0, 2) = 0.0;
+  R(1, 2) = -l.sa;
+  R(2, 2) = l.ca;
+  p = Vec3(l.p[0], l.p[1], l.p[2]);
+}
 
 }  // namespace exo::control::puma

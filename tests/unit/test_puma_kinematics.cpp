@@ -381,9 +381,9 @@ TEST(PumaKinematics, ArmSingularityVerdictEqualsTheSvds) {
 }
 
 // JointMemo (the PUMA period's shared terms of the measured q) gives, for every q and in any order
-// of asking, what the functions it stands for give, bit for bit: a new q after a repeated one, a
-// return to an earlier q (a one-entry memo must not keep the older terms), -0.0 after 0.0 (the
-// key is q's bits: sin(-0.0) is -0.0) and a NaN joint.
+// of asking (by q, or through q's Terms keyed once), what the functions it stands for give, bit
+// for bit: a new q after a repeated one, a return to an earlier q (a one-entry memo must not keep
+// the older terms), -0.0 after 0.0 (the key is q's bits: sin(-0.0) is -0.0) and a NaN joint.
 TEST(PumaKinematics, JointMemoGivesItsFunctionsValuesForEveryQ) {
   const auto same = [](const auto& a, const auto& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
   std::mt19937 rng(3);
@@ -411,7 +411,7 @@ TEST(PumaKinematics, JointMemoGivesItsFunctionsValuesForEveryQ) {
     const Mat6 m = puma::abbrev_mass_matrix(q);
     const Vec6 g = puma::abbrev_gravity(q);
     const puma::CoriolisTerms cor = puma::abbrev_coriolis_terms(t);
-    switch (k % 3) {  // the accessors in different orders (each fills what the others reuse)
+    switch (k % 4) {  // the accessors in different orders (each fills what the others reuse)
       case 0:
         EXPECT_TRUE(same(memo.trig(q), t)) << k;
         EXPECT_TRUE(same(memo.frames(q), f)) << k;
@@ -426,11 +426,23 @@ TEST(PumaKinematics, JointMemoGivesItsFunctionsValuesForEveryQ) {
         EXPECT_TRUE(same(memo.mass_matrix(q), m)) << k;
         EXPECT_TRUE(same(memo.trig(q), t)) << k;
         break;
-      default:
+      case 2:
         EXPECT_TRUE(same(memo.coriolis_terms(q), cor)) << k;
         EXPECT_TRUE(same(memo.mass_matrix(q), m)) << k;
         EXPECT_TRUE(same(memo.frames(q), f)) << k;
         break;
+      default: {  // q's terms keyed once (JointMemo::Terms), then a keyed accessor after them
+        puma::JointMemo::Terms terms = memo.at(q);
+        EXPECT_TRUE(same(terms.mass_inverse(), puma::spd_inverse(m))) << k;
+        EXPECT_TRUE(same(terms.gravity(), g)) << k;
+        EXPECT_TRUE(same(terms.pose(), p)) << k;
+        EXPECT_TRUE(same(terms.coriolis_terms(), cor)) << k;
+        EXPECT_TRUE(same(terms.trig(), t)) << k;
+        EXPECT_TRUE(same(terms.frames(), f)) << k;
+        EXPECT_TRUE(same(terms.mass_matrix(), m)) << k;
+        EXPECT_TRUE(same(memo.gravity(q), g)) << k;
+        break;
+      }
     }
   }
 }
