@@ -153,7 +153,9 @@ void Haptics::surface_stale() { counters_.surface_stale.inc(); }
 
 namespace {
 using V3 = std::array<double, 3>;
-V3 rot(const std::array<double, 9>& R, const V3& v) {
+// Inline: the estimate's products then stay in registers (out of line, each of the two or three
+// a tick returned its vector through memory and took its arguments from there).
+[[gnu::always_inline]] inline V3 rot(const std::array<double, 9>& R, const V3& v) {
   return {R[0] * v[0] + R[1] * v[1] + R[2] * v[2], R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
           R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
 }
