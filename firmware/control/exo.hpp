@@ -67,7 +67,15 @@ class ExoModel {
       : g_(g),
         phi1_{T(std::cos(g.phi1_rad)), T(std::sin(g.phi1_rad))},
         phi2_{T(std::cos(g.phi2_rad)), T(std::sin(g.phi2_rad))},
-        lcp_(T(g.l_m * std::cos(g.phi1_rad))) {}
+        lcp_(T(g.l_m * std::cos(g.phi1_rad))),
+        bc_(T(g.b_m - g.c_m)),
+        fg_(T(g.f_m - g.g_m)),
+        kl_(T(g.k_m - g.l_m)),
+        base_y_(T(g.a_m - g.d_m)),
+        m1_(T(g.p1_mass_fraction * g.link1_mass_kg)),
+        m2_(T(g.p2_mass_fraction * g.link2_mass_kg)),
+        m12_(m1_ + m2_),
+        gr_(T(g.gravity_mps2)) {}
 
   // The one joint's trigonometry the model takes: (cos x, sin x) of x = theta1 and of x = theta2 / 2
   // (half_of(theta2): the same product the model forms).
@@ -127,11 +135,8 @@ class ExoModel {
     const T dx = p.p2.x - p.p1.x;
     const T dy = p.p2.y - p.p1.y;
     const T d2 = sqrt(dx * dx + dy * dy);
-    const T m1 = T(g_.p1_mass_fraction * g_.link1_mass_kg);
-    const T m2 = T(g_.p2_mass_fraction * g_.link2_mass_kg);
-    const T gr = T(g_.gravity_mps2);
-    const T g2 = d2 * m2 * a.a12.c * gr;
-    const T g1 = d1 * (m1 + m2) * a.a1.c * gr + g2;
+    const T g2 = d2 * m2_ * a.a12.c * gr_;
+    const T g1 = d1 * m12_ * a.a1.c * gr_ + g2;
     return {g1, g2};
   }
 
@@ -157,21 +162,24 @@ class ExoModel {
     const T c12p2 = a.a12p2.c, s12p2 = a.a12p2.s;
     const T c12p = a.a12p.c, s12p = a.a12p.s;
     const T c13p = a.a13p.c, s13p = a.a13p.s;
-    const T base_y = T(g.a_m - g.d_m);
+    const T base_y = base_y_;
     const T lcp = lcp_;
     ExoPoints<T> p;
-    p.p1.x = T(g.b_m - g.c_m) * c1 + T(g.e_m) * c1p;
-    p.p1.y = base_y + T(g.b_m - g.c_m) * s1 + T(g.e_m) * s1p;
-    p.p2.x = T(g.b_m) * c1 + T(g.f_m - g.g_m) * c12 + T(g.h_m) * s1p + T(g.j_m) * c12p2 + T(g.k_m - g.l_m) * c13 +
-             T(g.m_m) * s12p + lcp * c13p;
-    p.p2.y = base_y + T(g.b_m) * s1 + T(g.f_m - g.g_m) * s12 - T(g.h_m) * c1p + T(g.j_m) * s12p2 +
-             T(g.k_m - g.l_m) * s13 - T(g.m_m) * c12p + lcp * s13p;
+    p.p1.x = bc_ * c1 + T(g.e_m) * c1p;
+    p.p1.y = base_y + bc_ * s1 + T(g.e_m) * s1p;
+    p.p2.x = T(g.b_m) * c1 + fg_ * c12 + T(g.h_m) * s1p + T(g.j_m) * c12p2 + kl_ * c13 + T(g.m_m) * s12p + lcp * c13p;
+    p.p2.y = base_y + T(g.b_m) * s1 + fg_ * s12 - T(g.h_m) * c1p + T(g.j_m) * s12p2 + kl_ * s13 - T(g.m_m) * c12p +
+             lcp * s13p;
     return p;
   }
 
   ExoGeometry g_;
   CosSin<T> phi1_, phi2_;
   T lcp_;  // l cos phi1
+  // The geometry's differences and masses eq. 2.2-2.5 take, formed once (the same operations on
+  // the same values as in each evaluation): b - c, f - g, k - l, a - d; m1, m2 (eq. 2.4's
+  // fractions of the link masses), m1 + m2; g.
+  T bc_, fg_, kl_, base_y_, m1_, m2_, m12_, gr_;
 };
 
 // Eq. 2.4-2.5 at the measured joints, kept between ticks: evaluated again only when a joint's bits
