@@ -38,14 +38,17 @@ void MioEmu::settle() {
   if (!pending_) return;  // (settle_at_ns_ is never unless pending: only at the clock's end)
   pending_ = false;
   settle_at_ns_ = UINT64_MAX;
+  // (The status bits are refresh_status()'s of the state before; only the flag that changes is
+  // set: a result in the FIFO, or the overflow.)
   if (count_ == kFifoDepth) {
     overflow_ = true;  // the FIFO had no room: the result is lost
+    status_ = static_cast<std::uint16_t>(status_ | b(mio::StatusBit::kAdOverflow));
   } else {
     fifo_[(head_ + count_) % kFifoDepth] = pending_code_;
     ++count_;
     ++conversions_;
+    status_ = static_cast<std::uint16_t>(status_ | b(mio::StatusBit::kConvAvail));
   }
-  refresh_status();
 }
 
 __attribute__((noinline)) std::uint16_t MioEmu::read_settled(std::uint16_t off) {
@@ -201,6 +204,11 @@ void EncEmu::write8(std::uint16_t off, std::uint8_t v, CardSignals& sig) {
     return;
   }
   sync(ch, sig);
+  if (v == enc::kCmdLatch) [[likely]] {  // the driver's read: the master control's address reset and latch alone
+    c.ptr = 0;
+    c.latch = static_cast<std::uint32_t>(value(c) & (k24 - 1));
+    return;
+  }
   const auto sel = static_cast<std::uint8_t>(v & 0xC0);
   auto load = [&](std::int64_t val) {
     c.base = val;

@@ -92,7 +92,8 @@ class MioEmu {
     return v;
   }
   void settle();  // the pending conversion completes (the clock reached settle_at_ns_)
-  // status_ from the FIFO count, the error flags and the overflow test hook.
+  // status_ from the FIFO count, the error flags and the overflow test hook (after every change
+  // of them: settle() relies on it).
   void refresh_status() {
     namespace mio = drivers::at_mio16;
     status_ = static_cast<std::uint16_t>((count_ > 0 ? static_cast<std::uint16_t>(mio::StatusBit::kConvAvail) : 0u) |

@@ -15,7 +15,8 @@ Status AtAo10::init(ports::PortIo& io) {
   return zero;
 }
 
-Status AtAo10::write_code(unsigned channel, std::int32_t code) {
+// (write_code's body, inline in write_volts: the call once per write less.)
+[[gnu::always_inline]] inline Status AtAo10::put_code(unsigned channel, std::int32_t code) {
   if (io_ == nullptr) return counters_.note(Status::kNotReady);
   if (channel >= kChannels) return counters_.note(Status::kBadArgument);
   if (code < min_code(cfg_.coding) || code > max_code(cfg_.coding)) return counters_.note(Status::kOutOfRange);
@@ -35,6 +36,8 @@ Status AtAo10::write_code(unsigned channel, std::int32_t code) {
   return Status::kOk;
 }
 
+Status AtAo10::write_code(unsigned channel, std::int32_t code) { return put_code(channel, code); }
+
 Status AtAo10::write_volts(unsigned channel, double volts) {
   // Clamp in the volt domain first: a huge or NaN value must not reach the integer cast.
   const double lo = code_to_volts(min_code(cfg_.coding), cfg_.coding);
@@ -52,7 +55,7 @@ Status AtAo10::write_volts(unsigned channel, double volts) {
   } else {
     code = volts_to_code_unclamped(volts, cfg_.coding);
   }
-  const Status s = write_code(channel, code);
+  const Status s = put_code(channel, code);
   if (s != Status::kOk) return s;
   return clamped ? counters_.note(Status::kOutOfRange) : Status::kOk;
 }

@@ -77,6 +77,7 @@ class AtAo10 {
 
  private:
   ports::Port port(std::uint16_t off) const { return static_cast<ports::Port>(base_ + off); }
+  Status put_code(unsigned channel, std::int32_t code);  // write_code
 
   ports::Port base_;
   Config cfg_;

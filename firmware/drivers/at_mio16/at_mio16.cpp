@@ -21,6 +21,9 @@ Result<Sample> AtMio16::read(unsigned channel, unsigned gain_index) {
   const ports::Port status_port = port(Reg::kStatus);
   io.out16(port(Reg::kMuxGain), mux);
   io.out16(port(Reg::kStartConvert), 0);
+  // (Two polls a loop test: kConvertPolls is even.)
+  static_assert(kConvertPolls % 2 == 0);
+#pragma GCC unroll 2
   for (unsigned poll = 0; poll < kConvertPolls; ++poll) {
     const std::uint16_t st = io.in16(status_port);
     // A busy poll (neither flag) tests once: most polls are.

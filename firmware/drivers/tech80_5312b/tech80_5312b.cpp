@@ -19,7 +19,8 @@ Status Tech80_5312b::init(ports::PortIo& io) {
   return Status::kOk;
 }
 
-Result<std::int32_t> Tech80_5312b::read_raw(unsigned ch) {
+// (read_raw's body, inline in read: the call and its Result once per read less.)
+[[gnu::always_inline]] inline Result<std::int32_t> Tech80_5312b::latch_and_read(unsigned ch) {
   if (io_ == nullptr) return {0, counters_.note(Status::kNotReady)};
   if (ch >= kChannels) return {0, counters_.note(Status::kBadArgument)};
   ports::PortIo& io = *io_;  // in a local: the calls through it cannot move it (no reload per access)
@@ -32,8 +33,10 @@ Result<std::int32_t> Tech80_5312b::read_raw(unsigned ch) {
   return {sign_extend24(b0 | (b1 << 8) | (b2 << 16)), Status::kOk};
 }
 
+Result<std::int32_t> Tech80_5312b::read_raw(unsigned ch) { return latch_and_read(ch); }
+
 Result<std::int64_t> Tech80_5312b::read(unsigned ch) {
-  const auto r = read_raw(ch);
+  const auto r = latch_and_read(ch);
   if (!r.ok()) return {0, r.status};
   const auto now = static_cast<std::uint32_t>(r.value) & 0xFFFFFFu;
   pos_[ch] += delta24(now, last_[ch]);

@@ -74,6 +74,7 @@ class Tech80_5312b {
 
  private:
   ports::Port port(std::uint16_t off) const { return static_cast<ports::Port>(base_ + off); }
+  Result<std::int32_t> latch_and_read(unsigned ch);  // read_raw
 
   ports::Port base_;
   ports::PortIo* io_ = nullptr;
