@@ -54,13 +54,21 @@ Vec6 abbrev_torque(const JointTrig& t, const Vec6& qd, const Vec6& qdd) {
   return Eigen::Map<Vec6>(tau);
 }
 
-// abbrev::torque's sum, term for term.
+// abbrev::torque's sum, term for term: rows i and i + 1 as one SSE2 pair (H's column-major pair of
+// them, each lane the row's sum in its order), stored as the pair its readers load.
 Vec6 abbrev_torque(const Mat6& H, const Vec6& cqd, const Vec6& g, const Vec6& qdd) {
-  return vec6_by_pairs([&](int i) {
-    double acc = cqd[i] + g[i];
-    for (int j = 0; j < 6; ++j) acc = acc + H(i, j) * qdd[j];
-    return acc;
-  });
+  Eigen::Vector2d d[6];  // qdd[j] in both lanes, once (tau's stores could alias qdd)
+#pragma GCC unroll 6
+  for (int j = 0; j < 6; ++j) d[j] = Eigen::Vector2d::Constant(qdd[j]);
+  Vec6 tau;
+#pragma GCC unroll 3
+  for (int i = 0; i < 6; i += 2) {
+    Eigen::Vector2d acc = cqd.segment<2>(i) + g.segment<2>(i);
+#pragma GCC unroll 6
+    for (int j = 0; j < 6; ++j) acc = acc + H.block<2, 1>(i, j).cwiseProduct(d[j]);
+    Eigen::Map<Eigen::Vector2d>(tau.data() + i) = acc;
+  }
+  return tau;
 }
 
 Vec6 abbrev_gravity(const JointTrig& t) {

@@ -133,6 +133,26 @@ TEST(Mat3, ProductsAreEigensBitForBit) {
   }
 }
 
+// The computed torque's sum from the memo's terms (abbrev_torque of H, C qd, g: two rows at a time)
+// is the generated model's torque (abbrev::torque: each row's sum in order), bit for bit.
+TEST(PumaAbbrevTorque, FromTheTermsItIsTheModelsTorqueBitForBit) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (int n = 0; n < 2000; ++n) {
+    Vec6 q, qd, qdd;
+    for (int i = 0; i < 6; ++i) {
+      q[i] = u(rng);
+      qd[i] = u(rng);
+      qdd[i] = 20.0 * u(rng);
+    }
+    const puma::JointTrig t = puma::joint_trig(q);
+    const Vec6 want = puma::abbrev_torque(t, qd, qdd);
+    const Vec6 got = puma::abbrev_torque(puma::abbrev_mass_matrix(t), puma::abbrev_coriolis(puma::abbrev_coriolis_terms(t), qd),
+                                         puma::abbrev_gravity(t), qdd);
+    ASSERT_EQ(std::memcmp(got.data(), want.data(), sizeof(double) * 6), 0) << n;
+  }
+}
+
 // The memo's M^-1 is spd_inverse of the model's M at each q, bit for bit, whether q repeats
 // (the encoders read the same counts) or moves.
 TEST(PumaSpdInverse, TheMemosIsSpdInverseOfTheMassMatrix) {
