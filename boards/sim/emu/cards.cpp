@@ -410,22 +410,16 @@ __attribute__((noinline)) void TrcEmu::write_synced(std::uint16_t off, std::uint
 }
 
 // ================================================================ ADAC 5532 + F/T
-__attribute__((noinline)) std::uint16_t FtEmu::read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
-  if (off == b(ft::Reg::kStatus)) {
-    std::uint16_t st = 0;
-    const bool fault = sig.ft_fault();
-    if (requested_ && !latched_ok_ && !never_ready && clk.now_ns >= ready_at_ns_ && !fault) {
-      sig.ft_sample(latched_, sat_);  // the controller latches one sample per request
-      latched_ok_ = true;
-    }
-    if (latched_ok_) st |= b(ft::StatusBit::kReady);
-    if (fault) st |= b(ft::StatusBit::kFault);
-    return st;
+std::uint16_t FtEmu::read_status(const BusClock& clk, CardSignals& sig) {
+  std::uint16_t st = 0;
+  const bool fault = sig.ft_fault();
+  if (requested_ && !latched_ok_ && !never_ready && clk.now_ns >= ready_at_ns_ && !fault) {
+    sig.ft_sample(latched_, sat_);  // the controller latches one sample per request
+    latched_ok_ = true;
   }
-  if (off >= ft::axis_offset(0) && off < ft::axis_offset(ft::kAxes) && (off & 1u) == 0)
-    return static_cast<std::uint16_t>(latched_[(off - ft::axis_offset(0)) / 2u]);
-  if (off == b(ft::Reg::kSampleStatus)) return sat_;
-  return 0;
+  if (latched_ok_) st |= b(ft::StatusBit::kReady);
+  if (fault) st |= b(ft::StatusBit::kFault);
+  return st;
 }
 
 void FtEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
@@ -487,7 +481,8 @@ std::uint16_t CardBus::in16(ports::Port p) {
   constexpr ports::Port kMioFifo = rig::kMioRegion.base + b(mio::Reg::kAdFifo);
   if (p == kMioStatus && ((removed >> kMio) & 1u) == 0) [[likely]] return mio.read(b(mio::Reg::kStatus), clock);
   if (p == kMioFifo && ((removed >> kMio) & 1u) == 0) return mio.read(b(mio::Reg::kAdFifo), clock);
-  // Then the TRC004's and the F/T card's registers (out of line, called in tail position).
+  // Then the TRC004's registers (out of line, called in tail position) and the F/T card's (its status
+  // register out of line, in tail position).
   std::uint16_t off = 0;
   if (decodes<kTrc>(p, off)) return trc.read(off, clock, *sig_);
   if (decodes<kFt>(p, off)) return ft.read(off, clock, *sig_);

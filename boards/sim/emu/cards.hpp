@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 
+#include "firmware/drivers/adac5532_ft/adac5532_ft_regs.hpp"
 #include "firmware/drivers/at_ao10/at_ao10_regs.hpp"
 #include "firmware/drivers/at_mio16/at_mio16_regs.hpp"
 #include "firmware/drivers/tech80_5312b/tech80_5312b_regs.hpp"
@@ -218,10 +219,20 @@ class FtEmu {
   static constexpr std::uint64_t kLatchNs = 3'000;  // [A] the controller answers within a few us
   bool never_ready = false;  // fault / test hook: the controller never raises ready
 
-  std::uint16_t read(std::uint16_t off, const BusClock& clk, CardSignals& sig);
+  // (The latched axes and the sample status, seven of a read's ten, inline; the status register,
+  // which asks the controller, out of line.)
+  std::uint16_t read(std::uint16_t off, const BusClock& clk, CardSignals& sig) {
+    namespace ft = drivers::adac5532_ft;
+    if (off == static_cast<std::uint16_t>(ft::Reg::kStatus)) return read_status(clk, sig);
+    if (off >= ft::axis_offset(0) && off < ft::axis_offset(ft::kAxes) && (off & 1u) == 0)
+      return static_cast<std::uint16_t>(latched_[(off - ft::axis_offset(0)) / 2u]);
+    if (off == static_cast<std::uint16_t>(ft::Reg::kSampleStatus)) return sat_;
+    return 0;
+  }
   void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);
 
  private:
+  std::uint16_t read_status(const BusClock& clk, CardSignals& sig);
   std::array<std::int16_t, 6> latched_{};
   std::uint16_t sat_ = 0;
   bool requested_ = false, latched_ok_ = false;

@@ -21,27 +21,28 @@ Result<Sample> AtMio16::read(unsigned channel, unsigned gain_index) {
   const ports::Port status_port = port(Reg::kStatus);
   io.out16(port(Reg::kMuxGain), mux);
   io.out16(port(Reg::kStartConvert), 0);
-  // (Two polls a loop test: kConvertPolls is even.)
+  // Polls until the status shows a result or an error flag, at most kConvertPolls times: a busy
+  // poll (neither, most polls are) tests once, and two polls share a loop test.
+  constexpr std::uint16_t kDone = kStatusErrorMask | u16(StatusBit::kConvAvail);
   static_assert(kConvertPolls % 2 == 0);
-#pragma GCC unroll 2
-  for (unsigned poll = 0; poll < kConvertPolls; ++poll) {
-    const std::uint16_t st = io.in16(status_port);
-    // A busy poll (neither flag) tests once: most polls are.
-    if ((st & (kStatusErrorMask | u16(StatusBit::kConvAvail))) == 0) continue;
-    // Error flags first: after an overflow/overrun the FIFO head is not this conversion.
-    if ((st & kStatusErrorMask) != 0) {
-      io.out16(port(Reg::kAdClear), 0);
-      return {{}, counters_.note(Status::kOverflow)};
-    }
-    if ((st & u16(StatusBit::kConvAvail)) != 0) {
-      const std::uint16_t raw = io.in16(port(Reg::kAdFifo));
-      Sample s;
-      s.counts = to_counts(raw, cfg_.coding);
-      s.volts = to_volts(s.counts, gain_index);
-      s.at_rail = s.counts <= -kAdcHalfScale || s.counts >= kAdcHalfScale - 1;
-      ++conversions_;
-      return {s, Status::kOk};
-    }
+  std::uint16_t st = 0;
+  for (unsigned pair = 0; pair < kConvertPolls / 2; ++pair) {
+    if (((st = io.in16(status_port)) & kDone) != 0) break;
+    if (((st = io.in16(status_port)) & kDone) != 0) break;
+  }
+  // Error flags first: after an overflow/overrun the FIFO head is not this conversion.
+  if ((st & kStatusErrorMask) != 0) {
+    io.out16(port(Reg::kAdClear), 0);
+    return {{}, counters_.note(Status::kOverflow)};
+  }
+  if ((st & u16(StatusBit::kConvAvail)) != 0) {
+    const std::uint16_t raw = io.in16(port(Reg::kAdFifo));
+    Sample s;
+    s.counts = to_counts(raw, cfg_.coding);
+    s.volts = to_volts(s.counts, gain_index);
+    s.at_rail = s.counts <= -kAdcHalfScale || s.counts >= kAdcHalfScale - 1;
+    ++conversions_;
+    return {s, Status::kOk};
   }
   // A converter that never finishes: clear it so the next read starts clean.
   io.out16(port(Reg::kAdClear), 0);
