@@ -22,7 +22,7 @@ void Haptics::init(const HapticsConfig& cfg) {
   cfg_.exo.dt_s = cfg.dt_s;
   cfg_.passivity.dt_s = cfg.dt_s;
   table_.build(cfg_.admission);
-  dt_s_ = cfg.dt_s;
+  dt_ = control::SampleInterval::of(cfg.dt_s);
   finger_vel_.configure(cfg.finger_filter_hz, cfg.dt_s);
   coil_.configure(cfg_.coil);
   coil_.reset();
@@ -124,18 +124,13 @@ bool Haptics::load_scene_file(const char* path, std::FILE* err) {
   return true;
 }
 
-void Haptics::tick_boundary() {
-  if (!pending_) return;
+void Haptics::install_pending() {
   pending_ = false;
   active_ = 1 - active_;
   reset_dynamics(slots_[active_]);
   guard_.reset();
   ++generation_;
   counters_.scenes_installed.inc();
-}
-
-void Haptics::set_tick_dt(double dt_s) {
-  dt_s_ = !(dt_s > 0.0) ? cfg_.dt_s : std::min(std::max(dt_s, kMinTickDtS), kMaxTickDtS);  // 0, NaN: the period
 }
 
 void Haptics::set_surface(double pos_m, double vel_mps, std::uint16_t seq, std::uint64_t tick_ns) {
@@ -180,7 +175,7 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange, const con
   const double r = cfg_.coil_radius_m;
   const bool fresh = flange && std::isfinite(flange->p_m[0] + flange->p_m[1] + flange->p_m[2]);
   if (fresh && !have_frame_) set_frame(*flange);
-  puma_since_read_s_ += dt_s_;
+  puma_since_read_s_ += dt_.s;
   // This tick's flange: a fresh reading's, read where the caller wrote it (element by element);
   // it is kept as the last reading's at the end (a struct copy right after those stores would
   // read them back in pairs: a store-forwarding stall).
@@ -192,7 +187,7 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange, const con
     const double meas =
         dot(axis_, V3{fl.p_m[0] + c[0], fl.p_m[1] + c[1], fl.p_m[2] + c[2]}) - y0_m_ - puma_offset_m_;
     const double dt_read = puma_since_read_s_;
-    const double predicted = puma_hat_m_ + puma_rate_mps_ * dt_s_;
+    const double predicted = puma_hat_m_ + puma_rate_mps_ * dt_.s;
     if (!estimate_primed_) {
       puma_hat_m_ = meas;
       puma_rate_mps_ = 0.0;
@@ -209,7 +204,7 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange, const con
     }
     puma_since_read_s_ = 0.0;
   } else {
-    puma_hat_m_ += puma_rate_mps_ * dt_s_;
+    puma_hat_m_ += puma_rate_mps_ * dt_.s;
   }
   // The linkage and the PSD through the flange's orientation (the last reading's).
   const double a = s.exo_theta_rad[0] - cfg_.exo_home_rad;
@@ -235,7 +230,7 @@ void Haptics::estimate(const SensorFrame& s, const FlangePose* flange, const con
     finger_vel_.reset(finger_pos_m_);
     estimate_primed_ = true;
   }
-  finger_vel_mps_ = finger_vel_.update(finger_pos_m_, dt_s_);
+  finger_vel_mps_ = finger_vel_.update(finger_pos_m_, dt_);
   in_field_ = !s.psd_saturated[0];
   if (fresh) flange_ = *flange;
 }
@@ -248,7 +243,7 @@ void Haptics::render(bool active) {
   if (active && force_test_.on()) {
     if (!was_active_) force_test_t_s_ = 0.0;
     f = force_test_.at(force_test_t_s_);
-    force_test_t_s_ += dt_s_;
+    force_test_t_s_ += dt_.s;
   } else if (active && slot.valid) {
     if (!was_active_) reset_dynamics(slot);
     const double x = finger_pos_m_, v = finger_vel_mps_;
@@ -259,7 +254,7 @@ void Haptics::render(bool active) {
       switch (r.kind) {
         case PrimitiveKind::kWall:
           if (r.streamed) {
-            fi = r.clay.force(x, v, dt_s_);
+            fi = r.clay.force(x, v, dt_.s);
             surf = r.clay.surface();
           } else {
             fi = r.wall.force(x, v);
@@ -268,7 +263,7 @@ void Haptics::render(bool active) {
           break;
         case PrimitiveKind::kButton: fi = r.button.force(x, v); surf = r.button.surface(); break;
         case PrimitiveKind::kYoyo: fi = r.yoyo.step(x, v); surf = r.yoyo.position(); break;
-        case PrimitiveKind::kClay: fi = r.clay.force(x, v, dt_s_); surf = r.clay.surface(); break;
+        case PrimitiveKind::kClay: fi = r.clay.force(x, v, dt_.s); surf = r.clay.surface(); break;
         case PrimitiveKind::kMass:  // rendered by the PUMA (admittance): puma_follow_scene
         case PrimitiveKind::kCount: has_surf = false; break;
       }
@@ -278,7 +273,7 @@ void Haptics::render(bool active) {
         surface_set = true;
       }
     }
-    f = guard_.update(f, x, dt_s_);
+    f = guard_.update(f, x, dt_.s);
     if (guard_.damping_nspm() > 0.0) counters_.passivity_active_ticks.inc();
   } else {
     guard_.reset();
@@ -315,7 +310,7 @@ void Haptics::control(const SensorFrame& s, ActuatorFrame& a, bool active, bool 
     }
   }
   auto track_exo = [&](const std::array<double, 2>& feedforward_nm) {
-    return tracker_.update_given_gravity(exo_gravity_nm, psd, s.exo_theta_rad, feedforward_nm, dt_s_);
+    return tracker_.update_given_gravity(exo_gravity_nm, psd, s.exo_theta_rad, feedforward_nm, dt_);
   };
   if (!active) {
     // No rendering: no coil current. The exoskeleton still follows the finger while tracking

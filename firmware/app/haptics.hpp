@@ -24,6 +24,7 @@
 // with (p6, R6) the measured forward kinematics of the flange, c the yoke's position in frame 6
 // (the mounting transform, HapticsConfig) and t the arc's tangent. docs/control.md draws it.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstdio>
@@ -39,6 +40,7 @@
 #include "firmware/control/force_test.hpp"
 #include "firmware/control/passivity.hpp"
 #include "firmware/control/scene.hpp"
+#include "firmware/core/same_bits.hpp"
 
 namespace exo::app {
 
@@ -107,8 +109,13 @@ class Haptics {
   // coil's slew step keep the period: they integrate the scene's own time.
   static constexpr double kMinTickDtS = 0.25e-3;
   static constexpr double kMaxTickDtS = 10e-3;
-  void set_tick_dt(double dt_s);  // 0: none measured (the first tick): the period
-  double tick_dt_s() const { return dt_s_; }
+  // 0: none measured (the first tick): the period. The reciprocal for the laws' differences is
+  // formed only when the interval changed.
+  void set_tick_dt(double dt_s) {
+    const double d = !(dt_s > 0.0) ? cfg_.dt_s : std::min(std::max(dt_s, kMinTickDtS), kMaxTickDtS);  // 0, NaN: the period
+    if (!same_bits(d, dt_.s)) dt_ = control::SampleInterval::of(d);
+  }
+  double tick_dt_s() const { return dt_.s; }
 
   // Task bodies. active: the supervisor is ACTIVE (otherwise outputs rest and states reset).
   // flange: the flange pose of a PUMA reading that arrived this tick (nullptr: none; the PUMA
@@ -130,7 +137,9 @@ class Haptics {
   // (kScenarioFile, on an image with allow_admission_override) may skip admission.
   enum class SceneSource : std::uint8_t { kHost, kScenarioFile };
   control::SceneError offer(const control::Scene& s, SceneSource source = SceneSource::kHost);
-  void tick_boundary();
+  void tick_boundary() {
+    if (pending_) install_pending();
+  }
   bool has_scene() const { return slots_[active_].valid; }
   const control::Scene& active_scene() const { return slots_[active_].scene; }
   std::uint32_t scene_generation() const { return generation_; }
@@ -182,6 +191,7 @@ class Haptics {
  private:
   void instantiate(SceneSlot& slot) const;
   void reset_dynamics(SceneSlot& slot) const;
+  void install_pending();
 
   HapticsConfig cfg_{};
   control::AdmissionTable table_{};
@@ -211,7 +221,8 @@ class Haptics {
   // The PUMA term's alpha-beta tracker, and the time since its last reading.
   double puma_hat_m_ = 0.0, puma_rate_mps_ = 0.0;
   double puma_since_read_s_ = 0.0;
-  double dt_s_ = 1e-3;  // this tick's measured interval (set_tick_dt)
+  // This tick's measured interval (set_tick_dt) and its reciprocal.
+  control::SampleInterval dt_ = control::SampleInterval::of(1e-3);
   double y_puma_m_ = 0.0, y_exo_m_ = 0.0, e_psd_m_ = 0.0;
   double finger_pos_m_ = 0.0;
   double finger_vel_mps_ = 0.0;

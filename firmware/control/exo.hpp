@@ -274,6 +274,12 @@ class ExoTracker {
   std::array<T, 2> update_given_gravity(const std::array<T, 2>& gravity_nm, const std::array<T, 2>& psd_err_m,
                                         const std::array<T, 2>& theta_rad, const std::array<T, 2>& feedforward_nm = {},
                                         double dt_s = 0.0) {
+    return update_given_gravity(gravity_nm, psd_err_m, theta_rad, feedforward_nm, SampleInterval::of(dt_s));
+  }
+  // The same with the interval and its reciprocal formed by the caller (SampleInterval).
+  std::array<T, 2> update_given_gravity(const std::array<T, 2>& gravity_nm, const std::array<T, 2>& psd_err_m,
+                                        const std::array<T, 2>& theta_rad, const std::array<T, 2>& feedforward_nm,
+                                        const SampleInterval& dt_s) {
     std::array<T, 2> tau{};
     const std::array<T, 2> grav = p_.gravity_compensation ? gravity_nm : std::array<T, 2>{};
     for (int i = 0; i < 2; ++i) {

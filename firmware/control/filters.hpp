@@ -33,6 +33,15 @@ inline LowpassCoeffs tustin_lowpass(double cutoff_hz, double dt_s) {
   return c;
 }
 
+// A sample interval [s] and its reciprocal, formed once for all the differences taken over it
+// (one division a tick, not one per difference): inv_s = 1 / s (the bits each difference's own
+// division gives); s <= 0 or NaN: none measured.
+struct SampleInterval {
+  double s = 0.0;
+  double inv_s = 0.0;
+  static constexpr SampleInterval of(double s) { return {s, s > 0.0 ? 1.0 / s : 0.0}; }
+};
+
 template <class T>
 class TustinLowpass {
  public:
@@ -88,9 +97,10 @@ class FilteredDifferentiator {
   // With the interval since the previous sample as measured (a skipped slot makes it 2 T): the
   // difference is over the time that really passed. The low-pass keeps its per-sample
   // coefficients (designed for T): one late sample shifts it by a sample, it does not scale it.
-  T update(T x, double dt_s) {
-    if (!(dt_s > 0.0)) return update(x);
-    return step((x - x_prev_) * T(1.0 / dt_s), x);
+  T update(T x, double dt_s) { return update(x, SampleInterval::of(dt_s)); }
+  T update(T x, const SampleInterval& dt) {
+    if (!(dt.s > 0.0)) return update(x);
+    return step((x - x_prev_) * T(dt.inv_s), x);
   }
   T value() const { return lp_.value(); }
 

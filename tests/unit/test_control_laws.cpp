@@ -58,6 +58,23 @@ TEST(Tustin, DifferentiatorFollowsARamp) {
   EXPECT_DOUBLE_EQ(raw.update(1e-3), 1.0);  // plain backward difference
 }
 
+// Over a measured interval the difference is taken over it (times its reciprocal); formed once by
+// the caller (SampleInterval, one division a tick for all the laws' differences) it gives the same
+// bits; none measured (0): the configured period.
+TEST(Tustin, DifferentiatorOverAMeasuredInterval) {
+  FilteredDifferentiator<double> by_dt(0.0, 1e-3), by_interval(0.0, 1e-3);
+  double x = 0.0;
+  by_dt.update(x);
+  by_interval.update(x);
+  for (const double dt : {2e-3, 0.37e-3, 1e-3, 0.0, 7.3e-3}) {
+    const double prev = x;
+    x += 1.7e-4;
+    const double v = by_dt.update(x, dt);
+    EXPECT_EQ(v, (x - prev) * (dt > 0.0 ? 1.0 / dt : 1.0 / 1e-3)) << dt;
+    EXPECT_EQ(by_interval.update(x, exo::control::SampleInterval::of(dt)), v) << dt;
+  }
+}
+
 // Gravity compensation balances the statics of the virtual-link model (Fig. 2-9): a point mass m1
 // at distance d1 along theta1, and m2 at d2 along theta1 + theta2 beyond it. The generalised
 // gravity force is the gradient of the potential energy, taken here numerically with d1, d2
