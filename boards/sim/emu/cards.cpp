@@ -140,7 +140,7 @@ void AoEmu::write8(std::uint16_t off, std::uint8_t v) {
 std::int64_t EncEmu::value(const Chan& c) const {
   // The counts per four edges by the quadrature mode: x1, x2, x4, and non-quadrature mode taken
   // as x4 [A].
-  constexpr std::array<std::int64_t, 4> kMult = [] {
+  static constexpr std::array<std::int64_t, 4> kMult = [] {
     std::array<std::int64_t, 4> m{4, 4, 4, 4};
     m[b(enc::Qr::kX1)] = 1;
     m[b(enc::Qr::kX2)] = 2;
