@@ -33,7 +33,7 @@ Vec6 abbrev_coriolis(const JointTrig& t, const Vec6& qd);
 // is abbrev_coriolis(t, qd), bit for bit (the generated coriolis() is the same two steps).
 inline constexpr int kCoriolisTerms = 55;  // the generated model's (checked where it is included)
 struct CoriolisTerms {
-  double k[kCoriolisTerms];
+  alignas(16) double k[kCoriolisTerms];  // 16-byte aligned: the generated double sum loads its pairs
 };
 CoriolisTerms abbrev_coriolis_terms(const JointTrig& t);
 void abbrev_coriolis_terms(const JointTrig& t, CoriolisTerms& k);  // the same into k (a memo's, with no copy)

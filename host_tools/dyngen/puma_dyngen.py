@@ -437,23 +437,40 @@ def emit_cpp(model, tol, motor_inertia, payload, stats_full, stats_abbr, ops):
     w("}")
     w("")
     # C(q, qd) qd as a quadratic form: the coefficient of each qd_j qd_k of each row (a function of
-    # q alone) in k[], rows in order, pairs in order; coriolis() applies them to qd term for term.
-    c_terms, c_rows = [], {}
-    for i in range(N):
-        for (j, k), terms in sorted(Cq.get(i, {}).items()):
-            c_rows.setdefault(i, []).append((j, k, len(c_terms)))
-            c_terms.append(sum_expr(key_sort(terms), ref))
-    nc = len(c_terms)
+    # q alone) in k[], each row's pairs in order; coriolis() applies them to qd term for term. Rows
+    # 2r and 2r + 1 side by side: their m-th coefficients at k[b + 2m], k[b + 2m + 1] (b even) for
+    # the terms both rows have, then the longer row's rest, so that the double version sums the two
+    # rows as one SSE2 pair (each lane its row's sum in its order: the same bits).
+    row_terms = {i: [(j, kk, sum_expr(key_sort(terms), ref)) for (j, kk), terms in sorted(Cq.get(i, {}).items())]
+                 for i in range(N)}
+    slots, c_rows, pair_rows = [], {}, []  # slots: the coefficient expression of each k[n]
+    for r in range(0, N, 2):
+        if len(slots) % 2:
+            slots.append("T(0)")  # keeps each row pair's coefficients 16-byte aligned
+        base = len(slots)
+        ra, rb = row_terms[r], row_terms[r + 1]
+        both = min(len(ra), len(rb))
+        for m in range(both):
+            for i, rt in ((r, ra), (r + 1, rb)):
+                c_rows.setdefault(i, []).append((rt[m][0], rt[m][1], len(slots)))
+                slots.append(rt[m][2])
+        for i, rt in ((r, ra), (r + 1, rb)):
+            for j, kk, e in rt[both:]:
+                c_rows.setdefault(i, []).append((j, kk, len(slots)))
+                slots.append(e)
+        pair_rows.append((r, base, both))
+    nc = len(slots)
     w("// C(q, qd) qd [N m] is a quadratic form in qd: coriolis_terms() evaluates its coefficients, a")
     w("// function of q alone (once per q), coriolis_apply() sums them over the products of qd (for any")
-    w("// qd), and coriolis() is the two in turn.")
+    w("// qd), and coriolis() is the two in turn. k holds rows 2r and 2r + 1's coefficients side by side")
+    w("// (their m-th at k[b + 2m] and k[b + 2m + 1], b even), then the longer row's rest.")
     w(f"inline constexpr int kCoriolisTerms = {nc};")
     w("template <class T>")
     w(f"inline void coriolis_terms(const TrigTerms<T>& h, T (&k)[{nc}]) {{")
     w("  (void)h;")
-    unpack(c_terms)
+    unpack(slots)
     first = {}
-    for n, e in enumerate(c_terms):
+    for n, e in enumerate(slots):
         # A coefficient that another pair's already has (joints 2 and 3 share their axes' direction:
         # their pairs with a wrist joint often carry the same polynomial): copied, the same value.
         w(f"  k[{n}] = k[{first[e]}];" if e in first else f"  k[{n}] = {e};")
@@ -471,10 +488,40 @@ def emit_cpp(model, tol, motor_inertia, payload, stats_full, stats_abbr, ops):
         w(f"  store_pair(cqd, {i}, c{i}, c{i + 1});")
     w("}")
     w("")
+    # The same for double, each row pair's common terms as one SSE2 pair.
+    used = sorted({(j, kk) for i in range(N) for j, kk, _ in c_rows.get(i, [])})
+    w("// coriolis_apply for double (k 16-byte aligned: CoriolisTerms, coriolis()'s local): rows 2r and")
+    w("// 2r + 1's common terms as one SSE2 pair (GCC's vector extension; each lane its row's sum in its")
+    w("// order), the longer row's rest added to its lane after: the template's bits.")
+    w(f"inline void coriolis_apply(const double (&k)[{nc}], const double (&qd)[6], double (&cqd)[6]) {{")
+    w("  using P = double __attribute__((vector_size(16)));")
+    w("  const double* ka = static_cast<const double*>(__builtin_assume_aligned(k, 16));")
+    w("  const auto kp = [ka](int n) {")
+    w("    P v;")
+    w("    std::memcpy(&v, ka + n, sizeof v);")
+    w("    return v;")
+    w("  };")
+    for j, kk in used:
+        w(f"  const double p{j}{kk} = qd[{j}] * qd[{kk}];")
+    for r, base, both in pair_rows:
+        rows = (r, r + 1)
+        if both:
+            w(f"  P a{r} = P{{p{c_rows[r][0][0]}{c_rows[r][0][1]}, p{c_rows[r + 1][0][0]}{c_rows[r + 1][0][1]}}} * kp({base});")
+            for m in range(1, both):
+                (ja, ka_, na), (jb, kb, nb) = c_rows[r][m], c_rows[r + 1][m]
+                w(f"  a{r} = a{r} + P{{p{ja}{ka_}, p{jb}{kb}}} * kp({na});")
+        for lane, i in enumerate(rows):
+            rest = [f"p{j}{kk} * ka[{n}]" for j, kk, n in c_rows.get(i, [])[both:]]
+            head = [f"a{r}[{lane}]"] if both else []
+            w(f"  const double c{i} = " + (" + ".join(head + rest) if head + rest else "0.0") + ";")
+    for i in range(0, N, 2):
+        w(f"  store_pair(cqd, {i}, c{i}, c{i + 1});")
+    w("}")
+    w("")
     w("// C(q, qd) qd [N m].")
     w("template <class T>")
     w("inline void coriolis(const TrigTerms<T>& h, const T (&qd)[6], T (&cqd)[6]) {")
-    w(f"  T k[{nc}];")
+    w(f"  alignas(16) T k[{nc}];")
     w("  coriolis_terms(h, k);")
     w("  coriolis_apply(k, qd, cqd);")
     w("}")

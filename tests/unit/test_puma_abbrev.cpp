@@ -176,6 +176,12 @@ TEST(PumaAbbrev, CoriolisTermsAppliedAreTheCoriolisTorque) {
       for (int i = 0; i < 6; ++i) qd[i] = u(rng);
       const Vec6 a = puma::abbrev_coriolis(k, qd), b = puma::abbrev_coriolis(t, qd);
       ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * 6), 0) << n << ", " << m;
+      // The double sum (two rows as one SSE2 pair) is the template's, term for term.
+      double v[6], pair_sum[6], scalar_sum[6];
+      for (int i = 0; i < 6; ++i) v[i] = qd[i];
+      puma::abbrev::coriolis_apply(k.k, v, pair_sum);
+      puma::abbrev::coriolis_apply<double>(k.k, v, scalar_sum);
+      ASSERT_EQ(std::memcmp(pair_sum, scalar_sum, sizeof pair_sum), 0) << n << ", " << m;
     }
   }
 }
