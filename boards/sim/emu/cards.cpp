@@ -149,6 +149,10 @@ std::int64_t EncEmu::value(const Chan& c) const {
   return c.base + floor_div_pow2((c.acc - c.acc_at_base) * kMult[c.qr & 0x03], 2);
 }
 
+void EncEmu::latch_value(Chan& c, std::int64_t v) {
+  c.latch = {static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(v >> 8), static_cast<std::uint8_t>(v >> 16)};
+}
+
 inline void EncEmu::sync(unsigned ch, CardSignals& sig) {
   Chan& c = ch_[ch];
   const std::int64_t now = sig.enc_edges(ch);
@@ -206,7 +210,7 @@ void EncEmu::write8(std::uint16_t off, std::uint8_t v, CardSignals& sig) {
   sync(ch, sig);
   if (v == enc::kCmdLatch) [[likely]] {  // the driver's read: the master control's address reset and latch alone
     c.ptr = 0;
-    c.latch = static_cast<std::uint32_t>(value(c) & (k24 - 1));
+    latch_value(c, value(c));
     return;
   }
   const auto sel = static_cast<std::uint8_t>(v & 0xC0);
@@ -218,7 +222,8 @@ void EncEmu::write8(std::uint16_t off, std::uint8_t v, CardSignals& sig) {
   if (sel == b(enc::Select::kMcr)) {
     if (v & b(enc::Mcr::kMasterReset)) {
       load(0);
-      c.latch = c.preset = 0;
+      c.latch = {};
+      c.preset = 0;
       c.ptr = 0;
       c.icr = c.occr = c.qr = 0;
       c.carry = c.borrow = false;
@@ -228,7 +233,7 @@ void EncEmu::write8(std::uint16_t off, std::uint8_t v, CardSignals& sig) {
     if (v & b(enc::Mcr::kResetCounter)) load(0);
     if (v & b(enc::Mcr::kPresetToCounter)) load(c.preset);
     if (v & b(enc::Mcr::kResetBorrowCarry)) c.carry = c.borrow = false;
-    if (v & b(enc::Mcr::kLatchCounter)) c.latch = static_cast<std::uint32_t>(value(c) & (k24 - 1));
+    if (v & b(enc::Mcr::kLatchCounter)) latch_value(c, value(c));
   } else if (sel == b(enc::Select::kIcr)) {
     c.icr = static_cast<std::uint8_t>(v & 0x3F);
   } else if (sel == b(enc::Select::kOccr)) {

@@ -88,13 +88,13 @@ class MioEmu {
     if (count_ == 0) return 0;
     const std::uint16_t v = fifo_[head_];
     head_ = (head_ + 1) % kFifoDepth;
-    --count_;
-    refresh_status();
+    // (Of the status bits, only the result's can change: clear it with the last result.)
+    if (--count_ == 0) status_ = static_cast<std::uint16_t>(status_ & ~static_cast<unsigned>(drivers::at_mio16::StatusBit::kConvAvail));
     return v;
   }
   void settle();  // the pending conversion completes (the clock reached settle_at_ns_)
   // status_ from the FIFO count, the error flags and the overflow test hook (after every change
-  // of them: settle() relies on it).
+  // of them: settle() and pop() rely on it).
   void refresh_status() {
     namespace mio = drivers::at_mio16;
     status_ = static_cast<std::uint16_t>((count_ > 0 ? static_cast<std::uint16_t>(mio::StatusBit::kConvAvail) : 0u) |
@@ -151,7 +151,7 @@ class EncEmu {
     const unsigned ch = off / drivers::tech80_5312b::kChannelStride;
     if (ch < kChannels && off == drivers::tech80_5312b::data_offset(ch)) [[likely]] {
       Chan& c = ch_[ch];
-      const auto byte = static_cast<std::uint8_t>(c.latch >> (8 * c.ptr));
+      const std::uint8_t byte = c.latch[c.ptr];
       c.ptr = c.ptr == 2 ? 0 : c.ptr + 1;
       return byte;
     }
@@ -166,7 +166,8 @@ class EncEmu {
     std::int64_t base = 0;        // counter value at acc_at_base
     std::int64_t acc_at_base = 0;
     std::int64_t last_value = 0;  // unwrapped counter at the last sync (carry/borrow)
-    std::uint32_t latch = 0, preset = 0;
+    std::array<std::uint8_t, 3> latch{};  // the output latch's bytes, the least significant first
+    std::uint32_t preset = 0;
     unsigned ptr = 0;
     std::uint8_t icr = 0, occr = 0, qr = 0;
     bool carry = false, borrow = false, up = true;
@@ -176,6 +177,7 @@ class EncEmu {
   void sync(unsigned ch, CardSignals& sig);
   void moved(Chan& c, std::int64_t now);  // sync's update when the input moved (or the first)
   std::int64_t value(const Chan& c) const;
+  static void latch_value(Chan& c, std::int64_t v);  // the counter's 24 bits to the output latch
   std::array<Chan, kChannels> ch_{};
 };
 
