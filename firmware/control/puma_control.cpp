@@ -1,6 +1,7 @@
 #include "firmware/control/puma_control.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "firmware/control/all_finite.hpp"
 #include "firmware/control/puma_abbrev_dynamics.hpp"
@@ -13,18 +14,6 @@ namespace exo::control::puma {
 namespace {
 void to_array(const Vec6& v, double (&a)[6]) {
   for (int i = 0; i < 6; ++i) a[i] = v[i];
-}
-
-// The Vec6 of f(0) .. f(5), written by pairs (abbrev::store_pair): its users read it by pairs, which
-// six 8-byte stores would stall. f has no side effects: each entry is what f(i) returns.
-template <class F>
-[[gnu::always_inline]] inline Vec6 vec6_by_pairs(F f) {
-  Vec6 v;
-  for (int i = 0; i < 6; i += 2) {
-    const double a = f(i), b = f(i + 1);
-    abbrev::store_pair(v.data(), i, a, b);
-  }
-  return v;
 }
 }  // namespace
 
@@ -201,14 +190,55 @@ Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd) {
   return out;
 }
 
+namespace {
+// Per joint: the viscous gain kMotorViscous G G and the Coulomb levels (kMotorCoulombPos or
+// -kMotorCoulombNeg) |G|, each the product the formula forms (constant-folded: the same rounding).
+struct FrictionGains {
+  alignas(16) double viscous[kDof];
+  alignas(16) double coulomb_pos[kDof];
+  alignas(16) double coulomb_neg[kDof];
+};
+constexpr FrictionGains kFriction = [] {
+  FrictionGains f{};
+  for (unsigned u = 0; u < kDof; ++u) {
+    const double g = kGearRatio[u], abs_g = g < 0.0 ? -g : g;
+    f.viscous[u] = kMotorViscous[u] * g * g;
+    f.coulomb_pos[u] = kMotorCoulombPos[u] * abs_g;
+    f.coulomb_neg[u] = -kMotorCoulombNeg[u] * abs_g;
+  }
+  return f;
+}();
+}  // namespace
+
+// Two joints at a time as one SSE2 pair (GCC's vector extension: each lane the scalar formula's
+// operations in its order): the ramp clamp(qd / ramp, -1, 1) as clamp_between takes it (NaN gives
+// 1), its sign picking the Coulomb level, viscous qd + Coulomb ramp.
 Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
-  return vec6_by_pairs([&](int i) {
-    const unsigned u = static_cast<unsigned>(i);
-    const double g = kGearRatio[u];
-    const double ramp = ramp_radps > 0.0 ? clamp_between(-1.0, 1.0, qd[i] / ramp_radps) : (qd[i] > 0 ? 1.0 : -1.0);
-    const double coul = (ramp >= 0.0 ? kMotorCoulombPos[u] : -kMotorCoulombNeg[u]) * std::fabs(g);
-    return kMotorViscous[u] * g * g * qd[i] + coul * ramp;
-  });
+  using P = double __attribute__((vector_size(16)));
+  const auto load = [](const double* a, int i) {
+    P v;
+    std::memcpy(&v, a + i, sizeof v);
+    return v;
+  };
+  const P one = {1.0, 1.0}, minus_one = {-1.0, -1.0}, zero = {0.0, 0.0}, ramp = {ramp_radps, ramp_radps};
+  const bool smooth = ramp_radps > 0.0;
+  Vec6 out;
+#pragma GCC unroll 3
+  for (int i = 0; i < 6; i += 2) {
+    const P v = load(qd.data(), i);
+    P r;
+    if (smooth) {
+      const P x = v / ramp;
+      const P y = x <= one ? x : one;  // !(x <= 1) ? 1 : x
+      r = minus_one > y ? minus_one : y;
+    } else {
+      r = v > zero ? one : minus_one;
+    }
+    const P coul = r >= zero ? load(kFriction.coulomb_pos, i) : load(kFriction.coulomb_neg, i);
+    const P f = load(kFriction.viscous, i) * v + coul * r;
+    std::memcpy(out.data() + i, &f, sizeof f);
+  }
+  return out;
 }
 
 CtOutput ComputedTorque::update(const JointRef& ref_in, const Vec6& q, const Vec6& qd, JointMemo& memo) {

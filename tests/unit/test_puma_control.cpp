@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <iterator>
 #include <random>
 
 #include "firmware/control/all_finite.hpp"
@@ -15,6 +16,7 @@
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/control/puma_loop.hpp"
 #include "firmware/control/puma_mat3.hpp"
+#include "firmware/core/clamp.hpp"
 
 namespace puma = exo::control::puma;
 using puma::Mat3;
@@ -187,6 +189,39 @@ TEST(PumaComputedTorque, OuterLoopIsEq32) {
   ASSERT_TRUE(puma::forward_dynamics(q, qd, tau, qdd));
   const Vec6 want = ref.qdd + cfg.kv_per_s.cwiseProduct(ref.qd - qd) + cfg.kp_per_s2.cwiseProduct(ref.q - q);
   EXPECT_LT((qdd - want).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// friction_feedforward (two joints per SSE2 pair, its gains folded at compile time) is the model's
+// formula joint by joint, bit for bit: viscous G G qd plus the Coulomb level (Pos or -Neg, times
+// |G|) times the ramp clamp(qd / ramp, -1, 1), or the sign of qd without a ramp; for speeds
+// inside, at and beyond the ramp, signed zeros, infinities and NaN.
+TEST(PumaComputedTorque, FrictionFeedForwardIsTheFormulaBitForBit) {
+  const auto formula = [](const Vec6& qd, double ramp_radps) {
+    Vec6 f;
+    for (unsigned u = 0; u < 6; ++u) {
+      const double g = puma::kGearRatio[u], x = qd[u];
+      const double ramp = ramp_radps > 0.0 ? exo::clamp_between(-1.0, 1.0, x / ramp_radps) : (x > 0 ? 1.0 : -1.0);
+      const double coul = (ramp >= 0.0 ? puma::kMotorCoulombPos[u] : -puma::kMotorCoulombNeg[u]) * std::fabs(g);
+      f[u] = puma::kMotorViscous[u] * g * g * x + coul * ramp;
+    }
+    return f;
+  };
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const double special[] = {0.0, -0.0, 0.05, -0.05, 0.049999999999999996, 1e-300, -1e-300, inf, -inf, nan};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  std::uniform_int_distribution<int> pick(0, 3 * static_cast<int>(std::size(special)));
+  for (int n = 0; n < 20000; ++n) {
+    Vec6 qd;
+    for (int i = 0; i < 6; ++i) {
+      const int k = pick(rng);
+      qd[i] = k < static_cast<int>(std::size(special)) ? special[k] : u(rng);
+    }
+    for (const double ramp : {0.05, 0.3, 0.0, -1.0, nan}) {
+      const Vec6 got = puma::friction_feedforward(qd, ramp), want = formula(qd, ramp);
+      ASSERT_EQ(std::memcmp(got.data(), want.data(), sizeof(double) * 6), 0) << n << ", " << ramp;
+    }
+  }
 }
 
 TEST(PumaComputedTorque, FrictionFeedForwardIsTheModelAwayFromRest) {
