@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
+#include <map>
+#include <memory>
 #include <vector>
 
 #include "boards/sim/plant/plant.hpp"
@@ -193,6 +196,56 @@ TEST(SimIntent, KeysSharingTheFirstTimeGiveTheFirstKeyThenTheLastKeysLine) {
     EXPECT_EQ(smp.force_mode, t >= 0.5) << "t=" << t;  // before the first key: the first key's
     EXPECT_EQ(s.value(t)[0], want) << "t=" << t;
   }
+}
+
+// A Run over [t0, t1] (the plant's span of one call's steps): where run() says the remembered
+// segment holds the span (whole), at(run, t) is sample(t) bit for bit at every t of it, for spans
+// within lines, on held segments, across a key (not whole), before, across and after the sine's
+// start. Every change of a script gives it a new stamp; a copy keeps the original's.
+TEST(SimIntent, ARunGivesSampleBitForBitAndAChangeANewStamp) {
+  IntentScript<1> s;
+  ASSERT_TRUE(s.add({0.5, {0.1}, false}));
+  ASSERT_TRUE(s.add({1.0, {0.3}, false}));
+  ASSERT_TRUE(s.add({2.0, {0.4}, true}));  // a mode change: held to 3.0
+  ASSERT_TRUE(s.add({3.0, {-0.2}, true}));
+  s.set_sine({0.01}, 2.0, 1.25);
+  const double dt = 1e-4;
+  int whole = 0, sine_whole = 0, split = 0;
+  for (std::int64_t k0 = 0; k0 < 40000; k0 += 37) {
+    const std::int64_t n = 1 + k0 % 23;
+    const double t0 = static_cast<double>(k0 + 1) * dt, t1 = static_cast<double>(k0 + n) * dt;
+    (void)s.sample(t0);  // the segment of t0 remembered, as the plant's previous step leaves it
+    const auto r = s.run(t0, t1);
+    if (!r.whole) {
+      ++split;
+      continue;
+    }
+    ++whole;
+    sine_whole += r.sine;
+    for (std::int64_t k = 1; k <= n; ++k) {
+      const double t = static_cast<double>(k0 + k) * dt;
+      const auto a = s.at(r, t);
+      const auto b = s.sample(t);
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(a.value[0]), std::bit_cast<std::uint64_t>(b.value[0])) << "t=" << t;
+      ASSERT_EQ(a.force_mode, b.force_mode) << "t=" << t;
+    }
+  }
+  EXPECT_GT(whole, 900);
+  EXPECT_GT(sine_whole, 600);
+  EXPECT_GT(split, 0);
+  const std::uint64_t st = s.stamp();
+  const IntentScript<1> copy = s;
+  EXPECT_EQ(copy.stamp(), st);
+  s.set_sine({0.01}, 2.0, 1.25);
+  const std::uint64_t st2 = s.stamp();
+  EXPECT_NE(st2, st);
+  ASSERT_TRUE(s.add({4.0, {0.0}, false}));
+  EXPECT_NE(s.stamp(), st2);
+  IntentScript<1> other;
+  ASSERT_TRUE(other.add({0.5, {0.1}, false}));
+  EXPECT_NE(other.stamp(), s.stamp());
+  other.clear();
+  EXPECT_NE(other.stamp(), s.stamp());
 }
 
 TEST(SimFinger, PositionIntentStepSettlesLikeTheSecondOrderSystem) {
@@ -643,6 +696,68 @@ TEST(SimPlant, TheCoilPushesTheFingerAndTheYokeFeelsTheReaction) {
   EXPECT_GT(pl.finger.s.pos_m, 0.0);
   EXPECT_LT(pl.exo.s.theta_rad[0], exo::rig::kExoHomeRad[0] + 1e-3);  // pushed back (or gravity)
   EXPECT_NEAR(pl.time_s(), 0.002, 1e-12);
+}
+
+// steps(n) is n steps whatever n: runs of the same plant in calls of 1, 10 and of 1 to 23 steps
+// are bit for bit the same (the intents' runs over each call's span: lines, held segments, keys
+// and the sine's start inside a call; the samples carried from one call into the next). A script
+// changed between calls counts from the next step: a key added at the time reached gives the run
+// that had it from the start (before that time the two scripts give the same values).
+TEST(SimPlant, StepsInCallsOfAnyLengthAreTheSameRun) {
+  const double dt = 1e-4;
+  const double t_key = static_cast<double>(2500) * dt;  // a step's time, as the plant forms it
+  const auto make = [&](bool key_from_start) {
+    auto pl = std::make_unique<Plant>();
+    pl->finger_intent.add({0.0, {0.0}, false});
+    pl->finger_intent.add({0.1, {0.004}, false});
+    pl->finger_intent.add({0.13, {0.5}, true});
+    if (key_from_start) pl->finger_intent.add({t_key, {0.002}, false});  // a mode change: held before
+    pl->finger_intent.set_sine({0.001}, 3.0, 0.0571);
+    pl->distal_intent.add({0.0, {0.0}, false});
+    pl->distal_intent.add({0.0837, {0.003}, false});
+    pl->hand_intent.add({0.0, {0.0, 0.0, 0.0}, false});
+    pl->hand_intent.add({0.3, {0.01, 0.0, -0.005}, false});
+    pl->reset(5);
+    pl->set_arm_power(true);
+    pl->set_ao_volts(exo::rig::kAoCoil, 0.5 / exo::rig::kCoilAmpAPerVolt);  // 0.5 A
+    return pl;
+  };
+  const auto state = [](const Plant& pl) {
+    std::vector<std::uint64_t> v;
+    for (double x : {pl.finger.s.pos_m, pl.finger.s.vel_mps, pl.distal.s.pos_m, pl.distal.s.vel_mps,
+                     pl.coil.s.current_a, pl.exo.s.theta_rad[0], pl.exo.s.theta_rad[1], pl.exo.s.omega_radps[0],
+                     pl.coil_force_n(), pl.time_s(), pl.ft_truth()[0], pl.ft_truth()[4]})
+      v.push_back(std::bit_cast<std::uint64_t>(x));
+    for (double x : pl.puma.s.q_rad) v.push_back(std::bit_cast<std::uint64_t>(x));
+    return v;
+  };
+  const std::int64_t kSteps = 4000;
+  const auto run = [&](int chunking, bool key_from_start) {
+    auto pl = make(key_from_start);
+    std::map<std::int64_t, std::vector<std::uint64_t>> states;  // after each call, by steps done
+    std::int64_t done = 0, call = 0;
+    while (done < kSteps) {
+      std::int64_t n = chunking == 0 ? 1 : chunking == 1 ? 10 : 1 + (call * 7) % 23;
+      if (!key_from_start && done < 2500 && done + n > 2500) n = 2500 - done;  // a call ends at the key
+      n = std::min(n, kSteps - done);
+      pl->steps(static_cast<std::uint64_t>(n));
+      done += n;
+      ++call;
+      if (!key_from_start && done == 2500) pl->finger_intent.add({t_key, {0.002}, false});
+      states[done] = state(*pl);
+    }
+    return states;
+  };
+  const auto ref = run(0, false);  // one step a call: the state after every step
+  ASSERT_EQ(ref.size(), static_cast<std::size_t>(kSteps));
+  const auto same_as_ref = [&](const std::map<std::int64_t, std::vector<std::uint64_t>>& r) {
+    for (const auto& [done, st] : r)
+      if (ref.at(done) != st) return done;
+    return std::int64_t{-1};
+  };
+  EXPECT_EQ(same_as_ref(run(1, false)), -1);
+  EXPECT_EQ(same_as_ref(run(2, false)), -1);
+  EXPECT_EQ(same_as_ref(run(2, true)), -1);  // the key from the start: the same run
 }
 
 TEST(SimPlant, InjectedFaultsFollowTheirSchedule) {

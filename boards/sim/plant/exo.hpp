@@ -22,25 +22,26 @@ namespace exo::sim {
 using control::ExoGeometry;
 
 // Motor and stage values follow the rig's assumed drive (firmware/rig/rig.hpp) so the
-// firmware's torque-per-volt scale is what the plant does at stall.
+// firmware's torque-per-volt scale is what the plant does at stall. Each joint pair here and in
+// ExoState is 16-byte aligned: Exo::advance loads them as aligned pairs (exo_detail::lda).
 struct ExoParams {
   ExoGeometry geom = rig::kExoGeometry;
-  std::array<double, 2> link_inertia_kgm2{4e-4, 1.5e-4}; // [A] about each joint
-  std::array<double, 2> gear_ratio = rig::kExoGearRatio;
-  std::array<double, 2> rotor_inertia_kgm2{1.2e-6, 1.2e-6};  // [A] small coreless DC motor
-  std::array<double, 2> torque_const_nm_per_a{0.023, 0.023};  // rig.hpp; back-EMF constant equal in SI
-  std::array<double, 2> winding_ohm{2.0, 2.0};                // rig.hpp
-  std::array<double, 2> amp_gain_v_per_v{2.0, 2.0};           // rig.hpp: 324 + LM12 stage
-  std::array<double, 2> current_limit_a{5.0, 5.0};            // [A] LM12 current limit
-  std::array<double, 2> viscous_nms{2e-3, 1e-3};              // [A] joint-side
-  std::array<double, 2> theta_min_rad = rig::kExoJointMinRad;  // hard stops at the rig's range
-  std::array<double, 2> theta_max_rad = rig::kExoJointMaxRad;
+  alignas(16) std::array<double, 2> link_inertia_kgm2{4e-4, 1.5e-4}; // [A] about each joint
+  alignas(16) std::array<double, 2> gear_ratio = rig::kExoGearRatio;
+  alignas(16) std::array<double, 2> rotor_inertia_kgm2{1.2e-6, 1.2e-6};  // [A] small coreless DC motor
+  alignas(16) std::array<double, 2> torque_const_nm_per_a{0.023, 0.023};  // rig.hpp; back-EMF constant equal in SI
+  alignas(16) std::array<double, 2> winding_ohm{2.0, 2.0};                // rig.hpp
+  alignas(16) std::array<double, 2> amp_gain_v_per_v{2.0, 2.0};           // rig.hpp: 324 + LM12 stage
+  alignas(16) std::array<double, 2> current_limit_a{5.0, 5.0};            // [A] LM12 current limit
+  alignas(16) std::array<double, 2> viscous_nms{2e-3, 1e-3};              // [A] joint-side
+  alignas(16) std::array<double, 2> theta_min_rad = rig::kExoJointMinRad;  // hard stops at the rig's range
+  alignas(16) std::array<double, 2> theta_max_rad = rig::kExoJointMaxRad;
 };
 
 struct ExoState {
-  std::array<double, 2> theta_rad = rig::kExoHomeRad;  // 60 deg, 0
-  std::array<double, 2> omega_radps{};
-  std::array<double, 2> motor_current_a{};
+  alignas(16) std::array<double, 2> theta_rad = rig::kExoHomeRad;  // 60 deg, 0
+  alignas(16) std::array<double, 2> omega_radps{};
+  alignas(16) std::array<double, 2> motor_current_a{};
 };
 
 class Exo {
@@ -75,7 +76,11 @@ class Exo {
   // prepare's: amp dac, gear kt, -limit, 1/R and 1/J (J the joint inertia, joint_inertia) per
   // joint: advance multiplies by the reciprocals (a division in each step's dependency chain
   // held it up).
-  std::array<double, 2> drive_v_{}, gear_kt_{}, neg_limit_a_{}, inv_winding_per_ohm_{}, inv_inertia_per_kgm2_{};
+  alignas(16) std::array<double, 2> drive_v_{};
+  alignas(16) std::array<double, 2> gear_kt_{};
+  alignas(16) std::array<double, 2> neg_limit_a_{};
+  alignas(16) std::array<double, 2> inv_winding_per_ohm_{};
+  alignas(16) std::array<double, 2> inv_inertia_per_kgm2_{};
   // The control side's model of p.geom (its constant trigonometry evaluated once), rebuilt when
   // p.geom is not the geometry it was built from: the same numbers as exo_gravity(p.geom, ...).
   mutable control::ExoModel<double> model_{p.geom};
@@ -89,6 +94,10 @@ class Exo {
 //   theta += dt omega, at a hard stop theta held there and omega toward it zeroed.
 namespace exo_detail {
 inline D2 ld(const std::array<double, 2>& a) { return load_pair(a.data()); }
+// ld of one of the pairs declared alignas(16) (ExoParams', ExoState's, Exo's own): an aligned
+// load, which SSE2 takes as an operand of the arithmetic (an unaligned load is an instruction of
+// its own). The caller's arrays (dac_v, ext, grav) are not aligned: ld.
+inline D2 lda(const std::array<double, 2>& a) { return *reinterpret_cast<const D2*>(a.data()); }
 inline void st(std::array<double, 2>& a, D2 v) { store_pair(a.data(), v); }
 // Whether a lane of x is above hi or below lo (SSE2: the two compares' sign masks; GCC's generic
 // lane test of an OR of masks renormalises each lane first, eight instructions more).
@@ -115,25 +124,25 @@ inline void Exo::prepare(const std::array<double, 2>& dac_v) {
 
 inline void Exo::advance(double dt, const std::array<double, 2>& ext_torque_nm, const std::array<double, 2>& grav) {
   using namespace exo_detail;
-  const D2 gear = ld(p.gear_ratio), kt = ld(p.torque_const_nm_per_a), lim = ld(p.current_limit_a);
-  const D2 neg_lim = ld(neg_limit_a_);
-  D2 omega = ld(s.omega_radps);
+  const D2 gear = lda(p.gear_ratio), kt = lda(p.torque_const_nm_per_a), lim = lda(p.current_limit_a);
+  const D2 neg_lim = lda(neg_limit_a_);
+  D2 omega = lda(s.omega_radps);
   // Voltage-driven winding (its inductance is far faster than the mechanics): the back-EMF
   // is what makes the unpowered motor a damper.
   const D2 motor_w = omega * gear;
-  D2 cur = (ld(drive_v_) - kt * motor_w) * ld(inv_winding_per_ohm_);
+  D2 cur = (lda(drive_v_) - kt * motor_w) * lda(inv_winding_per_ohm_);
   cur = cur > lim ? lim : cur;
   cur = cur < neg_lim ? neg_lim : cur;
   st(s.motor_current_a, cur);
   // The external torques element by element: the caller's array is often a temporary just
   // written as two 8-byte stores, which one 16-byte load could not take from the store buffer.
   const D2 ext = {ext_torque_nm[0], ext_torque_nm[1]};
-  const D2 tau = ld(gear_kt_) * cur - ld(p.viscous_nms) * omega - ld(grav) + ext;
+  const D2 tau = lda(gear_kt_) * cur - lda(p.viscous_nms) * omega - ld(grav) + ext;
   const D2 dt2 = {dt, dt};
-  omega += dt2 * tau * ld(inv_inertia_per_kgm2_);
-  D2 theta = ld(s.theta_rad) + dt2 * omega;
+  omega += dt2 * tau * lda(inv_inertia_per_kgm2_);
+  D2 theta = lda(s.theta_rad) + dt2 * omega;
   const D2 zero = {0.0, 0.0};
-  const D2 max = ld(p.theta_max_rad), min = ld(p.theta_min_rad);
+  const D2 max = lda(p.theta_max_rad), min = lda(p.theta_min_rad);
   if (beyond(theta, max, min)) [[unlikely]] {  // else theta, omega kept
     const auto hi = theta > max;
     const auto lo = ~hi & (theta < min);

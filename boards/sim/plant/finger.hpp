@@ -38,14 +38,21 @@ class Finger {
   // One step of length dt with the inputs held, integrated exactly: the system is linear, so
   // x(t + dt) = Phi x(t) + Gamma u with Phi = e^(A dt) (computed once per dt, parameters and mode).
   void step(double dt, double coil_force_n, double intent, bool force_mode, double intent_vel = 0.0) {
+    prepared_ = false;  // one mode's coefficients may change: prepare(dt) checks both again
     prepare(dt, force_mode);
     advance(coil_force_n, intent, force_mode, intent_vel);
   }
   // step() in two parts, for a caller that steps many times with dt and p unchanged: prepare
-  // both modes' coefficients once, then advance each step.
+  // both modes' coefficients once, then advance each step. Both modes' are checked only when dt
+  // or p's mass, damping or stiffness differ from the last call's (two pair compares).
   void prepare(double dt) {
+    const D2 dt_k = {dt, p.stiffness_npm}, m_b = {p.mass_kg, p.damping_nspm};
+    if (prepared_ && both_equal(dt_k, prepared_dt_k_, m_b, prepared_m_b_)) return;
     prepare(dt, false);
     prepare(dt, true);
+    prepared_dt_k_ = dt_k;
+    prepared_m_b_ = m_b;
+    prepared_ = true;
   }
   void advance(double coil_force_n, double intent, bool force_mode, double intent_vel = 0.0) {
     // The held force: the coil's, the hand's intended force or its spring's pull toward the
@@ -126,6 +133,9 @@ class Finger {
     }
   };
   Zoh zoh_[2];  // position intent, force intent
+  // What prepare(dt) last prepared both modes for (valid while prepared_: step() clears it).
+  D2 prepared_dt_k_{}, prepared_m_b_{};
+  bool prepared_ = false;
 };
 
 }  // namespace exo::sim

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 #include "boards/sim/plant/turns.hpp"
 
@@ -27,12 +28,18 @@ class IntentScript {
     if (n_ > 0 && k.t_s < keys_[n_ - 1].t_s) return false;  // times must not go backwards
     keys_[n_++] = k;
     seg_ = Segment{};
+    stamp_ = next_stamp();
     return true;
   }
   void clear() {
     n_ = 0;
     seg_ = Segment{};
+    stamp_ = next_stamp();
   }
+  // Which change made the script what it is: a number no other change of any script had (a copy
+  // keeps the original's). Equal stamps, equal scripts: a caller may keep a sample across calls
+  // while the stamp stays the one it was taken with.
+  std::uint64_t stamp() const { return stamp_; }
   std::size_t size() const { return n_; }
 
   // Sine overlay on every component: amplitude, frequency, from t0 on.
@@ -40,6 +47,7 @@ class IntentScript {
     sine_amp_ = amp;
     sine_hz_ = freq_hz;
     sine_t0_ = t0_s;
+    stamp_ = next_stamp();
   }
 
   // Value at time t (before the first key: the first key; after the last: the last).
@@ -69,6 +77,44 @@ class IntentScript {
     if (seg_.lo <= t && t < seg_.hi) [[likely]]  // never t <= keys_[0].t_s (locate's lo)
       return {add_sine(on_line(seg_, t), t), seg_.mode};
     return sample_at(t);
+  }
+
+  // For a caller that samples at many times in one span (the plant's run of steps): when the
+  // segment of the last lookup holds both ends t0 <= t1 (then every t between, and no lookup
+  // happens) and the sine is on at every t of the span or at none, a Run with which at(run, t) is
+  // sample(t) for t in [t0, t1] by the same operations, with the segment's check and its held and
+  // sine cases settled once for the span (valid while the script is unchanged). Else whole is
+  // false: sample() each time.
+  struct Run {
+    bool whole = false;
+    bool line = false;  // the segment's straight line (else its first value, held)
+    bool sine = false;
+  };
+  Run run(double t0, double t1) const {
+    Run r;
+    if (!(seg_.lo <= t0 && t1 < seg_.hi)) return r;
+    if (sine_hz_ <= 0 || t1 < sine_t0_) {
+      r.sine = false;  // add_sine returns v at every t <= t1
+    } else if (!(t0 < sine_t0_)) {
+      r.sine = true;  // and at no t >= t0
+    } else {
+      return r;  // the sine begins within the span
+    }
+    r.whole = true;
+    r.line = !seg_.held;
+    return r;
+  }
+  [[gnu::always_inline]] Sample at(const Run& r, double t) const {
+    std::array<double, Dim> v = seg_.a;
+    if (r.line) {  // on_line's
+      const double w = (t - seg_.t0) / seg_.span;
+      for (std::size_t d = 0; d < Dim; ++d) v[d] = seg_.a[d] + w * seg_.dv[d];
+    }
+    if (r.sine) {  // add_sine's
+      const double s = sin_turns(sine_hz_ * (t - sine_t0_));
+      for (std::size_t d = 0; d < Dim; ++d) v[d] += sine_amp_[d] * s;
+    }
+    return {v, seg_.mode};
   }
 
  private:
@@ -131,8 +177,15 @@ class IntentScript {
     for (std::size_t d = 0; d < Dim; ++d) v[d] += sine_amp_[d] * s;
     return v;
   }
+  // One count for every script of the process (single-threaded, as the sim is): 0 is the stamp
+  // of a script no change has touched.
+  static std::uint64_t next_stamp() {
+    static std::uint64_t last = 0;
+    return ++last;
+  }
   std::array<Key, Cap> keys_{};
   std::size_t n_ = 0;
+  std::uint64_t stamp_ = 0;
   mutable Segment seg_{};  // segment()'s last answer
   std::array<double, Dim> sine_amp_{};
   double sine_hz_ = 0.0;

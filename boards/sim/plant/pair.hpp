@@ -5,6 +5,9 @@
 // those stores (two 8-byte stores read by one 16-byte load would stall).
 #pragma once
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace exo::sim {
 
@@ -16,5 +19,14 @@ using D2 = double __attribute__((vector_size(16)));
   return x;
 }
 [[gnu::always_inline]] inline void store_pair(double* v, D2 x) { std::memcpy(v, &x, sizeof x); }
+// a == b and c == d in both lanes (== of doubles: 0.0 equals -0.0, a NaN equals nothing), by the
+// compares' sign mask (GCC's generic test of a lane mask renormalises each lane first).
+[[gnu::always_inline]] inline bool both_equal(D2 a, D2 b, D2 c, D2 d) {
+#if defined(__SSE2__)
+  return _mm_movemask_pd(_mm_and_pd(_mm_cmpeq_pd(a, b), _mm_cmpeq_pd(c, d))) == 3;
+#else
+  return a[0] == b[0] && a[1] == b[1] && c[0] == d[0] && c[1] == d[1];
+#endif
+}
 
 }  // namespace exo::sim

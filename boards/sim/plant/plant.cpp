@@ -1,5 +1,6 @@
 #include "boards/sim/plant/plant.hpp"
 
+#include <bit>
 #include <cmath>
 
 #include "boards/sim/plant/pair.hpp"
@@ -118,6 +119,7 @@ void Plant::reset(std::uint64_t seed) {
   tremor_n_ = 0.0;
   t_s_ = 0.0;
   steps_ = 0;
+  carried_ = CarriedIntents{};
   exo.s = ExoState{};
   finger.s = FingerState{};
   distal.s = FingerState{};
@@ -240,7 +242,7 @@ void Plant::refresh_flange() {
   const double r = p.coil_radius_m;
   SinCos coil_sc, yoke_sc;
   sin_cos2(finger.s.pos_m / r, r * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]) / r, coil_sc, yoke_sc);
-  const auto want = hand_intent.value(t_s_);
+  const auto want = hand_intent.sample(t_s_).value;  // value(t_s_), inline where the segment holds it
   const Vec6& q = puma.s.q_rad;
   const Vec6& qd = puma.s.qd_radps;
   puma.wrist(q, p6_, R6_, Jv_, Jw_);
@@ -346,18 +348,32 @@ void Plant::steps(std::uint64_t n) {
   const double tremor_scale = p.tremor_force_n * tremor_b_;  // as (F b) w in the step's F b w
   // The intents one step ahead (they depend on the time alone): each step samples its
   // successor's while it runs, so their line and sine, a long chain of latency, overlap a whole step.
-  FastIntents in{finger_intent.sample(t_s_), distal_intent.sample(t_s_)};
+  // (The first step's: what the last call's last step sampled for now, while the scripts are the
+  // ones it sampled.)
+  const std::uint64_t t_bits = std::bit_cast<std::uint64_t>(t_s_);
+  const std::uint64_t finger_stamp = finger_intent.stamp(), distal_stamp = distal_intent.stamp();
+  FastIntents in = carried_.in;
+  if (!carried_.valid || carried_.t_bits != t_bits || carried_.finger_stamp != finger_stamp ||
+      carried_.distal_stamp != distal_stamp)
+    in = {finger_intent.sample(t_s_), distal_intent.sample(t_s_)};
+  // The times the steps sample them at (fast_step's t_next), first and last: where one segment
+  // holds them all, each sample without the segment's lookup (IntentScript::run).
+  const double t_first = static_cast<double>(steps_ + 1) * dt;
+  const double t_last = static_cast<double>(steps_ + static_cast<std::int64_t>(n)) * dt;
+  const FastRuns runs{finger_intent.run(t_first, t_last), distal_intent.run(t_first, t_last)};
   ft_stepped_ = true;  // (nothing reads it within a step before the step's end)
-  for (std::uint64_t k = 0; k < n; ++k) fast_step(any_faults, tremor_on, tremor_scale, in);
+  for (std::uint64_t k = 0; k < n; ++k) fast_step(any_faults, tremor_on, tremor_scale, runs, in);
+  carried_ = {in, std::bit_cast<std::uint64_t>(t_s_), finger_stamp, distal_stamp, true};
 }
 
 [[gnu::always_inline]] inline void Plant::fast_step(bool any_faults, bool tremor_on, double tremor_scale,
-                                                     FastIntents& in) {
+                                                     const FastRuns& runs, FastIntents& in) {
   const double dt = p.step_s;
   const auto f_int = in.finger, d_int = in.distal;
   // The next step's, at its time (t_s_ below after ++steps_).
   const double t_next = static_cast<double>(steps_ + 1) * dt;
-  in = {finger_intent.sample(t_next), distal_intent.sample(t_next)};
+  in = {runs.finger.whole ? finger_intent.at(runs.finger, t_next) : finger_intent.sample(t_next),
+        runs.distal.whole ? distal_intent.at(runs.distal, t_next) : distal_intent.sample(t_next)};
 
   // Coil: the amplifier follows its command with the L/R lag; the force needs the field.
   coil.advance(dt);

@@ -198,7 +198,19 @@ class Plant {
   struct FastIntents {
     IntentScript<1>::Sample finger, distal;
   };
-  void fast_step(bool any_faults, bool tremor_on, double tremor_scale, FastIntents& in);
+  // The two scripts' runs over the call's step times (IntentScript::run).
+  struct FastRuns {
+    IntentScript<1>::Run finger, distal;
+  };
+  // The samples the last call's last step took at the time it ended on (t_s_ since), for the next
+  // call's first step while the time and both scripts are the same (their stamps).
+  struct CarriedIntents {
+    FastIntents in{};
+    std::uint64_t t_bits = 0, finger_stamp = 0, distal_stamp = 0;
+    bool valid = false;
+  };
+  CarriedIntents carried_{};
+  void fast_step(bool any_faults, bool tremor_on, double tremor_scale, const FastRuns& runs, FastIntents& in);
   void update_faults();  // the faults in force from the schedule: apply_faults() when any may be
   void apply_faults();
   void clear_psd_flags();
