@@ -17,6 +17,11 @@ constexpr std::array<double, 6> kFtRangeCounts = [] {
   for (unsigned k = 0; k < 6; ++k) lim[k] = static_cast<double>(static_cast<std::int64_t>(rig::kFtRange[k] / rig::kFtResolution[k]));
   return lim;
 }();
+constexpr std::array<std::int64_t, 6> kFtRangeWhole = [] {
+  std::array<std::int64_t, 6> lim{};
+  for (unsigned k = 0; k < 6; ++k) lim[k] = static_cast<std::int64_t>(kFtRangeCounts[k]);
+  return lim;
+}();
 }  // namespace
 
 void PlantSignals::ft_sample(std::array<std::int16_t, 6>& counts, std::uint16_t& saturation) {
@@ -25,8 +30,22 @@ void PlantSignals::ft_sample(std::array<std::int16_t, 6>& counts, std::uint16_t&
   const auto r = plant_.ft_reading();
   saturation = 0;
   for (unsigned k = 0; k < 6; ++k) {
-    double c = std::floor(r[k] / rig::kFtResolution[k] + 0.5);
+    const double x = r[k] / rig::kFtResolution[k] + 0.5;
     const double lim = kFtRangeCounts[k];
+    if (std::fabs(x) < 0x1p31) [[likely]] {
+      // floor(x) and its clamp in integers (the same values: the range is whole counts).
+      const auto t = static_cast<std::int64_t>(x);
+      const std::int64_t c = t - static_cast<std::int64_t>(x < static_cast<double>(t));
+      const std::int64_t whole = kFtRangeWhole[k];
+      if (c > whole || c < -whole) {
+        counts[k] = static_cast<std::int16_t>(c > 0 ? whole : -whole);
+        saturation = static_cast<std::uint16_t>(saturation | (1u << k));
+      } else {
+        counts[k] = static_cast<std::int16_t>(c);
+      }
+      continue;
+    }
+    double c = std::floor(x);
     if (c > lim || c < -lim) {
       c = c > 0 ? lim : -lim;
       saturation = static_cast<std::uint16_t>(saturation | (1u << k));

@@ -67,26 +67,29 @@ void MioEmu::write_settled(std::uint16_t off, std::uint16_t v, const BusClock& c
       settle_at_ns_ = UINT64_MAX;
       refresh_status();
       break;
-    case b(mio::Reg::kStartConvert): {
+    case b(mio::Reg::kStartConvert):
       if (pending_) {
         overrun_ = true;  // started before the previous conversion finished
         refresh_status();
       }
-      const unsigned ch = mux_ & b(mio::MuxGain::kChannelMask);
-      const unsigned gi = (mux_ & b(mio::MuxGain::kGainMask)) >> mio::kGainShift;
-      // Track and hold: the input is sampled when the conversion starts.
-      const double volts = sig.mio_volts(ch) * mio::kGain[gi];
-      const double lsb = 2.0 * mio::kBipolarFullScaleV / 4096.0;
-      const std::int64_t c = clamp64(static_cast<std::int64_t>(std::floor(volts / lsb + 0.5)), -2048, 2047);
-      const bool bit = (cmd1_ & b(mio::Command1::k2sCompAdc)) != 0;
-      const bool straight = bit == rig::kMioCodingBitSetForStraight;
-      pending_code_ = static_cast<std::uint16_t>(straight ? c + 2048 : (c & 0x0FFF));
-      pending_ = true;
-      settle_at_ns_ = stuck ? UINT64_MAX : clk.now_ns + kConvertNs;  // stuck: never completes
+      start(clk, sig);
       break;
-    }
     default: break;  // command 2, mux counter, DACs, timer: accepted, not modelled
   }
+}
+
+__attribute__((noinline)) void MioEmu::start(const BusClock& clk, CardSignals& sig) {
+  const unsigned ch = mux_ & b(mio::MuxGain::kChannelMask);
+  const unsigned gi = (mux_ & b(mio::MuxGain::kGainMask)) >> mio::kGainShift;
+  // Track and hold: the input is sampled when the conversion starts.
+  const double volts = sig.mio_volts(ch) * mio::kGain[gi];
+  const double lsb = 2.0 * mio::kBipolarFullScaleV / 4096.0;
+  const std::int64_t c = clamp64(static_cast<std::int64_t>(std::floor(volts / lsb + 0.5)), -2048, 2047);
+  const bool bit = (cmd1_ & b(mio::Command1::k2sCompAdc)) != 0;
+  const bool straight = bit == rig::kMioCodingBitSetForStraight;
+  pending_code_ = static_cast<std::uint16_t>(straight ? c + 2048 : (c & 0x0FFF));
+  pending_ = true;
+  settle_at_ns_ = stuck ? UINT64_MAX : clk.now_ns + kConvertNs;  // stuck: never completes
 }
 
 // ================================================================ AT-AO-10

@@ -64,13 +64,15 @@ class MioEmu {
     if (clk.now_ns >= settle_at_ns_) [[unlikely]] return read_settled(off);  // the pending conversion is done
     return read_now(off);
   }
-  // (The mux/gain write before every conversion inline, the other writes, and one that finds a
+  // (The mux/gain write before every conversion inline, and the start with none pending (nothing
+  // to settle, no overrun) straight to the conversion; the other writes, and one that finds a
   // conversion done, out of line.)
   void write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
     if (off == static_cast<std::uint16_t>(drivers::at_mio16::Reg::kMuxGain) && clk.now_ns < settle_at_ns_) {
       mux_ = v;
       return;
     }
+    if (off == static_cast<std::uint16_t>(drivers::at_mio16::Reg::kStartConvert) && !pending_) return start(clk, sig);
     write_settled(off, v, clk, sig);
   }
   std::uint32_t conversions() const { return conversions_; }
@@ -83,6 +85,7 @@ class MioEmu {
   }
   std::uint16_t read_settled(std::uint16_t off);  // settle(), then read_now(off)
   void write_settled(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);  // settles if due, writes
+  void start(const BusClock& clk, CardSignals& sig);  // a conversion of the mux's channel starts
   // The FIFO's oldest result (an empty FIFO reads stale data; 0 here).
   std::uint16_t pop() {
     if (count_ == 0) return 0;
