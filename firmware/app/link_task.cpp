@@ -67,15 +67,6 @@ void LinkTask::report_faults() {
   for (unsigned i = 0; i < n; ++i) send(out[i]);
 }
 
-void LinkTask::account_tick(const exec::TickInfo& tick) {
-  if (ticks_seen_ > 0 && tick.slot > last_slot_ + 1) missed_ += tick.slot - last_slot_ - 1;
-  last_slot_ = tick.slot;
-  ++ticks_seen_;
-  const std::uint64_t lat = tick.wake_ns > tick.deadline_ns ? tick.wake_ns - tick.deadline_ns : 0;
-  wake_sum_ns_ += lat;
-  if (lat > wake_max_ns_) wake_max_ns_ = lat;
-}
-
 bool LinkTask::receive_one() {
   const link::Rx r = t_->receive();
   if (r.kind == link::Rx::Kind::kNone) return false;
@@ -172,15 +163,7 @@ void LinkTask::run_timers() {
   }
 }
 
-void LinkTask::run(Supervisor& sup, const TelemetrySample& tel, const exec::TickInfo& tick, std::uint64_t now_ns,
-                   bool carrier_up) {
-  carrier_up_ = carrier_up;
-  sup_ = &sup;
-  tel_ = &tel;
-  tick_ = tick;
-  now_ns_ = now_ns;
-  account_tick(tick);
-  if (!t_) return;
+void LinkTask::run_transport(const TelemetrySample& tel, const exec::TickInfo& tick, std::uint64_t now_ns) {
   check_ready();
   refill_answer_budgets();
   receive_frames();

@@ -84,8 +84,17 @@ class LinkTask final : public link::VarStore {
   // drops it for an injected link silence). While it is down nothing gets through either way:
   // received frames are discarded and nothing is sent (both counted), and the watchdogs (host
   // heartbeat, stream staleness) run on, so a silent line is noticed as a real one would be.
+  // Inline: without a transport (no --link, no scripted host) a tick only counts itself here.
   void run(Supervisor& sup, const TelemetrySample& tel, const exec::TickInfo& tick, std::uint64_t now_ns,
-           bool carrier_up = true);
+           bool carrier_up = true) {
+    carrier_up_ = carrier_up;
+    sup_ = &sup;
+    tel_ = &tel;
+    tick_ = tick;
+    now_ns_ = now_ns;
+    account_tick(tick);
+    if (t_) run_transport(tel, tick, now_ns);
+  }
   // --lockstep-host (sim board, virtual clock; docs/link.md "Lockstep with the host"): each
   // telemetry set sent must be acknowledged by the host's sync frame (RPDO2, 4 bytes: the tick it
   // acknowledges) before the next tick starts; the first sync frame is the host's hello, a host
@@ -138,7 +147,15 @@ class LinkTask final : public link::VarStore {
   void handle_sdo(const CanFrame& f);
   void handle_rx_event(link::LinkEvent e);
   // link_task.cpp: the tick's steps.
-  void account_tick(const exec::TickInfo& tick);
+  void account_tick(const exec::TickInfo& tick) {
+    if (ticks_seen_ > 0 && tick.slot > last_slot_ + 1) missed_ += tick.slot - last_slot_ - 1;
+    last_slot_ = tick.slot;
+    ++ticks_seen_;
+    const std::uint64_t lat = tick.wake_ns > tick.deadline_ns ? tick.wake_ns - tick.deadline_ns : 0;
+    wake_sum_ns_ += lat;
+    if (lat > wake_max_ns_) wake_max_ns_ = lat;
+  }
+  void run_transport(const TelemetrySample& tel, const exec::TickInfo& tick, std::uint64_t now_ns);  // run's rest
   void receive_frames();
   bool receive_one();  // one item received and handled; false: nothing waiting (or a read error)
   void refill_answer_budgets();
