@@ -48,8 +48,11 @@ void estimate(App& app) {
     const control::puma::Vec6 q = Eigen::Map<const control::puma::Vec6>(app.sensors.puma_q_rad.data());
     if (control::all_finite(q)) {
       const control::puma::Pose& pose = app.puma.loop.pose_of(q);
+      // Unrolled (GCC kept both loops: some 80 instructions for twelve copies).
+#pragma GCC unroll 3
       for (int i = 0; i < 3; ++i) {
         app.flange.p_m[static_cast<unsigned>(i)] = pose.p[i];
+#pragma GCC unroll 3
         for (int j = 0; j < 3; ++j) app.flange.rot[static_cast<unsigned>(3 * i + j)] = pose.R(i, j);
       }
       flange = &app.flange;
