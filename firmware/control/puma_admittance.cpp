@@ -199,9 +199,11 @@ KinFault cartesian_to_joint_ref(const CartesianTarget& tgt, const Mat3& R, const
   JointTrig t;  // the solution's cos and sin from the solve: no second evaluation for J
   KinFault f = inverse_nearest(pose, q_ref, r.q, t, lim);
   if (f != KinFault::kNone) return f;
-  Vec6 twist, acc;
-  twist << tgt.v, tgt.w;
-  acc << tgt.a, tgt.alpha;
+  Vec6 twist, acc;  // [v; w] and [a; alpha] by halves (a comma initializer was a call each)
+  twist.head<3>() = tgt.v;
+  twist.tail<3>() = tgt.w;
+  acc.head<3>() = tgt.a;
+  acc.tail<3>() = tgt.alpha;
   f = cartesian_to_joint_rates(r.q, t, twist, acc, r.qd, r.qdd);
   if (f != KinFault::kNone) return f;
   out = r;

@@ -230,10 +230,10 @@ struct IkGeometry {
   double q3[2] = {}, c3[2] = {}, s3[2] = {};  // elbow e's angle; its cos and sin once asked for
   bool have_trig3[2] = {};
 };
+// target finite (its callers check it).
 IkGeometry ik_geometry(const Pose& target) {
   IkGeometry g;
   const Vec3& p = target.p;
-  if (!all_finite(p) || !all_finite(target.R)) return g;
   const double rho2 = p.x() * p.x() + p.y() * p.y() - kDd * kDd;
   if (rho2 < 0.0) return g;
   g.rho = std::sqrt(rho2);
@@ -392,6 +392,7 @@ bool ik_candidate(Vec6 qs, const Vec6& q_ref, const JointLimits& lim, bool regul
 
 IkSolutions inverse_all(const Pose& target) {
   IkSolutions out;
+  if (!all_finite(target.p) || !all_finite(target.R)) return out;
   IkGeometry g = ik_geometry(target);
   if (!g.ok || !g.reach) return out;
   int n = 0;
