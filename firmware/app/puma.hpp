@@ -124,10 +124,7 @@ inline constexpr double kPumaResidualFrictionRampRadS = 0.05;  // the friction m
 // reaches, measured through the image in lockstep, with margin).
 inline constexpr std::array<double, 6> kPumaResidualNm{50.0, 35.0, 15.0, 3.0, 3.0, 1.5};
 struct PumaResidualWatch {
-  control::puma::Vec6 q1 = control::puma::Vec6::Zero();  // the last reading
-  control::puma::CoriolisTerms coriolis1{};               // its abbrev_coriolis_terms
-  control::puma::Vec6 g1 = control::puma::Vec6::Zero();   // its abbrev_gravity
-  control::puma::Mat6 m1 = control::puma::Mat6::Zero();   // its abbrev_mass_matrix
+  control::puma::Vec6 q1 = control::puma::Vec6::Zero();  // the last reading (its model terms: the memo's)
   control::puma::Vec6 v_a = control::puma::Vec6::Zero();  // qd over the last interval
   control::puma::Vec6 tau_a = control::puma::Vec6::Zero();  // the torque written over it
   control::puma::Vec6 ext1 = control::puma::Vec6::Zero();  // tau_ext at the last reading
@@ -143,7 +140,7 @@ struct PumaResidualWatch {
 // tau_written: the torques written at the previous reading (held since; clamped here to the rig's
 // limits as the rig I/O writes them); ft, ft_valid: the wrist F/T reading taken with q; R_6s: the
 // sensor's axes in frame 6. True when it reported the fault now. q's frames and model terms from
-// the period's memo (the loop's).
+// the period's memo (the loop's), the last reading's from its other entry (JointMemo::also).
 bool watch_puma_residual(PumaResidualWatch& w, const control::puma::Vec6& q, std::uint64_t read_ns,
                          const control::puma::Vec6& tau_written, const std::array<double, 6>& ft, bool ft_valid,
                          const control::puma::Mat3& R_6s, bool armed, Supervisor& sup, control::puma::JointMemo& memo);

@@ -87,15 +87,17 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
     const double dt_b = static_cast<double>(dt_b_ns) * 1e-9;
     const cp::Vec6 v_b = (q - w.q1) / dt_b;
     // M at the interval's midpoint as the mean of M at its two readings (O(dq^2) off M of the
-    // midpoint's q): q's from the period's memo (the computed torque's), q1's kept from the last.
-    const cp::Mat6 m2_b = terms.mass_matrix() + w.m1;  // 2 M_b
+    // midpoint's q): q's from the period's memo (the computed torque's), q1's from the memo's
+    // other entry (the last period's q; evaluated again, to the same bits, if it is not that).
+    cp::JointMemo::Terms last = memo.also(w.q1);
+    const cp::Mat6 m2_b = terms.mass_matrix() + last.mass_matrix();  // 2 M_b
     if (w.readings >= 2) {
       // Between the midpoints of the last interval (a) and this one (b), around reading q1.
       const double dt_a = static_cast<double>(w.dt_a_ns) * 1e-9, dt = 0.5 * (dt_a + dt_b);
       const cp::Vec6 v = 0.5 * (w.v_a + v_b);
       const cp::Vec6 tau_bar = (0.5 * dt_a * w.tau_a + 0.5 * dt_b * tau) / dt;
       // [p_b - p_a - (M_b - M_a) v] / dt = (M_a + M_b) (v_b - v_a) / (2 dt).
-      const cp::Vec6 e = (w.m2_a + m2_b) * (v_b - w.v_a) * (0.25 / dt) + cp::abbrev_coriolis(w.coriolis1, v) + w.g1 +
+      const cp::Vec6 e = (w.m2_a + m2_b) * (v_b - w.v_a) * (0.25 / dt) + cp::abbrev_coriolis(last.coriolis_terms(), v) + last.gravity() +
                          cp::friction_feedforward(v, kPumaResidualFrictionRampRadS) - tau_bar - w.ext1;
       if (w.readings >= 3) {
         if (dt != w.gain_dt_s) {  // the PUMA period is nearly always the same: its coefficient kept
@@ -123,12 +125,6 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
   }
   w.tau_a = tau;
   w.q1 = q;
-  // The computed torque's terms, this period (copied as a vector: a struct copy of the 55 is a
-  // rep movs, slow to start).
-  using Coeffs = Eigen::Matrix<double, cp::kCoriolisTerms, 1>;
-  Eigen::Map<Coeffs>(w.coriolis1.k) = Eigen::Map<const Coeffs>(terms.coriolis_terms().k);
-  w.g1 = terms.gravity();
-  w.m1 = terms.mass_matrix();
   w.ns1 = read_ns;
   w.ext1 = ext;
   if (!trip) return false;

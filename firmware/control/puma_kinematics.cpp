@@ -136,10 +136,10 @@ Pose forward(const Vec6& q) {
   return Pose{f.R[5], f.p[5]};
 }
 
-void JointMemo::rekey(const Vec6& q) {
-  q_ = q;
-  valid_ = true;
-  have_trig_ = have_frames_ = have_mass_ = have_mass_inverse_ = have_gravity_ = have_coriolis_ = false;
+void JointMemo::Entry::rekey(const Vec6& x) {
+  q = x;
+  valid = true;
+  have_trig = have_frames = have_mass = have_mass_inverse = have_gravity = have_coriolis = false;
 }
 
 namespace {
@@ -154,45 +154,45 @@ const T& once(bool& have, T& value, F f) {
 }
 }  // namespace
 
-const JointTrig& JointMemo::trig_now() {
-  return once(have_trig_, trig_, [&] { return joint_trig(q_); });
+const JointTrig& JointMemo::Entry::trig_now() {
+  return once(have_trig, trig, [&] { return joint_trig(q); });
 }
 
-const Frames& JointMemo::frames_now() {
-  if (!have_frames_) {
-    frames_of(Links(trig_now()), frames_);  // into the memo (once()'s assignment would copy 576 bytes)
-    pose_ = Pose{frames_.R[5], frames_.p[5]};
-    have_frames_ = true;
+const Frames& JointMemo::Entry::frames_now() {
+  if (!have_frames) {
+    frames_of(Links(trig_now()), frames);  // into the memo (once()'s assignment would copy 576 bytes)
+    pose = Pose{frames.R[5], frames.p[5]};
+    have_frames = true;
   }
-  return frames_;
+  return frames;
 }
 
-const Mat6& JointMemo::mass_matrix_now() {
-  if (!have_mass_) {
-    abbrev_mass_matrix(trig_now(), mass_);  // into the memo (once()'s assignment would copy the 6 x 6)
-    have_mass_ = true;
+const Mat6& JointMemo::Entry::mass_matrix_now() {
+  if (!have_mass) {
+    abbrev_mass_matrix(trig_now(), mass);  // into the memo (once()'s assignment would copy the 6 x 6)
+    have_mass = true;
   }
-  return mass_;
+  return mass;
 }
 
-const Mat6& JointMemo::mass_inverse_now() {
-  if (!have_mass_inverse_) {
-    mass_inverse_ = spd_inverse(mass_matrix_now());
-    have_mass_inverse_ = true;
+const Mat6& JointMemo::Entry::mass_inverse_now() {
+  if (!have_mass_inverse) {
+    mass_inverse = spd_inverse(mass_matrix_now());
+    have_mass_inverse = true;
   }
-  return mass_inverse_;
+  return mass_inverse;
 }
 
-const Vec6& JointMemo::gravity_now() {
-  return once(have_gravity_, gravity_, [&] { return abbrev_gravity(trig_now()); });
+const Vec6& JointMemo::Entry::gravity_now() {
+  return once(have_gravity, gravity, [&] { return abbrev_gravity(trig_now()); });
 }
 
-const CoriolisTerms& JointMemo::coriolis_terms_now() {
-  if (!have_coriolis_) {
-    abbrev_coriolis_terms(trig_now(), coriolis_);  // into the memo (once()'s assignment would copy 55 terms)
-    have_coriolis_ = true;
+const CoriolisTerms& JointMemo::Entry::coriolis_terms_now() {
+  if (!have_coriolis) {
+    abbrev_coriolis_terms(trig_now(), coriolis);  // into the memo (once()'s assignment would copy 55 terms)
+    have_coriolis = true;
   }
-  return coriolis_;
+  return coriolis;
 }
 
 Mat6 jacobian(const Vec6& q) { return jacobian_of(forward_frames(q)); }

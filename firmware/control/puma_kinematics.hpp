@@ -36,32 +36,62 @@ Pose forward(const Vec6& q);
 // What the users of the measured joints in one PUMA period share (the estimator's flange, the
 // tool watch, the loop, the computed torque, the response and residual watches), each term
 // evaluated once per distinct q when first asked for: joint_trig(q), forward_frames(q) (its link
-// transforms from joint_trig(q): the same trig::sin_cos), forward(q),
-// abbrev_mass_matrix(q) and its spd_inverse, abbrev_gravity(q), abbrev_coriolis_terms(q's trig). Keyed on q's bits, so each returns what its function
-// returns for every input.
+// transforms from joint_trig(q): the same trig::sin_cos), forward(q), abbrev_mass_matrix(q) and
+// its spd_inverse, abbrev_gravity(q), abbrev_coriolis_terms(q's trig). Two entries: the q asked
+// for last and the one before (the residual watch's previous reading). Keyed on q's bits, so each
+// returns what its function returns for every input.
 class JointMemo {
+  struct Entry {
+    Vec6 q = Vec6::Zero();
+    bool valid = false, have_trig = false, have_frames = false, have_mass = false, have_mass_inverse = false,
+         have_gravity = false, have_coriolis = false;
+    JointTrig trig{};
+    Frames frames{};
+    Pose pose{};
+    Mat6 mass = Mat6::Zero();
+    Mat6 mass_inverse = Mat6::Zero();
+    Vec6 gravity = Vec6::Zero();
+    CoriolisTerms coriolis{};
+    bool holds(const Vec6& x) const { return valid && same_bits(x.data(), q.data(), kDof); }
+    void rekey(const Vec6& x);
+    // The terms of q.
+    const JointTrig& trig_now();
+    const Frames& frames_now();
+    const Mat6& mass_matrix_now();
+    const Mat6& mass_inverse_now();
+    const Vec6& gravity_now();
+    const CoriolisTerms& coriolis_terms_now();
+  };
+
  public:
   // The terms of one q, keyed once (a user that asks for several of q's terms compares q's bits
-  // once, not at every term): valid until the memo is next asked about another q.
+  // once, not at every term): valid until two other q have been asked for.
   class Terms {
    public:
-    const JointTrig& trig() { return m_.trig_now(); }
-    const Frames& frames() { return m_.frames_now(); }
-    const Pose& pose() { return m_.pose_now(); }
-    const Mat6& mass_matrix() { return m_.mass_matrix_now(); }
-    const Mat6& mass_inverse() { return m_.mass_inverse_now(); }
-    const Vec6& gravity() { return m_.gravity_now(); }
-    const CoriolisTerms& coriolis_terms() { return m_.coriolis_terms_now(); }
+    const JointTrig& trig() { return e_.trig_now(); }
+    const Frames& frames() { return e_.frames_now(); }
+    const Pose& pose() {
+      e_.frames_now();
+      return e_.pose;
+    }
+    const Mat6& mass_matrix() { return e_.mass_matrix_now(); }
+    const Mat6& mass_inverse() { return e_.mass_inverse_now(); }
+    const Vec6& gravity() { return e_.gravity_now(); }
+    const CoriolisTerms& coriolis_terms() { return e_.coriolis_terms_now(); }
 
    private:
     friend class JointMemo;
-    explicit Terms(JointMemo& m) : m_(m) {}
-    JointMemo& m_;
+    explicit Terms(Entry& e) : e_(e) {}
+    Entry& e_;
   };
+  // q's terms; q becomes the last asked for (a new q takes the other entry's place).
   Terms at(const Vec6& q) {
-    key(q);
-    return Terms(*this);
+    if (!entry_[last_].holds(q)) last_ = other(q);
+    return Terms(entry_[last_]);
   }
+  // q's terms beside those of the last asked-for q, which stays the last: a new q takes the other
+  // entry's place (the residual watch's previous reading, after the period's q).
+  Terms also(const Vec6& q) { return Terms(entry_[last_].holds(q) ? entry_[last_] : entry_[other(q)]); }
   const JointTrig& trig(const Vec6& q) { return at(q).trig(); }
   const Frames& frames(const Vec6& q) { return at(q).frames(); }
   const Pose& pose(const Vec6& q) { return at(q).pose(); }
@@ -71,31 +101,14 @@ class JointMemo {
   const CoriolisTerms& coriolis_terms(const Vec6& q) { return at(q).coriolis_terms(); }
 
  private:
-  void key(const Vec6& q) {
-    if (!valid_ || !same_bits(q.data(), q_.data(), kDof)) rekey(q);
+  // The index of the entry other than the last asked-for, keyed on q (kept if it holds q).
+  unsigned other(const Vec6& q) {
+    const unsigned o = last_ ^ 1u;
+    if (!entry_[o].holds(q)) entry_[o].rekey(q);
+    return o;
   }
-  void rekey(const Vec6& q);
-  // The terms of the keyed q_.
-  const JointTrig& trig_now();
-  const Frames& frames_now();
-  const Pose& pose_now() {
-    frames_now();
-    return pose_;
-  }
-  const Mat6& mass_matrix_now();
-  const Mat6& mass_inverse_now();
-  const Vec6& gravity_now();
-  const CoriolisTerms& coriolis_terms_now();
-  Vec6 q_ = Vec6::Zero();
-  bool valid_ = false, have_trig_ = false, have_frames_ = false, have_mass_ = false, have_mass_inverse_ = false,
-       have_gravity_ = false, have_coriolis_ = false;
-  JointTrig trig_{};
-  Frames frames_{};
-  Pose pose_{};
-  Mat6 mass_ = Mat6::Zero();
-  Mat6 mass_inverse_ = Mat6::Zero();
-  Vec6 gravity_ = Vec6::Zero();
-  CoriolisTerms coriolis_{};
+  Entry entry_[2];
+  unsigned last_ = 0;
 };
 
 // Geometric Jacobian of frame 6 in the base: [v; w] = J qd.

@@ -381,9 +381,10 @@ TEST(PumaKinematics, ArmSingularityVerdictEqualsTheSvds) {
 }
 
 // JointMemo (the PUMA period's shared terms of the measured q) gives, for every q and in any order
-// of asking (by q, or through q's Terms keyed once), what the functions it stands for give, bit
-// for bit: a new q after a repeated one, a return to an earlier q (a one-entry memo must not keep
-// the older terms), -0.0 after 0.0 (the key is q's bits: sin(-0.0) is -0.0) and a NaN joint.
+// of asking (by q, through q's Terms keyed once, or the q before beside it), what the functions it
+// stands for give, bit for bit: a new q after a repeated one, a return to an earlier q (its two
+// entries must not keep older terms), -0.0 after 0.0 (the key is q's bits: sin(-0.0) is -0.0) and
+// a NaN joint.
 TEST(PumaKinematics, JointMemoGivesItsFunctionsValuesForEveryQ) {
   const auto same = [](const auto& a, const auto& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
   std::mt19937 rng(3);
@@ -433,6 +434,13 @@ TEST(PumaKinematics, JointMemoGivesItsFunctionsValuesForEveryQ) {
         break;
       default: {  // q's terms keyed once (JointMemo::Terms), then a keyed accessor after them
         puma::JointMemo::Terms terms = memo.at(q);
+        if (k > 0) {  // and the q before beside it (the residual watch's previous reading), both valid
+          const Vec6& before = qs[k - 1];
+          puma::JointMemo::Terms last = memo.also(before);
+          EXPECT_TRUE(same(last.mass_matrix(), puma::abbrev_mass_matrix(before))) << k;
+          EXPECT_TRUE(same(last.gravity(), puma::abbrev_gravity(before))) << k;
+          EXPECT_TRUE(same(last.coriolis_terms().k, puma::abbrev_coriolis_terms(puma::joint_trig(before)).k)) << k;
+        }
         EXPECT_TRUE(same(terms.mass_inverse(), puma::spd_inverse(m))) << k;
         EXPECT_TRUE(same(terms.gravity(), g)) << k;
         EXPECT_TRUE(same(terms.pose(), p)) << k;
