@@ -37,8 +37,9 @@ struct Sample {
   double finger_m, distal_m, coil_n, exo_rad, tool_m[3], ft_n[3], q_rad[6];
 };
 
-// exact_arm: the arm's step without its two options (PumaParams' defaults: the factor held while
-// the joints move less than 1 mrad, the bias by RNE every third step and extrapolated between).
+// exact_arm: the arm's step without its three options (PumaParams' defaults: the factor held while
+// the joints move less than 1 mrad, the bias by RNE every third step and extrapolated between;
+// PlantParams' flange_every: the flange's kinematics every second arm step, extrapolated between).
 std::vector<Sample> run(double step_s, double arm_step_s, bool exact_arm = false) {
   Plant pl;
   pl.p.step_s = step_s;
@@ -46,6 +47,7 @@ std::vector<Sample> run(double step_s, double arm_step_s, bool exact_arm = false
   if (exact_arm) {
     pl.puma.p.mass_hold_rad = 0.0;
     pl.puma.p.bias_every = 1;
+    pl.p.flange_every = 1;
   }
   pl.p.tremor_force_n = 0.0;
   pl.finger_intent.add({0.0, {0.0}, false});
@@ -130,10 +132,11 @@ TEST(SimSteps, TheArmsStepAddsLessThanTheFastStepAndLessThanATicksMotion) {
     Errors e;
   };
   const Row rows[] = {
-      {"default steps (fast 0.1 ms, arm 1 ms, factor held 1 mrad, bias every third step)", compare(run(fast, arm), ref)},
+      {"default steps (fast 0.1 ms, arm 1 ms, factor held 1 mrad, bias every third step, flange every second)",
+       compare(run(fast, arm), ref)},
       {"the fast step alone (arm at 0.1 ms, exact)", compare(run(fast, arm / 10, true), ref)},
       {"the arm's step alone (fast at 0.01 ms)", compare(run(fast / 10, arm), ref)},
-      {"the arm's step alone, exact (mass_hold_rad 0, bias_every 1)", compare(run(fast / 10, arm, true), ref)},
+      {"the arm's step alone, exact (mass_hold_rad 0, bias_every 1, flange_every 1)", compare(run(fast / 10, arm, true), ref)},
   };
   // One count of the sensor that sees each (context for the table): the PSD's ADC (12 bits over
   // +-10 V), the AT-AO-10 (12 bits over +-10 V) as coil force, the exoskeleton's encoder, the
@@ -163,7 +166,7 @@ TEST(SimSteps, TheArmsStepAddsLessThanTheFastStepAndLessThanATicksMotion) {
        g3(rig::kExoRadPerCount[0]) + " (encoder) | " + g3(puma_rad) + " (encoder) | | " + g3(rig::kFtResolution[0]) +
        " |\n| the arm's motion in one 1 ms tick (reference, fastest) | | | | " + g3(qd_max * 1e-3) + " | " +
        g3(v_max * 1e-3) + " | |\n";
-  // The arm's own step (with its options, held factor and extrapolated bias, and exact) is never the
+  // The arm's own step (with its options, held factor, extrapolated bias and flange, and exact) is never the
   // larger error where the haptics look (finger, coil, yoke, F/T), and it puts the arm off by less
   // than the arm moves in one tick (a time shift below the firmware's sampling).
   const Errors& fast_e = rows[1].e;

@@ -236,21 +236,41 @@ void Plant::apply_faults() {
 std::array<double, 2> Plant::psd_error_m() const { return {psd_error_of_m(0), psd_error_of_m(1)}; }
 
 void Plant::refresh_flange() {
-  // First what does not depend on the arm's new state (the arcs' trig, the hand's intent): from
-  // step_arm it runs while the arm step's last solve (a chain of divisions) is still in flight.
+  const Vec6& q = puma.s.q_rad;
+  puma.wrist(q, p6_, R6_, Jv_, Jw_);
+  flange_frames();
+  kin_q_ = q;
+  kin_p6_ = p6_;
+  flange_age_ = 0;
+  flange_motion(static_cast<double>(arm_every_) * p.step_s);
+}
+
+void Plant::advance_flange() {
+  // p6 = p6(q_kin) + Jv(q_kin) (q - q_kin): first order in the joints' motion since.
+  const Vec6& q = puma.s.q_rad;
+  V3 d{};
+#pragma GCC unroll 6
+  for (unsigned i = 0; i < 6; ++i) {
+    const double dq = q[i] - kin_q_[i];
+    d.x += Jv_[i] * dq;
+    d.y += Jv_[6 + i] * dq;
+    d.z += Jv_[12 + i] * dq;
+  }
+  p6_ = add(kin_p6_, d);
+  ++flange_age_;
+  flange_motion(static_cast<double>(arm_every_) * p.step_s);
+}
+
+void Plant::flange_motion(double dt_arm) {
   // chain_point's trig at the coil (the finger's arc) and at the yoke, both in one vector.
   const double r = p.coil_radius_m;
   SinCos coil_sc, yoke_sc;
   sin_cos2(finger.s.pos_m / r, r * (exo.s.theta_rad[0] - rig::kExoHomeRad[0]) / r, coil_sc, yoke_sc);
   const auto want = hand_intent.sample(t_s_).value;  // value(t_s_), inline where the segment holds it
-  const Vec6& q = puma.s.q_rad;
   const Vec6& qd = puma.s.qd_radps;
-  puma.wrist(q, p6_, R6_, Jv_, Jw_);
-  flange_frames();
-  flange_q_ = q;
+  flange_q_ = puma.s.q_rad;
   flange_qd_ = qd;
   flange_valid_ = true;
-  const double dt_arm = static_cast<double>(arm_every_) * p.step_s;
   V3 coil_w, yoke_w, yoke_t;
   arc_point(coil_sc, coil_w, coil_t_);
   arc_point(yoke_sc, yoke_w, yoke_t);
@@ -304,7 +324,8 @@ void Plant::step_arm() {
   applied_tau_ = tau_amp;
   arm_sub_ = 0;
   sum_muscle_n_ = sum_coil_n_ = 0.0;
-  refresh_flange();
+  if (flange_age_ + 1 >= p.flange_every) refresh_flange();
+  else advance_flange();
 }
 
 std::array<double, 6> Plant::ft_truth() const {

@@ -104,6 +104,10 @@ struct PlantParams {
   // The PUMA's own step, a whole number of plant steps (1 kHz: the arm's bandwidth is a few Hz,
   // the finger's ~8 Hz with a 0.14 ms coil). docs/sim.md gives the error each step adds.
   double arm_step_s = 1e-3;
+  // The flange's pose and Jacobians from the arm's kinematics every flange_every arm steps; in
+  // between the pose moved on by the held Jacobian times the joints' motion since, the rotation
+  // and the Jacobians held (1: every arm step). docs/sim.md gives what it moves.
+  unsigned flange_every = 2;
   double coil_radius_m = rig::kExoCoilRadiusM;  // knuckle to coil centre: the arc of finger_pos_m
   double distal_radius_m = 0.03;    // [A] distal pivot to the distal PSD's light source
   double ft_noise_counts = 0.3;     // [A] F/T noise, counts rms
@@ -255,7 +259,13 @@ class Plant {
   // it are held between its steps; the forces the fast steps put on the flange are summed into
   // its next step (same impulse). refresh_flange() runs once per arm state.
   void refresh_flange();
+  // refresh_flange between the kinematics' evaluations: the pose extrapolated, the rest as there.
+  void advance_flange();
+  void flange_motion(double dt_arm);  // refresh_flange's arcs, velocities and the hand's pull
   void step_arm();
+  unsigned flange_age_ = 0;  // arm steps since the flange's kinematics
+  Vec6 kin_q_{};             // the joint angles of the flange's kinematics
+  V3 kin_p6_{};              // p6_ there
   unsigned arm_every_ = 10;  // plant steps per arm step
   unsigned arm_sub_ = 0;     // plant steps since the last arm step
   bool flange_valid_ = false;
