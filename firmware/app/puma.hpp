@@ -128,7 +128,10 @@ struct PumaResidualWatch {
   control::puma::Vec6 v_a = control::puma::Vec6::Zero();  // qd over the last interval
   control::puma::Vec6 tau_a = control::puma::Vec6::Zero();  // the torque written over it
   control::puma::Vec6 ext1 = control::puma::Vec6::Zero();  // tau_ext at the last reading
-  control::puma::Mat6 m2_a = control::puma::Mat6::Zero();  // 2 M_a: the sum of M at the last interval's ends
+  // 2 M_a, the sum of M at the last interval's ends, in m2[m2_a_slot]; this interval's 2 M_b goes
+  // into the other slot and becomes the next 2 M_a.
+  control::puma::Mat6 m2[2] = {control::puma::Mat6::Zero(), control::puma::Mat6::Zero()};
+  unsigned m2_a_slot = 0;
   control::puma::Vec6 r = control::puma::Vec6::Zero();     // the residual [N m]
   std::uint64_t ns1 = 0, dt_a_ns = 0;
   double gain_dt_s = 0.0, gain = 0.0;  // the filter's 1 - exp(-K_O dt) of the last dt (0: none yet)

@@ -90,14 +90,17 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
     // midpoint's q): q's from the period's memo (the computed torque's), q1's from the memo's
     // other entry (the last period's q; evaluated again, to the same bits, if it is not that).
     cp::JointMemo::Terms last = memo.also(w.q1);
-    const cp::Mat6 m2_b = terms.mass_matrix() + last.mass_matrix();  // 2 M_b
+    // 2 M_b into the slot that is not 2 M_a's (kept there for the next period: no copy).
+    const unsigned a_slot = w.m2_a_slot, b_slot = a_slot ^ 1u;
+    cp::Mat6& m2_b = w.m2[b_slot];
+    m2_b = terms.mass_matrix() + last.mass_matrix();
     if (w.readings >= 2) {
       // Between the midpoints of the last interval (a) and this one (b), around reading q1.
       const double dt_a = static_cast<double>(w.dt_a_ns) * 1e-9, dt = 0.5 * (dt_a + dt_b);
       const cp::Vec6 v = 0.5 * (w.v_a + v_b);
       const cp::Vec6 tau_bar = (0.5 * dt_a * w.tau_a + 0.5 * dt_b * tau) / dt;
       // [p_b - p_a - (M_b - M_a) v] / dt = (M_a + M_b) (v_b - v_a) / (2 dt).
-      const cp::Vec6 e = (w.m2_a + m2_b) * (v_b - w.v_a) * (0.25 / dt) + cp::abbrev_coriolis(last.coriolis_terms(), v) + last.gravity() +
+      const cp::Vec6 e = (w.m2[a_slot] + m2_b) * (v_b - w.v_a) * (0.25 / dt) + cp::abbrev_coriolis(last.coriolis_terms(), v) + last.gravity() +
                          cp::friction_feedforward(v, kPumaResidualFrictionRampRadS) - tau_bar - w.ext1;
       if (w.readings >= 3) {
         if (dt != w.gain_dt_s) {  // the PUMA period is nearly always the same: its coefficient kept
@@ -118,7 +121,7 @@ bool watch_puma_residual(PumaResidualWatch& w, const cp::Vec6& q, std::uint64_t 
       w.readings = 2;
     }
     w.v_a = v_b;
-    w.m2_a = m2_b;
+    w.m2_a_slot = b_slot;
     w.dt_a_ns = dt_b_ns;
   } else {
     w.readings = 1;

@@ -69,8 +69,9 @@ Vec6 abbrev_gravity(const JointTrig& t) {
 void abbrev_mass_matrix(const JointTrig& t, Mat6& m) {
   double H[6][6];
   abbrev::mass_matrix(abbrev::trig_terms(t.s, t.c), H);
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j) m(i, j) = H[i][j];
+  // H row by row is column-major H^T, and H is symmetric (the generated H[j][i] is H[i][j]): one
+  // contiguous copy, not an element-by-element transpose.
+  m = Eigen::Map<const Mat6>(&H[0][0]);
 }
 
 Mat6 abbrev_mass_matrix(const JointTrig& t) {

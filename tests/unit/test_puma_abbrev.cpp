@@ -161,6 +161,23 @@ TEST(PumaAbbrev, MassMatrixStaysPositiveDefinite) {
   }
 }
 
+// abbrev_mass_matrix(t) (the memo's M: one contiguous copy of the generated H, which is
+// symmetric entry for entry) is abbrev::mass_matrix's H, bit for bit.
+TEST(PumaAbbrev, MassMatrixIsTheGeneratedH) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int n = 0; n < 500; ++n) {
+    Vec6 q;
+    for (int i = 0; i < 6; ++i) q[i] = u(rng);
+    const puma::JointTrig t = puma::joint_trig(q);
+    double H[6][6];
+    puma::abbrev::mass_matrix(puma::abbrev::trig_terms(t.s, t.c), H);
+    const puma::Mat6 m = puma::abbrev_mass_matrix(t);
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) ASSERT_EQ(std::memcmp(&m(i, j), &H[i][j], sizeof(double)), 0) << n << ": " << i << ", " << j;
+  }
+}
+
 // C(q, qd) qd from the coefficients of q (abbrev_coriolis_terms: once per q, kept by the residual
 // watch for the next period) applied to several qd: abbrev_coriolis(q's trig, qd) bit for bit.
 TEST(PumaAbbrev, CoriolisTermsAppliedAreTheCoriolisTorque) {
