@@ -15,6 +15,23 @@ namespace {
 double max_of(double a, double b) { return a > b || b != b ? a : b; }
 }  // namespace
 
+void SafetyMonitor::configure(const SafetyLimits& l) {
+  lim_ = l;
+  thermal_ = control::CoilThermal(l.thermal);
+  derive_thresholds();
+}
+
+void SafetyMonitor::derive_thresholds() {
+  for (unsigned j = 0; j < 2; ++j) {
+    exo_stop_lo_rad_[j] = rig::kExoJointMinRad[j] + lim_.exo_model_stop_margin_rad;
+    exo_stop_hi_rad_[j] = rig::kExoJointMaxRad[j] - lim_.exo_model_stop_margin_rad;
+    exo_saturated_nm_[j] = 0.99 * lim_.exo_torque_limit_nm[j];
+  }
+  exo_min_read_s_ = lim_.exo_min_read_periods * lim_.dt_s;
+  exo_model_late_s_ = lim_.exo_model_late_periods * lim_.dt_s;
+  exo_model_gap_s_ = lim_.exo_model_gap_periods * lim_.dt_s;
+}
+
 void SafetyMonitor::note_written(const ActuatorFrame& a) {
   const double i = std::isfinite(a.coil_current_a) ? a.coil_current_a : 0.0;  // RigIo writes 0 for NaN
   written_coil_a_ = clamp_between(-lim_.coil_limit_a, lim_.coil_limit_a, i);
@@ -41,8 +58,7 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
                                                                   Supervisor& sup, double gravity_nm) {
   ExoObserver& o = exo_obs_[j];
   const double th = s.exo_theta_rad[j], w = speed_radps;
-  const bool near_stop = th < rig::kExoJointMinRad[j] + lim_.exo_model_stop_margin_rad ||
-                         th > rig::kExoJointMaxRad[j] - lim_.exo_model_stop_margin_rad;
+  const bool near_stop = th < exo_stop_lo_rad_[j] || th > exo_stop_hi_rad_[j];
   const double p = lim_.exo_inertia_kgm2[j] * w;
   if (!have_exo_ || !have_written_ || near_stop || !o.on) {
     o = ExoObserver{};
@@ -55,7 +71,7 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
   // joint's motion. Neither it nor the interval after it (which would start from its speed, an
   // average over the long interval) is integrated: the residual and its streak hold, and the
   // observer starts again from the next reading's momentum at that residual.
-  const bool gap = dt_s > lim_.exo_model_gap_periods * lim_.dt_s;
+  const bool gap = dt_s > exo_model_gap_s_;
   if (gap || o.held) {
     o.held = gap;
     o.integral = 0.0;
@@ -70,7 +86,7 @@ void SafetyMonitor::check_coil(const SensorFrame& s, Supervisor& sup) {
   // A late reading (over exo_model_late_periods): its speed is the average over the long interval,
   // its momentum that of the interval's middle, not of its end: integrated, not evaluated (the
   // residual and its streak hold; the next reading's momentum is again that of a short interval).
-  if (dt_s > lim_.exo_model_late_periods * lim_.dt_s) return;
+  if (dt_s > exo_model_late_s_) return;
   o.r = lim_.exo_model_gain_hz * (p - o.p0 - o.integral);
   const bool field_edge = j == 0 && (s.psd_saturated[0] || std::fabs(s.psd_err_m[0]) > lim_.exo_model_field_m);
   const double bound = lim_.exo_model_nm + (field_edge ? std::fabs(ext_nm) : 0.0);
@@ -95,7 +111,7 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
   const double dt = !have_exo_ || s.read_ns == 0 || last_exo_ns_ == 0 ? lim_.dt_s
                     : s.read_ns > last_exo_ns_                         ? static_cast<double>(s.read_ns - last_exo_ns_) * 1e-9
                                                                         : 0.0;
-  if (dt < lim_.exo_min_read_periods * lim_.dt_s) {
+  if (dt < exo_min_read_s_) {
     // A reading too soon after the last one (the tick that runs at once after an overrun, a few
     // us after the one before): one encoder count over that interval reads as rad/s, no speed.
     // The joint watches keep the last reading and take the next one's speed over both intervals;
@@ -129,7 +145,7 @@ void SafetyMonitor::check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bo
 
 void SafetyMonitor::check_exo_saturation(const ActuatorFrame& cmd, bool tracking, Supervisor& sup) {
   for (unsigned j = 0; j < 2; ++j) {
-    if (tracking && std::fabs(cmd.exo_torque_nm[j]) >= 0.99 * lim_.exo_torque_limit_nm[j]) {
+    if (tracking && std::fabs(cmd.exo_torque_nm[j]) >= exo_saturated_nm_[j]) {
       exo_max_.saturated = std::max(exo_max_.saturated, ++exo_saturated_streak_[j]);
       if (exo_saturated_streak_[j] >= lim_.exo_saturated_streak) sup.report(Fault::kExoResponse);
     } else {

@@ -189,10 +189,8 @@ struct SafetyLimits {
 
 class SafetyMonitor {
  public:
-  void configure(const SafetyLimits& l) {
-    lim_ = l;
-    thermal_ = control::CoilThermal(l.thermal);
-  }
+  SafetyMonitor() { derive_thresholds(); }  // the default limits' until configured
+  void configure(const SafetyLimits& l);
   const SafetyLimits& limits() const { return lim_; }
   // Reports every cause it finds this tick to sup. tracking: the exoskeleton's motors are driven
   // after the PSD (READY or ACTIVE). exo_gravity_nm: eq. 2.4-2.5 at s.exo_theta_rad, evaluated by
@@ -232,6 +230,7 @@ class SafetyMonitor {
     psd_repeat_ = {0, 0};
     thermal_.rearm();  // the trip was sticky: a cleared I^2 t fault latched again on every tick
   }
+  void derive_thresholds();  // from lim_ (configure)
   void check_coil(const SensorFrame& s, Supervisor& sup);
   void check_exo(const SensorFrame& s, const ActuatorFrame& cmd, bool tracking, Supervisor& sup,
                  const std::array<double, 2>& gravity_nm);
@@ -242,6 +241,11 @@ class SafetyMonitor {
   // The motor commands at their limit (every tick, skipped readings included: no speed).
   void check_exo_saturation(const ActuatorFrame& cmd, bool tracking, Supervisor& sup);
   SafetyLimits lim_{};
+  // The limits' thresholds the watches compare with every tick, formed once by configure (the same
+  // products and sums of lim_ as in each comparison): the joints' stop margins' edges, the
+  // exoskeleton's reading intervals in seconds, the commands' saturation level.
+  std::array<double, 2> exo_stop_lo_rad_{}, exo_stop_hi_rad_{}, exo_saturated_nm_{};
+  double exo_min_read_s_ = 0.0, exo_model_late_s_ = 0.0, exo_model_gap_s_ = 0.0;
   control::CoilThermal thermal_{};
   std::uint32_t driver_streak_ = 0, psd_streak_ = 0, oc_streak_ = 0;
   std::uint32_t clears_seen_ = 0;
