@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "firmware/control/admission.hpp"
 #include "firmware/control/all_finite.hpp"
@@ -24,6 +25,8 @@ bool cap_speed(cp::AdmittanceConfig& cfg) {
   return capped;
 }
 
+constexpr cp::JointLimits kRigJointLimits{rig::kPumaJointMinRad, rig::kPumaJointMaxRad};
+
 // The rig's limits (firmware/rig/rig.hpp) replace the model's defaults: the rig module is the
 // one place for hardware figures.
 void apply_rig_limits(PumaApp& p) {
@@ -31,17 +34,16 @@ void apply_rig_limits(PumaApp& p) {
   cfg.torque_max_nm = Eigen::Map<const cp::Vec6>(rig::kPumaTorqueLimitNm.data());
   cfg.velocity_max_radps = Eigen::Map<const cp::Vec6>(rig::kPumaVelocityLimitRadS.data());
   p.loop.controller() = cp::ComputedTorque(cfg);
-  p.loop.set_limits(cp::JointLimits{rig::kPumaJointMinRad, rig::kPumaJointMaxRad});
+  p.loop.set_limits(kRigJointLimits);
   if (cap_speed(p.loop.admittance().config())) p.speeds_capped.inc();
   p.configured = true;
 }
 
-bool within_rig_limits(const cp::Vec6& q) {
-  return cp::within_limits(q, cp::JointLimits{rig::kPumaJointMinRad, rig::kPumaJointMaxRad});
-}
+bool within_rig_limits(const cp::Vec6& q) { return cp::within_limits(q, kRigJointLimits); }
 
 void write_torque(const cp::PumaLoopOutput& out, ActuatorFrame& a) {
-  for (int i = 0; i < 6; ++i) a.puma_torque_nm[static_cast<unsigned>(i)] = out.tau_nm[i];
+  static_assert(sizeof a.puma_torque_nm == sizeof(double) * 6);
+  std::memcpy(a.puma_torque_nm.data(), out.tau_nm.data(), sizeof a.puma_torque_nm);  // the six as they are
   a.arm_power_enable = true;
 }
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -210,12 +211,21 @@ SingularityMargins singularity_margins(const Vec6& q) {
   return SingularityMargins{svd.singularValues()[2], std::fabs(trig::sin_cos(q[4]).sin)};
 }
 
+// Two joints at a time (GCC's vector extension): each lane min <= q <= max, false for a NaN.
 bool within_limits(const Vec6& q, const JointLimits& lim) {
-  for (int i = 0; i < kDof; ++i) {
-    if (!(q[i] >= lim.min_rad[static_cast<unsigned>(i)] && q[i] <= lim.max_rad[static_cast<unsigned>(i)]))
-      return false;
+  using P = double __attribute__((vector_size(16)));
+  using M = long long __attribute__((vector_size(16)));
+  const auto load = [](const double* a, int i) {
+    P v;
+    std::memcpy(&v, a + i, sizeof v);
+    return v;
+  };
+  M in = {-1, -1};
+  for (int i = 0; i < kDof; i += 2) {
+    const P v = load(q.data(), i);
+    in &= (v >= load(lim.min_rad.data(), i)) & (v <= load(lim.max_rad.data(), i));
   }
-  return true;
+  return in[0] != 0 && in[1] != 0;
 }
 
 namespace {

@@ -28,7 +28,7 @@ PumaLoopOutput PumaLoop::step(const Vec6& q, const std::array<double, 6>& ft, bo
   PumaLoopOutput out;
   vel_.update(q, dt_s);
   if (!engaged_) engage(q, ft);
-  const Pose p = memo_.pose(q);
+  const Pose& p = memo_.pose(q);  // the memo's: the step's other users of the memo ask for this q
   Wrench w;
   if (!ft_valid || !ft_.hand_wrench_base(ft, p.R, w)) {
     out.ft_fault = true;

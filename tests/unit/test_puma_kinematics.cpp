@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -378,6 +379,31 @@ TEST(PumaKinematics, ArmSingularityVerdictEqualsTheSvds) {
   }
   EXPECT_GT(singular, 100);
   EXPECT_GT(regular, 100);
+}
+
+// within_limits (two joints at a time) is each joint's min <= q <= max: the bounds themselves are
+// inside, the next double beyond either bound outside, a NaN or an infinite joint outside, on
+// every joint in turn.
+TEST(PumaKinematics, WithinLimitsIsEachJointInItsRange) {
+  const puma::JointLimits lim{};
+  Vec6 mid;
+  for (unsigned i = 0; i < 6; ++i) mid[i] = 0.5 * (lim.min_rad[i] + lim.max_rad[i]);
+  EXPECT_TRUE(puma::within_limits(mid, lim));
+  const double inf = std::numeric_limits<double>::infinity();
+  for (unsigned i = 0; i < 6; ++i) {
+    const auto with = [&](double x) {
+      Vec6 q = mid;
+      q[i] = x;
+      return puma::within_limits(q, lim);
+    };
+    EXPECT_TRUE(with(lim.min_rad[i])) << i;
+    EXPECT_TRUE(with(lim.max_rad[i])) << i;
+    EXPECT_FALSE(with(std::nextafter(lim.min_rad[i], -inf))) << i;
+    EXPECT_FALSE(with(std::nextafter(lim.max_rad[i], inf))) << i;
+    EXPECT_FALSE(with(std::nan(""))) << i;
+    EXPECT_FALSE(with(inf)) << i;
+    EXPECT_FALSE(with(-inf)) << i;
+  }
 }
 
 // JointMemo (the PUMA period's shared terms of the measured q) gives, for every q and in any order
