@@ -47,12 +47,7 @@ class Finger {
   // or p's mass, damping or stiffness differ from the last call's (two pair compares).
   void prepare(double dt) {
     const D2 dt_k = {dt, p.stiffness_npm}, m_b = {p.mass_kg, p.damping_nspm};
-    if (prepared_ && both_equal(dt_k, prepared_dt_k_, m_b, prepared_m_b_)) return;
-    prepare(dt, false);
-    prepare(dt, true);
-    prepared_dt_k_ = dt_k;
-    prepared_m_b_ = m_b;
-    prepared_ = true;
+    if (!prepared_ || !both_equal(dt_k, prepared_dt_k_, m_b, prepared_m_b_)) [[unlikely]] prepare_both(dt);
   }
   void advance(double coil_force_n, double intent, bool force_mode, double intent_vel = 0.0) {
     // The held force: the coil's, the hand's intended force or its spring's pull toward the
@@ -66,6 +61,14 @@ class Finger {
 
  private:
   struct Zoh;
+  // prepare(dt)'s check of both modes (out of line: the caller's common path is the compare).
+  [[gnu::noinline]] void prepare_both(double dt) {
+    prepare(dt, false);
+    prepare(dt, true);
+    prepared_dt_k_ = D2{dt, p.stiffness_npm};
+    prepared_m_b_ = D2{p.mass_kg, p.damping_nspm};
+    prepared_ = true;
+  }
   [[gnu::always_inline]] void advance_by(const Zoh& z, double u) {
     // Position and velocity at once, lanes 0 and 1 (GCC's vector extension, SSE2 on x86-64): in
     // lane i the same operations in the same order as its row, Phi_i0 x + Phi_i1 v + Gamma_i u.

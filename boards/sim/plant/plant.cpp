@@ -239,6 +239,12 @@ void Plant::refresh_flange() {
   const Vec6& q = puma.s.q_rad;
   puma.wrist(q, p6_, R6_, Jv_, Jw_);
   flange_frames();
+  // (Each element read alone: the wrist stored them one by one.)
+#pragma GCC unroll 6
+  for (unsigned i = 0; i < 6; ++i) {
+    jv_xy_[i] = D2{Jv_[i], Jv_[6 + i]};
+    jw_xy_[i] = D2{Jw_[i], Jw_[6 + i]};
+  }
   kin_q_ = q;
   kin_p6_ = p6_;
   flange_age_ = 0;
@@ -275,17 +281,19 @@ void Plant::flange_motion(double dt_arm) {
   arc_point(coil_sc, coil_w, coil_t_);
   arc_point(yoke_sc, yoke_w, yoke_t);
   yoke_r_ = sub(yoke_w, p6_);
-  // The flange's velocity and angular velocity: Jv qd, Jw qd.
-  V3 vel{}, omega{};
+  // The flange's velocity and angular velocity: Jv qd, Jw qd, each row's sum over the joints in
+  // their order; x and y in lanes 0 and 1 of the columns' pairs.
+  D2 vel_xy{}, omega_xy{};
+  double vel_z = 0.0, omega_z = 0.0;
 #pragma GCC unroll 6
   for (unsigned i = 0; i < 6; ++i) {
-    vel.x += Jv_[i] * qd[i];
-    vel.y += Jv_[6 + i] * qd[i];
-    vel.z += Jv_[12 + i] * qd[i];
-    omega.x += Jw_[i] * qd[i];
-    omega.y += Jw_[6 + i] * qd[i];
-    omega.z += Jw_[12 + i] * qd[i];
+    const D2 qd2 = {qd[i], qd[i]};
+    vel_xy += jv_xy_[i] * qd2;
+    vel_z += Jv_[12 + i] * qd[i];
+    omega_xy += jw_xy_[i] * qd2;
+    omega_z += Jw_[12 + i] * qd[i];
   }
+  const V3 vel{vel_xy[0], vel_xy[1], vel_z}, omega{omega_xy[0], omega_xy[1], omega_z};
   // The finger's coordinate is relative to the hand: the hand's acceleration under the coil,
   // along the arc, is an inertial force -m a on it (the point fixed to the hand, by difference
   // over the arm's last step).

@@ -272,6 +272,7 @@ class Plant {
   Vec6 flange_q_{}, flange_qd_{};  // the arm state the flange below is of
   V3 p6_{};
   double R6_[9]{}, Jv_[18]{}, Jw_[18]{};
+  D2 jv_xy_[6]{}, jw_xy_[6]{};  // the Jacobians' x and y rows by column (flange_motion's pairs)
   double R6E_[9]{};     // R6 times the exoskeleton mount's rotation: frame E in the base frame (x, y columns)
   void flange_frames();  // R6E_ and knuckle_r_ from R6_ (after each puma.wrist into p6_, R6_)
   V3 coil_t_{};         // the arc's tangent at the coil (held over the arm's step)
