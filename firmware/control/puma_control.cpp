@@ -159,21 +159,25 @@ bool spd_inverse_block(const Mat6& m, Mat6& inv) {
 // off the diagonal): then M^-1 is the 5 x 5 block's inverse beside 1 / M(5, 5), the numbers the
 // 6 x 6 loops give (their terms through row 5 are products with its zeros) but for the signs of
 // zero entries.
-Mat6 spd_inverse(const Mat6& m) {
-  Mat6 inv;
+void spd_inverse(const Mat6& m, Mat6& inv) {
   if (m(5, 0) == 0.0 && m(5, 1) == 0.0 && m(5, 2) == 0.0 && m(5, 3) == 0.0 && m(5, 4) == 0.0) {
     const double a = m(5, 5);
     if (a > 0.0 && std::isfinite(a) && spd_inverse_block<5>(m, inv)) {
       const double d = 1.0 / std::sqrt(a);
       for (int i = 0; i < 5; ++i) inv(i, 5) = inv(5, i) = 0.0;
       inv(5, 5) = 0.0 + d * d;
-      return inv;
+      return;
     }
     inv = m.inverse();
-    return inv;
+    return;
   }
   if (!spd_inverse_block<6>(m, inv)) inv = m.inverse();
-  return inv;  // (every path returns inv: built in the caller's result, no copy of the 6 x 6)
+}
+
+Mat6 spd_inverse(const Mat6& m) {
+  Mat6 inv;
+  spd_inverse(m, inv);
+  return inv;
 }
 
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd) {

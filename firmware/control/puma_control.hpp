@@ -47,6 +47,7 @@ Vec6 abbrev_torque(const Mat6& H, const Vec6& cqd, const Vec6& g, const Vec6& qd
 // triangle is read. Not positive definite (a pivot not > 0, or not finite): M.inverse(). A joint 6
 // coupled with no other (the abbreviated model's M) is inverted as the 5 x 5 block and 1 / M(5, 5).
 Mat6 spd_inverse(const Mat6& m);
+void spd_inverse(const Mat6& m, Mat6& inv);  // the same into inv (a memo's, with no copy; not m itself)
 // The same model evaluated in q16_16 (inputs rounded to q16_16, sin/cos from its table).
 Vec6 abbrev_torque_q16(const Vec6& q, const Vec6& qd, const Vec6& qdd);
 

@@ -178,7 +178,7 @@ const Mat6& JointMemo::Entry::mass_matrix_now() {
 
 const Mat6& JointMemo::Entry::mass_inverse_now() {
   if (!have_mass_inverse) {
-    mass_inverse = spd_inverse(mass_matrix_now());
+    spd_inverse(mass_matrix_now(), mass_inverse);  // into the memo (an assignment would copy the 6 x 6)
     have_mass_inverse = true;
   }
   return mass_inverse;
