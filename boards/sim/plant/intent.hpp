@@ -108,10 +108,12 @@ class IntentScript {
     std::array<double, Dim> v = seg_.a;
     if (r.line) {  // on_line's
       const double w = (t - seg_.t0) / seg_.span;
+#pragma GCC unroll 3
       for (std::size_t d = 0; d < Dim; ++d) v[d] = seg_.a[d] + w * seg_.dv[d];
     }
     if (r.sine) {  // add_sine's
       const double s = sin_turns(sine_hz_ * (t - sine_t0_));
+#pragma GCC unroll 3
       for (std::size_t d = 0; d < Dim; ++d) v[d] += sine_amp_[d] * s;
     }
     return {v, seg_.mode};
@@ -167,6 +169,7 @@ class IntentScript {
     std::array<double, Dim> v = s.a;
     if (!s.held) {
       const double w = (t - s.t0) / s.span;
+#pragma GCC unroll 3
       for (std::size_t d = 0; d < Dim; ++d) v[d] = s.a[d] + w * s.dv[d];
     }
     return v;
@@ -174,6 +177,7 @@ class IntentScript {
   [[gnu::always_inline]] std::array<double, Dim> add_sine(std::array<double, Dim> v, double t) const {
     if (sine_hz_ <= 0 || t < sine_t0_) return v;
     const double s = sin_turns(sine_hz_ * (t - sine_t0_));  // sin(2 pi f (t - t0))
+#pragma GCC unroll 3
     for (std::size_t d = 0; d < Dim; ++d) v[d] += sine_amp_[d] * s;
     return v;
   }
