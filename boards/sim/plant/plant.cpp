@@ -67,7 +67,7 @@ V3 rot_t(const double R[9], V3 v) {
 }
 }  // namespace
 
-void Plant::arc_point(SinCos t, V3& point, V3& tangent) const {
+[[gnu::always_inline]] inline void Plant::arc_point(SinCos t, V3& point, V3& tangent) const {
   const double r = p.coil_radius_m;
   const double ca = t.cos, sa = t.sin;
   const double* E = R6E_;  // the arc lies in the xy plane of frame E

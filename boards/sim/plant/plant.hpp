@@ -194,7 +194,7 @@ class Plant {
 
  private:
   // chain_point from the arc angle's sin and cos.
-  void arc_point(SinCos t, V3& point, V3& tangent) const;
+  void arc_point(SinCos t, V3& point, V3& tangent) const;  // inline (plant.cpp)
   // One step after steps() has checked the flange and the coefficients (apply_faults after it
   // when faults are scheduled or in force; the tremor's noise scaled by tremor_scale if on).
   // in: the finger's and the distal segment's intents at this step's time; fast_step leaves
