@@ -36,9 +36,9 @@ class IntentScript {
     seg_ = Segment{};
     stamp_ = next_stamp();
   }
-  // Which change made the script what it is: a number no other change of any script had (a copy
-  // keeps the original's). Equal stamps, equal scripts: a caller may keep a sample across calls
-  // while the stamp stays the one it was taken with.
+  // Which change made the script what it is: a number no other change of a script of this type
+  // (this Dim and Cap) had (a copy keeps the original's). Equal stamps, equal scripts: a caller
+  // may keep a sample across calls while the stamp stays the one it was taken with.
   std::uint64_t stamp() const { return stamp_; }
   std::size_t size() const { return n_; }
 
@@ -181,8 +181,9 @@ class IntentScript {
     for (std::size_t d = 0; d < Dim; ++d) v[d] += sine_amp_[d] * s;
     return v;
   }
-  // One count for every script of the process (single-threaded, as the sim is): 0 is the stamp
-  // of a script no change has touched.
+  // One count for every script of this type (each IntentScript<Dim, Cap> has its own; stamps are
+  // compared between scripts of one type only; single-threaded, as the sim is): 0 is the stamp of
+  // a script no change has touched.
   static std::uint64_t next_stamp() {
     static std::uint64_t last = 0;
     return ++last;
