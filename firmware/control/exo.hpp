@@ -279,13 +279,13 @@ class ExoTracker {
   // The same with the interval and its reciprocal formed by the caller (SampleInterval).
   std::array<T, 2> update_given_gravity(const std::array<T, 2>& gravity_nm, const std::array<T, 2>& psd_err_m,
                                         const std::array<T, 2>& theta_rad, const std::array<T, 2>& feedforward_nm,
-                                        const SampleInterval& dt_s) {
+                                        const SampleInterval& dt) {
     std::array<T, 2> tau{};
     const std::array<T, 2> grav = p_.gravity_compensation ? gravity_nm : std::array<T, 2>{};
     for (int i = 0; i < 2; ++i) {
       const T e = psd_err_m[i];
-      const T de = err_rate_[i].update(psd_err_m[i], dt_s);
-      const T w = joint_rate_[i].update(theta_rad[i], dt_s);
+      const T de = err_rate_[i].update(psd_err_m[i], dt);
+      const T w = joint_rate_[i].update(theta_rad[i], dt);
       tau[i] = kp_[i] * e + kd_[i] * de - kv_[i] * w + grav[i] + feedforward_nm[i];
     }
     return clamp_vector(tau);

@@ -242,13 +242,9 @@ inline void coriolis_apply(const T (&k)[55], const T (&qd)[6], T (&cqd)[6]) {
 // 2r + 1's common terms as one SSE2 pair (GCC's vector extension; each lane its row's sum in its
 // order), the longer row's rest added to its lane after: the template's bits.
 inline void coriolis_apply(const double (&k)[55], const double (&qd)[6], double (&cqd)[6]) {
-  using P = double __attribute__((vector_size(16)));
+  using P = F64x2;  // firmware/core/pair.hpp's
   const double* ka = static_cast<const double*>(__builtin_assume_aligned(k, 16));
-  const auto kp = [ka](int n) {
-    P v;
-    std::memcpy(&v, ka + n, sizeof v);
-    return v;
-  };
+  const auto kp = [ka](int n) { return load_pair(ka + n); };
   const double p00 = qd[0] * qd[0];
   const double p01 = qd[0] * qd[1];
   const double p02 = qd[0] * qd[2];

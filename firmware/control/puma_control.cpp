@@ -1,12 +1,12 @@
 #include "firmware/control/puma_control.hpp"
 
 #include <cmath>
-#include <cstring>
 
 #include "firmware/control/all_finite.hpp"
 #include "firmware/control/puma_abbrev_dynamics.hpp"
 #include "firmware/control/puma_kinematics.hpp"
 #include "firmware/core/fixed_point.hpp"
+#include "firmware/core/pair.hpp"
 #include "firmware/core/trig.hpp"
 
 namespace exo::control::puma {
@@ -219,18 +219,13 @@ constexpr FrictionGains kFriction = [] {
 // operations in its order): the ramp clamp(qd / ramp, -1, 1) as clamp_between takes it (NaN gives
 // 1), its sign picking the Coulomb level, viscous qd + Coulomb ramp.
 Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
-  using P = double __attribute__((vector_size(16)));
-  const auto load = [](const double* a, int i) {
-    P v;
-    std::memcpy(&v, a + i, sizeof v);
-    return v;
-  };
+  using P = F64x2;
   const P one = {1.0, 1.0}, minus_one = {-1.0, -1.0}, zero = {0.0, 0.0}, ramp = {ramp_radps, ramp_radps};
   const bool smooth = ramp_radps > 0.0;
   Vec6 out;
 #pragma GCC unroll 3
   for (int i = 0; i < 6; i += 2) {
-    const P v = load(qd.data(), i);
+    const P v = load_pair(qd.data() + i);
     P r;
     if (smooth) {
       const P x = v / ramp;
@@ -239,9 +234,8 @@ Vec6 friction_feedforward(const Vec6& qd, double ramp_radps) {
     } else {
       r = v > zero ? one : minus_one;
     }
-    const P coul = r >= zero ? load(kFriction.coulomb_pos, i) : load(kFriction.coulomb_neg, i);
-    const P f = load(kFriction.viscous, i) * v + coul * r;
-    std::memcpy(out.data() + i, &f, sizeof f);
+    const P coul = r >= zero ? load_pair(kFriction.coulomb_pos + i) : load_pair(kFriction.coulomb_neg + i);
+    store_pair(out.data() + i, load_pair(kFriction.viscous + i) * v + coul * r);
   }
   return out;
 }

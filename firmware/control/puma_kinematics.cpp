@@ -2,11 +2,11 @@
 #include "firmware/control/all_finite.hpp"
 #include "firmware/control/puma_mat3.hpp"
 
+#include "firmware/core/pair.hpp"
 #include "firmware/core/trig.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -213,17 +213,10 @@ SingularityMargins singularity_margins(const Vec6& q) {
 
 // Two joints at a time (GCC's vector extension): each lane min <= q <= max, false for a NaN.
 bool within_limits(const Vec6& q, const JointLimits& lim) {
-  using P = double __attribute__((vector_size(16)));
-  using M = long long __attribute__((vector_size(16)));
-  const auto load = [](const double* a, int i) {
-    P v;
-    std::memcpy(&v, a + i, sizeof v);
-    return v;
-  };
-  M in = {-1, -1};
+  I64x2 in = {-1, -1};
   for (int i = 0; i < kDof; i += 2) {
-    const P v = load(q.data(), i);
-    in &= (v >= load(lim.min_rad.data(), i)) & (v <= load(lim.max_rad.data(), i));
+    const F64x2 v = load_pair(q.data() + i);
+    in &= (v >= load_pair(lim.min_rad.data() + i)) & (v <= load_pair(lim.max_rad.data() + i));
   }
   return in[0] != 0 && in[1] != 0;
 }

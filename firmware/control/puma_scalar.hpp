@@ -3,7 +3,7 @@
 // fixed-point type adds an overload of K for itself. store_pair(out, i, a, b) is out[i] = a,
 // out[i + 1] = b; the generated functions write their six-element results with it.
 #pragma once
-#include <cstring>
+#include "firmware/core/pair.hpp"
 
 namespace exo::control::puma::abbrev {
 
@@ -21,10 +21,6 @@ inline void store_pair(T* out, int i, const T& a, const T& b) {
 // For double, the pair as one 16-byte store: the callers read the six results (or copy them into
 // an Eigen vector) by 16-byte loads, which the store buffer forwards from one 16-byte store but
 // not from two 8-byte ones (a store-forwarding stall of some 12 cycles per pair). The same values.
-inline void store_pair(double* out, int i, double a, double b) {
-  using Pair = double __attribute__((vector_size(16)));
-  const Pair v = {a, b};
-  std::memcpy(&out[i], &v, sizeof v);
-}
+inline void store_pair(double* out, int i, double a, double b) { exo::store_pair(out + i, F64x2{a, b}); }
 
 }  // namespace exo::control::puma::abbrev

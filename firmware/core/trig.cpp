@@ -7,12 +7,11 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "firmware/core/pair.hpp"
+
 namespace exo::trig {
 
 namespace {
-
-using F64x2 = double __attribute__((vector_size(16)));
-using U64x2 = std::uint64_t __attribute__((vector_size(16)));
 
 // A constant as T (a double, or both lanes of a vector).
 template <class T>

@@ -494,13 +494,9 @@ def emit_cpp(model, tol, motor_inertia, payload, stats_full, stats_abbr, ops):
     w("// 2r + 1's common terms as one SSE2 pair (GCC's vector extension; each lane its row's sum in its")
     w("// order), the longer row's rest added to its lane after: the template's bits.")
     w(f"inline void coriolis_apply(const double (&k)[{nc}], const double (&qd)[6], double (&cqd)[6]) {{")
-    w("  using P = double __attribute__((vector_size(16)));")
+    w("  using P = F64x2;  // firmware/core/pair.hpp's")
     w("  const double* ka = static_cast<const double*>(__builtin_assume_aligned(k, 16));")
-    w("  const auto kp = [ka](int n) {")
-    w("    P v;")
-    w("    std::memcpy(&v, ka + n, sizeof v);")
-    w("    return v;")
-    w("  };")
+    w("  const auto kp = [ka](int n) { return load_pair(ka + n); };")
     for j, kk in used:
         w(f"  const double p{j}{kk} = qd[{j}] * qd[{kk}];")
     for r, base, both in pair_rows:

@@ -178,8 +178,9 @@ TEST(PumaAbbrev, MassMatrixIsTheGeneratedH) {
   }
 }
 
-// C(q, qd) qd from the coefficients of q (abbrev_coriolis_terms: once per q, kept by the residual
-// watch for the next period) applied to several qd: abbrev_coriolis(q's trig, qd) bit for bit.
+// C(q, qd) qd from the coefficients of q (abbrev_coriolis_terms: once per q, kept in the JointMemo,
+// whose other entry the residual watch reads the next period) applied to several qd:
+// abbrev_coriolis(q's trig, qd) bit for bit.
 TEST(PumaAbbrev, CoriolisTermsAppliedAreTheCoriolisTorque) {
   std::mt19937 rng(21);
   std::uniform_real_distribution<double> u(-3.0, 3.0);

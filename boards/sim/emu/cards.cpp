@@ -320,7 +320,28 @@ namespace {
 constexpr bool trc_counter(std::uint16_t off) {
   return off >= trc::count_offset(0) && off < trc::count_offset(6) && (off & 1u) == 0;
 }
+constexpr bool trc_dac(std::uint16_t off) { return off >= trc::dac_offset(0) && off < trc::dac_offset(6) && (off & 1u) == 0; }
+constexpr bool trc_load(std::uint16_t off) { return off >= trc::load_offset(0) && off < trc::load_offset(6) && (off & 1u) == 0; }
 }  // namespace
+
+[[gnu::always_inline]] inline void TrcEmu::put_dac(unsigned j, std::uint16_t v, CardSignals& sig) {
+  if ((ignored_mask >> j) & 1u) return;  // the fault: the write is dropped
+  dac_[j] = static_cast<std::uint16_t>(v & 0x0FFF);
+  sig.on_puma_dac(j, dac_[j]);
+}
+
+[[gnu::always_inline]] inline std::uint16_t TrcEmu::kept_seen(std::uint16_t v) const {
+  const std::uint16_t disarmed = static_cast<std::uint16_t>(~v & discrete_ & b(trc::Discrete::kAllIndexArms));
+  return static_cast<std::uint16_t>(index_seen_ & ~(disarmed >> 8));
+}
+
+[[gnu::always_inline]] inline void TrcEmu::put_discrete(std::uint16_t v, std::uint16_t seen_after, CardSignals& sig) {
+  index_seen_ = seen_after;
+  discrete_ = v;
+  requiet();
+  if (v & b(trc::Discrete::kCalibrated)) calibrated_ = true;  // the marker survives until power-off
+  sig.on_arm_power_enable((v & b(trc::Discrete::kArmPowerEnable)) != 0);
+}
 
 // An access that finds the card not quiet: powered up first; then, while a latch waits, every
 // access samples all six (sync's comment), and before the first sample a counter read does.
@@ -355,23 +376,14 @@ __attribute__((noinline)) std::uint16_t TrcEmu::read(std::uint16_t off, const Bu
 // start no frame here; a load, an arming and a card not quiet go through write_synced.)
 void TrcEmu::write(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig) {
   if (!quiet_) [[unlikely]] return write_synced(off, v, clk, sig);
-  if (off >= trc::dac_offset(0) && off < trc::dac_offset(6) && (off & 1u) == 0) {
-    const unsigned j = (off - trc::dac_offset(0)) / 2u;
-    if ((ignored_mask >> j) & 1u) return;
-    dac_[j] = static_cast<std::uint16_t>(v & 0x0FFF);
-    return sig.on_puma_dac(j, dac_[j]);
-  }
+  if (trc_dac(off)) return put_dac((off - trc::dac_offset(0)) / 2u, v, sig);
   if (off == b(trc::Reg::kDiscrete)) {
-    const std::uint16_t disarmed = static_cast<std::uint16_t>(~v & discrete_ & b(trc::Discrete::kAllIndexArms));
-    const auto seen_after = static_cast<std::uint16_t>(index_seen_ & ~(disarmed >> 8));
+    const std::uint16_t seen_after = kept_seen(v);
     if (waiting_arms(v, seen_after) != 0) return write_synced(off, v, clk, sig);  // arms a latch
-    index_seen_ = seen_after;  // a disarmed latch forgets its pulse
-    discrete_ = v;             // (quiet still: none waits)
-    if (v & b(trc::Discrete::kCalibrated)) calibrated_ = true;  // the marker survives until power-off
-    return sig.on_arm_power_enable((v & b(trc::Discrete::kArmPowerEnable)) != 0);
+    return put_discrete(v, seen_after, sig);  // (quiet still: none waits)
   }
   if (off == b(trc::Reg::kAdcMux)) return start_adc(v, clk, sig);
-  if (off >= trc::load_offset(0) && off < trc::load_offset(6) && (off & 1u) == 0) return write_synced(off, v, clk, sig);
+  if (trc_load(off)) return write_synced(off, v, clk, sig);
 }
 
 __attribute__((noinline)) void TrcEmu::start_adc(std::uint16_t v, const BusClock& clk, CardSignals& sig) {
@@ -387,26 +399,16 @@ __attribute__((noinline)) void TrcEmu::write_synced(std::uint16_t off, std::uint
   // By register, each with the sync it needs before it acts (sync's comment): a load always, the
   // discrete word when it arms a latch, any access while a latch waits.
   const bool waiting = waiting_arms(discrete_, index_seen_) != 0;
-  if (off >= trc::dac_offset(0) && off < trc::dac_offset(6) && (off & 1u) == 0) {
+  if (trc_dac(off)) {
     if (waiting) sync(sig);
-    const unsigned j = (off - trc::dac_offset(0)) / 2u;
-    if ((ignored_mask >> j) & 1u) return;
-    dac_[j] = static_cast<std::uint16_t>(v & 0x0FFF);
-    sig.on_puma_dac(j, dac_[j]);
-    return;
+    return put_dac((off - trc::dac_offset(0)) / 2u, v, sig);
   }
   if (off == b(trc::Reg::kDiscrete)) {
-    const std::uint16_t disarmed = static_cast<std::uint16_t>(~v & discrete_ & b(trc::Discrete::kAllIndexArms));
-    const auto seen_after = static_cast<std::uint16_t>(index_seen_ & ~(disarmed >> 8));
+    const std::uint16_t seen_after = kept_seen(v);
     if (waiting || waiting_arms(v, seen_after) != 0) sync(sig);
-    index_seen_ = seen_after;  // a disarmed latch forgets its pulse
-    discrete_ = v;
-    requiet();
-    if (v & b(trc::Discrete::kCalibrated)) calibrated_ = true;  // the marker survives until power-off
-    sig.on_arm_power_enable((v & b(trc::Discrete::kArmPowerEnable)) != 0);
-    return;
+    return put_discrete(v, seen_after, sig);
   }
-  if (off >= trc::load_offset(0) && off < trc::load_offset(6) && (off & 1u) == 0) {
+  if (trc_load(off)) {
     sync(sig);
     const unsigned j = (off - trc::load_offset(0)) / 2u;
     preset_[j] = v;

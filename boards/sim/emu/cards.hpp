@@ -208,6 +208,11 @@ class TrcEmu {
   void wake_for_read(bool counter_read, CardSignals& sig);  // read's power-up and sync when not quiet
   void write_synced(std::uint16_t off, std::uint16_t v, const BusClock& clk, CardSignals& sig);  // write, every case
   void start_adc(std::uint16_t v, const BusClock& clk, CardSignals& sig);  // an ADC mux write
+  // The two writes both paths make, once synced as they need: DAC j's word, and the discrete word
+  // (seen_after: the index pulses it keeps, kept_seen(v)).
+  void put_dac(unsigned j, std::uint16_t v, CardSignals& sig);
+  std::uint16_t kept_seen(std::uint16_t v) const;  // a disarmed latch forgets its pulse
+  void put_discrete(std::uint16_t v, std::uint16_t seen_after, CardSignals& sig);
   std::uint16_t counter(unsigned j) const;
   std::array<std::int64_t, 6> pos_{}, ref_{};
   std::array<std::uint16_t, 6> preset_{}, index_latch_{};

@@ -1,24 +1,15 @@
-// Two doubles as one SSE2 vector (GCC's vector extension): the plant's lane-wise code computes
-// two joints or two coordinates per operation, each lane the scalar operations in their order.
-// load_pair / store_pair move two adjacent doubles of an array with one 16-byte access: the
-// plant stores its state in pairs where it is read in pairs, so the loads are forwarded from
-// those stores (two 8-byte stores read by one 16-byte load would stall).
+// The plant's name for firmware/core/pair.hpp's two doubles as one SSE2 vector (its load_pair /
+// store_pair serve the plant as they are: the plant stores its state in pairs where it is read in
+// pairs), and a two-pair compare of its own.
 #pragma once
-#include <cstring>
+#include "firmware/core/pair.hpp"
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 namespace exo::sim {
 
-using D2 = double __attribute__((vector_size(16)));
-
-[[gnu::always_inline]] inline D2 load_pair(const double* v) {
-  D2 x;
-  std::memcpy(&x, v, sizeof x);
-  return x;
-}
-[[gnu::always_inline]] inline void store_pair(double* v, D2 x) { std::memcpy(v, &x, sizeof x); }
+using D2 = F64x2;
 // a == b and c == d in both lanes (== of doubles: 0.0 equals -0.0, a NaN equals nothing), by the
 // compares' sign mask (GCC's generic test of a lane mask renormalises each lane first).
 [[gnu::always_inline]] inline bool both_equal(D2 a, D2 b, D2 c, D2 d) {

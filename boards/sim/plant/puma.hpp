@@ -30,7 +30,7 @@ struct V3 {
 // two elements per compare (GCC's vector extension: SSE2's cmpeqpd on x86-64); all_lanes(m) for
 // a == b, all_lanes(eq_lanes(a, b) & eq_lanes(c, d)) for both pairs. Each load is of 16 bytes:
 // the arm's step stores its state in pairs, so the loads are forwarded from those stores.
-using Lanes2 = std::int64_t __attribute__((vector_size(16)));  // what a compare of two gives
+using Lanes2 = I64x2;  // what a compare of two gives
 [[gnu::always_inline]] inline Lanes2 eq_lanes(const Vec6& a, const Vec6& b) {
   const auto at = [](const Vec6& v, unsigned i) { return load_pair(v.data() + i); };
   return (at(a, 0) == at(b, 0)) & (at(a, 2) == at(b, 2)) & (at(a, 4) == at(b, 4));

@@ -51,7 +51,6 @@ constexpr double kValue[kCount] = {2.0 / 3.14159265358979323846, 0x1.8p52, kHi, 
                                    1.0, 0.5};
 }  // namespace sincos_detail
 
-using U64x2 = std::uint64_t __attribute__((vector_size(16)));
 // The constants in both lanes, defined out of line (sincos.cpp): the compiler loads each as one
 // vector (or uses it from memory) instead of building it from a double at each use.
 extern const std::array<D2, sincos_detail::kCount> kSinCosVec;
